@@ -1,0 +1,43 @@
+# Two commands on a fresh Debian machine (python3, cmake, g++, make):
+#   make demo    set up .venv, build and install the fix plugin, run a short bed under flow
+#   make test    the same setup, then the test suite on real LAMMPS
+# Other targets: make install (setup only), make bench, make clean.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+PIP    := $(PY) -m pip --disable-pip-version-check
+STAMP  := $(VENV)/.mbs-installed
+DEMO_DIR ?= runs/demo
+
+# everything that goes into the installed package: reinstall when any of it changes
+SOURCES := pyproject.toml CMakeLists.txt $(shell find mbs workflow post inputs fixes -type f \
+             -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
+
+.PHONY: install demo test bench clean
+
+install: $(STAMP)
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+$(VENV)/.build-deps: | $(PY)
+	$(PIP) install -q "scikit-build-core>=0.10" "pytest>=7"
+	touch $@
+
+$(STAMP): $(VENV)/.build-deps $(SOURCES)
+	$(PIP) install -q --no-build-isolation .
+	$(VENV)/bin/mbs info
+	touch $@
+
+demo: $(STAMP)
+	$(VENV)/bin/mbs demo -o $(DEMO_DIR)
+
+test: $(STAMP)
+	$(PY) -m pytest -ra tests
+
+bench: $(STAMP)
+	$(PY) bench/run.py
+
+clean:
+	rm -rf build runs .pytest_cache

@@ -1,0 +1,472 @@
+/* ----------------------------------------------------------------------
+   fix mbs_flow: fluid forcing of the movable-bed simulator
+   Gotoh, Harada & Sakai (2000); model restated in shared/docs/model.md.
+
+   Per step, for the grains of the group:
+     1. bed level: y_top = highest centre; surface grains = centres within
+        `band` below y_top; y_b = their mean centre height, k_s = their mean
+        diameter (two MPI reductions);
+     2. mean flow: rough-wall log law U(z) = u* (ln(z/k_s)/kappa + A_r),
+        z = y - y_b, U = 0 where the law is not positive;
+     3. turbulence: Gaussian u', v' with Nezu's rms 2.30 and 1.27 u* exp(-z/h),
+        standard normals held for `interval` steps;
+     4. sheltering of grains in the bed (keyword shelter);
+     5. force: quadratic drag 0.5 rho C_D |w| w A2 d^2 on the relative
+        velocity w, plus the submerged weight rho (s-1) A3 d^3 g.
+   The inertial mass (added mass included) is the atom's rmass, set by the
+   deck through the particle density rho (s + C_M).
+------------------------------------------------------------------------- */
+
+#include "fix_mbs_flow.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "group.h"
+#include "input.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+#include "variable.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mpi.h>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+
+// constants of the model (model.md s2, s5); the keywords' defaults
+constexpr double PI = 3.14159265358979323846;
+constexpr double A2 = PI / 4.0;    // projected area = A2 d^2
+constexpr double A3 = PI / 6.0;    // volume = A3 d^3
+constexpr double NEZU_U = 2.30;    // u'_rms / u* at the bed (Nezu 1977)
+constexpr double NEZU_V = 1.27;    // v'_rms / u* at the bed
+constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass check
+
+const char *const KEYWORDS =
+    "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter";
+
+/* Counter-based random numbers: a draw is a pure function of (seed, atom ID,
+   draw number), so the forcing is the same on any number of ranks, needs no
+   per-atom state to migrate, and continues across restarts. The mixer is the
+   SplitMix64 finaliser (Steele, Lea & Flood 2014), applied to each key word in
+   turn so that neighbouring keys give unrelated outputs. */
+inline uint64_t mix64(uint64_t z)
+{
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+inline double unit_open(uint64_t bits)    // uniform in (0,1), never 0
+{
+  return (static_cast<double>(bits >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+// two independent standard normals for (seed, id, draw), by Box-Muller
+inline void gaussian_pair(uint64_t seed, uint64_t id, uint64_t draw, double &n1, double &n2)
+{
+  const uint64_t key = mix64(mix64(mix64(seed) ^ id) ^ draw);
+  const double u1 = unit_open(mix64(key ^ 0x9e3779b97f4a7c15ULL));
+  const double u2 = unit_open(mix64(key ^ 0x3c6ef372fe94f82aULL));
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  n1 = r * std::cos(2.0 * PI * u2);
+  n2 = r * std::sin(2.0 * PI * u2);
+}
+
+std::string num(double value)
+{
+  char buf[32];
+  snprintf(buf, sizeof(buf), "%g", value);
+  return buf;
+}
+
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), rho(1000.0), s(2.65), cd(0.4),
+    cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
+    seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED), vertical(1),
+    bed_level(0.0), roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0),
+    flow(nullptr), nmax(0), mass_checked(0)
+{
+  if (narg < 5 || strcmp(arg[3], "ustar") != 0)
+    fail("Illegal fix mbs_flow command: expected 'fix ID group mbs_flow ustar U [keyword value ...]'");
+
+  if (strncmp(arg[4], "v_", 2) == 0) {
+    ustar_var = arg[4] + 2;
+    if (ustar_var.empty()) fail("fix mbs_flow ustar: empty variable name in 'v_'");
+  } else {
+    ustar_const = parse_number("ustar", arg[4]);
+    check_positive("ustar", ustar_const, true);
+  }
+
+  int iarg = 5;
+  while (iarg < narg) {
+    const char *key = arg[iarg];
+    if (iarg + 1 >= narg) fail(std::string("fix mbs_flow keyword '") + key + "' needs a value");
+    const char *value = arg[iarg + 1];
+    if (strcmp(key, "rho") == 0) {
+      rho = parse_number(key, value);
+      check_positive(key, rho, false);
+    } else if (strcmp(key, "s") == 0) {
+      s = parse_number(key, value);
+      if (s <= 1.0) fail("fix mbs_flow s must be > 1 (grains denser than water), got " + num(s));
+    } else if (strcmp(key, "cd") == 0) {
+      cd = parse_number(key, value);
+      check_positive(key, cd, true);
+    } else if (strcmp(key, "cm") == 0) {
+      cm = parse_number(key, value);
+      check_positive(key, cm, true);
+    } else if (strcmp(key, "kappa") == 0) {
+      kappa = parse_number(key, value);
+      check_positive(key, kappa, false);
+    } else if (strcmp(key, "ar") == 0) {
+      ar = parse_number(key, value);
+      check_positive(key, ar, true);
+    } else if (strcmp(key, "depth") == 0) {
+      depth = parse_number(key, value);
+      check_positive(key, depth, false);
+    } else if (strcmp(key, "g") == 0) {
+      g = parse_number(key, value);
+      check_positive(key, g, true);
+    } else if (strcmp(key, "turbulence") == 0) {
+      if (strcmp(value, "yes") == 0) turbulence = 1;
+      else if (strcmp(value, "no") == 0) turbulence = 0;
+      else fail(std::string("fix mbs_flow turbulence must be 'yes' or 'no', got '") + value + "'");
+    } else if (strcmp(key, "interval") == 0) {
+      interval = parse_int(key, value);
+      if (interval < 1)
+        fail("fix mbs_flow interval must be >= 1 step, got " + std::to_string(interval));
+    } else if (strcmp(key, "seed") == 0) {
+      const int value_int = parse_int(key, value);
+      if (value_int < 1) fail("fix mbs_flow seed must be a positive integer, got " + std::string(value));
+      seed = static_cast<uint64_t>(value_int);
+      seed_given = 1;
+    } else if (strcmp(key, "band") == 0) {
+      band = parse_number(key, value);
+      check_positive(key, band, false);
+      band_given = 1;
+    } else if (strcmp(key, "shelter") == 0) {
+      if (strcmp(value, "none") == 0) shelter = SHELTER_NONE;
+      else if (strcmp(value, "below") == 0) shelter = SHELTER_BELOW;
+      else if (strcmp(value, "exposed") == 0) shelter = SHELTER_EXPOSED;
+      else
+        fail(std::string("fix mbs_flow shelter must be 'none', 'below' or 'exposed', got '") +
+             value + "'");
+    } else {
+      fail(std::string("Unknown fix mbs_flow keyword '") + key + "' (allowed: " + KEYWORDS + ")");
+    }
+    iarg += 2;
+  }
+
+  if (!atom->radius_flag || !atom->rmass_flag)
+    fail("fix mbs_flow requires per-atom radius and rmass (atom_style sphere)");
+
+  vertical = (domain->dimension == 2) ? 1 : 2;
+
+  vector_flag = 1;
+  size_vector = 5;
+  global_freq = 1;
+  extvector = 0;
+  peratom_flag = 1;
+  size_peratom_cols = 4;
+  peratom_freq = 1;
+  restart_global = 1;
+
+  // per-atom output exists from the start, zero until the first force call
+  nmax = atom->nmax;
+  memory->create(flow, nmax > 0 ? nmax : 1, 4, "mbs_flow:flow");
+  array_atom = flow;
+  for (int i = 0; i < atom->nlocal; i++) flow[i][0] = flow[i][1] = flow[i][2] = flow[i][3] = 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixMbsFlow::~FixMbsFlow()
+{
+  memory->destroy(flow);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixMbsFlow::setmask()
+{
+  int mask = 0;
+  mask |= POST_FORCE;
+  return mask;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMbsFlow::init()
+{
+  if (strcmp(update->unit_style, "si") != 0)
+    fail(std::string("fix mbs_flow requires 'units si', the deck uses '") + update->unit_style + "'");
+  if (group->count(igroup) == 0)
+    fail(std::string("fix mbs_flow group '") + group->names[igroup] + "' has no atoms");
+
+  if (!ustar_var.empty()) {
+    ustar_ivar = input->variable->find(ustar_var.c_str());
+    if (ustar_ivar < 0) fail("fix mbs_flow ustar: variable '" + ustar_var + "' does not exist");
+    if (!input->variable->equalstyle(ustar_ivar))
+      fail("fix mbs_flow ustar: variable '" + ustar_var + "' is not an equal-style variable");
+  }
+
+  // default band: the largest diameter in the group (model.md s5)
+  if (!band_given) {
+    double dmax_local = 0.0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) dmax_local = fmax(dmax_local, 2.0 * atom->radius[i]);
+    MPI_Allreduce(&dmax_local, &band, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (band <= 0.0) fail("fix mbs_flow: grains of the group have zero radius");
+  }
+
+  if (!mass_checked) check_added_mass();
+  mass_checked = 1;
+}
+
+/* ----------------------------------------------------------------------
+   warn once if rmass is not rho (s + cm) V: the fix applies the submerged
+   weight from the radius and relies on rmass for the inertial mass
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::check_added_mass()
+{
+  const double density = rho * (s + cm);
+  double bad_local = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    const double r = atom->radius[i];
+    const double expected = density * 4.0 / 3.0 * PI * r * r * r;
+    if (fabs(atom->rmass[i] - expected) > MASS_TOLERANCE * expected) bad_local += 1.0;
+  }
+  double bad = 0.0;
+  MPI_Allreduce(&bad_local, &bad, 1, MPI_DOUBLE, MPI_SUM, world);
+  if (bad > 0.0 && comm->me == 0)
+    error->warning(FLERR,
+                   ("fix mbs_flow: " + num(bad) + " grains have rmass != rho (s + cm) V = " +
+                    num(density) + " kg/m^3 x sphere volume; the inertial mass then does not carry "
+                    "the added mass (set the particle density to rho (s + cm))")
+                       .c_str());
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMbsFlow::setup(int vflag)
+{
+  post_force(vflag);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixMbsFlow::current_ustar()
+{
+  if (ustar_ivar < 0) return ustar_const;
+  modify->clearstep_compute();
+  const double value = input->variable->compute_equal(ustar_ivar);
+  modify->addstep_compute(update->ntimestep + 1);
+  if (!(value >= 0.0))
+    fail("fix mbs_flow ustar: variable '" + ustar_var + "' gave " + num(value) + ", must be >= 0");
+  return value;
+}
+
+/* ----------------------------------------------------------------------
+   mean bed level y_b and roughness k_s from the surface band (model.md s5)
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::detect_bed()
+{
+  double **x = atom->x;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+
+  double top_local = -1.0e300;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) top_local = fmax(top_local, x[i][vertical]);
+  MPI_Allreduce(&top_local, &top_level, 1, MPI_DOUBLE, MPI_MAX, world);
+
+  const double floor_level = top_level - band;
+  double sums_local[3] = {0.0, 0.0, 0.0};    // count, sum of heights, sum of diameters
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && x[i][vertical] >= floor_level) {
+      sums_local[0] += 1.0;
+      sums_local[1] += x[i][vertical];
+      sums_local[2] += 2.0 * radius[i];
+    }
+  double sums[3];
+  MPI_Allreduce(sums_local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
+  n_surface = sums[0];
+  if (n_surface > 0.0) {
+    bed_level = sums[1] / n_surface;
+    roughness = sums[2] / n_surface;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMbsFlow::post_force(int /*vflag*/)
+{
+  if (atom->nmax > nmax) {
+    memory->destroy(flow);
+    nmax = atom->nmax;
+    memory->create(flow, nmax, 4, "mbs_flow:flow");
+    array_atom = flow;
+  }
+
+  ustar_now = current_ustar();
+  detect_bed();
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int vert = vertical;
+  const int three_d = (vert == 2);
+
+  const double ks = roughness;
+  const double z0 = ks * exp(-kappa * ar);    // where the log law reaches zero
+  const double weight_coeff = rho * (s - 1.0) * A3 * g;
+  const double drag_coeff = 0.5 * rho * cd * A2;
+  const uint64_t draw = static_cast<uint64_t>(update->ntimestep / interval);
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double d = 2.0 * radius[i];
+    const double z = x[i][vert] - bed_level;
+
+    // exposure: 1 for a grain wholly above y_b, 0 for one wholly below
+    double exposure = 1.0;
+    if (shelter == SHELTER_BELOW) exposure = (z + 0.5 * d > 0.0) ? 1.0 : 0.0;
+    else if (shelter == SHELTER_EXPOSED) exposure = fmin(1.0, fmax(0.0, (z + 0.5 * d) / d));
+
+    double u_fluid = 0.0, v_fluid = 0.0;
+    if (exposure > 0.0) {
+      if (z > z0 && ks > 0.0) u_fluid = ustar_now * (log(z / ks) / kappa + ar);
+      if (turbulence && ustar_now > 0.0) {
+        double xi_u, xi_v;
+        gaussian_pair(seed, static_cast<uint64_t>(atom->tag[i]), draw, xi_u, xi_v);
+        const double decay = exp(-fmax(z, 0.0) / depth);    // Nezu's profile, z >= 0
+        u_fluid += NEZU_U * ustar_now * decay * xi_u;
+        v_fluid = NEZU_V * ustar_now * decay * xi_v;
+      }
+      u_fluid *= exposure;
+      v_fluid *= exposure;
+    }
+
+    const double wu = u_fluid - v[i][0];
+    const double wv = v_fluid - v[i][vert];
+    const double wl = three_d ? -v[i][1] : 0.0;    // lateral (3-D): relative motion only
+    const double c = drag_coeff * d * d * sqrt(wu * wu + wv * wv + wl * wl);
+
+    f[i][0] += c * wu;
+    f[i][vert] += c * wv - weight_coeff * d * d * d;
+    if (three_d) f[i][1] += c * wl;
+
+    flow[i][0] = u_fluid;
+    flow[i][1] = v_fluid;
+    flow[i][2] = c * wu;
+    flow[i][3] = c * wv;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixMbsFlow::compute_vector(int n)
+{
+  switch (n) {
+    case 0: return bed_level;
+    case 1: return roughness;
+    case 2: return top_level;
+    case 3: return ustar_now;
+    default: return n_surface;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixMbsFlow::memory_usage()
+{
+  return 4.0 * nmax * sizeof(double);
+}
+
+/* ----------------------------------------------------------------------
+   restart: the draws are a function of (seed, id, step / interval), so the
+   seed and interval are all the state there is
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  double list[2] = {static_cast<double>(seed), static_cast<double>(interval)};
+  int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 2, fp);
+}
+
+void FixMbsFlow::restart(char *buf)
+{
+  double list[2];
+  memcpy(list, buf, sizeof(list));
+  const uint64_t saved_seed = static_cast<uint64_t>(list[0]);
+  const int saved_interval = static_cast<int>(list[1]);
+  if (!seed_given) seed = saved_seed;
+  else if (seed != saved_seed && comm->me == 0)
+    error->warning(FLERR, ("fix mbs_flow: seed " + std::to_string(seed) +
+                           " differs from the restart file's " + std::to_string(saved_seed) +
+                           "; the turbulence sequence does not continue")
+                              .c_str());
+  if (saved_interval != interval && comm->me == 0)
+    error->warning(FLERR, ("fix mbs_flow: interval " + std::to_string(interval) +
+                           " differs from the restart file's " + std::to_string(saved_interval))
+                              .c_str());
+}
+
+/* ----------------------------------------------------------------------
+   argument helpers: our own parsing, so that an error names the keyword
+   and the same code compiles in LAMMPS and LIGGGHTS
+------------------------------------------------------------------------- */
+
+double FixMbsFlow::parse_number(const char *keyword, const char *value)
+{
+  char *end = nullptr;
+  const double result = strtod(value, &end);
+  if (end == value || *end != '\0' || !std::isfinite(result))
+    fail(std::string("fix mbs_flow ") + keyword + ": expected a number, got '" + value + "'");
+  return result;
+}
+
+int FixMbsFlow::parse_int(const char *keyword, const char *value)
+{
+  char *end = nullptr;
+  const long result = strtol(value, &end, 10);
+  if (end == value || *end != '\0' || result > 2147483647L || result < -2147483647L)
+    fail(std::string("fix mbs_flow ") + keyword + ": expected an integer, got '" + value + "'");
+  return static_cast<int>(result);
+}
+
+void FixMbsFlow::check_positive(const char *keyword, double value, bool allow_zero)
+{
+  if (value < 0.0 || (!allow_zero && value == 0.0))
+    fail(std::string("fix mbs_flow ") + keyword + " must be " + (allow_zero ? ">= 0" : "> 0") +
+         ", got " + num(value));
+}
+
+void FixMbsFlow::fail(const std::string &message)
+{
+  error->all(FLERR, message.c_str());
+#ifdef MBS_LIGGGHTS
+  std::abort();    // not reached: LIGGGHTS's Error::all exits but is not declared noreturn
+#endif
+}

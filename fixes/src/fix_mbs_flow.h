@@ -1,0 +1,88 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   fix mbs_flow: fluid forcing of the movable-bed simulator
+   (Gotoh, Harada & Sakai 2000). Documentation: fixes/README.md.
+
+   One source pair (this header and fix_mbs_flow.cpp) builds three ways:
+   as a LAMMPS plugin (fixes/plugin), in-tree in LAMMPS src/GRANULAR/, and
+   in-tree in LIGGGHTS 3.8 src/ (detected through version_liggghts.h).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(mbs_flow,FixMbsFlow)
+// clang-format on
+#else
+
+#ifndef LMP_FIX_MBS_FLOW_H
+#define LMP_FIX_MBS_FLOW_H
+
+#include "fix.h"
+
+#include <cstdint>
+#include <string>
+
+#if defined(__has_include)
+#if __has_include("version_liggghts.h")
+#define MBS_LIGGGHTS 1
+#endif
+#endif
+
+#ifdef MBS_LIGGGHTS
+#define MBS_OVERRIDE
+#else
+#define MBS_OVERRIDE override
+#endif
+
+namespace LAMMPS_NS {
+
+class FixMbsFlow : public Fix {
+ public:
+  FixMbsFlow(class LAMMPS *, int, char **);
+  ~FixMbsFlow() MBS_OVERRIDE;
+  int setmask() MBS_OVERRIDE;
+  void init() MBS_OVERRIDE;
+  void setup(int) MBS_OVERRIDE;
+  void post_force(int) MBS_OVERRIDE;
+  double compute_vector(int) MBS_OVERRIDE;
+  double memory_usage() MBS_OVERRIDE;
+  void write_restart(FILE *) MBS_OVERRIDE;
+  void restart(char *) MBS_OVERRIDE;
+
+  enum Shelter { SHELTER_NONE, SHELTER_BELOW, SHELTER_EXPOSED };
+
+ private:
+  // flow and material parameters (SI units); defaults are the paper's
+  double ustar_const;       // shear velocity u* when given as a number
+  std::string ustar_var;    // name of an equal-style variable for u*, else empty
+  int ustar_ivar;
+  double rho, s, cd, cm, kappa, ar, depth, g;
+  int turbulence;           // 1 = Monte-Carlo fluctuations on
+  int interval;             // steps a turbulence draw is held
+  uint64_t seed;
+  int seed_given;           // 1 if the deck named the seed (wins over a restart file's)
+  double band;              // thickness of the surface band below y_top
+  int band_given;
+  int shelter;
+
+  int vertical;             // index of the vertical axis: 1 in 2-D, 2 in 3-D
+
+  // bed state of the current step (global vector output)
+  double bed_level, roughness, top_level, ustar_now, n_surface;
+
+  double **flow;            // per-atom output: u_fluid, v_fluid, drag_u, drag_v
+  int nmax;
+  int mass_checked;         // the added-mass warning is given once
+
+  double parse_number(const char *keyword, const char *value);
+  int parse_int(const char *keyword, const char *value);
+  void check_positive(const char *keyword, double value, bool allow_zero);
+  [[noreturn]] void fail(const std::string &message);
+  double current_ustar();
+  void detect_bed();
+  void check_added_mass();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

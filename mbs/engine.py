@@ -1,0 +1,78 @@
+"""Where the simulation engine is: the LAMMPS wheel, its MPICH mpirun, the fix plugin.
+
+One place answers "which lmp, which mpirun, which plugin" for the CLI, the deck renderer and
+the tests, so they can never disagree.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from pathlib import Path
+
+PLUGIN_NAME = "mbsflowplugin.so"   # ends in plugin.so: LAMMPS auto-loads it from LAMMPS_PLUGIN_PATH
+FIX_STYLE = "mbs_flow"
+
+
+def venv_bin() -> Path:
+    """The bin/ of the Python environment running us (the venv's mpirun lives there)."""
+    return Path(sys.prefix) / "bin"
+
+
+def plugin_dir() -> Path:
+    return Path(__file__).resolve().parent / "lib"
+
+
+def plugin_path() -> Path:
+    """Absolute path of the installed fix plugin; a clear error if the build did not install it."""
+    path = plugin_dir() / PLUGIN_NAME
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"fix plugin not found at {path}: reinstall the package (make install) so CMake builds it")
+    return path
+
+
+def lmp_path() -> Path:
+    return venv_bin() / "lmp"
+
+
+def mpirun_path() -> Path:
+    """The wheel's MPICH mpirun, by path: Debian's Open MPI mpirun on PATH cannot start it."""
+    return venv_bin() / "mpirun"
+
+
+def run_env(base: dict | None = None) -> dict:
+    """Environment for an lmp subprocess: finds MPICH's libmpi and auto-loads the plugin."""
+    env = dict(os.environ if base is None else base)
+    lib = str(Path(sys.prefix) / "lib")
+    env["LD_LIBRARY_PATH"] = os.pathsep.join(p for p in (lib, env.get("LD_LIBRARY_PATH")) if p)
+    env["LAMMPS_PLUGIN_PATH"] = str(plugin_dir())
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+@functools.lru_cache(maxsize=1)
+def lammps_version() -> str:
+    """Version string of the LAMMPS library that runs our decks (e.g. '22 Jul 2025 - Update 4')."""
+    from mpi4py import MPI  # noqa: F401  (must precede lammps: MPICH symbols)
+    from lammps import lammps
+    lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        return str(lmp.extract_global("lammps_version") or lmp.version())
+    finally:
+        lmp.close()
+
+
+def info() -> dict:
+    """What `mbs info --json` prints."""
+    from . import __version__
+    return {
+        "mbs_version": __version__,
+        "lammps_version": lammps_version(),
+        "lmp": str(lmp_path()),
+        "mpirun": str(mpirun_path()),
+        "plugin": str(plugin_path()),
+        "fix_style": FIX_STYLE,
+        "python": sys.executable,
+    }

@@ -1,0 +1,100 @@
+"""Physical constants of the movable-bed model and the closed-form relations built on them.
+
+Every number the project uses for the physics lives here, with its source. The C++ fix
+(`fixes/src/fix_mbs_flow.cpp`) carries the same defaults for its keywords; the decks pass them
+explicitly from this module, so a rendered deck never depends on the fix's defaults.
+
+Sources:
+  [G2000] Gotoh, Harada & Sakai (2000), Movable-bed simulator for fractional transport of
+          graded sediment, Annual J. Hydraulic Eng. JSCE. English restatement in
+          shared/docs/model.md (sections in brackets below).
+  [N1977] Nezu (1977), turbulence intensities in open-channel flow (universal functions).
+"""
+
+from __future__ import annotations
+
+import math
+
+# --- fluid and grain material [G2000, model.md s2] ---
+RHO_WATER = 1000.0          # kg/m^3, water density
+SPECIFIC_GRAVITY = 2.65     # s = sigma/rho, quartz sand
+ADDED_MASS_COEFF = 0.5      # C_M, sphere
+DRAG_COEFF = 0.4            # C_D, quadratic drag
+GRAVITY = 9.81              # m/s^2
+A2 = math.pi / 4.0          # projected-area factor of a sphere (area = A2 d^2)
+A3 = math.pi / 6.0          # volume factor of a sphere (volume = A3 d^3)
+
+# --- mean flow: rough-wall log law [G2000, model.md s5] ---
+KARMAN = 0.4                # kappa
+LOG_LAW_AR = 8.5            # A_r, rough-wall constant
+
+# --- turbulence: Nezu's universal functions [N1977, model.md s5] ---
+NEZU_U_RMS = 2.30           # u'_rms / u* = 2.30 exp(-z/h)
+NEZU_V_RMS = 1.27           # v'_rms / u* = 1.27 exp(-z/h)
+FLOW_DEPTH = 0.20           # m, h assumed by the paper
+TURBULENCE_FREQUENCY = 50.0  # Hz, dominant fluctuation: draws held 0.02 s [model.md s5]
+
+# --- contacts [G2000, model.md s3-4] ---
+FRICTION_COEFF = 0.577      # mu, Coulomb sliding (tan 30 deg)
+POISSON_RATIO = 0.3         # nu, sets k_s = k_n / (2 (1 + nu))
+DAMPING_ALPHA_CN = 1.3      # alpha_cn, tuned by the paper on uniform sediment
+PERIOD_STEPS = 20           # contact period T = 20 dt (eq. 8)
+
+# --- reference values for comparisons [model.md s8] ---
+TAU_STAR_CM = 0.05          # critical Shields number of the mean diameter (Ashida-Michiue)
+
+
+def inertial_density(s: float = SPECIFIC_GRAVITY, c_m: float = ADDED_MASS_COEFF,
+                     rho: float = RHO_WATER) -> float:
+    """Particle density that makes LAMMPS's rmass the paper's inertial mass rho (s + C_M)."""
+    return rho * (s + c_m)
+
+
+def inertial_mass(d: float, s: float = SPECIFIC_GRAVITY, c_m: float = ADDED_MASS_COEFF,
+                  rho: float = RHO_WATER) -> float:
+    """Inertial mass of a grain of diameter d, added mass included: rho (s + C_M) A3 d^3."""
+    return inertial_density(s, c_m, rho) * A3 * d ** 3
+
+
+def submerged_weight(d: float, s: float = SPECIFIC_GRAVITY, rho: float = RHO_WATER,
+                     g: float = GRAVITY) -> float:
+    """Submerged weight rho (s - 1) A3 d^3 g, in N."""
+    return rho * (s - 1.0) * A3 * d ** 3 * g
+
+
+def settling_velocity(d: float, s: float = SPECIFIC_GRAVITY, cd: float = DRAG_COEFF,
+                      g: float = GRAVITY) -> float:
+    """Terminal settling velocity in still water with quadratic drag [model.md s2].
+
+    Balance of submerged weight and 0.5 rho C_D w^2 A2 d^2:
+    w_s = sqrt(2 (s - 1) g d A3 / (A2 C_D)).
+    """
+    return math.sqrt(2.0 * (s - 1.0) * g * d * A3 / (A2 * cd))
+
+
+def log_law_velocity(z: float, ustar: float, ks: float, kappa: float = KARMAN,
+                     ar: float = LOG_LAW_AR) -> float:
+    """Mean streamwise velocity at height z above the bed level; 0 where the law is not positive."""
+    if z <= 0.0 or ks <= 0.0:
+        return 0.0
+    u = ustar * (math.log(z / ks) / kappa + ar)
+    return max(u, 0.0)
+
+
+def shields_number(ustar: float, d: float, s: float = SPECIFIC_GRAVITY,
+                   g: float = GRAVITY) -> float:
+    """tau* = u*^2 / ((s - 1) g d)."""
+    return ustar ** 2 / ((s - 1.0) * g * d)
+
+
+def shear_velocity(tau_star: float, d: float, s: float = SPECIFIC_GRAVITY,
+                   g: float = GRAVITY) -> float:
+    """u* = sqrt(tau* (s - 1) g d), the inverse of shields_number."""
+    if tau_star < 0.0:
+        raise ValueError(f"tau* must be >= 0, got {tau_star}")
+    return math.sqrt(tau_star * (s - 1.0) * g * d)
+
+
+def turbulence_interval(dt: float, frequency: float = TURBULENCE_FREQUENCY) -> int:
+    """Steps between fresh turbulence draws so that a draw is held 1/frequency seconds."""
+    return max(1, int(round(1.0 / (frequency * dt))))
