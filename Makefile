@@ -34,7 +34,7 @@ demo: $(STAMP)
 	$(VENV)/bin/mbs demo -o $(DEMO_DIR)
 
 test: $(STAMP)
-	$(PY) -m pytest -ra tests
+	$(VENV)/bin/pytest -ra tests
 
 bench: $(STAMP)
 	$(PY) bench/run.py
