@@ -1,0 +1,84 @@
+"""Bed-level detection on constructed arrangements with a known answer (model.md s5): y_top is
+the highest centre, the surface grains are those within `band` below it, y_b is their mean
+centre height and k_s their mean diameter."""
+
+import numpy as np
+import pytest
+
+from decks import grain, header, no_contacts, thermo_fix_vector
+from lammps_output import read_thermo
+
+# (x, height, diameter): a buried layer, a rough surface, one grain just outside the band
+GRAINS = [
+    (0.005, 0.010, 4.0e-3), (0.015, 0.010, 4.0e-3), (0.025, 0.010, 4.0e-3),   # buried
+    (0.005, 0.0150, 2.0e-3), (0.015, 0.0165, 3.0e-3), (0.025, 0.0170, 1.0e-3),  # surface
+    (0.035, 0.0185, 4.0e-3),                                                      # top
+    (0.045, 0.0144, 1.0e-3),                                                      # 4.1 mm below top
+]
+
+
+def expected_bed(grains, band):
+    heights = np.array([g[1] for g in grains])
+    diameters = np.array([g[2] for g in grains])
+    top = heights.max()
+    surface = heights >= top - band
+    return heights[surface].mean(), diameters[surface].mean(), top, surface.sum()
+
+
+def arrangement_deck(band_keyword: str, dimension: int = 2) -> str:
+    deck = header(dimension=dimension, box=(0.0, 0.05, 0.0, 0.05) if dimension == 2 else
+                  (0.0, 0.05, -0.01, 0.01), zbox=(-0.001, 0.001) if dimension == 2 else (0.0, 0.05))
+    for x, h, d in GRAINS:
+        deck += grain(x, h, d) if dimension == 2 else grain(x, 0.0, d, z=h)
+    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 {band_keyword}
+{thermo_fix_vector(1)}run 0
+"""
+
+
+@pytest.mark.parametrize("band_keyword, band", [("", 4.0e-3), ("band 2.5e-3", 2.5e-3),
+                                                ("band 0.02", 0.02)])
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_bed_level_of_constructed_arrangement(lammps, tmp_path, band_keyword, band, dimension):
+    lammps(arrangement_deck(band_keyword, dimension))
+    row = read_thermo(tmp_path / "run" / "log.lammps")[0]
+    y_b, k_s, top, n_surface = expected_bed(GRAINS, band)
+    assert row["f_flow[1]"] == pytest.approx(y_b, rel=1e-12)
+    assert row["f_flow[2]"] == pytest.approx(k_s, rel=1e-12)
+    assert row["f_flow[3]"] == pytest.approx(top, rel=1e-12)
+    assert row["f_flow[5]"] == n_surface
+    # the default band (the largest diameter, 4 mm) leaves out the grain 4.1 mm below the top
+    if not band_keyword:
+        assert n_surface == 4
+
+
+def test_ustar_from_equal_style_variable_is_evaluated_every_step(lammps, tmp_path):
+    deck = header() + grain(0.01, 0.01, 1.0e-3) + grain(0.02, 0.01, 1.0e-3) + no_contacts()
+    deck += """variable ramp equal 0.01+2.0*time
+fix flow all mbs_flow ustar v_ramp turbulence no
+timestep 1.0e-3
+thermo_style custom step time f_flow[4]
+thermo_modify format float %.17g
+thermo 1
+run 5
+"""
+    lammps(deck)
+    for row in read_thermo(tmp_path / "run" / "log.lammps"):
+        assert row["f_flow[4]"] == pytest.approx(0.01 + 2.0 * row["Time"], rel=1e-12)
+
+
+def test_per_atom_drag_reduces_to_the_total_fluid_force(lammps, tmp_path):
+    # grains at rest above the bed level get a streamwise force equal to their drag
+    deck = header(box=(0.0, 0.05, 0.0, 0.1))
+    for k in range(10):
+        deck += grain(0.0025 + 0.005 * k, 0.010 + 0.0004 * k, 2.0e-3)
+    deck += no_contacts() + """fix flow all mbs_flow ustar 0.05 turbulence no band 0.002
+compute drag all reduce sum f_flow[3]
+compute force all reduce sum fx
+thermo_style custom step c_drag c_force
+thermo_modify format float %.17g
+run 0
+"""
+    lammps(deck)
+    row = read_thermo(tmp_path / "run" / "log.lammps")[0]
+    assert row["c_drag"] > 0.0
+    assert row["c_drag"] == pytest.approx(row["c_force"], rel=1e-12)
