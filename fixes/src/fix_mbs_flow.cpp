@@ -96,7 +96,7 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
     seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED), vertical(1),
     bed_level(0.0), roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0),
-    flow(nullptr), nmax(0), mass_checked(0)
+    flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
 {
   if (narg < 5 || strcmp(arg[3], "ustar") != 0)
     fail("Illegal fix mbs_flow command: expected 'fix ID group mbs_flow ustar U [keyword value ...]'");
@@ -183,10 +183,30 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
 
   // per-atom output exists from the start, zero until the first force call
-  nmax = atom->nmax;
-  memory->create(flow, nmax > 0 ? nmax : 1, 4, "mbs_flow:flow");
-  array_atom = flow;
+  grow_per_atom();
   for (int i = 0; i < atom->nlocal; i++) flow[i][0] = flow[i][1] = flow[i][2] = flow[i][3] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   per-atom arrays follow atom->nmax; they are recomputed every step, so
+   they need no migration with their atoms (the draw cache checks IDs)
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::grow_per_atom()
+{
+  const int want = atom->nmax > 0 ? atom->nmax : 1;
+  if (want <= nmax) return;
+  memory->destroy(flow);
+  memory->destroy(xi);
+  memory->destroy(xi_key);
+  memory->destroy(xi_window);
+  nmax = want;
+  memory->create(flow, nmax, 4, "mbs_flow:flow");
+  memory->create(xi, nmax, 2, "mbs_flow:xi");
+  memory->create(xi_key, nmax, "mbs_flow:xi_key");
+  memory->create(xi_window, nmax, "mbs_flow:xi_window");
+  for (int i = 0; i < nmax; i++) xi_key[i] = -1;
+  array_atom = flow;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -194,6 +214,9 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
 FixMbsFlow::~FixMbsFlow()
 {
   memory->destroy(flow);
+  memory->destroy(xi);
+  memory->destroy(xi_key);
+  memory->destroy(xi_window);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -215,7 +238,12 @@ void FixMbsFlow::init()
     fail(std::string("fix mbs_flow group '") + group->names[igroup] + "' has no atoms");
 
   if (!ustar_var.empty()) {
+#ifdef MBS_LIGGGHTS
+    // LIGGGHTS's Variable::find takes a char * (it only reads it)
+    ustar_ivar = input->variable->find(const_cast<char *>(ustar_var.c_str()));
+#else
     ustar_ivar = input->variable->find(ustar_var.c_str());
+#endif
     if (ustar_ivar < 0) fail("fix mbs_flow ustar: variable '" + ustar_var + "' does not exist");
     if (!input->variable->equalstyle(ustar_ivar))
       fail("fix mbs_flow ustar: variable '" + ustar_var + "' is not an equal-style variable");
@@ -314,14 +342,25 @@ void FixMbsFlow::detect_bed()
 
 /* ---------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   the draw of atom i in this window, computed once per window: atoms keep
+   their local index between reneighborings, and a moved atom fails the key
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::draw_normals(int i, int64_t window)
+{
+  const int64_t id = static_cast<int64_t>(atom->tag[i]);
+  if (xi_key[i] == id && xi_window[i] == window) return;
+  gaussian_pair(seed, static_cast<uint64_t>(id), static_cast<uint64_t>(window), xi[i][0], xi[i][1]);
+  xi_key[i] = id;
+  xi_window[i] = window;
+}
+
+/* ---------------------------------------------------------------------- */
+
 void FixMbsFlow::post_force(int /*vflag*/)
 {
-  if (atom->nmax > nmax) {
-    memory->destroy(flow);
-    nmax = atom->nmax;
-    memory->create(flow, nmax, 4, "mbs_flow:flow");
-    array_atom = flow;
-  }
+  grow_per_atom();
 
   ustar_now = current_ustar();
   detect_bed();
@@ -339,7 +378,7 @@ void FixMbsFlow::post_force(int /*vflag*/)
   const double z0 = ks * exp(-kappa * ar);    // where the log law reaches zero
   const double weight_coeff = rho * (s - 1.0) * A3 * g;
   const double drag_coeff = 0.5 * rho * cd * A2;
-  const uint64_t draw = static_cast<uint64_t>(update->ntimestep / interval);
+  const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -351,15 +390,15 @@ void FixMbsFlow::post_force(int /*vflag*/)
     if (shelter == SHELTER_BELOW) exposure = (z + 0.5 * d > 0.0) ? 1.0 : 0.0;
     else if (shelter == SHELTER_EXPOSED) exposure = fmin(1.0, fmax(0.0, (z + 0.5 * d) / d));
 
+    // sheltered grains (most of a bed) skip the transcendental functions
     double u_fluid = 0.0, v_fluid = 0.0;
     if (exposure > 0.0) {
       if (z > z0 && ks > 0.0) u_fluid = ustar_now * (log(z / ks) / kappa + ar);
       if (turbulence && ustar_now > 0.0) {
-        double xi_u, xi_v;
-        gaussian_pair(seed, static_cast<uint64_t>(atom->tag[i]), draw, xi_u, xi_v);
-        const double decay = exp(-fmax(z, 0.0) / depth);    // Nezu's profile, z >= 0
-        u_fluid += NEZU_U * ustar_now * decay * xi_u;
-        v_fluid = NEZU_V * ustar_now * decay * xi_v;
+        draw_normals(i, window);
+        const double decay = (z > 0.0) ? exp(-z / depth) : 1.0;    // Nezu's profile, z >= 0
+        u_fluid += NEZU_U * ustar_now * decay * xi[i][0];
+        v_fluid = NEZU_V * ustar_now * decay * xi[i][1];
       }
       u_fluid *= exposure;
       v_fluid *= exposure;
@@ -398,7 +437,7 @@ double FixMbsFlow::compute_vector(int n)
 
 double FixMbsFlow::memory_usage()
 {
-  return 4.0 * nmax * sizeof(double);
+  return nmax * (6.0 * sizeof(double) + 2.0 * sizeof(int64_t));
 }
 
 /* ----------------------------------------------------------------------

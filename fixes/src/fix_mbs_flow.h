@@ -70,6 +70,9 @@ class FixMbsFlow : public Fix {
   double bed_level, roughness, top_level, ustar_now, n_surface;
 
   double **flow;            // per-atom output: u_fluid, v_fluid, drag_u, drag_v
+  double **xi;              // per-atom cache of the current draw (two standard normals) ...
+  int64_t *xi_key;          // ... valid while xi_key[i] == atom ID and xi_window[i] == window
+  int64_t *xi_window;
   int nmax;
   int mass_checked;         // the added-mass warning is given once
 
@@ -80,6 +83,8 @@ class FixMbsFlow : public Fix {
   double current_ustar();
   void detect_bed();
   void check_added_mass();
+  void grow_per_atom();
+  void draw_normals(int i, int64_t window);
 };
 
 }    // namespace LAMMPS_NS
