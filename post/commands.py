@@ -1,0 +1,54 @@
+"""Subcommands `mbs post RUN_DIR` and `mbs report SWEEP_DIR` (registered by mbs.cli)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _post(args: argparse.Namespace) -> int:
+    from .summary import SUMMARY_FILE, post_run
+    window = tuple(args.window) if args.window else None
+    data = post_run(Path(args.run_dir), reader=args.reader, window=window)
+    out = Path(args.run_dir) / SUMMARY_FILE
+    for text in data["messages"]:
+        print(f"mbs post: note: {text}", file=sys.stderr)
+    for item in data["missing"]:
+        print(f"mbs post: missing {item['quantity']}: {item['reason']}", file=sys.stderr)
+    if not data.get("ok", False):
+        print(f"mbs post: {args.run_dir}: could not analyse the run; see {out}", file=sys.stderr)
+        return 1
+    print(f"{'class':>5} {'d [mm]':>7} {'f0':>7} {'q* ':>11} {'+-':>9}")
+    for row in data["classes"]:
+        q, se = row.get("q_star"), row.get("q_star_se")
+        qs = f"{q:11.4g} {se:9.2g}" if q is not None else f"{'--':>11} {'':>9}"
+        print(f"{row['class']:>5} {row['d'] * 1e3:7.3f} {row['f0']:7.4f} {qs}")
+    print(f"wrote {out}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from .report import make_report
+    return make_report(Path(args.sweep_dir), reader=args.reader, redo=args.redo)
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("post", help="per-class transport, profiles, exchange layer of a run",
+                              description="Analyse RUN_DIR (run.json, dump.lammpstrj, log.lammps); "
+                                          "write summary.json and CSV tables there.")
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"),
+                   help="steady window in seconds (default: detected after spinup_time)")
+    p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="mdanalysis",
+                   help="dump reader (default: mdanalysis)")
+    p.set_defaults(func=_post)
+
+    p = subparsers.add_parser("report", help="figures and a markdown report of a sweep",
+                              description="Post-process every run under SWEEP_DIR (each subdir "
+                                          "with run.json), then write SWEEP_DIR/report/ figures "
+                                          "(PNG, PDF) and report.md.")
+    p.add_argument("sweep_dir", metavar="SWEEP_DIR")
+    p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="mdanalysis")
+    p.add_argument("--redo", action="store_true", help="re-run `post` even if summary.json is current")
+    p.set_defaults(func=_report)

@@ -1,0 +1,30 @@
+"""Analysis choices of the post-processing (not physics: the physics lives in mbs.physics).
+
+Each number here is a definition the results depend on; docs/post.md states them.
+"""
+
+from __future__ import annotations
+
+# --- profiles (model.md s7, Fig. 5) ---
+PROFILE_BIN_WIDTH_DM = 0.5      # bin height in units of d_m
+PROFILE_TOP_DM = 10.0           # profiles reach this far above the initial bed level (units of d_m)
+
+# --- exchange layer (model.md s7, Fig. 6) ---
+# The grain velocity "dies out" where the area-weighted mean streamwise grain velocity falls
+# below this fraction of sqrt((s-1) g d_m). A cut-off fixed in units of the mixture's grain
+# velocity scale (not of u*) keeps the definition the same at every tau* of a sweep.
+EXCHANGE_CUTOFF_FRACTION = 0.01
+
+# --- steady window and its statistics ---
+MIN_WINDOW_FRAMES = 16          # fewer frames in the steady window: no mean is reported
+MIN_BLOCKS = 8                  # block averaging uses levels with at least this many blocks
+MSER_BATCH = 5                  # MSER-5: the truncation rule works on means of 5 frames
+STEADY_RELATIVE_DRIFT = 0.25    # halves of the window may differ by this fraction of the mean ...
+STEADY_DRIFT_SIGMAS = 3.0       # ... or by this many combined standard errors
+
+# --- thresholds (model.md s7, Fig. 3) ---
+REFERENCE_W_STAR = 0.002        # Parker / Wilcock reference transport rate W*_i = q*_i / tau*_i^1.5
+MIN_FIT_POINTS = 3              # transport-law fit needs this many runs with q* > 0
+
+# --- class assignment ---
+DIAMETER_TOLERANCE = 0.02       # a grain belongs to a class if |d/d_i - 1| < this

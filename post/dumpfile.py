@@ -1,0 +1,133 @@
+"""Plain numpy reader of LAMMPS text dumps, and the layout scan both readers share.
+
+The MDAnalysis reader (reader.py) is the one the analyses use by default; this parser is the
+fallback and the benchmark's reference. Both give the same GrainFrame.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+
+from .frame import GrainFrame
+
+HEADER_LINES = 9            # TIMESTEP, step, NUMBER OF ATOMS, n, BOX BOUNDS, 3 bounds, ATOMS
+REQUIRED_COLUMNS = ("id", "type", "radius", "x", "y", "vx", "vy")
+
+
+class DumpError(ValueError):
+    """The dump is missing, empty, malformed or changes its atom count."""
+
+
+@dataclass(frozen=True)
+class DumpLayout:
+    """What a scan of the file says before any frame is parsed."""
+    path: Path
+    n_atoms: int
+    columns: tuple[str, ...]
+    n_frames: int               # complete frames
+    truncated: bool             # the file ends inside a frame (that frame is not used)
+
+    @property
+    def lines_per_frame(self) -> int:
+        return self.n_atoms + HEADER_LINES
+
+
+def _count_lines(path: Path) -> tuple[int, bool]:
+    """Number of newline characters and whether the file ends with one."""
+    count, last = 0, b"\n"
+    with open(path, "rb") as f:
+        while chunk := f.read(1 << 22):
+            count += chunk.count(b"\n")
+            last = chunk[-1:]
+    return count, last == b"\n"
+
+
+def scan_dump(path: str | os.PathLike) -> DumpLayout:
+    """Check the header of the first frame and count complete frames; raise DumpError if unusable."""
+    path = Path(path)
+    if not path.is_file():
+        raise DumpError(f"dump file not found: {path}")
+    with open(path, "rb") as f:
+        head = [f.readline() for _ in range(HEADER_LINES)]
+    if not head[0].startswith(b"ITEM: TIMESTEP"):
+        raise DumpError(f"{path}: not a LAMMPS text dump (first line {head[0][:40]!r})")
+    try:
+        n_atoms = int(head[3])
+    except ValueError:
+        raise DumpError(f"{path}: truncated or malformed header of the first frame") from None
+    if not head[8].startswith(b"ITEM: ATOMS"):
+        raise DumpError(f"{path}: truncated or malformed header of the first frame")
+    columns = tuple(head[8].decode().split()[2:])
+    missing = [c for c in REQUIRED_COLUMNS if c not in columns]
+    if missing:
+        raise DumpError(f"{path}: dump lacks the columns {missing}; it has {list(columns)}")
+    n_lines, ends_with_newline = _count_lines(path)
+    per_frame = n_atoms + HEADER_LINES
+    n_frames = n_lines // per_frame
+    truncated = (n_lines % per_frame != 0) or not ends_with_newline
+    if n_frames == 0:
+        raise DumpError(f"{path}: no complete frame (file ends inside the first frame)")
+    return DumpLayout(path, n_atoms, columns, n_frames, truncated)
+
+
+def parse_box(lines: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) of an orthogonal box from the three BOX BOUNDS lines."""
+    bounds = np.array([line.split()[:2] for line in lines], dtype=float)
+    return bounds[:, 0], bounds[:, 1]
+
+
+def _frame_from_table(step: int, lo: np.ndarray, hi: np.ndarray, columns: tuple[str, ...],
+                      table: np.ndarray) -> GrainFrame:
+    col = {name: table[:, i] for i, name in enumerate(columns)}
+    ids = col["id"].astype(np.int64)
+    if np.any(np.diff(ids) < 0):          # the contract says sorted; sort anyway if not
+        order = np.argsort(ids, kind="stable")
+        col = {k: v[order] for k, v in col.items()}
+        ids = ids[order]
+    zeros = np.zeros_like(col["x"])
+    return GrainFrame(step=step, box_lo=lo, box_hi=hi, ids=ids,
+                      types=col["type"].astype(np.int64), diameter=2.0 * col["radius"],
+                      x=col["x"], y=col["y"], vx=col["vx"], vy=col["vy"],
+                      u_fluid=col.get("u_fluid", zeros), v_fluid=col.get("v_fluid", zeros),
+                      drag_u=col.get("drag_u", zeros), drag_v=col.get("drag_v", zeros))
+
+
+def iter_numpy_frames(layout: DumpLayout, start: int = 0, stop: int | None = None,
+                      step: int = 1) -> Iterator[tuple[int, GrainFrame]]:
+    """Yield (frame index, GrainFrame) for the selected complete frames, one frame in memory."""
+    stop = layout.n_frames if stop is None else min(stop, layout.n_frames)
+    n, ncol = layout.n_atoms, len(layout.columns)
+    with open(layout.path, "rb") as f:
+        for index in range(stop):
+            head = [f.readline() for _ in range(HEADER_LINES)]
+            if not head[0].startswith(b"ITEM: TIMESTEP"):
+                raise DumpError(f"{layout.path}: frame {index} does not start with ITEM: TIMESTEP")
+            if int(head[3]) != n:
+                raise DumpError(f"{layout.path}: atom count changes from {n} to {int(head[3])} "
+                                f"at frame {index}; a dump must keep a constant atom count")
+            wanted = index >= start and (index - start) % step == 0
+            if not wanted:
+                for _ in range(n):
+                    f.readline()
+                continue
+            block = b"".join([f.readline() for _ in range(n)])
+            values = np.array(block.split(), dtype=float)
+            if values.size != n * ncol:
+                raise DumpError(f"{layout.path}: frame {index} has a malformed atom table")
+            lo, hi = parse_box(head[5:8])
+            yield index, _frame_from_table(int(head[1]), lo, hi, layout.columns,
+                                           values.reshape(n, ncol))
+
+
+def read_frame_header(layout: DumpLayout, offset: int) -> tuple[int, np.ndarray, np.ndarray]:
+    """(step, box lo, box hi) of the frame starting at byte offset."""
+    with open(layout.path, "rb") as f:
+        f.seek(offset)
+        head = [f.readline() for _ in range(HEADER_LINES)]
+    lo, hi = parse_box(head[5:8])
+    return int(head[1]), lo, hi

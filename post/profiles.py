@@ -1,0 +1,99 @@
+"""Per-class vertical profiles of streamwise grain velocity and of concentration (model.md s7).
+
+Heights z = (y - y_b0) / d_m, y_b0 the initial mean bed level. Bins of PROFILE_BIN_WIDTH_DM with
+edges on multiples of the width (so z = 0 is an edge). Each disc is split between the bins it
+overlaps by its exact area in each horizontal strip, so a large grain counts in every bin it
+crosses:
+  concentration c_i(z)  = time mean of (area of class-i discs in the bin) / (L * bin height)
+  velocity      u_i(z)  = sum over frames and class-i discs of (area in bin * u_p)
+                          / sum of (area in bin)     (area-weighted mean, m/s)
+Accumulators have a fixed size: memory does not grow with the number of frames.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import defaults
+from .base import FrameAnalysis
+from .frame import GrainFrame
+from .runinfo import RunInfo, assign_classes
+
+
+def disc_area_below(h: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Area of a disc of radius r below the line at height h above its centre."""
+    t = np.clip(h / r, -1.0, 1.0)
+    return r ** 2 * (t * np.sqrt(1.0 - t ** 2) + np.arcsin(t) + 0.5 * np.pi)
+
+
+class ClassProfiles(FrameAnalysis):
+    """results.z_edges, results.z (bin centres, units of d_m), results.velocity (n_classes,
+    n_bins) in m/s (NaN where a bin held no class-i area), results.concentration (n_classes,
+    n_bins), results.area_weight (n_classes, n_bins) total area-frames behind each velocity,
+    results.velocity_all (n_bins) the all-class area-weighted mean."""
+
+    def __init__(self, run: RunInfo, y_b0: float, window=None, z_bottom: float | None = None,
+                 z_top: float = defaults.PROFILE_TOP_DM,
+                 bin_width: float = defaults.PROFILE_BIN_WIDTH_DM):
+        super().__init__(window)
+        self.run, self.y_b0 = run, float(y_b0)
+        self.z_bottom, self.z_top, self.bin_width = z_bottom, z_top, bin_width
+
+    def _prepare(self):
+        self._class_of = None
+        self._edges = None
+        self._frames = 0
+
+    def _setup(self, frame: GrainFrame):
+        self._class_of = assign_classes(frame.diameter, self.run.classes)
+        w = self.bin_width
+        bottom = self.z_bottom
+        if bottom is None:   # down to the lowest grain bottom of the first frame
+            bottom = (float(np.min(frame.y - 0.5 * frame.diameter)) - self.y_b0) / self.run.d_m
+        lo = math.floor(bottom / w - 1e-9) * w
+        hi = math.ceil(self.z_top / w - 1e-9) * w
+        self._edges = np.arange(round((hi - lo) / w) + 1) * w + lo
+        n_classes, n_bins = len(self.run.classes), len(self._edges) - 1
+        self._area = np.zeros((n_classes, n_bins))
+        self._area_u = np.zeros((n_classes, n_bins))
+        self._area_per_length = np.zeros((n_classes, n_bins))
+
+    def _single_frame(self, frame: GrainFrame):
+        if self._edges is None:
+            self._setup(frame)
+        edges_y = self.y_b0 + self._edges * self.run.d_m          # m
+        r = 0.5 * frame.diameter
+        # the overlap of each disc with each bin is a difference of areas below the edges;
+        # only discs near a bin contribute, but the dense form is small (grains x bins)
+        below = disc_area_below(edges_y[None, :] - frame.y[:, None], r[:, None])
+        overlap = np.diff(below, axis=1)                            # (grains, bins), m^2
+        n_classes = len(self.run.classes)
+        for i in range(n_classes):
+            mine = self._class_of == i
+            if not mine.any():
+                continue
+            a = overlap[mine]
+            self._area[i] += a.sum(axis=0)
+            self._area_u[i] += frame.vx[mine] @ a
+            self._area_per_length[i] += a.sum(axis=0) / frame.length
+        self._frames += 1
+
+    def _conclude(self):
+        r = self.results
+        r.n_frames = self._frames
+        if self._edges is None:
+            r.z_edges = r.z = np.zeros(0)
+            r.velocity = r.concentration = r.area_weight = np.zeros((len(self.run.classes), 0))
+            r.velocity_all = np.zeros(0)
+            return
+        dz = self.bin_width * self.run.d_m
+        r.z_edges = self._edges
+        r.z = 0.5 * (self._edges[1:] + self._edges[:-1])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r.velocity = np.where(self._area > 0, self._area_u / self._area, np.nan)
+            total = self._area.sum(axis=0)
+            r.velocity_all = np.where(total > 0, self._area_u.sum(axis=0) / total, np.nan)
+        r.concentration = self._area_per_length / (dz * self._frames)
+        r.area_weight = self._area

@@ -1,0 +1,215 @@
+"""`mbs post RUN_DIR`: all per-run measures in one pass over the dump (a second pass over the
+steady window only if the profiles' a-priori window was wrong), written as summary.json plus CSV
+tables. Anything that cannot be computed is null in summary.json with the reason in "missing"."""
+
+from __future__ import annotations
+
+import time as wallclock
+from pathlib import Path
+
+import numpy as np
+
+from . import defaults
+from .base import run_together
+from .dumpfile import DumpError
+from .exchange import exchange_layer_thickness
+from .logfile import LogError, read_thermo
+from .profiles import ClassProfiles
+from .reader import DumpSource
+from .runinfo import RunInfo, RunInfoError, assign_classes, load_run_info
+from .steady import block_average, find_steady_window
+from .surface import BedSurface, bed_surface
+from .tables import write_csv, write_json
+
+SUMMARY_FILE = "summary.json"
+
+
+class RunSummary:
+    """Collects the summary dict and the list of missing numbers with their reasons."""
+
+    def __init__(self, run_dir: Path):
+        self.data: dict = {"run_dir": str(run_dir), "ok": True, "missing": [], "messages": []}
+
+    def missing(self, quantity: str, reason: str) -> None:
+        self.data["missing"].append({"quantity": quantity, "reason": reason})
+
+    def message(self, text: str) -> None:
+        self.data["messages"].append(text)
+
+
+def _thermo_or_none(run: RunInfo, summary: RunSummary) -> dict | None:
+    try:
+        thermo = read_thermo(run.log_path)
+    except LogError as exc:
+        summary.missing("bed level and k_s from the log", str(exc))
+        return None
+    for col in ("y_b", "k_s"):
+        if col not in thermo:
+            summary.missing(f"{col} from the log", f"{run.log_path.name} has no thermo column {col}")
+    return thermo
+
+
+def post_run(run_dir: str | Path, reader: str = "mdanalysis",
+             window: tuple[float, float] | None = None, write: bool = True) -> dict:
+    """Analyse one run directory; return the summary dict (also written unless write=False)."""
+    run_dir = Path(run_dir)
+    summary = RunSummary(run_dir)
+    data = summary.data
+    started = wallclock.perf_counter()
+    try:
+        run = load_run_info(run_dir)
+    except RunInfoError as exc:
+        data["ok"] = False
+        summary.missing("everything", str(exc))
+        if write and run_dir.is_dir():
+            write_json(run_dir / SUMMARY_FILE, data)
+        return data
+    data.update(status=run.status, tau_star=run.tau_star, ustar=run.ustar, d_m=run.d_m,
+                seed=run.raw.get("seed"), reader=reader)
+    if run.status != "finished":
+        summary.message(f"run.json status is {run.status!r}"
+                        + (f" (error: {run.raw.get('error')})" if run.raw.get("error") else "")
+                        + "; the frames present are analysed")
+    class_rows = [{"class": c.index, "type": c.type, "d": c.d, "d_over_dm": c.d / run.d_m,
+                   "f0": c.f0, "n_run": c.n, "tau_star_i": run.tau_star_of(c.d)}
+                  for c in run.classes]
+    data["classes"] = class_rows
+    thermo = _thermo_or_none(run, summary)
+
+    try:
+        source = DumpSource(run.dump_path, run.dt, reader=reader)
+        first = source.frame(0)
+        class_of = assign_classes(first.diameter, run.classes)
+    except (DumpError, RunInfoError) as exc:
+        data["ok"] = False
+        summary.missing("transport rates, profiles, exchange layer, surface composition", str(exc))
+        print(f"mbs post: {exc}")
+        if write:
+            write_json(run_dir / SUMMARY_FILE, data)
+        return data
+    if source.truncated:
+        summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
+                        f"{source.n_frames} complete frames are used")
+    data["n_frames"] = source.n_frames
+    data["dump_truncated"] = source.truncated
+    data["length"] = first.length
+
+    # initial mean bed level: the log's first y_b, else the first frame by the same definition
+    d_max = max(c.d for c in run.classes)
+    if thermo is not None and "y_b" in thermo and np.isfinite(thermo["y_b"][0]):
+        y_b0, y_b0_source = float(thermo["y_b"][0]), "log.lammps first thermo row"
+    else:
+        y_b0 = bed_surface(first, class_of, len(run.classes), d_max)[1]
+        y_b0_source = "first dump frame"
+    data["bed"] = {"y_b0": y_b0, "y_b0_source": y_b0_source}
+
+    from .transport import ClassTransport
+    prior = window or (run.spinup_time, np.inf)
+    transport, surface = ClassTransport(run), BedSurface(run)
+    profiles = ClassProfiles(run, y_b0, window=prior)
+    run_together(source, [transport, surface, profiles])
+    tr = transport.results
+
+    steady = find_steady_window(tr.time, tr.q_total, run.spinup_time, window)
+    data["window"] = steady.as_dict()
+    in_prior = np.nonzero((tr.time >= prior[0] - 1e-9) & (tr.time <= prior[1] + 1e-9))[0]
+    prior_range = (in_prior[0], in_prior[-1] + 1) if len(in_prior) else (0, 0)
+    if steady.n_frames > 0 and prior_range != (steady.i_start, steady.i_end):
+        profiles = ClassProfiles(run, y_b0, window=(steady.t_start, steady.t_end))
+        run_together(source, [profiles], steady.i_start, steady.i_end)
+    if not steady.steady:
+        summary.message(f"no steady window: {steady.reason}")
+
+    i0, i1 = steady.i_start, steady.i_end
+    for i, row in enumerate(class_rows):
+        row["n_grains"] = int(tr.n_grains[i])
+        keys = ("q", "q_se", "q_star", "q_star_se", "n_blocks")
+        row.update({k: None for k in keys})
+        name = f"class {i + 1} (d = {row['d'] * 1e3:.3g} mm)"
+        if tr.n_grains[i] == 0:
+            summary.missing(f"q, q* of {name}", "no grains of this class in the dump")
+            continue
+        if not steady.steady:
+            summary.missing(f"q, q* of {name}", f"run never reached a steady window: {steady.reason}")
+            continue
+        est = block_average(tr.q[i0:i1, i])
+        row.update(q=est.mean, q_se=est.standard_error, n_blocks=est.n_blocks)
+        if run.classes[i].f0 > 0:
+            scale = run.classes[i].f0 * run.grain_velocity_scale(run.classes[i].d) * run.classes[i].d
+            row.update(q_star=est.mean / scale, q_star_se=est.standard_error / scale)
+        else:
+            summary.missing(f"q* of {name}", "f0 = 0 in run.json")
+    if steady.steady:
+        est = block_average(tr.q_total[i0:i1])
+        scale = run.grain_velocity_scale(run.d_m) * run.d_m
+        data["total"] = {"q": est.mean, "q_se": est.standard_error, "q_star": est.mean / scale,
+                         "q_star_se": est.standard_error / scale, "n_blocks": est.n_blocks}
+    else:
+        data["total"] = None
+        summary.missing("q, q* of the mixture", f"run never reached a steady window: {steady.reason}")
+
+    pr = profiles.results
+    cutoff = defaults.EXCHANGE_CUTOFF_FRACTION * run.grain_velocity_scale(run.d_m)
+    layer = exchange_layer_thickness(pr.z, pr.velocity_all, cutoff)
+    data["exchange_layer"] = {
+        "thickness_over_dm": layer.thickness_dm,
+        "thickness": None if layer.thickness_dm is None else layer.thickness_dm * run.d_m,
+        "cutoff_velocity": cutoff, "lower_bound": layer.lower_bound, "note": layer.reason,
+        "cutoff_definition": (f"mean grain velocity < {defaults.EXCHANGE_CUTOFF_FRACTION:g} "
+                              "sqrt((s-1) g d_m), scanning down from the initial bed level"),
+        "steady": steady.steady}
+    if layer.thickness_dm is None:
+        summary.missing("exchange-layer thickness", layer.reason)
+    if not steady.steady:
+        summary.message("profiles and exchange layer are averaged over a window that is not steady")
+    data["profiles"] = {"z_over_dm": pr.z, "bin_width_dm": defaults.PROFILE_BIN_WIDTH_DM,
+                        "n_frames": pr.n_frames,
+                        "velocity": pr.velocity, "concentration": pr.concentration,
+                        "velocity_all": pr.velocity_all}
+
+    sr = surface.results
+    win = slice(i0, i1) if i1 > i0 else slice(None)
+    data["surface"] = {"composition_initial": sr.composition[0],
+                       "composition_window_mean": sr.composition[win].mean(axis=0),
+                       "y_b_window_mean": float(sr.y_b[win].mean()),
+                       "k_s_window_mean": float(sr.k_s[win].mean())}
+    if thermo is not None and "y_b" in thermo:
+        data["bed"].update(y_b_final=float(thermo["y_b"][-1]),
+                           k_s_final=float(thermo["k_s"][-1]) if "k_s" in thermo else None)
+    data["elapsed_s"] = wallclock.perf_counter() - started
+    data["frames_per_second"] = source.n_frames / max(data["elapsed_s"], 1e-9)
+
+    if write:
+        _write_tables(run_dir, run, tr, sr, pr, thermo)
+        data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
+                         "profiles.csv"] + (["thermo.csv"] if thermo is not None else [])
+        write_json(run_dir / SUMMARY_FILE, data)
+        _write_class_table(run_dir, class_rows)
+    return data
+
+
+def _write_class_table(run_dir: Path, rows: list[dict]) -> None:
+    keys = ["class", "type", "d", "d_over_dm", "f0", "n_grains", "tau_star_i", "q", "q_se",
+            "q_star", "q_star_se", "n_blocks"]
+    columns = [[np.nan if r.get(k) is None else r.get(k) for r in rows] for k in keys]
+    write_csv(run_dir / "classes.csv", keys, columns)
+
+
+def _write_tables(run_dir: Path, run: RunInfo, tr, sr, pr, thermo) -> None:
+    n = len(run.classes)
+    write_csv(run_dir / "transport.csv",
+              ["step", "time"] + [f"q_{i + 1}" for i in range(n)]
+              + [f"q_star_{i + 1}" for i in range(n)] + ["q_total", "q_star_total"],
+              [tr.step, tr.time] + [tr.q[:, i] for i in range(n)]
+              + [tr.q_star[:, i] for i in range(n)] + [tr.q_total, tr.q_star_total])
+    write_csv(run_dir / "surface.csv",
+              ["time", "y_top", "y_b", "k_s"] + [f"surface_fraction_{i + 1}" for i in range(n)],
+              [sr.time, sr.y_top, sr.y_b, sr.k_s] + [sr.composition[:, i] for i in range(n)])
+    write_csv(run_dir / "profiles.csv",
+              ["z_over_dm"] + [f"u_{i + 1}" for i in range(n)]
+              + [f"c_{i + 1}" for i in range(n)] + ["u_all"],
+              [pr.z] + [pr.velocity[i] for i in range(n)]
+              + [pr.concentration[i] for i in range(n)] + [pr.velocity_all])
+    if thermo is not None:
+        names = list(thermo)
+        write_csv(run_dir / "thermo.csv", names, [thermo[k] for k in names])

@@ -1,0 +1,82 @@
+"""Synthetic run directories in the project's exact formats (dump, log, run.json), with known
+answers. Used by the tests and the benchmark; nothing here is a simulation."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .reader import EXTRA_COLUMNS  # noqa: F401  (documents the columns written below)
+
+DUMP_HEADER = "id type radius x y z vx vy vz u_fluid v_fluid drag_u drag_v"
+
+# Table 1 of the paper (model.md s6)
+TABLE1_D = (0.35e-3, 0.92e-3, 1.68e-3, 2.44e-3, 4.47e-3)
+TABLE1_N = (493, 154, 126, 81, 16)
+
+
+def class_list(diameters, counts) -> list[dict]:
+    area = sum(n * d ** 2 for d, n in zip(diameters, counts))
+    return [{"type": i + 1, "d": d, "n": n, "f0": n * d ** 2 / area if area else 0.0}
+            for i, (d, n) in enumerate(zip(diameters, counts))]
+
+
+def write_dump(path: Path, steps, types, radius, positions, velocities, box_lo, box_hi,
+               extra=None, precision: int = 10) -> None:
+    """positions/velocities: arrays (n_frames, n_atoms, 2) or callables step -> (n_atoms, 2)."""
+    n = len(types)
+    extra = np.zeros((n, 4)) if extra is None else np.asarray(extra)
+    ids = np.arange(1, n + 1)
+    fmt = f"%.{precision}g"
+    with open(path, "w") as f:
+        for k, step in enumerate(steps):
+            pos = positions(step) if callable(positions) else positions[k]
+            vel = velocities(step) if callable(velocities) else velocities[k]
+            f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n}\n"
+                    "ITEM: BOX BOUNDS pp ff pp\n")
+            for lo, hi in zip(box_lo, box_hi):
+                f.write(f"{lo:.16e} {hi:.16e}\n")
+            f.write(f"ITEM: ATOMS {DUMP_HEADER}\n")
+            table = np.column_stack([ids, types, radius, pos[:, 0], pos[:, 1], np.zeros(n),
+                                     vel[:, 0], vel[:, 1], np.zeros(n), extra])
+            np.savetxt(f, table, fmt=["%d", "%d"] + [fmt] * 11)
+
+
+def write_log(path: Path, blocks: list[dict[str, np.ndarray]]) -> None:
+    """A log.lammps with one thermo table per block (columns as given)."""
+    with open(path, "w") as f:
+        f.write("LAMMPS (22 Jul 2025 - Update 4)\n")
+        for block in blocks:
+            names = list(block)
+            f.write("Per MPI rank memory allocation (min/avg/max) = 5 | 5 | 5 Mbytes\n")
+            f.write("   " + "   ".join(names) + "\n")
+            for row in zip(*[block[k] for k in names]):
+                f.write(" ".join(f"{v:.10g}" for v in row) + "\n")
+            f.write(f"Loop time of 1.0 on 1 procs for {len(block[names[0]])} steps\n\n")
+
+
+def write_run_json(path: Path, classes: list[dict], dt: float, length: float, **extra) -> None:
+    d_m = sum(c["f0"] * c["d"] for c in classes)
+    info = {"status": "finished", "error": None, "tau_star": 0.1, "ustar": None, "seed": 1,
+            "d_m": d_m, "classes": classes, "domain": {"length": length, "dimension": 2},
+            "dt": dt, "dump_interval": 100, "spinup_time": 0.0, "run_time": 1.0,
+            "material": {"rho": 1000.0, "s": 2.65, "c_m": 0.5}, "contact_mode": "hooke",
+            "dump_file": "dump.lammpstrj", "log_file": "log.lammps"}
+    info.update(extra)
+    if info["ustar"] is None:
+        from mbs import physics
+        info["ustar"] = physics.shear_velocity(info["tau_star"], d_m)
+    path.write_text(json.dumps(info, indent=2))
+
+
+def random_bed(n_per_class, diameters, length, rng, y0=0.0):
+    """Grains on a jittered lattice: (types, radius, positions (n, 2)); no overlaps needed."""
+    types = np.repeat(np.arange(1, len(diameters) + 1), n_per_class)
+    radius = 0.5 * np.repeat(diameters, n_per_class)
+    n = len(types)
+    per_row = max(1, int(np.sqrt(n * 4)))
+    x = (np.arange(n) % per_row + 0.5) / per_row * length
+    y = y0 + (np.arange(n) // per_row) * max(diameters) * 0.6 + rng.uniform(0, 1e-4, n)
+    return types, radius, np.column_stack([x, y])

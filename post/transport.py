@@ -1,0 +1,56 @@
+"""Per-class transport rate time series (model.md s7).
+
+q_Bi(t) = (1/L) sum_{k in i} A2 d_k^2 u_pk   [m^2/s]  (2-D discs; A2 = pi/4 from mbs.physics)
+q*_Bi   = q_Bi / (f0_i sqrt((s-1) g d_i^3))
+
+Every grain in the dump counts (the frozen bottom is not in it); resting grains contribute their
+(near-zero) velocity. L is the periodic box length of each frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mbs import physics
+
+from .base import FrameAnalysis
+from .frame import GrainFrame
+from .runinfo import RunInfo, assign_classes
+
+
+class ClassTransport(FrameAnalysis):
+    """results.time (n_frames,), results.step, results.q (n_frames, n_classes) in m^2/s,
+    results.q_star (same shape; NaN columns where f0 = 0), results.n_grains (n_classes,)."""
+
+    def __init__(self, run: RunInfo, window=None):
+        super().__init__(window)
+        self.run = run
+
+    def _prepare(self):
+        self._time, self._step, self._q = [], [], []
+        self._class_of = None
+
+    def _single_frame(self, frame: GrainFrame):
+        if self._class_of is None:
+            self._class_of = assign_classes(frame.diameter, self.run.classes)
+        weight = physics.A2 * frame.diameter ** 2 * frame.vx
+        q = np.bincount(self._class_of, weights=weight, minlength=len(self.run.classes))
+        self._q.append(q / frame.length)
+        self._time.append(frame.time)
+        self._step.append(frame.step)
+
+    def _conclude(self):
+        n_classes = len(self.run.classes)
+        r = self.results
+        r.time = np.array(self._time)
+        r.step = np.array(self._step, dtype=np.int64)
+        r.q = np.array(self._q).reshape(-1, n_classes)
+        r.n_grains = (np.bincount(self._class_of, minlength=n_classes)
+                      if self._class_of is not None else np.zeros(n_classes, dtype=int))
+        scale = np.array([c.f0 * np.sqrt((self.run.s - 1.0) * self.run.g * c.d ** 3)
+                          for c in self.run.classes])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r.q_star = np.where(scale > 0, r.q / np.where(scale > 0, scale, 1.0), np.nan)
+        # the mixture as one sediment of diameter d_m (sum of f0 is 1): q*_m = sum q_Bi / sqrt((s-1) g d_m^3)
+        r.q_total = r.q.sum(axis=1)
+        r.q_star_total = r.q_total / np.sqrt((self.run.s - 1.0) * self.run.g * self.run.d_m ** 3)
