@@ -318,19 +318,24 @@ void FixMbsFlow::detect_bed()
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
 
+  // branch-free loops: the tests below are unpredictable in a bed, and this runs every step
   double top_local = -1.0e300;
-  for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) top_local = fmax(top_local, x[i][vertical]);
+  for (int i = 0; i < nlocal; i++) {
+    const double y = (mask[i] & groupbit) ? x[i][vertical] : -1.0e300;
+    top_local = (y > top_local) ? y : top_local;
+  }
   MPI_Allreduce(&top_local, &top_level, 1, MPI_DOUBLE, MPI_MAX, world);
 
   const double floor_level = top_level - band;
-  double sums_local[3] = {0.0, 0.0, 0.0};    // count, sum of heights, sum of diameters
-  for (int i = 0; i < nlocal; i++)
-    if ((mask[i] & groupbit) && x[i][vertical] >= floor_level) {
-      sums_local[0] += 1.0;
-      sums_local[1] += x[i][vertical];
-      sums_local[2] += 2.0 * radius[i];
-    }
+  double count = 0.0, sum_y = 0.0, sum_d = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    const double y = x[i][vertical];
+    const double in = ((mask[i] & groupbit) && y >= floor_level) ? 1.0 : 0.0;
+    count += in;
+    sum_y += in * y;
+    sum_d += in * radius[i];
+  }
+  double sums_local[3] = {count, sum_y, 2.0 * sum_d};    // count, sum of heights, of diameters
   double sums[3];
   MPI_Allreduce(sums_local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
   n_surface = sums[0];
@@ -376,29 +381,37 @@ void FixMbsFlow::post_force(int /*vflag*/)
 
   const double ks = roughness;
   const double z0 = ks * exp(-kappa * ar);    // where the log law reaches zero
+  const double log_offset = ar - log(ks > 0.0 ? ks : 1.0) / kappa;    // U = u* (ln z / kappa + this)
+  const double inv_kappa = 1.0 / kappa;
+  const double inv_depth = 1.0 / depth;
   const double weight_coeff = rho * (s - 1.0) * A3 * g;
   const double drag_coeff = 0.5 * rho * cd * A2;
   const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
+  const bool fluctuate = turbulence && ustar_now > 0.0;
+  const double u_rms0 = NEZU_U * ustar_now, v_rms0 = NEZU_V * ustar_now;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double d = 2.0 * radius[i];
+    const double r = radius[i];
+    const double d = 2.0 * r;
     const double z = x[i][vert] - bed_level;
 
-    // exposure: 1 for a grain wholly above y_b, 0 for one wholly below
+    // exposure: the fraction of the grain's height above y_b, or a step (shelter below), or 1
     double exposure = 1.0;
-    if (shelter == SHELTER_BELOW) exposure = (z + 0.5 * d > 0.0) ? 1.0 : 0.0;
-    else if (shelter == SHELTER_EXPOSED) exposure = fmin(1.0, fmax(0.0, (z + 0.5 * d) / d));
+    if (shelter != SHELTER_NONE) {
+      if (z <= -r) exposure = 0.0;
+      else if (shelter == SHELTER_EXPOSED && z < r) exposure = (z + r) / d;
+    }
 
     // sheltered grains (most of a bed) skip the transcendental functions
     double u_fluid = 0.0, v_fluid = 0.0;
     if (exposure > 0.0) {
-      if (z > z0 && ks > 0.0) u_fluid = ustar_now * (log(z / ks) / kappa + ar);
-      if (turbulence && ustar_now > 0.0) {
+      if (z > z0) u_fluid = ustar_now * (log(z) * inv_kappa + log_offset);
+      if (fluctuate) {
         draw_normals(i, window);
-        const double decay = (z > 0.0) ? exp(-z / depth) : 1.0;    // Nezu's profile, z >= 0
-        u_fluid += NEZU_U * ustar_now * decay * xi[i][0];
-        v_fluid = NEZU_V * ustar_now * decay * xi[i][1];
+        const double decay = (z > 0.0) ? exp(-z * inv_depth) : 1.0;    // Nezu's profile, z >= 0
+        u_fluid += u_rms0 * decay * xi[i][0];
+        v_fluid = v_rms0 * decay * xi[i][1];
       }
       u_fluid *= exposure;
       v_fluid *= exposure;
