@@ -318,10 +318,13 @@ void FixMbsFlow::detect_bed()
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
 
+  const int vert = vertical;
+  const int bit = groupbit;
+
   // branch-free loops: the tests below are unpredictable in a bed, and this runs every step
   double top_local = -1.0e300;
   for (int i = 0; i < nlocal; i++) {
-    const double y = (mask[i] & groupbit) ? x[i][vertical] : -1.0e300;
+    const double y = (mask[i] & bit) ? x[i][vert] : -1.0e300;
     top_local = (y > top_local) ? y : top_local;
   }
   MPI_Allreduce(&top_local, &top_level, 1, MPI_DOUBLE, MPI_MAX, world);
@@ -329,8 +332,8 @@ void FixMbsFlow::detect_bed()
   const double floor_level = top_level - band;
   double count = 0.0, sum_y = 0.0, sum_d = 0.0;
   for (int i = 0; i < nlocal; i++) {
-    const double y = x[i][vertical];
-    const double in = ((mask[i] & groupbit) && y >= floor_level) ? 1.0 : 0.0;
+    const double y = x[i][vert];
+    const double in = ((mask[i] & bit) && y >= floor_level) ? 1.0 : 0.0;
     count += in;
     sum_y += in * y;
     sum_d += in * radius[i];
