@@ -521,7 +521,5 @@ void FixMbsFlow::check_positive(const char *keyword, double value, bool allow_ze
 void FixMbsFlow::fail(const std::string &message)
 {
   error->all(FLERR, message.c_str());
-#ifdef MBS_LIGGGHTS
-  std::abort();    // not reached: LIGGGHTS's Error::all exits but is not declared noreturn
-#endif
+  std::abort();    // not reached; Error::all is not declared noreturn in older LAMMPS and LIGGGHTS
 }
