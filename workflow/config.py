@@ -1,0 +1,306 @@
+"""Bed configs: a TOML file describing one graded bed, its contacts, packing and runs.
+
+A config is read, checked key by key against SCHEMA and completed with defaults (the physics
+defaults come from mbs.physics). Every problem is a ConfigError naming the file, the key and
+the reason, raised before any LAMMPS work starts.
+
+All lengths are in metres and all times in seconds (the decks use `units si`).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from mbs import physics
+
+CONTACT_MODES = ("paper", "scaled", "hooke_history")
+DT_POLICIES = ("refuse", "shorten")
+SHELTER_RULES = ("none", "below", "exposed")
+
+
+class ConfigError(ValueError):
+    """A config value is missing, unknown, of the wrong type or out of range."""
+
+    def __init__(self, source: str, key: str, reason: str):
+        self.source, self.key, self.reason = source, key, reason
+        super().__init__(f"{source}: {key}: {reason}")
+
+
+@dataclass(frozen=True)
+class Key:
+    """One config key: its type, its default (None = required) and an extra check."""
+    kind: type | tuple[type, ...]
+    default: Any = None
+    check: Callable[[Any], str | None] | None = None   # returns the reason it is bad, or None
+    doc: str = ""
+
+
+def _positive(value) -> str | None:
+    return None if value > 0 else f"must be > 0, got {value}"
+
+
+def _non_negative(value) -> str | None:
+    return None if value >= 0 else f"must be >= 0, got {value}"
+
+
+def _one_of(choices) -> Callable[[Any], str | None]:
+    def check(value):
+        return None if value in choices else f"unknown value {value!r} (allowed: {', '.join(choices)})"
+    return check
+
+
+def _fraction(value) -> str | None:
+    return None if 0 < value <= 1 else f"must be in (0, 1], got {value}"
+
+
+def _greater_than_one(value) -> str | None:
+    return None if value > 1 else f"must be > 1 (grains denser than water), got {value}"
+
+
+def _dimension(value) -> str | None:
+    return None if value in (2, 3) else f"must be 2 or 3, got {value}"
+
+
+# section -> key -> Key. Classes are checked separately (a list of tables).
+SCHEMA: dict[str, dict[str, Key]] = {
+    "bed": {
+        "name": Key(str, "", doc="short name (default: the file's stem)"),
+        "description": Key(str, "", doc="free text"),
+        "classes": Key(list, doc="grain classes, diameters ascending: [{d = m, n = count}, ...]"),
+    },
+    "material": {
+        "rho": Key(float, physics.RHO_WATER, _positive, "water density, kg/m^3"),
+        "s": Key(float, physics.SPECIFIC_GRAVITY, _greater_than_one, "specific gravity sigma/rho"),
+        "c_m": Key(float, physics.ADDED_MASS_COEFF, _non_negative, "added-mass coefficient C_M"),
+        "c_d": Key(float, physics.DRAG_COEFF, _non_negative, "drag coefficient C_D"),
+        "mu": Key(float, physics.FRICTION_COEFF, _non_negative, "Coulomb friction coefficient"),
+        "nu": Key(float, physics.POISSON_RATIO, _non_negative, "Poisson ratio (k_s = k_n/(2(1+nu)))"),
+        "alpha_cn": Key(float, physics.DAMPING_ALPHA_CN, _positive,
+                        "normal damping as a fraction of 2 sqrt(m k_n)"),
+    },
+    "domain": {
+        "dimension": Key(int, 2, _dimension, "2 (discs in x-y, y up) or 3 (x-y-z, z up)"),
+        "length": Key(float, None, _positive, "streamwise period, m"),
+        "width": Key(float, 0.0, _non_negative, "spanwise period, m (3-D only)"),
+        "bottom_d": Key(float, 0.0, _non_negative,
+                        "diameter of the frozen bottom grains, m (0: the mean diameter d_m)"),
+        "height": Key(float, 0.0, _non_negative,
+                      "box height, m (0: loose column + 20 largest diameters)"),
+    },
+    "contacts": {
+        "mode": Key(str, "hooke_history", _one_of(CONTACT_MODES), "contact model"),
+        "dt": Key(float, None, _positive, "time step, s"),
+        "constants_dt": Key(float, 0.0, _non_negative,
+                            "step whose T = 20 dt sets the contact constants, s (0: dt)"),
+        "dt_policy": Key(str, "refuse", _one_of(DT_POLICIES), "what to do if dt is unstable"),
+        "stability_margin": Key(float, 0.8, _fraction, "use at most this fraction of the bound"),
+    },
+    "packing": {
+        "seed": Key(int, 1, _positive, "random placement seed"),
+        "loose_fraction": Key(float, 0.25, _fraction, "solid fraction of the random placement"),
+        "ke_tolerance": Key(float, 1.0e-4, _positive,
+                            "settled when mean KE per grain < this x W(d_m) d_m"),
+        "check_time": Key(float, 0.02, _positive, "simulated time between KE checks, s"),
+        "max_time": Key(float, 3.0, _positive, "give up settling after this simulated time, s"),
+    },
+    "flow": {
+        "turbulence": Key(bool, True, None, "Nezu turbulence on/off"),
+        "turbulence_interval": Key(int, 0, _non_negative,
+                                   "steps a draw is held (0: 1/(50 Hz dt))"),
+        "shelter": Key(str, "exposed", _one_of(SHELTER_RULES), "sheltering rule of fix mbs_flow"),
+        "seed": Key(int, 1, _positive, "turbulence seed"),
+        "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
+        "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),
+        "ar": Key(float, physics.LOG_LAW_AR, _non_negative, "rough-wall log-law constant A_r"),
+    },
+    "run": {
+        "spinup_time": Key(float, None, _non_negative, "flow time before averaging, s"),
+        "run_time": Key(float, None, _positive, "averaging window, s"),
+        "dump_time": Key(float, None, _positive, "time between dump frames, s"),
+        "thermo_time": Key(float, 0.0, _non_negative, "time between thermo rows, s (0: dump_time)"),
+        "restart_time": Key(float, 0.0, _non_negative,
+                            "time between restart files, s (0: run_time / 4)"),
+    },
+}
+
+CLASS_KEYS = {"d": Key(float, None, _positive, "diameter, m"),
+              "n": Key(int, None, _positive, "number of grains")}
+
+
+def _type_name(kind) -> str:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    return " or ".join({float: "number", int: "integer", str: "string", bool: "boolean",
+                        list: "array", dict: "table"}[k] for k in kinds)
+
+
+def _check_value(source: str, dotted: str, key: Key, value):
+    """The value converted to the key's type; ConfigError if it has the wrong type or range."""
+    ok = False
+    if key.kind is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if ok:
+            value = float(value)
+            if not math.isfinite(value):
+                raise ConfigError(source, dotted, f"must be finite, got {value}")
+    elif key.kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    else:
+        ok = isinstance(value, key.kind)
+    if not ok:
+        raise ConfigError(source, dotted,
+                          f"expected a {_type_name(key.kind)}, got {type(value).__name__} {value!r}")
+    if key.check is not None:
+        reason = key.check(value)
+        if reason:
+            raise ConfigError(source, dotted, reason)
+    return value
+
+
+def _check_classes(source: str, raw) -> list[dict]:
+    if not raw:
+        raise ConfigError(source, "bed.classes", "needs at least one class {d = ..., n = ...}")
+    classes = []
+    for index, entry in enumerate(raw):
+        where = f"bed.classes[{index}]"
+        if not isinstance(entry, dict):
+            raise ConfigError(source, where, f"expected a table {{d = ..., n = ...}}, got {entry!r}")
+        for name in entry:
+            if name not in CLASS_KEYS:
+                raise ConfigError(source, f"{where}.{name}",
+                                  f"unknown key (allowed: {', '.join(CLASS_KEYS)})")
+        grain = {}
+        for name, key in CLASS_KEYS.items():
+            if name not in entry:
+                raise ConfigError(source, f"{where}.{name}", "missing (required)")
+            grain[name] = _check_value(source, f"{where}.{name}", key, entry[name])
+        classes.append(grain)
+    for index in range(1, len(classes)):
+        if classes[index]["d"] <= classes[index - 1]["d"]:
+            raise ConfigError(source, f"bed.classes[{index}].d",
+                              "diameters must be strictly ascending (class i is atom type i), "
+                              f"got {classes[index]['d']} after {classes[index - 1]['d']}")
+    return classes
+
+
+def validate(raw: dict, source: str = "<config>") -> dict:
+    """A complete config dict (defaults filled in) from a parsed TOML dict; ConfigError if bad."""
+    raw = copy.deepcopy(raw)
+    for section in raw:
+        if section not in SCHEMA:
+            raise ConfigError(source, section,
+                              f"unknown section (allowed: {', '.join(SCHEMA)})")
+        if not isinstance(raw[section], dict):
+            raise ConfigError(source, section, f"expected a table [{section}], got {raw[section]!r}")
+    config: dict[str, dict] = {}
+    for section, keys in SCHEMA.items():
+        given = raw.get(section, {})
+        for name in given:
+            if name not in keys:
+                raise ConfigError(source, f"{section}.{name}",
+                                  f"unknown key (allowed in [{section}]: {', '.join(keys)})")
+        config[section] = {}
+        for name, key in keys.items():
+            dotted = f"{section}.{name}"
+            if name == "classes":
+                if "classes" not in given:
+                    raise ConfigError(source, dotted, "missing (required)")
+                if not isinstance(given["classes"], list):
+                    raise ConfigError(source, dotted,
+                                      f"expected an array of tables, got {given['classes']!r}")
+                config[section][name] = _check_classes(source, given["classes"])
+            elif name in given:
+                config[section][name] = _check_value(source, dotted, key, given[name])
+            elif key.default is None:
+                raise ConfigError(source, dotted, "missing (required)")
+            else:
+                config[section][name] = key.default
+    _check_consistency(config, source)
+    return config
+
+
+def _check_consistency(config: dict, source: str) -> None:
+    domain, run = config["domain"], config["run"]
+    if domain["dimension"] == 3 and domain["width"] <= 0:
+        raise ConfigError(source, "domain.width", "required (> 0) for dimension = 3")
+    if domain["dimension"] == 2 and domain["width"] > 0:
+        raise ConfigError(source, "domain.width", "only for dimension = 3 (a 2-D bed has no width)")
+    d_max = config["bed"]["classes"][-1]["d"]
+    if domain["length"] < 2 * d_max:
+        raise ConfigError(source, "domain.length",
+                          f"{domain['length']} m is shorter than two largest grains ({2 * d_max} m)")
+    if run["dump_time"] > run["run_time"]:
+        raise ConfigError(source, "run.dump_time",
+                          f"{run['dump_time']} s is longer than run.run_time = {run['run_time']} s")
+    dt = config["contacts"]["dt"]
+    for name in ("dump_time", "run_time"):
+        if run[name] < dt:
+            raise ConfigError(source, f"run.{name}", f"{run[name]} s is shorter than one step {dt} s")
+
+
+def parse_override(text: str) -> tuple[str, str, Any]:
+    """'section.key=value' (value in TOML syntax, bare words taken as strings) -> parts."""
+    if "=" not in text or "." not in text.split("=", 1)[0]:
+        raise ValueError(f"--set expects section.key=value, got {text!r}")
+    dotted, value_text = text.split("=", 1)
+    section, name = dotted.strip().split(".", 1)
+    try:
+        value = tomllib.loads(f"v = {value_text.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = value_text.strip()
+    return section, name, value
+
+
+def load(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> dict:
+    """Read, override (['contacts.dt=1e-6', ...]) and validate a config file."""
+    path = Path(path)
+    source = str(path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(source, "-", "file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(source, "-", f"not valid TOML: {exc}") from None
+    for text in overrides:
+        try:
+            section, name, value = parse_override(text)
+        except ValueError as exc:
+            raise ConfigError(source, text, str(exc)) from None
+        raw.setdefault(section, {})
+        if not isinstance(raw[section], dict):
+            raise ConfigError(source, section, "is not a table")
+        raw[section][name] = value
+    if overrides:
+        source = f"{source} (with --set {' '.join(overrides)})"
+    config = validate(raw, source)
+    if not config["bed"]["name"]:
+        config["bed"]["name"] = path.stem
+    return config
+
+
+# ----- derived quantities every consumer needs -----
+
+def class_table(config: dict) -> list[dict]:
+    """Classes with their atom type and area fraction f0 = n d^2 / sum n d^2 [model.md s6]."""
+    classes = config["bed"]["classes"]
+    total = sum(c["n"] * c["d"] ** 2 for c in classes)
+    return [{"type": i + 1, "d": c["d"], "n": c["n"], "f0": c["n"] * c["d"] ** 2 / total}
+            for i, c in enumerate(classes)]
+
+
+def mean_diameter(config: dict) -> float:
+    """d_m = sum f0_i d_i, the reference diameter of tau* [model.md s5-6]."""
+    return sum(c["f0"] * c["d"] for c in class_table(config))
+
+
+def bottom_diameter(config: dict) -> float:
+    return config["domain"]["bottom_d"] or mean_diameter(config)
+
+
+def bottom_type(config: dict) -> int:
+    """Atom type of the frozen bottom layer: one past the last class."""
+    return len(config["bed"]["classes"]) + 1

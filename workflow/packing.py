@@ -1,0 +1,284 @@
+"""Packing a bed: seeded random placement above a frozen rough bottom, settling in still water
+(LAMMPS, the rendered pack deck), the packed bed saved as bed.data with a picture bed.png.
+
+Geometry (2-D; 3-D adds a periodic spanwise y and uses z as the vertical):
+  - the box runs from 0 to `length` streamwise (periodic) and from 0 to `top` vertically;
+  - the bottom is a row of touching frozen grains (type n+1) of diameter close to
+    domain.bottom_d, resting on the box floor; the gaps between them make the bed rough;
+  - the mobile grains are dropped at random, non-overlapping positions in a loose column of
+    solid fraction packing.loose_fraction above the bottom, largest first; the same seed
+    gives the same positions, and on one rank the same settled bed.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from mbs import physics
+
+from . import config as cfg
+
+TOP_CLEARANCE = 20          # box top this many largest diameters above the loose column
+PLACEMENT_ATTEMPTS = 20000  # random tries per grain before giving up
+
+
+def geometry(config: dict) -> dict:
+    """Box and bottom layer of a config (a pure function of the config)."""
+    domain = config["domain"]
+    dim = domain["dimension"]
+    length, width = domain["length"], domain["width"]
+    d_wanted = cfg.bottom_diameter(config)
+    # a whole number of touching bottom grains per period
+    n_x = max(1, int(round(length / d_wanted)))
+    d_bottom = length / n_x
+    n_y = max(1, int(round(width / d_bottom))) if dim == 3 else 1
+    if dim == 3:
+        d_bottom = min(d_bottom, width / n_y)
+    classes = config["bed"]["classes"]
+    if dim == 2:
+        solid = sum(physics.A2 * c["d"] ** 2 * c["n"] for c in classes)   # disc area, m^2
+        loose_height = solid / (length * config["packing"]["loose_fraction"])
+    else:
+        solid = sum(physics.A3 * c["d"] ** 3 * c["n"] for c in classes)   # volume, m^3
+        loose_height = solid / (length * width * config["packing"]["loose_fraction"])
+    d_max = classes[-1]["d"]
+    loose_bottom = d_bottom
+    loose_top = loose_bottom + loose_height + d_max
+    top = domain["height"] or loose_top + TOP_CLEARANCE * d_max
+    if top <= loose_top:
+        raise cfg.ConfigError("<config>", "domain.height",
+                              f"{top} m does not hold the loose column (needs > {loose_top:.4g} m)")
+    return {"dimension": dim, "length": length, "width": width,
+            "bottom": {"n": n_x * n_y, "n_x": n_x, "n_y": n_y, "d": d_bottom},
+            "loose_bottom": loose_bottom, "loose_top": loose_top, "top": top,
+            "solid": solid}
+
+
+def bottom_positions(geom: dict) -> np.ndarray:
+    b = geom["bottom"]
+    d = b["d"]
+    xs = (np.arange(b["n_x"]) + 0.5) * d
+    if geom["dimension"] == 2:
+        return np.column_stack([xs, np.full_like(xs, 0.5 * d), np.zeros_like(xs)])
+    ys = (np.arange(b["n_y"]) + 0.5) * d
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    return np.column_stack([gx.ravel(), gy.ravel(), np.full(gx.size, 0.5 * d)])
+
+
+def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(types, positions) of the mobile grains: random, non-overlapping, largest first."""
+    rng = np.random.default_rng(config["packing"]["seed"])
+    dim = geom["dimension"]
+    vert = 1 if dim == 2 else 2
+    period = np.array([geom["length"], geom["width"] if dim == 3 else 0.0, 0.0])
+    classes = cfg.class_table(config)
+    types = np.concatenate([np.full(c["n"], c["type"]) for c in reversed(classes)])
+    diameters = {c["type"]: c["d"] for c in classes}
+    placed = np.zeros((len(types), 3))
+    radii = np.zeros(len(types))
+    for k, t in enumerate(types):
+        r = 0.5 * diameters[t]
+        for _ in range(PLACEMENT_ATTEMPTS):
+            p = np.zeros(3)
+            p[0] = rng.uniform(0.0, geom["length"])
+            if dim == 3:
+                p[1] = rng.uniform(0.0, geom["width"])
+            p[vert] = rng.uniform(geom["loose_bottom"] + r, geom["loose_top"] - r)
+            delta = placed[:k] - p
+            for axis in (0, 1) if dim == 3 else (0,):     # minimum image, periodic axes
+                delta[:, axis] -= period[axis] * np.round(delta[:, axis] / period[axis])
+            if k == 0 or np.all(np.einsum("ij,ij->i", delta, delta) >= (radii[:k] + r) ** 2):
+                placed[k], radii[k] = p, r
+                break
+        else:
+            raise RuntimeError(
+                f"could not place grain {k + 1} of {len(types)} (d = {2 * r} m) in the loose "
+                f"column after {PLACEMENT_ATTEMPTS} tries: lower packing.loose_fraction")
+    return types, placed
+
+
+def write_data(path: Path, config: dict, geom: dict, types: np.ndarray,
+               positions: np.ndarray) -> None:
+    """LAMMPS data file (atom_style sphere: id type diameter density x y z)."""
+    material = config["material"]
+    density = physics.inertial_density(material["s"], material["c_m"], material["rho"])
+    diameters = {c["type"]: c["d"] for c in cfg.class_table(config)}
+    bottom = bottom_positions(geom)
+    n_types = cfg.bottom_type(config)
+    dim = geom["dimension"]
+    d_max = config["bed"]["classes"][-1]["d"]
+    if dim == 2:
+        y_box, z_box = (0.0, geom["top"]), (-0.5 * d_max, 0.5 * d_max)
+    else:
+        y_box, z_box = (0.0, geom["width"]), (0.0, geom["top"])
+    lines = [f"mbs random placement of bed '{config['bed']['name']}', "
+             f"seed {config['packing']['seed']}", "",
+             f"{len(types) + len(bottom)} atoms", f"{n_types} atom types", "",
+             f"0 {geom['length']:.17g} xlo xhi",
+             f"{y_box[0]:.17g} {y_box[1]:.17g} ylo yhi",
+             f"{z_box[0]:.17g} {z_box[1]:.17g} zlo zhi", "", "Atoms # sphere", ""]
+    atom_id = 0
+    for t, p in zip(types, positions):
+        atom_id += 1
+        lines.append(f"{atom_id} {t} {diameters[t]:.17g} {density:.17g} "
+                     f"{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}")
+    for p in bottom:
+        atom_id += 1
+        lines.append(f"{atom_id} {n_types} {geom['bottom']['d']:.17g} {density:.17g} "
+                     f"{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def read_data_atoms(path: Path) -> np.ndarray:
+    """Atoms of a sphere-style data file as a structured array (id, type, diameter, x, y, z)."""
+    rows = []
+    in_atoms = False
+    for line in Path(path).read_text().splitlines():
+        stripped = line.split("#")[0].strip()
+        if line.startswith("Atoms"):
+            in_atoms = True
+            continue
+        if in_atoms:
+            if not stripped:
+                if rows:
+                    break
+                continue
+            if stripped[0].isalpha():
+                break
+            f = stripped.split()
+            rows.append((int(f[0]), int(f[1]), float(f[2]), float(f[4]), float(f[5]), float(f[6])))
+    dtype = [("id", int), ("type", int), ("diameter", float), ("x", float), ("y", float),
+             ("z", float)]
+    return np.array(sorted(rows), dtype=dtype)
+
+
+def bed_statistics(config: dict, atoms: np.ndarray) -> dict:
+    """Bed surface and thickness of a packed bed (vertical centre heights)."""
+    vert = "y" if config["domain"]["dimension"] == 2 else "z"
+    mobile = atoms[atoms["type"] <= len(config["bed"]["classes"])]
+    heights = mobile[vert]
+    top = float(heights.max())
+    band = config["bed"]["classes"][-1]["d"]
+    surface = heights[heights >= top - band]
+    bottom = atoms[atoms["type"] == cfg.bottom_type(config)]
+    floor = float((bottom[vert] + 0.5 * bottom["diameter"]).max()) if len(bottom) else 0.0
+    return {"n_mobile": int(len(mobile)), "y_top": top, "y_b": float(surface.mean()),
+            "bottom_top": floor, "bed_thickness": float(surface.mean()) - floor}
+
+
+def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "") -> None:
+    """Side view of the bed, grains coloured by class (the paper's Fig. 2)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    classes = cfg.class_table(config)
+    n = len(classes)
+    vert = "y" if config["domain"]["dimension"] == 2 else "z"
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.9, n))
+    length = config["domain"]["length"]
+    top = float((atoms[vert] + 0.5 * atoms["diameter"]).max())
+    fig, ax = plt.subplots(figsize=(8.0, max(2.0, 8.0 * top / length * 1.1)))
+    for t in range(1, n + 2):
+        sel = atoms[atoms["type"] == t]
+        if not len(sel):
+            continue
+        colour = "0.5" if t == n + 1 else colours[t - 1]
+        circles = [Circle((a["x"] * 1e3, a[vert] * 1e3), 0.5e3 * a["diameter"]) for a in sel]
+        ax.add_collection(PatchCollection(circles, facecolor=colour, edgecolor="k", linewidth=0.2))
+        label = "frozen bottom" if t == n + 1 else f"class {t}: {classes[t - 1]['d'] * 1e3:.3g} mm"
+        ax.plot([], [], "o", color=colour, label=label)
+    ax.set_xlim(0.0, length * 1e3)
+    ax.set_ylim(0.0, top * 1e3 * 1.05)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel(f"{vert} (mm)")
+    ax.set_title(title or f"packed bed '{config['bed']['name']}'")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def settled_energy_ok(ke_per_grain: float, limit: float) -> bool:
+    return math.isfinite(ke_per_grain) and ke_per_grain < limit
+
+
+# ---------------------------------------------------------------- the packing job
+
+PACK_JSON = "pack.json"
+BED_PNG = "bed.png"
+
+
+def prepare_pack(config: dict, pack_dir: Path, config_file: str = "") -> dict:
+    """Place the grains, write init.data, render in.pack and a pack.json (status running).
+
+    Pure Python (no LAMMPS): the settling itself is execute_pack, run by a worker.
+    """
+    from . import render, stability
+    from .runner import STATUS_RUNNING, write_json_atomic
+
+    pack_dir = Path(pack_dir)
+    pack_dir.mkdir(parents=True, exist_ok=True)
+    stable, report = stability.with_stable_dt(config, config_file or "<config>")
+    geom = geometry(stable)
+    types, positions = random_placement(stable, geom)
+    write_data(pack_dir / render.INIT_DATA, stable, geom, types, positions)
+    (pack_dir / render.PACK_DECK).write_text(render.render_pack(stable, report, geom, config_file))
+    record = {"status": STATUS_RUNNING, "error": None, "seed": stable["packing"]["seed"],
+              "dt": stable["contacts"]["dt"], "stability": report.summary(),
+              "ke_limit": render.ke_limit(stable), "geometry": geom,
+              "data_file": render.BED_DATA, "picture": BED_PNG, "deck": render.PACK_DECK,
+              "log_file": render.LOG_FILE, "config": config, "config_file": config_file}
+    write_json_atomic(pack_dir / PACK_JSON, record)
+    return record
+
+
+def execute_pack(pack_dir: Path, comm=None) -> str:
+    """Settle the prepared bed with LAMMPS; write bed.data, bed.png and the final pack.json."""
+    import time
+
+    from . import render
+    from .runner import (STATUS_FAILED, STATUS_FINISHED, LammpsError, read_json, run_deck,
+                         write_json_atomic)
+
+    pack_dir = Path(pack_dir).resolve()
+    record = read_json(pack_dir / PACK_JSON)
+    if record is None:
+        raise FileNotFoundError(f"{pack_dir / PACK_JSON} missing: prepare the pack first")
+    if record["status"] == STATUS_FINISHED:
+        return STATUS_FINISHED
+    rank = comm.Get_rank() if comm is not None else 0
+    started = time.time()
+    try:
+        result = run_deck(render.PACK_DECK, pack_dir, comm=comm,
+                          extract=("ke_per_grain", "ke_limit", "s:settled"))
+    except LammpsError as exc:
+        record.update(status=STATUS_FAILED, error=str(exc), wall_time=time.time() - started)
+        if rank == 0:
+            write_json_atomic(pack_dir / PACK_JSON, record)
+        return STATUS_FAILED
+    record.update(wall_time=time.time() - started, settle_time=result["time"],
+                  settle_steps=result["step"], ke_per_grain=result["ke_per_grain"],
+                  lammps_version=result["lammps_version"])
+    if rank == 0:
+        config = record["config"]
+        atoms = read_data_atoms(pack_dir / render.BED_DATA)
+        record["bed"] = bed_statistics(config, atoms)
+        plot_bed(config, atoms, pack_dir / BED_PNG,
+                 f"bed '{config['bed']['name']}' packed (seed {record['seed']}, "
+                 f"settled in {result['time']:.3g} s)")
+        if result["settled"] == "yes":
+            record.update(status=STATUS_FINISHED, error=None)
+        else:
+            record.update(status=STATUS_FAILED,
+                          error=f"not settled after {result['time']:.3g} s: mean KE per grain "
+                                f"{result['ke_per_grain']:.3g} J > {record['ke_limit']:.3g} J "
+                                "(raise packing.max_time or packing.ke_tolerance)")
+        write_json_atomic(pack_dir / PACK_JSON, record)
+    return record["status"]

@@ -1,0 +1,158 @@
+"""Render LAMMPS decks from the Jinja2 templates in inputs/templates/.
+
+The renderer turns a validated config into numbers (steps, contact coefficients, limits) and
+hands them to the templates; the templates only format and comment them. A rendered deck is a
+plain LAMMPS input with every number spelled out.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import jinja2
+
+import mbs
+from mbs import engine, physics
+
+from . import config as cfg
+from .contacts import hooke_history_coefficients, pair_table
+from .stability import StabilityReport
+
+INPUTS_DIR = Path(mbs.__file__).parent / "inputs"
+TEMPLATES_DIR = INPUTS_DIR / "templates"
+
+PACK_DECK = "in.pack"
+RUN_DECK = "in.run"
+INIT_DATA = "init.data"       # random placement, written by packing.py
+BED_DATA = "bed.data"         # the settled bed
+DUMP_FILE = "dump.lammpstrj"
+LOG_FILE = "log.lammps"
+RESTART_PATTERN = "run.*.restart"
+
+SETTLE_SPEED_NOTE = "mean KE per grain below ke_tolerance x W(d_m) d_m"
+
+
+def _num(value) -> str:
+    """A number as LAMMPS will read it: integers plain, floats to 6 significant digits."""
+    if isinstance(value, bool):
+        return str(value)
+    if isinstance(value, int):
+        return str(value)
+    return f"{value:.6g}"
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES_DIR)),
+                             undefined=jinja2.StrictUndefined, trim_blocks=True,
+                             lstrip_blocks=True, keep_trailing_newline=True)
+    env.filters["num"] = _num
+    return env
+
+
+def steps(duration: float, dt: float) -> int:
+    """Whole steps in `duration` (at least one)."""
+    return max(1, int(round(duration / dt)))
+
+
+def run_schedule(config: dict) -> dict:
+    """Step counts of a run; spin-up and window are whole numbers of dump intervals so the
+    first frame falls exactly at the start of the averaging window."""
+    run, dt = config["run"], config["contacts"]["dt"]
+    dump_steps = steps(run["dump_time"], dt)
+    spinup_steps = dump_steps * int(round(run["spinup_time"] / (dump_steps * dt)))
+    window_steps = dump_steps * max(1, int(round(run["run_time"] / (dump_steps * dt))))
+    thermo_steps = steps(run["thermo_time"] or run["dump_time"], dt)
+    restart_steps = steps(run["restart_time"] or run["run_time"] / 4.0, dt)
+    return {"dump_steps": dump_steps, "spinup_steps": spinup_steps, "window_steps": window_steps,
+            "total_steps": spinup_steps + window_steps, "thermo_steps": thermo_steps,
+            "restart_steps": restart_steps}
+
+
+def turbulence_interval(config: dict) -> int:
+    return config["flow"]["turbulence_interval"] or physics.turbulence_interval(config["contacts"]["dt"])
+
+
+def ke_limit(config: dict) -> float:
+    """Settling limit on the mean kinetic energy per grain, J."""
+    m = config["material"]
+    d_m = cfg.mean_diameter(config)
+    weight = physics.submerged_weight(d_m, s=m["s"], rho=m["rho"])
+    return config["packing"]["ke_tolerance"] * weight * d_m
+
+
+def _common_context(config: dict, report: StabilityReport, geometry: dict, kind: str,
+                    template: str, deck_name: str, config_file: str) -> dict:
+    material, dim = config["material"], config["domain"]["dimension"]
+    classes = cfg.class_table(config)
+    for c in classes:
+        c["mass"] = physics.inertial_mass(c["d"], s=material["s"], c_m=material["c_m"],
+                                          rho=material["rho"])
+    d_min, d_max = classes[0]["d"], classes[-1]["d"]
+    polydisperse = d_max / d_min > 2.0
+    contacts = dict(config["contacts"])
+    contacts["summary"] = {
+        "paper": "one set from the largest grain, absolute dashpots",
+        "scaled": "k from the largest grain, dashpots per class pair at a constant damping ratio",
+        "hooke_history": "global k_n, k_t, mass-proportional damping",
+    }[contacts["mode"]]
+    dt_note = ""
+    if report.shortened:
+        dt_note = f", shortened from {report.dt_requested:.6g} s by dt_policy = shorten"
+    return {
+        "kind": kind, "template": template, "deck_name": deck_name, "config_file": config_file,
+        "mbs_version": mbs.__version__, "plugin": str(engine.plugin_path()),
+        "bed": config["bed"], "classes": classes, "n_classes": len(classes),
+        "bottom_type": cfg.bottom_type(config), "bottom": geometry["bottom"],
+        "d_m": cfg.mean_diameter(config), "dimension": dim,
+        "boundary": "p f p" if dim == 2 else "p p f", "vertical_axis": "y" if dim == 2 else "z",
+        "top": geometry["top"],
+        "skin": 0.5 * d_min, "skin_note": "half the smallest diameter",
+        "neighbor_style": "multi" if polydisperse else "bin",
+        "contacts": contacts, "mu": material["mu"], "pairs": pair_table(config),
+        "hh": hooke_history_coefficients(config), "stability": report.summary(),
+        "dt": config["contacts"]["dt"], "dt_note": dt_note,
+        "material": material, "flow": config["flow"], "g": physics.GRAVITY,
+        "density": physics.inertial_density(material["s"], material["c_m"], material["rho"]),
+        "band": d_max, "turbulence_interval": turbulence_interval(config),
+        "thermo_steps": run_schedule(config)["thermo_steps"],
+    }
+
+
+def render_pack(config: dict, report: StabilityReport, geometry: dict,
+                config_file: str = "") -> str:
+    """The settling deck: reads init.data, writes bed.data."""
+    dt = config["contacts"]["dt"]
+    packing, material = config["packing"], config["material"]
+    context = _common_context(config, report, geometry, "Packing", "pack.lmp.j2", PACK_DECK,
+                              config_file)
+    check_steps = steps(packing["check_time"], dt)
+    d_m = cfg.mean_diameter(config)
+    limit = ke_limit(config)
+    mass_dm = physics.inertial_mass(d_m, s=material["s"], c_m=material["c_m"], rho=material["rho"])
+    context.update({
+        "data_file": INIT_DATA, "output_file": BED_DATA,
+        "ustar": 0.0, "tau_star": 0.0, "turbulence": "no",
+        "ke_limit": limit, "ke_tolerance": packing["ke_tolerance"],
+        "v_limit": (2.0 * limit / mass_dm) ** 0.5,
+        "check_steps": check_steps,
+        "max_checks": max(1, int(round(packing["max_time"] / (check_steps * dt)))),
+    })
+    context["thermo_steps"] = check_steps
+    return _environment().get_template("pack.lmp.j2").render(context)
+
+
+def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: float,
+               config_file: str = "") -> str:
+    """The transport deck at tau* (on d_m): reads bed.data (or a restart file), dumps, restarts."""
+    material = config["material"]
+    d_m = cfg.mean_diameter(config)
+    context = _common_context(config, report, geometry, "Transport run", "run.lmp.j2", RUN_DECK,
+                              config_file)
+    context.update(run_schedule(config))
+    context.update({
+        "data_file": BED_DATA, "dump_file": DUMP_FILE, "restart_pattern": RESTART_PATTERN,
+        "tau_star": tau_star,
+        "ustar": physics.shear_velocity(tau_star, d_m, s=material["s"]),
+        "turbulence": "yes" if config["flow"]["turbulence"] else "no",
+    })
+    return _environment().get_template("run.lmp.j2").render(context)

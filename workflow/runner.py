@@ -1,0 +1,280 @@
+"""Drive LAMMPS (the Python module, optionally on an MPI sub-communicator) through a rendered
+deck, and keep a run directory's record: run.json, restart files, resume after a kill.
+
+A run directory holds in.run, bed.data, log.lammps, dump.lammpstrj, run.*.restart and run.json.
+Its status goes running -> finished | failed, and is written atomically (temp file +
+os.replace), so a killed run is never reported as finished. Resuming a run reads its newest
+readable restart file and first cuts the dump and the log back to the steps before it, so a
+resumed run leaves the same files as an uninterrupted one.
+
+Everything that imports lammps imports mpi4py first (the wheel's MPICH must be initialised by
+mpi4py, not by LAMMPS).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import time
+from pathlib import Path
+
+from mbs import engine
+
+from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
+
+RUN_JSON = "run.json"
+STATUS_RUNNING, STATUS_FINISHED, STATUS_FAILED = "running", "finished", "failed"
+
+
+# ---------------------------------------------------------------- json records
+
+def write_json_atomic(path: Path, data: dict) -> None:
+    """Write JSON so that a reader sees the old file or the new one, never a partial one."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n")
+    os.replace(tmp, path)
+
+
+def read_json(path: Path) -> dict | None:
+    try:
+        return json.loads(Path(path).read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+
+
+def git_revision() -> str | None:
+    """Revision of the source tree this package was installed from (None if unknown)."""
+    here = Path(__file__).resolve()
+    for candidate in [Path.cwd(), *here.parents]:
+        if (candidate / ".git").exists():
+            break
+    else:
+        candidate = None
+    for cwd in filter(None, [os.environ.get("MBS_SOURCE_DIR"), candidate]):
+        try:
+            out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
+                                 text=True, timeout=10)
+        except (OSError, subprocess.SubprocessError):
+            continue
+        if out.returncode == 0:
+            dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                                   cwd=cwd, capture_output=True, text=True, timeout=10).stdout
+            return out.stdout.strip() + ("-dirty" if dirty.strip() else "")
+    return None
+
+
+# ---------------------------------------------------------------- LAMMPS instance
+
+class LammpsError(RuntimeError):
+    """LAMMPS stopped with an error; the message is its ERROR line."""
+
+
+def error_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    for line in text.splitlines():
+        if "ERROR" in line:
+            return line.strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def open_lammps(comm=None, log: str | None = None, variables: dict | None = None):
+    """A LAMMPS instance on `comm` (None: MPI.COMM_WORLD), quiet on screen."""
+    from mpi4py import MPI  # noqa: F401  (before lammps: initialise the wheel's MPICH)
+    from lammps import lammps
+    args = ["-screen", "none", "-nocite", "-log", "none"]
+    for name, value in (variables or {}).items():
+        args += ["-var", name, str(value)]
+    lmp = lammps(cmdargs=args, comm=comm) if comm is not None else lammps(cmdargs=args)
+    if log:
+        lmp.command(f"log {log}")
+    return lmp
+
+
+def run_deck(deck: str, workdir: Path, comm=None, variables: dict | None = None,
+             log: str = LOG_FILE, append_log: bool = False, extract: tuple[str, ...] = ()):
+    """Run the deck file `deck` in `workdir`; return {"step": final step, name: value, ...}.
+
+    `extract` names equal-style variables (v) or string variables (s:name) read at the end.
+    Raises LammpsError with LAMMPS's error line.
+    """
+    workdir = Path(workdir).resolve()
+    os.chdir(workdir)
+    lmp = None
+    try:
+        lmp = open_lammps(comm, log=None, variables=variables)
+        lmp.command(f"log {log}{' append' if append_log else ''}")
+        lmp.file(deck)
+        result = {"step": int(lmp.get_thermo("step")), "time": float(lmp.get_thermo("time")),
+                  "lammps_version": lammps_version_of(lmp)}
+        from lammps import LMP_VAR_EQUAL, LMP_VAR_STRING
+        for name in extract:
+            if name.startswith("s:"):
+                result[name[2:]] = lmp.extract_variable(name[2:], None, LMP_VAR_STRING)
+            else:
+                result[name] = lmp.extract_variable(name, None, LMP_VAR_EQUAL)
+        return result
+    except Exception as exc:  # LAMMPS reports every error as a plain Exception
+        raise LammpsError(error_line(exc)) from exc
+    finally:
+        if lmp is not None:
+            lmp.close()
+
+
+def lammps_version_of(lmp) -> str:
+    try:
+        version = lmp.extract_global("lammps_version")
+        if version:
+            return str(version)
+    except Exception:  # older modules: no such global
+        pass
+    return str(lmp.version())
+
+
+# ---------------------------------------------------------------- resume helpers
+
+def restart_files(run_dir: Path) -> list[tuple[int, Path]]:
+    """(step, path) of the run's restart files, newest first."""
+    prefix, suffix = RESTART_PATTERN.split("*")
+    found = []
+    for path in Path(run_dir).glob(RESTART_PATTERN):
+        middle = path.name[len(prefix):len(path.name) - len(suffix)]
+        if middle.isdigit():
+            found.append((int(middle), path))
+    return sorted(found, reverse=True)
+
+
+def truncate_dump(path: Path, before_step: int) -> int:
+    """Keep the dump frames with timestep < before_step (LAMMPS rewrites the rest); frames kept."""
+    if not path.exists():
+        return 0
+    kept, frames = [], 0
+    with open(path) as handle:
+        lines = handle.readlines()
+    i = 0
+    while i < len(lines):
+        if lines[i].startswith("ITEM: TIMESTEP"):
+            step = int(lines[i + 1])
+            if step >= before_step:
+                break
+            natoms = int(lines[i + 3])
+            frame_end = i + 9 + natoms
+            if frame_end > len(lines):      # a frame cut off by the kill
+                break
+            kept.extend(lines[i:frame_end])
+            frames += 1
+            i = frame_end
+        else:
+            i += 1
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(kept))
+    os.replace(tmp, path)
+    return frames
+
+
+THERMO_ROW = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
+
+
+def truncate_log(path: Path, before_step: int) -> None:
+    """Cut the log at the first thermo row with step >= before_step (the resumed run
+    writes them again), and mark the cut."""
+    if not path.exists():
+        return
+    out = []
+    in_thermo = False
+    for line in path.read_text().splitlines(keepends=True):
+        if line.lstrip().startswith("Step "):
+            in_thermo = True
+        elif in_thermo and not THERMO_ROW.match(line):
+            in_thermo = False
+        if in_thermo and THERMO_ROW.match(line) and int(line.split()[0]) >= before_step:
+            break
+        out.append(line)
+    out.append(f"# mbs: run killed; resumed from the restart file of step {before_step}\n")
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(out))
+    os.replace(tmp, path)
+
+
+def last_thermo_step(log: Path) -> int | None:
+    """Step of the last thermo row in a log (for progress), None if none yet."""
+    try:
+        with open(log, "rb") as handle:
+            handle.seek(0, os.SEEK_END)
+            size = handle.tell()
+            handle.seek(max(0, size - 8192))
+            tail = handle.read().decode(errors="replace")
+    except FileNotFoundError:
+        return None
+    for line in reversed(tail.splitlines()):
+        if THERMO_ROW.match(line):
+            return int(line.split()[0])
+    return None
+
+
+# ---------------------------------------------------------------- one transport run
+
+def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
+    """Run (or resume, or skip) the transport run prepared in run_dir; return its status.
+
+    Only rank 0 of `comm` writes files; every rank drives LAMMPS.
+    """
+    run_dir = Path(run_dir).resolve()
+    rank = comm.Get_rank() if comm is not None else 0
+    record = read_json(run_dir / RUN_JSON)
+    if record is None:
+        raise FileNotFoundError(f"{run_dir / RUN_JSON} missing: prepare the run first")
+    if record["status"] == STATUS_FINISHED or (record["status"] == STATUS_FAILED and not retry_failed):
+        return record["status"]
+
+    restarts = restart_files(run_dir) if record.get("started") else []
+    total_steps = record["total_steps"]
+    started = time.time()
+    previous_wall = float(record.get("wall_time") or 0.0)
+    error = None
+    final = None
+    for step, restart in restarts + [(0, None)]:
+        if rank == 0:
+            record.update(status=STATUS_RUNNING, error=None, started=True,
+                          resumed_from=restart.name if restart else None)
+            if restart is not None:
+                truncate_dump(run_dir / DUMP_FILE, step)
+                truncate_log(run_dir / LOG_FILE, step)
+            else:
+                for stale in (run_dir / DUMP_FILE,):
+                    stale.unlink(missing_ok=True)
+            write_json_atomic(run_dir / RUN_JSON, record)
+        if comm is not None:
+            comm.Barrier()
+        try:
+            final = run_deck(RUN_DECK, run_dir, comm=comm,
+                             variables={"restart_file": restart.name if restart else "none"},
+                             append_log=restart is not None)
+            error = None
+            break
+        except LammpsError as exc:
+            error = str(exc)
+            if restart is not None and "restart" in error.lower():
+                continue           # an unreadable (cut-off) restart file: try the previous one
+            break
+
+    record["wall_time"] = previous_wall + (time.time() - started)
+    if final is not None:
+        record["lammps_version"] = final["lammps_version"]
+    if error is None and final is not None and final["step"] >= total_steps:
+        record.update(status=STATUS_FINISHED, error=None, final_step=final["step"])
+        # the newest restart file is enough to extend the run later
+        for _, stale in restart_files(run_dir)[1:]:
+            if rank == 0:
+                stale.unlink(missing_ok=True)
+    else:
+        if error is None:
+            error = f"run stopped at step {final['step'] if final else '?'} of {total_steps}"
+        record.update(status=STATUS_FAILED, error=error)
+    if rank == 0:
+        write_json_atomic(run_dir / RUN_JSON, record)
+    if comm is not None:
+        comm.Barrier()
+    return record["status"]
