@@ -19,8 +19,8 @@ EXCHANGE_CUTOFF_FRACTION = 0.01
 MIN_WINDOW_FRAMES = 16          # fewer frames in the steady window: no mean is reported
 MIN_BLOCKS = 8                  # block averaging uses levels with at least this many blocks
 MSER_BATCH = 5                  # MSER-5: the truncation rule works on means of 5 frames
-STEADY_RELATIVE_DRIFT = 0.25    # halves of the window may differ by this fraction of the mean ...
-STEADY_DRIFT_SIGMAS = 3.0       # ... or by this many combined standard errors
+STEADY_RELATIVE_DRIFT = 0.25    # a linear trend may change the mean by this fraction over the window ...
+STEADY_DRIFT_SIGMAS = 3.0       # ... or by this many of its standard errors
 
 # --- thresholds (model.md s7, Fig. 3) ---
 REFERENCE_W_STAR = 0.002        # Parker / Wilcock reference transport rate W*_i = q*_i / tau*_i^1.5

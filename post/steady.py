@@ -3,8 +3,9 @@
 Window: starts no earlier than the run's spin-up time (run.json spinup_time) and no earlier
 than the MSER-5 truncation point of the series (the start that minimises the standard error of
 the remaining mean, searched over the first half only); it ends at the last frame. The run is
-called steady if the means of the window's two halves differ by less than
-STEADY_DRIFT_SIGMAS combined standard errors or by less than STEADY_RELATIVE_DRIFT of the mean.
+called steady unless a least-squares linear trend changes the series over the window by more
+than STEADY_DRIFT_SIGMAS times its error (residual noise, inflated for correlation by block
+averaging) and by more than STEADY_RELATIVE_DRIFT of the mean.
 
 Standard error: Flyvbjerg-Petersen block averaging. The series is repeatedly halved by
 averaging neighbour pairs; at each level the naive standard error of the block means is
@@ -81,17 +82,29 @@ class SteadyWindow:
         return d
 
 
-def _drift_check(x: np.ndarray) -> tuple[bool, str]:
-    half = len(x) // 2
-    a, b = block_average(x[:half]), block_average(x[half:])
-    diff = abs(a.mean - b.mean)
-    sigma = float(np.hypot(a.standard_error, b.standard_error))
-    scale = abs(np.mean(x))
-    if diff <= defaults.STEADY_DRIFT_SIGMAS * sigma or diff <= defaults.STEADY_RELATIVE_DRIFT * scale:
+def _drift_check(t: np.ndarray, x: np.ndarray) -> tuple[bool, str]:
+    """Trend test: least-squares slope times the window length against its error and the mean."""
+    tm = t - t.mean()
+    sxx = float(tm @ tm)
+    if sxx == 0.0:
         return True, ""
-    return False, (f"the two halves of the window differ by {diff:.3g} (means {a.mean:.3g} and "
-                   f"{b.mean:.3g}), more than {defaults.STEADY_DRIFT_SIGMAS:g} standard errors "
-                   f"({sigma:.3g}) and {defaults.STEADY_RELATIVE_DRIFT:.0%} of the mean")
+    slope = float(tm @ (x - x.mean())) / sxx
+    resid = x - x.mean() - slope * tm
+    sigma = float(np.std(resid, ddof=2)) if len(x) > 2 else 0.0
+    naive = sigma / np.sqrt(len(x))
+    # correlated residuals: inflate the white-noise slope error by the block-averaging factor
+    inflation = block_average(resid).standard_error / naive if naive > 0 else 1.0
+    duration = float(t[-1] - t[0])
+    drift = slope * duration
+    drift_se = sigma / np.sqrt(sxx) * max(inflation, 1.0) * duration
+    scale = abs(float(np.mean(x)))
+    if abs(drift) <= defaults.STEADY_DRIFT_SIGMAS * drift_se or \
+            abs(drift) <= defaults.STEADY_RELATIVE_DRIFT * scale:
+        return True, ""
+    return False, (f"the transport rate trends by {drift:.3g} over the window (linear trend fit; "
+                   f"mean {scale:.3g}, trend error {drift_se:.2g}): more than "
+                   f"{defaults.STEADY_DRIFT_SIGMAS:g} errors and {defaults.STEADY_RELATIVE_DRIFT:.0%} "
+                   "of the mean")
 
 
 def find_steady_window(time: np.ndarray, series: np.ndarray, spinup_time: float = 0.0,
@@ -121,5 +134,5 @@ def find_steady_window(time: np.ndarray, series: np.ndarray, spinup_time: float 
                   f"(need {defaults.MIN_WINDOW_FRAMES}): the run is too short to reach a "
                   "steady window")
         return SteadyWindow(t_start, t_end, i0, i1, method, False, reason)
-    steady, reason = _drift_check(x[i0:i1])
+    steady, reason = _drift_check(t[i0:i1], x[i0:i1])
     return SteadyWindow(t_start, t_end, i0, i1, method, steady, reason)

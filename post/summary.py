@@ -77,16 +77,26 @@ def post_run(run_dir: str | Path, reader: str = "mdanalysis",
     thermo = _thermo_or_none(run, summary)
 
     try:
-        source = DumpSource(run.dump_path, run.dt, reader=reader)
-        first = source.frame(0)
-        class_of = assign_classes(first.diameter, run.classes)
+        _analyse_dump(run, summary, thermo, reader, window, write)
     except (DumpError, RunInfoError) as exc:
         data["ok"] = False
         summary.missing("transport rates, profiles, exchange layer, surface composition", str(exc))
-        print(f"mbs post: {exc}")
-        if write:
-            write_json(run_dir / SUMMARY_FILE, data)
-        return data
+    data["elapsed_s"] = wallclock.perf_counter() - started
+    if data.get("n_frames"):
+        data["frames_per_second"] = data["n_frames"] / max(data["elapsed_s"], 1e-9)
+    if write:
+        write_json(run_dir / SUMMARY_FILE, data)
+    return data
+
+
+def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader: str,
+                  window: tuple[float, float] | None, write: bool) -> None:
+    data = summary.data
+    class_rows = data["classes"]
+    run_dir = run.run_dir
+    source = DumpSource(run.dump_path, run.dt, reader=reader)
+    first = source.frame(0)
+    class_of = assign_classes(first.diameter, run.classes)
     if source.truncated:
         summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
                         f"{source.n_frames} complete frames are used")
@@ -176,16 +186,11 @@ def post_run(run_dir: str | Path, reader: str = "mdanalysis",
     if thermo is not None and "y_b" in thermo:
         data["bed"].update(y_b_final=float(thermo["y_b"][-1]),
                            k_s_final=float(thermo["k_s"][-1]) if "k_s" in thermo else None)
-    data["elapsed_s"] = wallclock.perf_counter() - started
-    data["frames_per_second"] = source.n_frames / max(data["elapsed_s"], 1e-9)
-
     if write:
         _write_tables(run_dir, run, tr, sr, pr, thermo)
+        _write_class_table(run_dir, class_rows)
         data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
                          "profiles.csv"] + (["thermo.csv"] if thermo is not None else [])
-        write_json(run_dir / SUMMARY_FILE, data)
-        _write_class_table(run_dir, class_rows)
-    return data
 
 
 def _write_class_table(run_dir: Path, rows: list[dict]) -> None:

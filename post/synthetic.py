@@ -80,3 +80,31 @@ def random_bed(n_per_class, diameters, length, rng, y0=0.0):
     x = (np.arange(n) % per_row + 0.5) / per_row * length
     y = y0 + (np.arange(n) // per_row) * max(diameters) * 0.6 + rng.uniform(0, 1e-4, n)
     return types, radius, np.column_stack([x, y])
+
+
+LENGTH = 0.05           # m
+DT = 1e-5               # s
+DUMP_EVERY = 100        # steps
+
+
+def make_run(run_dir: Path, n_per_class=(20, 10, 8, 6, 3), diameters=TABLE1_D,
+             speeds=(0.05, 0.04, 0.03, 0.02, 0.01), n_frames=40, velocity=None, positions=None,
+             y_b=0.006, box_lo=(0.0, 0.001, -1e-3), box_hi=(LENGTH, 0.05, 1e-3),
+             run_classes=None, **run_json) -> Path:
+    """A run dir whose grains of class i all move at speeds[i] (or velocity(step) -> (n, 2))."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(0)
+    types, radius, pos = random_bed(list(n_per_class), list(diameters), LENGTH, rng, y0=0.002)
+    if velocity is None:
+        u = np.repeat(speeds, n_per_class)
+        vel = np.column_stack([u, np.zeros_like(u)])
+        velocity = lambda step: vel          # noqa: E731
+    steps = np.arange(n_frames) * DUMP_EVERY
+    write_dump(run_dir / "dump.lammpstrj", steps, types, radius,
+               positions or (lambda s: pos), velocity, box_lo, box_hi)
+    write_log(run_dir / "log.lammps", [{"Step": steps, "Time": steps * DT,
+                                        "y_b": np.full(n_frames, y_b),
+                                        "k_s": np.full(n_frames, 0.003)}])
+    classes = run_classes or class_list(diameters, n_per_class)
+    write_run_json(run_dir / "run.json", classes, DT, LENGTH, **run_json)
+    return run_dir
