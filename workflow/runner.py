@@ -278,3 +278,64 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
     if comm is not None:
         comm.Barrier()
     return record["status"]
+
+
+# ---------------------------------------------------------------- preparing a run
+
+def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
+                config_file: str = "", retry_failed: bool = False) -> dict:
+    """Render in.run, copy the packed bed and write run.json (status running, not started).
+
+    A run that has started (or finished) is left as it is, so a repeated command resumes it
+    with the deck it began with.
+    """
+    import shutil
+
+    from mbs import physics
+
+    from . import config as cfg
+    from . import render, stability
+    from .packing import geometry
+
+    run_dir = Path(run_dir)
+    existing = read_json(run_dir / RUN_JSON)
+    if existing is not None:
+        if existing.get("config") != config or existing.get("tau_star") != tau_star:
+            raise ValueError(f"{run_dir} holds a run of another config or tau*; "
+                             "choose a fresh output directory")
+        if existing.get("started") or existing["status"] == STATUS_FINISHED:
+            if not (existing["status"] == STATUS_FAILED and retry_failed):
+                return existing
+    run_dir.mkdir(parents=True, exist_ok=True)
+    stable, report = stability.with_stable_dt(config, config_file or "<config>")
+    geom = geometry(stable)
+    shutil.copyfile(Path(bed_dir) / render.BED_DATA, run_dir / render.BED_DATA)
+    (run_dir / RUN_DECK).write_text(render.render_run(stable, report, geom, tau_star, config_file))
+    for _, stale in restart_files(run_dir):       # a retried run starts from scratch
+        stale.unlink()
+    schedule = render.run_schedule(stable)
+    dt = stable["contacts"]["dt"]
+    d_m = cfg.mean_diameter(stable)
+    domain = {"length": stable["domain"]["length"], "dimension": stable["domain"]["dimension"]}
+    if domain["dimension"] == 3:
+        domain["width"] = stable["domain"]["width"]
+    record = {
+        "status": STATUS_RUNNING, "error": None, "started": False,
+        "tau_star": tau_star, "ustar": physics.shear_velocity(tau_star, d_m, s=stable["material"]["s"]),
+        "seed": stable["flow"]["seed"], "d_m": d_m, "classes": cfg.class_table(stable),
+        "domain": domain, "dt": dt, "dt_requested": config["contacts"]["dt"],
+        "dump_interval": schedule["dump_steps"],
+        "spinup_time": schedule["spinup_steps"] * dt, "run_time": schedule["window_steps"] * dt,
+        "spinup_steps": schedule["spinup_steps"], "total_steps": schedule["total_steps"],
+        "thermo_interval": schedule["thermo_steps"], "restart_interval": schedule["restart_steps"],
+        "turbulence_interval": render.turbulence_interval(stable),
+        "material": stable["material"], "contact_mode": stable["contacts"]["mode"],
+        "stability": report.summary(),
+        "deck": RUN_DECK, "bed_file": render.BED_DATA, "bed_source": str(Path(bed_dir).resolve()),
+        "dump_file": DUMP_FILE, "log_file": LOG_FILE,
+        "lammps_version": None, "plugin": str(engine.plugin_path()),
+        "git_revision": git_revision(), "wall_time": 0.0,
+        "config": config, "config_file": config_file,
+    }
+    write_json_atomic(run_dir / RUN_JSON, record)
+    return record

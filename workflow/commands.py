@@ -1,0 +1,126 @@
+"""Subcommands pack, run, sweep and demo of the `mbs` command (registered by mbs/cli.py)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .config import ConfigError
+
+DEFAULT_RUNS_DIR = Path("runs")
+
+
+def _quick_config() -> Path:
+    from .render import INPUTS_DIR
+    return INPUTS_DIR / "quick.toml"
+
+
+def _load(args):
+    from . import config, stability
+    cfg = config.load(args.config, args.set or ())
+    stability.check(cfg, str(args.config))     # refuse an unstable dt before anything runs
+    return cfg
+
+
+def _errors(func):
+    """Report the workflow's expected errors as one line and exit status 2."""
+    def wrapped(args) -> int:
+        from .sweep import WorkflowError
+        try:
+            return func(args)
+        except (ConfigError, WorkflowError, ValueError, FileNotFoundError) as exc:
+            print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
+            return 2
+    return wrapped
+
+
+@_errors
+def cmd_pack(args) -> int:
+    from .sweep import directory_lock, ensure_pack
+    cfg = _load(args)
+    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
+    with directory_lock(out):
+        ensure_pack(cfg, out, str(args.config))
+    return 0
+
+
+@_errors
+def cmd_run(args) -> int:
+    from .sweep import run_dir_name, single_run
+    cfg = _load(args)
+    if args.tau_star < 0:
+        raise ValueError(f"--tau-star must be >= 0, got {args.tau_star}")
+    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
+    code = single_run(cfg, out, args.tau_star, str(args.config), np=args.np,
+                      bed_dir=args.bed, retry_failed=args.retry_failed)
+    print(f"[mbs] run directory: {out}")
+    return code
+
+
+@_errors
+def cmd_sweep(args) -> int:
+    from .sweep import parse_tau_stars, sweep
+    cfg = _load(args)
+    taus = parse_tau_stars(args.tau_star)
+    out = Path(args.output or DEFAULT_RUNS_DIR / f"{cfg['bed']['name']}-sweep")
+    ranks = args.ranks_per_run
+    if args.np % ranks:
+        raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {ranks}")
+    code = sweep(cfg, out, taus, str(args.config), np=args.np, ranks_per_run=ranks,
+                 retry_failed=args.retry_failed)
+    print(f"[mbs] sweep directory: {out}")
+    return code
+
+
+@_errors
+def cmd_demo(args) -> int:
+    from . import config
+    from .sweep import single_run
+    cfg = config.load(_quick_config())
+    out = Path(args.output)
+    print(f"[mbs] demo: pack the quick bed and run it at tau* = {args.tau_star} in {out}")
+    code = single_run(cfg, out, args.tau_star, str(_quick_config()), np=1)
+    print(f"[mbs] demo output: {out.resolve()}\n"
+          f"        packed bed picture  {(out / 'pack' / 'bed.png').resolve()}\n"
+          f"        deck / log / dump   {out / 'in.run'}, {out / 'log.lammps'}, {out / 'dump.lammpstrj'}\n"
+          f"        record              {out / 'run.json'}")
+    return code
+
+
+def _config_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", type=Path, help="bed config (TOML), e.g. inputs/quick.toml")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="override a config value (TOML syntax), e.g. --set contacts.mode=paper")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("pack", help="pack a bed: random placement + settling in still water")
+    _config_arguments(p)
+    p.add_argument("-o", "--output", type=Path, help="pack directory (default runs/NAME/pack)")
+    p.set_defaults(func=cmd_pack)
+
+    p = subparsers.add_parser("run", help="one transport run at a Shields number (packs first if needed)")
+    _config_arguments(p)
+    p.add_argument("--tau-star", type=float, required=True, help="tau* on the mean diameter d_m")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks (domain decomposition)")
+    p.add_argument("--bed", type=Path, help="reuse this packed bed directory (holds bed.data)")
+    p.add_argument("--retry-failed", action="store_true", help="rerun a failed run")
+    p.add_argument("-o", "--output", type=Path, help="run directory (default runs/NAME/tau_X)")
+    p.set_defaults(func=cmd_run)
+
+    p = subparsers.add_parser("sweep", help="an ensemble of runs over tau* (MPI), resumable")
+    _config_arguments(p)
+    p.add_argument("--tau-star", required=True,
+                   help="'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks in all (1: runs one after another)")
+    p.add_argument("--ranks-per-run", type=int, default=1,
+                   help="ranks per LAMMPS instance (1 is best for beds of a few thousand grains)")
+    p.add_argument("--retry-failed", action="store_true", help="rerun failed runs")
+    p.add_argument("-o", "--output", type=Path, help="sweep directory (default runs/NAME-sweep)")
+    p.set_defaults(func=cmd_sweep)
+
+    p = subparsers.add_parser("demo", help="pack the quick bed and run it briefly (< 1 min)")
+    p.add_argument("-o", "--output", type=Path, default=DEFAULT_RUNS_DIR / "demo")
+    p.add_argument("--tau-star", type=float, default=0.3, help=argparse.SUPPRESS)
+    p.set_defaults(func=cmd_demo)

@@ -1,0 +1,70 @@
+"""Start worker processes: plain Python for one rank, the wheel's MPICH mpirun for more.
+
+Debian's Open MPI `mpirun` on PATH cannot start the wheel's MPICH programs, so the mpirun is
+always engine.mpirun_path(). The worker stays in our process group: a Ctrl-C or a kill of the
+group reaches it too, and on our own exit we stop it.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from typing import Callable
+
+from mbs import engine
+
+WORKER_MODULE = "mbs.workflow.worker"
+
+
+def worker_command(job_args: list[str], np: int) -> list[str]:
+    # -P: never import from the current directory (a source checkout would shadow the install)
+    cmd = [sys.executable, "-P", "-m", WORKER_MODULE, *job_args]
+    if np > 1:
+        cmd = [str(engine.mpirun_path()), "-np", str(np), *cmd]
+    return cmd
+
+
+def run_worker(job_args: list[str], np: int = 1, poll: Callable[[], None] | None = None,
+               poll_every: float = 1.0, log_path=None) -> int:
+    """Run the worker to completion, calling poll() every poll_every s; its exit code.
+
+    The worker's own stdout/stderr (LAMMPS warnings, Python tracebacks) go to log_path.
+    """
+    env = engine.run_env()
+    env.pop("LAMMPS_PLUGIN_PATH", None)       # the decks load the plugin by absolute path
+    env["PYTHONUNBUFFERED"] = "1"
+    out = open(log_path, "ab") if log_path else None
+    proc = subprocess.Popen(worker_command(job_args, np), env=env, stdout=out,
+                            stderr=subprocess.STDOUT if out else None)
+    try:
+        while True:
+            try:
+                code = proc.wait(timeout=poll_every)
+                break
+            except subprocess.TimeoutExpired:
+                if poll is not None:
+                    poll()
+    except BaseException:
+        _stop(proc)
+        raise
+    finally:
+        if out is not None:
+            out.close()
+    if poll is not None:
+        poll()
+    return code
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is not None:
+        return
+    proc.send_signal(signal.SIGTERM)
+    deadline = time.time() + 10.0
+    while proc.poll() is None and time.time() < deadline:
+        time.sleep(0.1)
+    if proc.poll() is None:
+        proc.kill()
+        proc.wait()

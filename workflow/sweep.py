@@ -1,0 +1,197 @@
+"""Sweeps over tau*: pack once, then an ensemble of transport runs, resumable.
+
+Layout of a sweep directory:
+    SWEEP/sweep.json           config, tau* list, status of every run
+    SWEEP/pack/                the packed bed (bed.data, bed.png, in.pack, log.lammps, pack.json)
+    SWEEP/tau_0.1000/ ...      one run directory per tau* (see runner.py)
+
+Running the same command again skips finished runs, resumes unfinished ones from their newest
+restart file, and (with --retry-failed) reruns failed ones. A single run (`mbs run`) is a run
+directory of its own with the bed in DIR/pack, or a bed given by the user.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import math
+from pathlib import Path
+
+from . import packing, render
+from .launch import run_worker
+from .progress import ProgressMonitor, RunProgress
+from .runner import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, prepare_run, read_json,
+                     write_json_atomic)
+
+SWEEP_JSON = "sweep.json"
+WORKER_LOG = "worker.log"
+
+
+def _say(text: str) -> None:
+    print(text, flush=True)
+
+
+class WorkflowError(RuntimeError):
+    """A step of the workflow cannot go on (bed not packed, directory in use, ...)."""
+
+
+def parse_tau_stars(text: str) -> list[float]:
+    """'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b) -> list of tau*."""
+    text = text.strip()
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if a <= 0 or b <= 0 or n < 1:
+                raise ValueError
+            if n == 1:
+                return [a]
+            return [float(f"{a * (b / a) ** (i / (n - 1)):.6g}") for i in range(n)]
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"--tau-star expects 'x,y,...' or 'a:b:n' (a, b > 0), got {text!r}") from None
+    if not values or any(not math.isfinite(v) or v < 0 for v in values):
+        raise ValueError(f"--tau-star values must be >= 0, got {text!r}")
+    if len(set(values)) != len(values):
+        raise ValueError(f"--tau-star has repeated values: {text!r}")
+    return values
+
+
+def run_dir_name(tau_star: float) -> str:
+    return f"tau_{tau_star:.4f}"
+
+
+@contextlib.contextmanager
+def directory_lock(directory: Path):
+    """Only one mbs command at a time works in a directory."""
+    directory.mkdir(parents=True, exist_ok=True)
+    with open(directory / ".mbs.lock", "w") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise WorkflowError(f"{directory} is in use by another mbs command") from None
+        yield
+
+
+def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say) -> dict:
+    """The packed bed in pack_dir, packing it first unless a finished pack of this config is there."""
+    pack_dir = Path(pack_dir)
+    record = read_json(pack_dir / packing.PACK_JSON)
+    if record is not None and record.get("status") == STATUS_FINISHED:
+        if record.get("config") != config:
+            raise WorkflowError(f"{pack_dir} holds a bed packed from another config")
+        say(f"[mbs] packed bed reused: {pack_dir}")
+        return record
+    say(f"[mbs] packing {sum(c['n'] for c in config['bed']['classes'])} grains in {pack_dir} ...")
+    packing.prepare_pack(config, pack_dir, config_file)
+    run_worker(["pack", str(pack_dir.resolve())], np=1, log_path=pack_dir / WORKER_LOG)
+    record = read_json(pack_dir / packing.PACK_JSON) or {}
+    if record.get("status") != STATUS_FINISHED:
+        raise WorkflowError(f"packing failed in {pack_dir}: {record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
+    say(f"[mbs] packed: settled in {record['settle_time']:.3g} s simulated "
+        f"({record['wall_time']:.1f} s wall), bed {record['bed']['bed_thickness'] * 1e3:.3g} mm thick; "
+        f"{pack_dir / packing.BED_PNG}")
+    return record
+
+
+def execute_runs(run_dirs: list[Path], np: int, ranks_per_run: int, retry_failed: bool,
+                 log_dir: Path, label: str = "mbs", on_poll=None) -> dict[Path, str]:
+    """Run prepared run dirs under np ranks, groups of ranks_per_run; status of each."""
+    if np < 1 or ranks_per_run < 1 or np % ranks_per_run:
+        raise WorkflowError(f"--np {np} must be a multiple of --ranks-per-run {ranks_per_run}")
+    pending = [d for d in run_dirs if (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FINISHED
+               and (retry_failed or (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FAILED)]
+    runs = [RunProgress(d.name, d, r["total_steps"], r["dt"])
+            for d in run_dirs for r in [read_json(d / RUN_JSON)]]
+    monitor = ProgressMonitor(runs, label=label)
+    if pending:
+        np_used = min(np, ranks_per_run * len(pending))   # no idle groups
+        args = ["runs", "--ranks-per-run", str(ranks_per_run)]
+        if retry_failed:
+            args.append("--retry-failed")
+        monitor.update(force=True)
+
+        def poll():
+            monitor.update()
+            if on_poll:
+                on_poll()
+        run_worker(args + [str(d.resolve()) for d in pending], np=np_used, poll=poll,
+                   log_path=log_dir / WORKER_LOG)
+    monitor.update(force=True)
+    statuses = {}
+    for d in run_dirs:
+        record = read_json(d / RUN_JSON) or {}
+        status = record.get("status", "missing")
+        if status == "running":     # the worker died without a word: still resumable
+            status = "interrupted"
+        statuses[d] = status
+    return statuses
+
+
+def _sweep_record(config, tau_stars, config_file, statuses) -> dict:
+    return {"config": config, "config_file": config_file, "tau_star": tau_stars,
+            "pack_dir": "pack",
+            "runs": [{"tau_star": t, "dir": run_dir_name(t), "status": statuses.get(t, "pending")}
+                     for t in tau_stars]}
+
+
+def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
+          np: int = 1, ranks_per_run: int = 1, retry_failed: bool = False, say=_say) -> int:
+    """Pack (once) and run every tau*; 0 when all runs finished."""
+    out_dir = Path(out_dir)
+    with directory_lock(out_dir):
+        sweep_json = out_dir / SWEEP_JSON
+        existing = read_json(sweep_json)
+        if existing is not None and existing.get("config") != config:
+            raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
+        known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
+        all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
+        write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known))
+
+        pack = ensure_pack(config, out_dir / "pack", config_file, say=say)
+        run_dirs = []
+        for tau in tau_stars:
+            run_dir = out_dir / run_dir_name(tau)
+            prepare_run(config, run_dir, tau, out_dir / "pack", config_file, retry_failed)
+            run_dirs.append(run_dir)
+        del pack
+
+        def record_statuses():
+            current = dict(known)
+            for tau, d in zip(tau_stars, run_dirs):
+                r = read_json(d / RUN_JSON) or {}
+                current[tau] = r.get("status", "pending") if r.get("started") or \
+                    r.get("status") != "running" else "pending"
+            write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, current))
+
+        say(f"[mbs] sweep of {len(run_dirs)} runs on {np} rank(s), {ranks_per_run} per run")
+        statuses = execute_runs(run_dirs, np, ranks_per_run, retry_failed, out_dir,
+                                label="sweep", on_poll=record_statuses)
+        record_statuses()
+    for d, status in statuses.items():
+        record = read_json(d / RUN_JSON) or {}
+        detail = f": {record.get('error')}" if status == STATUS_FAILED else ""
+        say(f"[mbs]   {d.name}: {status}{detail}")
+    return 0 if all(s == STATUS_FINISHED for s in statuses.values()) else 1
+
+
+def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = "",
+               np: int = 1, bed_dir: Path | None = None, retry_failed: bool = False,
+               say=_say) -> int:
+    """One transport run in out_dir (domain-decomposed over np ranks); 0 when finished."""
+    out_dir = Path(out_dir)
+    with directory_lock(out_dir):
+        if bed_dir is None:
+            bed_dir = out_dir / "pack"
+            ensure_pack(config, bed_dir, config_file, say=say)
+        elif not (Path(bed_dir) / render.BED_DATA).is_file():
+            raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+        prepare_run(config, out_dir, tau_star, Path(bed_dir), config_file, retry_failed)
+        statuses = execute_runs([out_dir], np, np, retry_failed, out_dir, label="run")
+    status = statuses[out_dir]
+    record = read_json(out_dir / RUN_JSON) or {}
+    say(f"[mbs] run tau* = {tau_star:g}: {status}"
+        + (f": {record.get('error')}" if status == STATUS_FAILED else ""))
+    return 0 if status == STATUS_FINISHED else 1

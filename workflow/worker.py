@@ -1,0 +1,60 @@
+"""The process that drives LAMMPS: `python -m mbs.workflow.worker`, alone or under mpirun.
+
+    python -m mbs.workflow.worker pack PACK_DIR
+    mpirun -np N python -m mbs.workflow.worker runs --ranks-per-run K RUN_DIR [RUN_DIR ...]
+
+MPI.COMM_WORLD is split into N/K groups of K ranks; group g drives one LAMMPS instance
+(`lammps(comm=subcomm)`) through runs g, g + N/K, g + 2N/K, ... one after another. A run that
+fails is marked failed and the group goes on with its next run. The directories must have been
+prepared (packing.prepare_pack, runner.prepare_run); the parent process watches their logs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from mpi4py import MPI  # noqa: E402  (first: the wheel's MPICH before lammps)
+
+
+def split_world(ranks_per_run: int):
+    """(group communicator, group index, number of groups) of this rank."""
+    world = MPI.COMM_WORLD
+    size, rank = world.Get_size(), world.Get_rank()
+    if ranks_per_run < 1 or size % ranks_per_run:
+        raise SystemExit(f"mbs worker: {size} ranks do not split into groups of {ranks_per_run}")
+    groups = size // ranks_per_run
+    color = rank // ranks_per_run
+    return world.Split(color, rank), color, groups
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m mbs.workflow.worker")
+    sub = parser.add_subparsers(dest="job", required=True)
+    p = sub.add_parser("pack")
+    p.add_argument("pack_dir", type=Path)
+    r = sub.add_parser("runs")
+    r.add_argument("--ranks-per-run", type=int, default=1)
+    r.add_argument("--retry-failed", action="store_true")
+    r.add_argument("run_dirs", type=Path, nargs="+")
+    args = parser.parse_args(argv)
+
+    from .packing import execute_pack
+    from .runner import execute_run
+
+    if args.job == "pack":
+        return 0 if execute_pack(args.pack_dir, comm=MPI.COMM_WORLD) == "finished" else 1
+
+    comm, group, groups = split_world(args.ranks_per_run)
+    failed = 0
+    for run_dir in args.run_dirs[group::groups]:
+        status = execute_run(run_dir, comm=comm, retry_failed=args.retry_failed)
+        failed += status != "finished"
+    comm.Free()
+    total_failed = MPI.COMM_WORLD.allreduce(failed, op=MPI.SUM)
+    return 0 if total_failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
