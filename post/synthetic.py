@@ -108,3 +108,51 @@ def make_run(run_dir: Path, n_per_class=(20, 10, 8, 6, 3), diameters=TABLE1_D,
     classes = run_classes or class_list(diameters, n_per_class)
     write_run_json(run_dir / "run.json", classes, DT, LENGTH, **run_json)
     return run_dir
+
+
+def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6),
+               n_per_class=(40, 14, 10, 8, 3), n_frames=40, noise=0.05, seed=0) -> Path:
+    """A sweep whose class-i grains move so that q*_Bi follows Ashida-Michiue with
+    tau*_ci = tau*_cm * AM ratio (known answer for the thresholds), with `noise` relative jitter
+    per frame so block averaging has something to do. Grains sit still in place; velocities
+    decay with depth below the bed so the profiles and exchange layer are not trivial."""
+    from mbs import physics
+
+    from . import formulas
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(seed)
+    classes = class_list(TABLE1_D, n_per_class)
+    d = np.array(TABLE1_D)
+    d_m = sum(c["f0"] * c["d"] for c in classes)
+    types, radius, pos = random_bed(list(n_per_class), list(TABLE1_D), LENGTH, rng, y0=0.002)
+    y_b0 = float(np.percentile(pos[:, 1], 80))
+    depth = (y_b0 - pos[:, 1]) / d_m
+    for tau in tau_stars:
+        run_dir = sweep_dir / f"tau_{tau:.4f}"
+        run_dir.mkdir(exist_ok=True)
+        ustar = physics.shear_velocity(tau, d_m)
+        tau_i = ustar ** 2 / ((physics.SPECIFIC_GRAVITY - 1) * physics.GRAVITY * d)
+        tc_i = formulas.ashida_michiue_class_threshold(d / d_m)
+        q_star = formulas.ashida_michiue_bedload(tau_i, tc_i)
+        f0 = np.array([c["f0"] for c in classes])
+        q = q_star * f0 * np.sqrt((physics.SPECIFIC_GRAVITY - 1) * physics.GRAVITY * d ** 3)
+        # depth decay exp(-depth / (0.5 + 5 tau)) (thicker exchange layer at higher tau*), scaled so
+        # each class carries exactly q_i
+        shape = np.exp(-np.clip(depth, 0, None) / (0.5 + 5 * tau))
+        cls = types - 1
+        weight = np.bincount(cls, weights=physics.A2 * (2 * radius) ** 2 * shape, minlength=5)
+        u = shape * (q * LENGTH / weight)[cls]
+        steps = np.arange(n_frames) * DUMP_EVERY
+        jitter = 1 + noise * rng.standard_normal((n_frames, 1))
+        vel = np.zeros((n_frames, len(types), 2))
+        vel[:, :, 0] = u[None, :] * jitter
+        write_dump(run_dir / "dump.lammpstrj", steps, types, radius,
+                   np.repeat(pos[None], n_frames, axis=0), vel, (0.0, 0.0, -1e-3),
+                   (LENGTH, 0.05, 1e-3))
+        write_log(run_dir / "log.lammps", [{"Step": steps, "Time": steps * DT,
+                                            "y_b": np.full(n_frames, y_b0),
+                                            "k_s": np.full(n_frames, 0.003)}])
+        write_run_json(run_dir / "run.json", classes, DT, LENGTH, tau_star=tau, ustar=ustar)
+    (sweep_dir / "sweep.json").write_text(json.dumps({"tau_stars": list(tau_stars),
+                                                      "synthetic": True}))
+    return sweep_dir

@@ -1,0 +1,78 @@
+"""A sweep directory: its runs (every subdirectory with run.json), their summaries (computed
+by `post` when missing or older than the run's files) and the per-class points of the sweep."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .summary import SUMMARY_FILE, post_run
+
+
+@dataclass
+class SweepRun:
+    run_dir: Path
+    summary: dict
+
+    @property
+    def tau_star(self) -> float | None:
+        return self.summary.get("tau_star")
+
+    @property
+    def n_classes(self) -> int:
+        return len(self.summary.get("classes") or [])
+
+
+def _is_current(run_dir: Path) -> bool:
+    path = run_dir / SUMMARY_FILE
+    if not path.is_file():
+        return False
+    newest = max((p.stat().st_mtime for p in run_dir.iterdir()
+                  if p.name in ("run.json", "dump.lammpstrj", "log.lammps")), default=0.0)
+    return path.stat().st_mtime >= newest
+
+
+def load_sweep(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False,
+               log=print) -> tuple[list[SweepRun], list[str]]:
+    """Runs sorted by tau*, and notes about subdirectories that were skipped."""
+    runs, notes = [], []
+    for sub in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
+        if not (sub / "run.json").is_file():
+            continue
+        if not redo and _is_current(sub):
+            summary = json.loads((sub / SUMMARY_FILE).read_text())
+        else:
+            log(f"mbs report: post {sub.name}")
+            summary = post_run(sub, reader=reader)
+        if summary.get("tau_star") is None:
+            notes.append(f"{sub.name}: no tau_star in run.json (not a flow run), skipped")
+            continue
+        if not summary.get("ok"):
+            reasons = "; ".join(m["reason"] for m in summary.get("missing", []))
+            notes.append(f"{sub.name}: not analysed ({reasons})")
+        runs.append(SweepRun(sub, summary))
+    runs.sort(key=lambda r: r.tau_star)
+    return runs, notes
+
+
+def class_points(runs: list[SweepRun], i: int) -> dict[str, np.ndarray]:
+    """tau*_i, q*_i and its standard error of class i over the runs (NaN where missing)."""
+    def get(row, key):
+        v = row.get(key)
+        return np.nan if v is None else float(v)
+    rows = [r.summary["classes"][i] for r in runs]
+    return {"tau_star": np.array([get(r, "tau_star_i") for r in rows]),
+            "q_star": np.array([get(r, "q_star") for r in rows]),
+            "q_star_se": np.array([get(r, "q_star_se") for r in rows])}
+
+
+def mixture_points(runs: list[SweepRun]) -> dict[str, np.ndarray]:
+    """tau*_m and the mixture's q*_m (sum q_Bi over sqrt((s-1) g d_m^3))."""
+    total = [r.summary.get("total") or {} for r in runs]
+    val = lambda t, k: np.nan if t.get(k) is None else float(t[k])   # noqa: E731
+    return {"tau_star": np.array([r.tau_star for r in runs], dtype=float),
+            "q_star": np.array([val(t, "q_star") for t in total]),
+            "q_star_se": np.array([val(t, "q_star_se") for t in total])}
