@@ -40,8 +40,8 @@ def register(subparsers) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"),
                    help="steady window in seconds (default: detected after spinup_time)")
-    p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="mdanalysis",
-                   help="dump reader (default: mdanalysis)")
+    p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="numpy",
+                   help="dump reader (default: numpy, the faster; mdanalysis gives the same numbers)")
     p.set_defaults(func=_post)
 
     p = subparsers.add_parser("report", help="figures and a markdown report of a sweep",
@@ -49,6 +49,6 @@ def register(subparsers) -> None:
                                           "with run.json), then write SWEEP_DIR/report/ figures "
                                           "(PNG, PDF) and report.md.")
     p.add_argument("sweep_dir", metavar="SWEEP_DIR")
-    p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="mdanalysis")
+    p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="numpy")
     p.add_argument("--redo", action="store_true", help="re-run `post` even if summary.json is current")
     p.set_defaults(func=_report)

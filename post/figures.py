@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt                      # noqa: E402
@@ -164,10 +165,12 @@ def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, cutoff_text:
         ax.plot(tau[ok & lb], thickness[ok & lb], "^", color="C0", mfc="none",
                 label="lower bound (motion reaches the bed bottom)")
     ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel(r"$\tau^*$ (based on $d_m$) [-]")
     ax.set_ylabel(r"exchange-layer thickness $\delta/d_m$ [-]")
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=7)
+    top = np.nanmax(thickness[ok]) if np.any(ok) else 1.0
+    ax.set_ylim(0, 1.25 * top + 0.5)
+    ax.legend(fontsize=7, loc="upper left")
     ax.set_title("Fig. 6  exchange-layer thickness", fontsize=10)
-    ax.text(0.02, 0.98, cutoff_text, transform=ax.transAxes, fontsize=6.5, va="top")
-    return _save(fig, out_dir, "fig6_exchange_layer")
+    fig.text(0.5, 0.01, cutoff_text, fontsize=6.5, ha="center", va="bottom", wrap=True)
+    return _save(fig, out_dir, "fig6_exchange_layer", rect=(0, 0.05, 1, 1))
