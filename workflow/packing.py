@@ -189,7 +189,12 @@ def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "") -> No
         if not len(sel):
             continue
         colour = "0.5" if t == n + 1 else colours[t - 1]
-        circles = [Circle((a["x"] * 1e3, a[vert] * 1e3), 0.5e3 * a["diameter"]) for a in sel]
+        circles = []
+        for a in sel:    # a grain across the periodic ends is drawn at both ends
+            for shift in (-length, 0.0, length):
+                x = a["x"] + shift
+                if -0.5 * a["diameter"] < x < length + 0.5 * a["diameter"]:
+                    circles.append(Circle((x * 1e3, a[vert] * 1e3), 0.5e3 * a["diameter"]))
         ax.add_collection(PatchCollection(circles, facecolor=colour, edgecolor="k", linewidth=0.2))
         label = "frozen bottom" if t == n + 1 else f"class {t}: {classes[t - 1]['d'] * 1e3:.3g} mm"
         ax.plot([], [], "o", color=colour, label=label)

@@ -46,24 +46,22 @@ def read_json(path: Path) -> dict | None:
 
 
 def git_revision() -> str | None:
-    """Revision of the source tree this package was installed from (None if unknown)."""
+    """Revision of the source tree this package was installed from (its .venv sits in the
+    checkout), '-dirty' if tracked files changed; None if that is not a git checkout."""
     here = Path(__file__).resolve()
-    for candidate in [Path.cwd(), *here.parents]:
-        if (candidate / ".git").exists():
-            break
-    else:
-        candidate = None
-    for cwd in filter(None, [os.environ.get("MBS_SOURCE_DIR"), candidate]):
-        try:
-            out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
-                                 text=True, timeout=10)
-        except (OSError, subprocess.SubprocessError):
-            continue
-        if out.returncode == 0:
-            dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                                   cwd=cwd, capture_output=True, text=True, timeout=10).stdout
-            return out.stdout.strip() + ("-dirty" if dirty.strip() else "")
-    return None
+    checkout = next((p for p in here.parents if (p / ".git").exists()), None)
+    if checkout is None:
+        return None
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=checkout, capture_output=True,
+                              text=True, timeout=10)
+        if head.returncode != 0:
+            return None
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=checkout, capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("-dirty" if dirty.strip() else "")
 
 
 # ---------------------------------------------------------------- LAMMPS instance
@@ -250,7 +248,8 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
             comm.Barrier()
         try:
             final = run_deck(RUN_DECK, run_dir, comm=comm,
-                             variables={"restart_file": restart.name if restart else "none"},
+                             variables={"resume": 1, "restart_file": restart.name} if restart
+                             else {"resume": 0},
                              append_log=restart is not None)
             error = None
             break
