@@ -14,7 +14,7 @@ DEMO_DIR ?= runs/demo
 SOURCES := pyproject.toml CMakeLists.txt $(shell find mbs workflow post inputs fixes -type f \
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: install demo test bench clean
+.PHONY: install demo test bench clean liggghts
 
 install: $(STAMP)
 
@@ -35,6 +35,12 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(VENV)/bin/pytest -ra tests
+
+# LIGGGHTS 3.8.0 with fix mbs_flow compiled in, cached in $MBS_CACHE (default ~/.cache/mbs, outside
+# the clone; a no-op when the fix and patches are unchanged). LIGGGHTS_SOURCE=<tarball or dir>
+# builds from that instead of Debian's source package. See docs/liggghts.md.
+liggghts:
+	$(PYTHON) engines/liggghts/build.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

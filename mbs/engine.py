@@ -64,6 +64,19 @@ def lammps_version() -> str:
         lmp.close()
 
 
+def liggghts_path() -> Path | None:
+    """The LIGGGHTS 3.8 binary with fix mbs_flow compiled in, or None if `make liggghts` has not
+    built it. engines/liggghts/build.py records it in $MBS_CACHE/liggghts.json (MBS_CACHE defaults
+    to ~/.cache/mbs) with the mpirun to start it by: Debian's Open MPI, not the wheel's MPICH."""
+    import json
+    cache = Path(os.environ.get("MBS_CACHE") or Path.home() / ".cache" / "mbs").expanduser()
+    try:
+        path = Path(json.loads((cache / "liggghts.json").read_text())["path"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return path if path.is_file() and os.access(path, os.X_OK) else None
+
+
 def info() -> dict:
     """What `mbs info --json` prints."""
     from . import __version__
@@ -74,5 +87,6 @@ def info() -> dict:
         "mpirun": str(mpirun_path()),
         "plugin": str(plugin_path()),
         "fix_style": FIX_STYLE,
+        "liggghts": str(liggghts_path()) if liggghts_path() else None,
         "python": sys.executable,
     }
