@@ -134,8 +134,8 @@ CLASS_KEYS = {"d": Key(float, None, _positive, "diameter, m"),
 
 def _type_name(kind) -> str:
     kinds = kind if isinstance(kind, tuple) else (kind,)
-    return " or ".join({float: "number", int: "integer", str: "string", bool: "boolean",
-                        list: "array", dict: "table"}[k] for k in kinds)
+    return " or ".join({float: "a number", int: "an integer", str: "a string", bool: "a boolean",
+                        list: "an array", dict: "a table"}[k] for k in kinds)
 
 
 def _check_value(source: str, dotted: str, key: Key, value):
@@ -153,7 +153,7 @@ def _check_value(source: str, dotted: str, key: Key, value):
         ok = isinstance(value, key.kind)
     if not ok:
         raise ConfigError(source, dotted,
-                          f"expected a {_type_name(key.kind)}, got {type(value).__name__} {value!r}")
+                          f"expected {_type_name(key.kind)}, got {type(value).__name__} {value!r}")
     if key.check is not None:
         reason = key.check(value)
         if reason:
@@ -236,10 +236,6 @@ def _check_consistency(config: dict, source: str) -> None:
     if run["dump_time"] > run["run_time"]:
         raise ConfigError(source, "run.dump_time",
                           f"{run['dump_time']} s is longer than run.run_time = {run['run_time']} s")
-    dt = config["contacts"]["dt"]
-    for name in ("dump_time", "run_time"):
-        if run[name] < dt:
-            raise ConfigError(source, f"run.{name}", f"{run[name]} s is shorter than one step {dt} s")
 
 
 def parse_override(text: str) -> tuple[str, str, Any]:

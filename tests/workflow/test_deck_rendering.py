@@ -1,0 +1,85 @@
+"""Every shipped config renders plain decks that LAMMPS runs by hand (`lmp -in`)."""
+
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from mbs import engine, physics
+from mbs.workflow import config, packing, render, stability
+
+from conftest import SHIPPED, read_dump, read_thermo
+
+MODES = config.CONTACT_MODES
+
+
+def _short(path, mode):
+    """The config in `mode`, at a stable dt, with a 10-step run."""
+    cfg = config.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"'])
+    stable, _ = stability.with_stable_dt(cfg)
+    dt = stable["contacts"]["dt"]
+    return config.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"',
+                              "run.spinup_time=0", f"run.run_time={10 * dt!r}",
+                              f"run.dump_time={5 * dt!r}", f"run.restart_time={10 * dt!r}"])
+
+
+def _lmp(deck, cwd):
+    return subprocess.run([str(engine.lmp_path()), "-in", deck, "-log", "log.lammps", "-nocite"],
+                          cwd=cwd, env=engine.run_env(), capture_output=True, text=True,
+                          timeout=120)
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
+    cfg = _short(path, mode)
+    stable, report = stability.with_stable_dt(cfg)
+    geom = packing.geometry(stable)
+    types, positions = packing.random_placement(stable, geom)
+    packing.write_data(tmp_path / render.BED_DATA, stable, geom, types, positions)
+    deck = render.render_run(stable, report, geom, 0.1, str(path))
+    (tmp_path / render.RUN_DECK).write_text(deck)
+
+    # every number is spelled out: no template syntax left, the contract's lines are there
+    assert "{{" not in deck and "{%" not in deck
+    assert f"plugin          load {engine.plugin_path()}" in deck
+    assert "thermo_style    custom step time f_flow[1] f_flow[2] f_flow[3] f_flow[4] f_flow[5] ke" in deck
+    assert ("dump            traj mobile custom 5 dump.lammpstrj id type radius x y z vx vy vz "
+            "f_flow[1] f_flow[2] f_flow[3] f_flow[4]") in deck
+    assert "lost error" in deck and "gravity" not in deck.replace("no fix gravity", "")
+    n = len(cfg["bed"]["classes"])
+    if mode == "hooke_history":
+        assert "pair_style      gran/hooke/history" in deck
+    else:
+        coeffs = re.findall(r"^pair_coeff\s+(\d+) (\d+) hooke", deck, re.M)
+        assert len(coeffs) == n * (n + 1) // 2 + n + 1   # every class pair, grain-bottom, bottom-bottom
+
+    proc = _lmp(render.RUN_DECK, tmp_path)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    log = (tmp_path / "log.lammps").read_text()
+    assert "WARNING: fix mbs_flow" not in log           # rmass = rho (s + C_M) V holds
+    rows = read_thermo(tmp_path / "log.lammps")
+    assert rows[-1]["Step"] == 10
+    assert rows[-1]["ustar"] == pytest.approx(
+        physics.shear_velocity(0.1, config.mean_diameter(cfg)), rel=1e-5)
+    frames = read_dump(tmp_path / render.DUMP_FILE)
+    assert sorted(frames) == [0, 5, 10]
+    frame = frames[10]
+    assert frame["columns"] == ["id", "type", "radius", "x", "y", "z", "vx", "vy", "vz",
+                                "u_fluid", "v_fluid", "drag_u", "drag_v"]
+    n_grains = sum(c["n"] for c in cfg["bed"]["classes"])
+    assert len(frame["data"]) == n_grains and frame["data"][:, 1].max() == n
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_rendered_pack_deck_states_its_settling_limit(tmp_path, path):
+    cfg = config.load(path)
+    record = packing.prepare_pack(cfg, tmp_path, str(path))
+    deck = (tmp_path / render.PACK_DECK).read_text()
+    assert "fix             flow mobile mbs_flow ustar 0 " in deck and "turbulence no" in deck
+    assert f"variable        ke_limit equal {record['ke_limit']:.6g}" in deck
+    atoms = packing.read_data_atoms(tmp_path / render.INIT_DATA)
+    n = len(cfg["bed"]["classes"])
+    assert (atoms["type"] <= n).sum() == sum(c["n"] for c in cfg["bed"]["classes"])
+    assert (atoms["type"] == n + 1).sum() == record["geometry"]["bottom"]["n"]
