@@ -46,15 +46,18 @@ def block_average(series: np.ndarray, min_blocks: int = defaults.MIN_BLOCKS) -> 
     return BlockEstimate(float(np.mean(x)), best_se, best_blocks, n)
 
 
-def mser_truncation(series: np.ndarray, batch: int = defaults.MSER_BATCH) -> int:
-    """Index of the first sample kept by MSER-batch (searched over the first half)."""
+def mser_truncation(series: np.ndarray, batch: int = defaults.MSER_BATCH,
+                    keep_at_least: int = 0) -> int:
+    """Index of the first sample kept by MSER-batch (searched over the first half, and never
+    leaving fewer than keep_at_least samples)."""
     x = np.asarray(series, dtype=float)
     nb = len(x) // batch
     if nb < 4:
         return 0
     means = x[:nb * batch].reshape(nb, batch).mean(axis=1)
     best, best_d = np.inf, 0
-    for d in range(nb // 2 + 1):
+    last = min(nb // 2, (len(x) - keep_at_least) // batch)
+    for d in range(max(last, 0) + 1):
         tail = means[d:]
         stat = np.var(tail) / len(tail)     # ~ squared standard error of the kept mean
         if stat < best:
@@ -124,7 +127,7 @@ def find_steady_window(time: np.ndarray, series: np.ndarray, spinup_time: float 
         i0 = int(np.searchsorted(t, spinup_time - 1e-12, side="left"))
         i1 = n
         if i1 - i0 >= defaults.MIN_WINDOW_FRAMES:
-            i0 += mser_truncation(x[i0:i1])
+            i0 += mser_truncation(x[i0:i1], keep_at_least=defaults.MIN_WINDOW_FRAMES)
         method = "spinup+MSER-5"
     i1 = max(i0, i1)
     t_start = float(t[i0]) if i0 < n else float(t[-1])

@@ -156,3 +156,8 @@ def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6
     (sweep_dir / "sweep.json").write_text(json.dumps({"tau_stars": list(tau_stars),
                                                       "synthetic": True}))
     return sweep_dir
+
+
+if __name__ == "__main__":      # python -m mbs.post.synthetic SWEEP_DIR: a demo sweep for `mbs report`
+    import sys
+    print(make_sweep(Path(sys.argv[1] if len(sys.argv) > 1 else "synthetic-sweep")))
