@@ -1,0 +1,57 @@
+"""Run the real LIGGGHTS 3.8 built by `make liggghts` (fix mbs_flow compiled in), under Debian's
+Open MPI mpirun when np > 1. Every test here is skipped, with the reason, when it is not built."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from mbs import engine
+
+
+def liggghts_mpirun() -> str:
+    """The mpirun recorded by the build (Debian's Open MPI), not the wheel's MPICH."""
+    path = engine.liggghts_path()
+    try:
+        record = json.loads((path.parents[2] / "liggghts.json").read_text())
+        return record["mpirun"]
+    except (AttributeError, OSError, ValueError, KeyError):
+        return "/usr/bin/mpirun"
+
+
+def run_liggghts(deck: str, workdir: Path, np: int = 1, check: bool = True,
+                 timeout: float = 600) -> subprocess.CompletedProcess:
+    """Write `deck` to workdir/in.deck and run LIGGGHTS on it (np ranks); return the process."""
+    binary = engine.liggghts_path()
+    if binary is None:
+        pytest.skip("LIGGGHTS is not built: run `make liggghts`")
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "in.deck").write_text(deck)
+    cmd = [str(binary), "-in", "in.deck", "-log", "log.liggghts"]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    if np > 1:
+        # Open MPI refuses root unless told; CI containers often run as root
+        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+                   OMPI_MCA_rmaps_base_oversubscribe="1")
+        cmd = [liggghts_mpirun(), "-np", str(np)] + cmd
+    proc = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True,
+                          errors="replace", timeout=timeout)
+    if check and (proc.returncode != 0 or "ERROR" in proc.stdout):
+        raise AssertionError(f"LIGGGHTS failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
+                             f"{proc.stderr[-2000:]}")
+    return proc
+
+
+@pytest.fixture
+def liggghts(tmp_path):
+    """Call as liggghts(deck, np=1, check=True, name='run') -> CompletedProcess, in a fresh folder."""
+    if engine.liggghts_path() is None:
+        pytest.skip("LIGGGHTS is not built: run `make liggghts` (needs apt-get, cmake, g++, Open MPI)")
+
+    def _run(deck: str, np: int = 1, check: bool = True, name: str = "run"):
+        return run_liggghts(deck, tmp_path / name, np=np, check=check)
+    return _run
