@@ -33,12 +33,18 @@ SETTLE_SPEED_NOTE = "mean KE per grain below ke_tolerance x W(d_m) d_m"
 
 
 def _num(value) -> str:
-    """A number as LAMMPS will read it: integers plain, floats to 6 significant digits."""
+    """A number as LAMMPS will read it: integers plain, floats to 8 significant digits."""
     if isinstance(value, bool):
         return str(value)
     if isinstance(value, int):
         return str(value)
-    return f"{value:.6g}"
+    return f"{value:.8g}"
+
+
+def deck_ustar(config: dict, tau_star: float) -> float:
+    """u* = sqrt(tau* (s-1) g d_m) as the deck spells it (the value LAMMPS really uses)."""
+    d_m = cfg.mean_diameter(config)
+    return float(_num(physics.shear_velocity(tau_star, d_m, s=config["material"]["s"])))
 
 
 def _environment() -> jinja2.Environment:
@@ -144,15 +150,13 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
 def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: float,
                config_file: str = "") -> str:
     """The transport deck at tau* (on d_m): reads bed.data (or a restart file), dumps, restarts."""
-    material = config["material"]
-    d_m = cfg.mean_diameter(config)
     context = _common_context(config, report, geometry, "Transport run", "run.lmp.j2", RUN_DECK,
                               config_file)
     context.update(run_schedule(config))
     context.update({
         "data_file": BED_DATA, "dump_file": DUMP_FILE, "restart_pattern": RESTART_PATTERN,
         "tau_star": tau_star,
-        "ustar": physics.shear_velocity(tau_star, d_m, s=material["s"]),
+        "ustar": deck_ustar(config, tau_star),
         "turbulence": "yes" if config["flow"]["turbulence"] else "no",
     })
     return _environment().get_template("run.lmp.j2").render(context)

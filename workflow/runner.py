@@ -290,8 +290,6 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
     """
     import shutil
 
-    from mbs import physics
-
     from . import config as cfg
     from . import render, stability
     from .packing import geometry
@@ -320,7 +318,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         domain["width"] = stable["domain"]["width"]
     record = {
         "status": STATUS_RUNNING, "error": None, "started": False,
-        "tau_star": tau_star, "ustar": physics.shear_velocity(tau_star, d_m, s=stable["material"]["s"]),
+        "tau_star": tau_star, "ustar": render.deck_ustar(stable, tau_star),
         "seed": stable["flow"]["seed"], "d_m": d_m, "classes": cfg.class_table(stable),
         "domain": domain, "dt": dt, "dt_requested": config["contacts"]["dt"],
         "dump_interval": schedule["dump_steps"],

@@ -78,7 +78,7 @@ def test_rendered_pack_deck_states_its_settling_limit(tmp_path, path):
     record = packing.prepare_pack(cfg, tmp_path, str(path))
     deck = (tmp_path / render.PACK_DECK).read_text()
     assert "fix             flow mobile mbs_flow ustar 0 " in deck and "turbulence no" in deck
-    assert f"variable        ke_limit equal {record['ke_limit']:.6g}" in deck
+    assert f"variable        ke_limit equal {record['ke_limit']:.8g}" in deck
     atoms = packing.read_data_atoms(tmp_path / render.INIT_DATA)
     n = len(cfg["bed"]["classes"])
     assert (atoms["type"] <= n).sum() == sum(c["n"] for c in cfg["bed"]["classes"])

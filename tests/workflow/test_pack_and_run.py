@@ -1,0 +1,111 @@
+"""End to end on real LAMMPS: pack the quick bed, run it under flow, check the run directory."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from mbs import engine, physics
+from mbs.workflow import config, packing, render
+from mbs.workflow.runner import RUN_JSON, prepare_run, read_json
+from mbs.workflow.sweep import execute_runs
+
+from conftest import QUICK, read_dump, read_thermo, run_mbs
+
+RUN_KEYS = {"status", "error", "tau_star", "ustar", "seed", "d_m", "classes", "domain", "dt",
+            "dump_interval", "spinup_time", "run_time", "material", "contact_mode", "dump_file",
+            "log_file", "lammps_version", "plugin", "git_revision", "wall_time", "config",
+            "config_file"}
+
+
+def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
+    record = json.loads((quick_bed / packing.PACK_JSON).read_text())
+    assert record["status"] == "finished"
+    assert record["ke_per_grain"] < record["ke_limit"]
+    assert (quick_bed / packing.BED_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    atoms = packing.read_data_atoms(quick_bed / render.BED_DATA)
+    n = len(quick_config["bed"]["classes"])
+    for c in config.class_table(quick_config):         # class i is type i, all grains kept
+        sel = atoms[atoms["type"] == c["type"]]
+        assert len(sel) == c["n"] and np.allclose(sel["diameter"], c["d"])
+    # a settled 2-D bed of discs: solid fraction of the layer between bottom and surface
+    stats = record["bed"]
+    solid = sum(physics.A2 * c["d"] ** 2 * c["n"] for c in quick_config["bed"]["classes"])
+    fraction = solid / (quick_config["domain"]["length"] * (stats["y_top"] - stats["bottom_top"]))
+    assert 0.6 < fraction < 0.95
+    # every grain rests above the frozen bottom
+    mobile = atoms[atoms["type"] <= n]
+    assert (mobile["y"] - 0.5 * mobile["diameter"]).min() > 0.5 * stats["bottom_top"]
+
+
+def test_same_seed_gives_the_same_bed_and_another_seed_another(tmp_path, quick_bed):
+    run_mbs("pack", QUICK, "-o", tmp_path / "again")
+    run_mbs("pack", QUICK, "--set", "packing.seed=8", "-o", tmp_path / "other")
+    first = packing.read_data_atoms(quick_bed / render.BED_DATA)
+    again = packing.read_data_atoms(tmp_path / "again" / render.BED_DATA)
+    other = packing.read_data_atoms(tmp_path / "other" / render.BED_DATA)
+    assert np.array_equal(first, again)
+    assert not np.allclose(first["y"], other["y"])
+
+
+def test_run_without_turbulence_applies_the_log_law(tmp_path, quick_bed, quick_config):
+    """tau* = 0.3 on d_m: u* in the log is physics.shear_velocity, and every grain's fluid
+    velocity is the exposed fraction of the rough-wall log law at its height."""
+    out = tmp_path / "run"
+    run_mbs("run", QUICK, "--tau-star", "0.3", "--bed", quick_bed, "--set", "flow.turbulence=false",
+            "-o", out)
+    record = json.loads((out / RUN_JSON).read_text())
+    assert RUN_KEYS <= set(record)
+    assert record["status"] == "finished" and record["error"] is None
+    d_m = config.mean_diameter(quick_config)
+    assert record["d_m"] == pytest.approx(d_m)
+    assert record["ustar"] == pytest.approx(physics.shear_velocity(0.3, d_m), rel=5e-8)   # 8 digits in the deck
+    assert [c["type"] for c in record["classes"]] == [1, 2, 3]
+    assert sum(c["f0"] for c in record["classes"]) == pytest.approx(1.0)
+    assert record["plugin"] == str(engine.plugin_path())
+    assert record["lammps_version"] and record["wall_time"] > 0
+    for name in ("in.run", "bed.data", "log.lammps", "dump.lammpstrj"):
+        assert (out / name).is_file()
+
+    thermo = {int(r["Step"]): r for r in read_thermo(out / "log.lammps")}
+    frames = read_dump(out / "dump.lammpstrj")
+    spinup = round(record["spinup_time"] / record["dt"])
+    total = spinup + round(record["run_time"] / record["dt"])
+    assert min(frames) == spinup and max(frames) == total
+    assert sorted(frames) == list(range(spinup, total + 1, record["dump_interval"]))
+    kappa, ar = physics.KARMAN, physics.LOG_LAW_AR
+    for step, frame in frames.items():
+        data = dict(zip(frame["columns"], frame["data"].T))
+        assert len(data["id"]) == 170 and set(data["type"]) == {1.0, 2.0, 3.0}
+        row = thermo[step]
+        assert row["ustar"] == pytest.approx(record["ustar"], rel=1e-7)
+        z = data["y"] - row["y_b"]
+        d = 2 * data["radius"]
+        exposure = np.clip((z + 0.5 * d) / d, 0.0, 1.0)
+        z0 = row["k_s"] * math.exp(-kappa * ar)
+        law = np.where(z > z0, record["ustar"] * (np.log(np.maximum(z, z0) / row["k_s"]) / kappa + ar), 0.0)
+        # the dump prints y to 6 digits (1e-7 m here): allow for it where the law is steep
+        dy = 1e-7
+        tolerance = 1e-5 * law + law * dy / d + record["ustar"] / kappa * dy / np.maximum(z, z0)
+        clear = np.abs(z - z0) > dy              # not on the threshold U = 0
+        assert np.all(np.abs(data["u_fluid"] - exposure * law)[clear] <= tolerance[clear])
+        assert np.all(data["v_fluid"] == 0.0)
+    # the flow moves the surface downstream
+    last = dict(zip(frames[total]["columns"], frames[total]["data"].T))
+    first = dict(zip(frames[spinup]["columns"], frames[spinup]["data"].T))
+    surface = first["y"] > first["y"].max() - quick_config["bed"]["classes"][-1]["d"]
+    assert np.mean(np.unwrap(last["x"], period=0.03)[surface] - first["x"][surface]) > 0 or \
+        np.mean(last["vx"][surface]) > 0
+
+
+def test_a_lammps_error_fails_that_run_only(tmp_path, quick_bed, quick_config):
+    dirs = [tmp_path / "broken", tmp_path / "fine"]
+    for d in dirs:
+        prepare_run(quick_config, d, 0.2, quick_bed, str(QUICK))
+    deck = dirs[0] / "in.run"
+    deck.write_text(deck.read_text().replace("wall/reflect", "wall/nonexistent"))
+    statuses = execute_runs(dirs, np=1, ranks_per_run=1, retry_failed=False, log_dir=tmp_path)
+    assert statuses == {dirs[0]: "failed", dirs[1]: "finished"}
+    broken = read_json(dirs[0] / RUN_JSON)
+    assert broken["error"].startswith("ERROR: Unrecognized fix style 'wall/nonexistent'")
