@@ -21,7 +21,7 @@ with a cached MBS_CACHE does not rebuild. <key> hashes the fix sources, the patc
 flags and the source identity: re-running with nothing changed is a no-op; changing the fix
 recompiles one file in the persistent work tree $MBS_CACHE/liggghts-3.8.0/ and relinks.
 
-Usage: python3 engines/liggghts/build.py [--force] [--print-path]
+Usage: python3 engines/liggghts/build.py [--force] [--print-path] [--check]
 Only the Python standard library is used: this runs before (and without) the project's venv.
 """
 
@@ -313,6 +313,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--force", action="store_true", help="rebuild even if the key is unchanged")
     ap.add_argument("--print-path", action="store_true", help="print the binary path and exit")
+    ap.add_argument("--check", action="store_true",
+                    help="exit 0 if the recorded build matches the current fix sources, else 1")
     args = ap.parse_args()
 
     cache = cache_dir()
@@ -331,6 +333,17 @@ def main() -> None:
     tree_key, key = build_key(identity)
     install_dir = cache / f"liggghts-{VERSION}-{key}"
     binary = install_dir / "bin" / "liggghts"
+    if args.check:
+        try:
+            record = json.loads(record_path.read_text())
+        except (OSError, ValueError):
+            print("not built")
+            sys.exit(1)
+        if record.get("key") == key and binary.is_file():
+            print(f"up to date: {binary}")
+            return
+        print(f"stale: built {record.get('key')}, current sources {key}: run make liggghts")
+        sys.exit(1)
 
     cache.mkdir(parents=True, exist_ok=True)
     with open(cache / ".liggghts.lock", "w") as lock:

@@ -3,9 +3,11 @@ Open MPI mpirun when np > 1. Every test here is skipped, with the reason, when i
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -46,11 +48,26 @@ def run_liggghts(deck: str, workdir: Path, np: int = 1, check: bool = True,
     return proc
 
 
+BUILD_SCRIPT = Path(__file__).resolve().parents[2] / "engines" / "liggghts" / "build.py"
+
+
+@functools.lru_cache(maxsize=1)
+def build_status() -> tuple[bool, str]:
+    """(usable, reason): built, and from the fix sources now in fixes/src (build.py --check)."""
+    if engine.liggghts_path() is None:
+        return False, "LIGGGHTS is not built: run `make liggghts` (needs apt-get, cmake, g++, Open MPI)"
+    r = subprocess.run([sys.executable, str(BUILD_SCRIPT), "--check"], capture_output=True, text=True)
+    if r.returncode != 0:
+        return False, f"LIGGGHTS build does not match fixes/src ({r.stdout.strip()})"
+    return True, ""
+
+
 @pytest.fixture
 def liggghts(tmp_path):
     """Call as liggghts(deck, np=1, check=True, name='run') -> CompletedProcess, in a fresh folder."""
-    if engine.liggghts_path() is None:
-        pytest.skip("LIGGGHTS is not built: run `make liggghts` (needs apt-get, cmake, g++, Open MPI)")
+    usable, reason = build_status()
+    if not usable:
+        pytest.skip(reason)
 
     def _run(deck: str, np: int = 1, check: bool = True, name: str = "run"):
         return run_liggghts(deck, tmp_path / name, np=np, check=check)

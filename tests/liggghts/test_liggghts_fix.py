@@ -177,3 +177,47 @@ timestep 1.0e-5
     assert abs(np.corrcoef(xi_u, xi_v)[0, 1]) < 4 / np.sqrt(n)
     print(f"turbulence (n = {n}): mean u'/u*e = {xi_u.mean():+.4f}, v' {xi_v.mean():+.4f}; "
           f"rms u' {xi_u.std():.4f} (2.30), v' {xi_v.std():.4f} (1.27)")
+
+
+def two_held_grains() -> str:
+    deck = header(box=(0.0, 0.1, 0.0, 1.0))
+    deck += grain(1, 0.01, 0.1, 5.0e-3) + grain(2, 0.02, 0.103, 5.0e-3)
+    return deck + no_contacts()
+
+
+def test_ustar_from_an_equal_style_variable(liggghts, tmp_path):
+    # the LIGGGHTS branch of the variable lookup (Variable::find takes char * there)
+    liggghts(two_held_grains() + f"""variable us equal 0.01*step
+fix flow all mbs_flow ustar v_us turbulence no
+timestep 1.0e-5
+{thermo_fix_vector(1)}run 5
+""")
+    rows = read_thermo(tmp_path / "run" / "log.liggghts")
+    assert [r["f_flow[4]"] for r in rows] == pytest.approx([0.01 * k for k in range(6)])
+
+
+def test_bad_keyword_is_a_clean_liggghts_error(liggghts):
+    proc = liggghts(two_held_grains() + "fix flow all mbs_flow ustar 0.01 bogus 3\n", check=False)
+    assert proc.returncode != 0
+    assert "ERROR: Unknown fix mbs_flow keyword 'bogus'" in proc.stdout
+
+
+def test_restart_continues_the_turbulence_sequence(liggghts, tmp_path):
+    """The seed comes back from the restart file (the deck does not repeat it), so the draws
+    after a restart are those of an uninterrupted run."""
+    flow = "fix flow all mbs_flow ustar 0.05 interval 3 band 1.0 shelter none"
+    tail = f"timestep 1.0e-5\n{dump_fix_outputs(3)}"
+    liggghts(two_held_grains() + f"{flow} seed 99\n{tail}run 12\n", name="whole")
+    liggghts(two_held_grains() + f"{flow} seed 99\n{tail}run 6\nwrite_restart r.bin\n", name="part")
+    liggghts(f"""read_restart {tmp_path / 'part' / 'r.bin'}
+atom_modify sort 0 0
+communicate single vel yes
+{no_contacts()}{flow}
+{tail}run 6
+""", name="rest")
+    whole = read_dump(tmp_path / "whole" / "dump.txt")
+    rest = read_dump(tmp_path / "rest" / "dump.txt")
+    for step in (9, 12):
+        np.testing.assert_array_equal(rest[step]["f_flow[1]"], whole[step]["f_flow[1]"])
+        np.testing.assert_array_equal(rest[step]["f_flow[2]"], whole[step]["f_flow[2]"])
+    assert whole[9]["f_flow[2]"][0] != whole[6]["f_flow[2]"][0]   # a fresh draw at step 9
