@@ -9,6 +9,9 @@ PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip --disable-pip-version-check
 STAMP  := $(VENV)/.mbs-installed
 DEMO_DIR ?= runs/demo
+# the plugin is compiled against the wheel's headers, so the build needs the wheel first (same pin
+# as pyproject.toml, read from there)
+LAMMPS_WHEEL := $(shell grep -o '"lammps\[mpi\]==[^"]*"' pyproject.toml | head -1)
 
 # everything that goes into the installed package: reinstall when any of it changes
 SOURCES := pyproject.toml CMakeLists.txt $(shell find mbs workflow post inputs fixes -type f \
@@ -22,7 +25,7 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 
 $(VENV)/.build-deps: | $(PY)
-	$(PIP) install -q "scikit-build-core>=0.10" "pytest>=7"
+	$(PIP) install -q "scikit-build-core>=0.10" "pytest>=7" $(LAMMPS_WHEEL)
 	touch $@
 
 $(STAMP): $(VENV)/.build-deps $(SOURCES)

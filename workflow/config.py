@@ -104,7 +104,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "seed": Key(int, 1, _positive, "random placement seed"),
         "loose_fraction": Key(float, 0.25, _fraction, "solid fraction of the random placement"),
         "ke_tolerance": Key(float, 1.0e-4, _positive,
-                            "settled when mean KE per grain < this x W(d_m) d_m"),
+                            "settled when every grain's KE < this x its own W(d) d"),
         "check_time": Key(float, 0.02, _positive, "simulated time between KE checks, s"),
         "max_time": Key(float, 3.0, _positive, "give up settling after this simulated time, s"),
     },

@@ -237,7 +237,8 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "") -> dict:
     (pack_dir / render.PACK_DECK).write_text(render.render_pack(stable, report, geom, config_file))
     record = {"status": STATUS_RUNNING, "error": None, "seed": stable["packing"]["seed"],
               "dt": stable["contacts"]["dt"], "stability": report.summary(),
-              "ke_limit": render.ke_limit(stable), "geometry": geom,
+              "ke_tolerance": stable["packing"]["ke_tolerance"],
+              "settle": render.settle_criterion(stable), "geometry": geom,
               "data_file": render.BED_DATA, "picture": BED_PNG, "deck": render.PACK_DECK,
               "log_file": render.LOG_FILE, "config": config, "config_file": config_file}
     write_json_atomic(pack_dir / PACK_JSON, record)
@@ -262,7 +263,7 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
     started = time.time()
     try:
         result = run_deck(render.PACK_DECK, pack_dir, comm=comm,
-                          extract=("ke_per_grain", "ke_limit", "s:settled"))
+                          extract=("ke_per_grain", "ke_ratio_max", "s:settled"))
     except LammpsError as exc:
         record.update(status=STATUS_FAILED, error=str(exc), wall_time=time.time() - started)
         if rank == 0:
@@ -270,6 +271,7 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
         return STATUS_FAILED
     record.update(wall_time=time.time() - started, settle_time=result["time"],
                   settle_steps=result["step"], ke_per_grain=result["ke_per_grain"],
+                  ke_ratio_max=result["ke_ratio_max"],
                   lammps_version=result["lammps_version"])
     if rank == 0:
         config = record["config"]
@@ -282,8 +284,8 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
             record.update(status=STATUS_FINISHED, error=None)
         else:
             record.update(status=STATUS_FAILED,
-                          error=f"not settled after {result['time']:.3g} s: mean KE per grain "
-                                f"{result['ke_per_grain']:.3g} J > {record['ke_limit']:.3g} J "
+                          error=f"not settled after {result['time']:.3g} s: the largest grain KE / (W d) "
+                                f"is {result['ke_ratio_max']:.3g} > {record['ke_tolerance']:.3g} "
                                 "(raise packing.max_time or packing.ke_tolerance)")
         write_json_atomic(pack_dir / PACK_JSON, record)
     return record["status"]

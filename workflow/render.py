@@ -29,7 +29,7 @@ DUMP_FILE = "dump.lammpstrj"
 LOG_FILE = "log.lammps"
 RESTART_PATTERN = "run.*.restart"
 
-SETTLE_SPEED_NOTE = "mean KE per grain below ke_tolerance x W(d_m) d_m"
+SETTLE_SPEED_NOTE = "every grain's KE below ke_tolerance x its own W(d) d"
 
 
 def _num(value) -> str:
@@ -78,12 +78,19 @@ def turbulence_interval(config: dict) -> int:
     return config["flow"]["turbulence_interval"] or physics.turbulence_interval(config["contacts"]["dt"])
 
 
-def ke_limit(config: dict) -> float:
-    """Settling limit on the mean kinetic energy per grain, J."""
+def settle_criterion(config: dict) -> dict:
+    """Settling test of the pack deck: every grain's KE / (W d) below packing.ke_tolerance.
+
+    KE / (W d) = v^2 / (2 g' d) with g' = g (s - 1) / (s + C_M) (inertial mass carries the added
+    mass), so the tolerance is a grain speed that scales with sqrt(d); the slowest class to come
+    to rest decides, not the mean (a mean let still-falling fines through).
+    """
     m = config["material"]
-    d_m = cfg.mean_diameter(config)
-    weight = physics.submerged_weight(d_m, s=m["s"], rho=m["rho"])
-    return config["packing"]["ke_tolerance"] * weight * d_m
+    g_sub = physics.GRAVITY * (m["s"] - 1.0) / (m["s"] + m["c_m"])
+    tol = config["packing"]["ke_tolerance"]
+    d_min, d_max = config["bed"]["classes"][0]["d"], config["bed"]["classes"][-1]["d"]
+    return {"g_sub": g_sub, "tolerance": tol, "d_min": d_min, "d_max": d_max,
+            "v_min": (2.0 * tol * g_sub * d_min) ** 0.5, "v_max": (2.0 * tol * g_sub * d_max) ** 0.5}
 
 
 def _common_context(config: dict, report: StabilityReport, geometry: dict, kind: str,
@@ -120,7 +127,7 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "material": material, "flow": config["flow"], "g": physics.GRAVITY,
         "density": physics.inertial_density(material["s"], material["c_m"], material["rho"]),
         "band": d_max, "turbulence_interval": turbulence_interval(config),
-        "thermo_steps": run_schedule(config)["thermo_steps"],
+        "thermo_steps": run_schedule(config)["thermo_steps"], "settle": None,
     }
 
 
@@ -128,18 +135,14 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
                 config_file: str = "") -> str:
     """The settling deck: reads init.data, writes bed.data."""
     dt = config["contacts"]["dt"]
-    packing, material = config["packing"], config["material"]
+    packing = config["packing"]
     context = _common_context(config, report, geometry, "Packing", "pack.lmp.j2", PACK_DECK,
                               config_file)
     check_steps = steps(packing["check_time"], dt)
-    d_m = cfg.mean_diameter(config)
-    limit = ke_limit(config)
-    mass_dm = physics.inertial_mass(d_m, s=material["s"], c_m=material["c_m"], rho=material["rho"])
     context.update({
         "data_file": INIT_DATA, "output_file": BED_DATA,
         "ustar": 0.0, "tau_star": 0.0, "turbulence": "no",
-        "ke_limit": limit, "ke_tolerance": packing["ke_tolerance"],
-        "v_limit": (2.0 * limit / mass_dm) ** 0.5,
+        "ke_tolerance": packing["ke_tolerance"], "settle": settle_criterion(config),
         "check_steps": check_steps,
         "max_checks": max(1, int(round(packing["max_time"] / (check_steps * dt)))),
     })

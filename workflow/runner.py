@@ -78,10 +78,29 @@ def error_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+# LAMMPS names a granular pair style's contact-history fix NEIGH_HISTORY_HH<k>, k counting every
+# Pair ever built in the process (a static), and restores the history from a restart file only
+# into a fix of the same name. A worker that runs several decks in one process would write
+# HH3 into a restart that a fresh process reads as HH0: the contact history is dropped silently
+# and the resumed run leaves the uninterrupted one. Each deck builds exactly one Pair, so
+# starting the count at 0 for every instance gives every restart file the name HH0, as plain lmp.
+_PAIR_INSTANCE_COUNTER = "_ZN9LAMMPS_NS4Pair14instance_totalE"   # LAMMPS_NS::Pair::instance_total
+
+
+def _reset_pair_instance_counter() -> None:
+    import ctypes
+
+    import lammps
+    library = ctypes.CDLL(os.path.join(os.path.dirname(lammps.__file__), "liblammps.so"),
+                          mode=ctypes.RTLD_GLOBAL)      # the already-loaded library, same handle
+    ctypes.c_int.in_dll(library, _PAIR_INSTANCE_COUNTER).value = 0
+
+
 def open_lammps(comm=None, log: str | None = None, variables: dict | None = None):
     """A LAMMPS instance on `comm` (None: MPI.COMM_WORLD), quiet on screen."""
     from mpi4py import MPI  # noqa: F401  (before lammps: initialise the wheel's MPICH)
     from lammps import lammps
+    _reset_pair_instance_counter()
     args = ["-screen", "none", "-nocite", "-log", "none"]
     for name, value in (variables or {}).items():
         args += ["-var", name, str(value)]
@@ -145,7 +164,9 @@ def restart_files(run_dir: Path) -> list[tuple[int, Path]]:
 
 
 def truncate_dump(path: Path, before_step: int) -> int:
-    """Keep the dump frames with timestep < before_step (LAMMPS rewrites the rest); frames kept."""
+    """Keep the dump frames with timestep <= before_step (the resumed run writes the later ones;
+    the frame of the restart step itself stays the killed run's, written at the end of its
+    segment, as in an uninterrupted run); return the number of frames kept."""
     if not path.exists():
         return 0
     kept, frames = [], 0
@@ -155,7 +176,7 @@ def truncate_dump(path: Path, before_step: int) -> int:
     while i < len(lines):
         if lines[i].startswith("ITEM: TIMESTEP"):
             step = int(lines[i + 1])
-            if step >= before_step:
+            if step > before_step:
                 break
             natoms = int(lines[i + 3])
             frame_end = i + 9 + natoms
@@ -176,19 +197,23 @@ THERMO_ROW = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
 
 
 def truncate_log(path: Path, before_step: int) -> None:
-    """Cut the log at the first thermo row with step >= before_step (the resumed run
-    writes them again), and mark the cut."""
+    """Cut the log after the thermo row of step before_step (the resumed run writes the later
+    ones again, and repeats that row, as every segment of an uninterrupted run does), and mark
+    the cut."""
     if not path.exists():
         return
     out = []
-    in_thermo = False
+    in_thermo = seen_restart_row = False
     for line in path.read_text().splitlines(keepends=True):
         if line.lstrip().startswith("Step "):
             in_thermo = True
         elif in_thermo and not THERMO_ROW.match(line):
             in_thermo = False
-        if in_thermo and THERMO_ROW.match(line) and int(line.split()[0]) >= before_step:
-            break
+        if in_thermo and THERMO_ROW.match(line):
+            step = int(line.split()[0])
+            if step > before_step or (step == before_step and seen_restart_row):
+                break               # a later row, or the killed run's own setup repeat
+            seen_restart_row = step == before_step
         out.append(line)
     out.append(f"# mbs: run killed; resumed from the restart file of step {before_step}\n")
     tmp = path.with_name(path.name + ".tmp")

@@ -1,32 +1,14 @@
-"""Fixtures of the workflow tests: the installed `mbs` command and a packed quick bed."""
+"""Fixtures of the workflow tests: the quick config and a packed quick bed."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from mbs.workflow import config
-from mbs.workflow.render import INPUTS_DIR
 
-MBS = Path(sys.prefix) / "bin" / "mbs"
-QUICK = INPUTS_DIR / "quick.toml"
-SHIPPED = sorted(INPUTS_DIR.glob("*.toml"))
-
-
-def run_mbs(*args, cwd: Path | None = None, timeout: float = 300,
-            check: bool = True) -> subprocess.CompletedProcess:
-    """Run the installed mbs command; fail the test with its output if check and it fails."""
-    env = dict(os.environ)
-    proc = subprocess.run([str(MBS), *map(str, args)], cwd=cwd, env=env, capture_output=True,
-                          text=True, timeout=timeout)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"mbs {' '.join(map(str, args))} -> {proc.returncode}\n"
-                             f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
-    return proc
+from mbs_cli import QUICK, run_mbs
 
 
 @pytest.fixture(scope="session")
@@ -40,37 +22,3 @@ def quick_bed(tmp_path_factory) -> Path:
     pack_dir = tmp_path_factory.mktemp("quick") / "pack"
     run_mbs("pack", QUICK, "-o", pack_dir)
     return pack_dir
-
-
-def read_dump(path: Path) -> dict[int, dict]:
-    """Frames of a text dump: step -> {"columns": [...], "data": array}."""
-    import numpy as np
-    frames = {}
-    text = Path(path).read_text()
-    for block in text.split("ITEM: TIMESTEP\n")[1:]:
-        lines = block.splitlines()
-        natoms = int(lines[2])
-        columns = lines[7].split()[2:]
-        frames[int(lines[0])] = {"columns": columns,
-                                 "data": np.loadtxt(lines[8:8 + natoms], ndmin=2)}
-    return frames
-
-
-def read_thermo(path: Path) -> list[dict]:
-    """Thermo rows of a LAMMPS log as dicts keyed by the column names."""
-    rows, header = [], None
-    for line in Path(path).read_text().splitlines():
-        words = line.split()
-        if words[:1] == ["Step"]:
-            header = words
-            continue
-        if header and len(words) == len(header):
-            try:
-                values = [float(w) for w in words]
-            except ValueError:
-                header = None
-                continue
-            rows.append(dict(zip(header, values)))
-        elif header:
-            header = None
-    return rows

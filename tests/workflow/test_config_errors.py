@@ -5,7 +5,7 @@ import pytest
 from mbs.workflow import config
 from mbs.workflow.render import INPUTS_DIR
 
-from conftest import QUICK, run_mbs
+from mbs_cli import QUICK, run_mbs
 
 GOOD = QUICK.read_text()
 

@@ -9,7 +9,7 @@ import pytest
 from mbs import engine, physics
 from mbs.workflow import config, packing, render, stability
 
-from conftest import SHIPPED, read_dump, read_thermo
+from mbs_cli import SHIPPED, read_dump, read_thermo
 
 MODES = config.CONTACT_MODES
 
@@ -78,7 +78,10 @@ def test_rendered_pack_deck_states_its_settling_limit(tmp_path, path):
     record = packing.prepare_pack(cfg, tmp_path, str(path))
     deck = (tmp_path / render.PACK_DECK).read_text()
     assert "fix             flow mobile mbs_flow ustar 0 " in deck and "turbulence no" in deck
-    assert f"variable        ke_limit equal {record['ke_limit']:.8g}" in deck
+    assert f"variable        ke_tolerance equal {record['ke_tolerance']:.8g}" in deck
+    # the test is on every grain (max over grains of KE / (W d)), not on the mean
+    assert "compute         ke_ratio mobile reduce max v_grain_ke_ratio" in deck
+    assert 'if "${ke_ratio_max} < ${ke_tolerance}"' in deck
     atoms = packing.read_data_atoms(tmp_path / render.INIT_DATA)
     n = len(cfg["bed"]["classes"])
     assert (atoms["type"] <= n).sum() == sum(c["n"] for c in cfg["bed"]["classes"])

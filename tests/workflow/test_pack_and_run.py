@@ -11,7 +11,7 @@ from mbs.workflow import config, packing, render
 from mbs.workflow.runner import RUN_JSON, prepare_run, read_json
 from mbs.workflow.sweep import execute_runs
 
-from conftest import QUICK, read_dump, read_thermo, run_mbs
+from mbs_cli import QUICK, read_dump, read_thermo, run_mbs
 
 RUN_KEYS = {"status", "error", "tau_star", "ustar", "seed", "d_m", "classes", "domain", "dt",
             "dump_interval", "spinup_time", "run_time", "material", "contact_mode", "dump_file",
@@ -22,7 +22,7 @@ RUN_KEYS = {"status", "error", "tau_star", "ustar", "seed", "d_m", "classes", "d
 def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
     record = json.loads((quick_bed / packing.PACK_JSON).read_text())
     assert record["status"] == "finished"
-    assert record["ke_per_grain"] < record["ke_limit"]
+    assert record["ke_ratio_max"] < record["ke_tolerance"]      # every grain, not the mean
     assert (quick_bed / packing.BED_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     atoms = packing.read_data_atoms(quick_bed / render.BED_DATA)
     n = len(quick_config["bed"]["classes"])

@@ -1,0 +1,108 @@
+"""Throughput of the project's graded bed (Table 1, 870 grains) in transport, with the fluid fix
+and without it, and the fix's own share of the step.
+
+Three measurements, all from the deck `mbs run` renders:
+  with fix      the transport run at tau* (after a spin-up that sets the bed moving);
+  gravity only  the same deck with fix mbs_flow replaced by fix gravity giving the same submerged
+                weight (same contacts, no flow): the bed rests, so this is the engine's floor;
+  fix share     from a restart of the moving bed, the same N force evaluations with grains held
+                still (no integrator), once with the fix and once with the gravity fix; the
+                difference of LAMMPS's "Modify" time (the fixes; the pair time is the same work
+                in both and only adds noise) is the fix's cost per step on the real transport
+                configuration, reported as a fraction of the with-fix step time. The held runs
+                are repeated, alternating, and the fastest of each kept: the machine is shared.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from mbs import physics
+from mbs.workflow import config as cfg
+from mbs.workflow import render, runner
+from mbs.workflow.sweep import ensure_pack
+
+from lammps_timing import Timing, run_deck
+
+FIX_LINE = re.compile(r"^fix\s+flow\s+mobile\s+mbs_flow\s.*$", re.M)
+
+
+def gravity_equivalent(config: dict) -> float:
+    """Acceleration that makes fix gravity apply the submerged weight to the inertial mass."""
+    m = config["material"]
+    return physics.GRAVITY * (m["s"] - 1.0) / (m["s"] + m["c_m"])
+
+
+def without_fix(deck: str, config: dict) -> str:
+    """The deck with fix mbs_flow swapped for fix gravity and its outputs dropped."""
+    if not FIX_LINE.search(deck):
+        raise RuntimeError("rendered deck has no 'fix flow mobile mbs_flow' line")
+    deck = FIX_LINE.sub(f"fix             flow mobile gravity {gravity_equivalent(config):.9g} vector 0 -1 0", deck)
+    deck = re.sub(r" f_flow\[\d\]", "", deck)
+    deck = re.sub(r" colname (u_fluid|v_fluid|drag_u|drag_v|y_b|k_s|y_top|ustar|n_surf)", "", deck)
+    return re.sub(r"colname f_flow\[\d\] ", "", deck)
+
+
+def held_still(deck: str, restart: Path, steps: int) -> str:
+    """Force evaluations only: read the moving bed's restart, no integrator, no output."""
+    lines = []
+    for line in deck.splitlines():
+        word = line.split()[:1]
+        if word and word[0] in ("run", "if", "dump", "dump_modify", "restart", "write_restart"):
+            continue   # also drops the deck's read_data/read_restart choice, made below
+        if re.match(r"^fix\s+integrate\s", line):
+            continue
+        lines.append(line)
+    text = "\n".join(lines)
+    # the restart replaces the data file; it must come before the first command needing a box
+    anchor = re.search(r"^(group|pair_style|neighbor)\s", text, re.M)
+    text = text[:anchor.start()] + f"read_restart    {restart}\n" + text[anchor.start():]
+    return text + f"\nthermo {steps}\nrun {steps}\n"
+
+
+def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time: float = 0.1,
+            window_time: float = 0.04, held_steps: int = 5000,
+            repeats: int = 3) -> dict[str, Timing]:
+    overrides = [f"run.spinup_time={spinup_time}", f"run.run_time={window_time}",
+                 f"run.restart_time={spinup_time}", f"run.dump_time={window_time / 4}"]
+    config = cfg.load(config_path, overrides)
+    pack_dir = workdir / "pack"
+    ensure_pack(config, pack_dir, str(config_path), say=lambda text: None)
+
+    results: dict[str, Timing] = {}
+    fix_dir = workdir / "with_fix"
+    runner.prepare_run(config, fix_dir, tau_star, pack_dir, str(config_path))
+    deck = (fix_dir / render.RUN_DECK).read_text()
+    results["with_fix"] = run_deck(deck, fix_dir)
+
+    gravity_dir = workdir / "gravity_only"
+    gravity_dir.mkdir(parents=True, exist_ok=True)
+    (gravity_dir / render.BED_DATA).write_text((fix_dir / render.BED_DATA).read_text())
+    results["gravity_only"] = run_deck(without_fix(deck, config), gravity_dir)
+
+    restarts = runner.restart_files(fix_dir)
+    if not restarts:
+        raise RuntimeError(f"no restart file in {fix_dir} to hold the moving bed still")
+    moving = restarts[-1][1].resolve()
+    held = {"held_fix": held_still(deck, moving, held_steps),
+            "held_gravity": held_still(without_fix(deck, config), moving, held_steps)}
+    for _ in range(repeats):
+        for name, text in held.items():
+            timing = run_deck(text, workdir / name)
+            if name not in results or modify_time(timing) < modify_time(results[name]):
+                results[name] = timing
+    return results
+
+
+def modify_time(timing: Timing) -> float:
+    """Seconds of the run spent in fixes (LAMMPS's Modify section)."""
+    return timing.loop_time * timing.sections.get("Modify", 0.0) / 100.0
+
+
+def fix_share(results: dict[str, Timing]) -> float:
+    """Fix cost per step on the moving bed / step time of the run with the fix."""
+    held_fix, held_gravity = results["held_fix"], results["held_gravity"]
+    per_step = modify_time(held_fix) / held_fix.steps - modify_time(held_gravity) / held_gravity.steps
+    with_fix = results["with_fix"]
+    return per_step / (with_fix.loop_time / with_fix.steps)
