@@ -73,19 +73,41 @@ def cmd_sweep(args) -> int:
     return code
 
 
+# The demo: a five-point shear sweep of the quick bed (170 grains), run as an MPI ensemble on
+# up to two ranks, then the report with its figures; ~30 s on two cores.
+DEMO_TAU_STARS = (0.05, 0.1, 0.2, 0.3, 0.5)
+DEMO_OVERRIDES = ("run.spinup_time=0.3", "run.run_time=3.0")
+
+
 @_errors
 def cmd_demo(args) -> int:
+    import os
+
     from . import config
-    from .sweep import single_run
-    cfg = config.load(_quick_config())
+    from .sweep import sweep
+    cfg = config.load(_quick_config(), DEMO_OVERRIDES)
     out = Path(args.output)
-    print(f"[mbs] demo: pack the quick bed and run it at tau* = {args.tau_star} in {out}")
-    code = single_run(cfg, out, args.tau_star, str(_quick_config()), np=1)
+    np = max(1, min(2, os.cpu_count() or 1, len(DEMO_TAU_STARS)))
+    taus = ", ".join(f"{t:g}" for t in DEMO_TAU_STARS)
+    print(f"[mbs] demo: pack the quick bed (170 grains, 3 classes) and run it at tau* = {taus} "
+          f"({' '.join(DEMO_OVERRIDES)}) on {np} rank(s) in {out}")
+    code = sweep(cfg, out, list(DEMO_TAU_STARS), str(_quick_config()), np=np)
+    if code == 0:
+        from mbs.post.report import make_report
+        code = make_report(out)
+    report = out / "report"
     print(f"[mbs] demo output: {out.resolve()}\n"
-          f"        packed bed picture  {(out / 'pack' / 'bed.png').resolve()}\n"
-          f"        deck / log / dump   {out / 'in.run'}, {out / 'log.lammps'}, {out / 'dump.lammpstrj'}\n"
-          f"        record              {out / 'run.json'}")
+          f"        packed bed picture   {out / 'pack' / 'bed.png'}\n"
+          f"        each run             {out}/tau_*/ (in.run, log.lammps, dump.lammpstrj, "
+          f"run.json, summary.json)\n"
+          f"        report and figures   {report / 'report.md'}, {report}/fig*.png")
     return code
+
+
+def cmd_keys(args) -> int:
+    from .config import keys_markdown
+    print(keys_markdown(), end="")
+    return 0
 
 
 def _config_arguments(p: argparse.ArgumentParser) -> None:
@@ -119,6 +141,9 @@ def register(subparsers) -> None:
     p.add_argument("--retry-failed", action="store_true", help="rerun failed runs")
     p.add_argument("-o", "--output", type=Path, help="sweep directory (default runs/NAME-sweep)")
     p.set_defaults(func=cmd_sweep)
+
+    p = subparsers.add_parser("keys", help="print every config key with its type, default and meaning")
+    p.set_defaults(func=cmd_keys)
 
     p = subparsers.add_parser("demo", help="pack the quick bed and run it briefly (< 1 min)")
     p.add_argument("-o", "--output", type=Path, default=DEFAULT_RUNS_DIR / "demo")

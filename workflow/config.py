@@ -93,11 +93,13 @@ SCHEMA: dict[str, dict[str, Key]] = {
                       "box height, m (0: loose column + 20 largest diameters)"),
     },
     "contacts": {
-        "mode": Key(str, "hooke_history", _one_of(CONTACT_MODES), "contact model"),
+        "mode": Key(str, "hooke_history", _one_of(CONTACT_MODES),
+                    "contact model: paper, scaled or hooke_history"),
         "dt": Key(float, None, _positive, "time step, s"),
         "constants_dt": Key(float, 0.0, _non_negative,
                             "step whose T = 20 dt sets the contact constants, s (0: dt)"),
-        "dt_policy": Key(str, "refuse", _one_of(DT_POLICIES), "what to do if dt is unstable"),
+        "dt_policy": Key(str, "refuse", _one_of(DT_POLICIES),
+                         "if dt is unstable: refuse (stop with the bound) or shorten"),
         "stability_margin": Key(float, 0.8, _fraction, "use at most this fraction of the bound"),
     },
     "packing": {
@@ -112,7 +114,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "turbulence": Key(bool, True, None, "Nezu turbulence on/off"),
         "turbulence_interval": Key(int, 0, _non_negative,
                                    "steps a draw is held (0: 1/(50 Hz dt))"),
-        "shelter": Key(str, "exposed", _one_of(SHELTER_RULES), "sheltering rule of fix mbs_flow"),
+        "shelter": Key(str, "exposed", _one_of(SHELTER_RULES),
+                       "sheltering rule of fix mbs_flow: none, below or exposed"),
         "seed": Key(int, 1, _positive, "turbulence seed"),
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
         "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),
@@ -236,6 +239,28 @@ def _check_consistency(config: dict, source: str) -> None:
     if run["dump_time"] > run["run_time"]:
         raise ConfigError(source, "run.dump_time",
                           f"{run['dump_time']} s is longer than run.run_time = {run['run_time']} s")
+
+
+def _toml_literal(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return f'"{value}"' if isinstance(value, str) else repr(value)
+
+
+def keys_markdown() -> str:
+    """The config keys as a markdown table (`mbs keys`; docs/workflow.md holds this output)."""
+    rows = ["| key | type | default | meaning |", "|---|---|---|---|"]
+    for section, keys in SCHEMA.items():
+        for name, key in keys.items():
+            if section == "bed" and name == "classes":
+                for cname, ckey in CLASS_KEYS.items():
+                    rows.append(f"| `bed.classes[].{cname}` | {_type_name(ckey.kind)} | "
+                                f"required | {ckey.doc} |")
+                continue
+            default = "required" if key.default is None else f"`{_toml_literal(key.default)}`"
+            rows.append(f"| `{section}.{name}` | {_type_name(key.kind)} | {default} | "
+                        f"{key.doc.replace('|', '/')} |")
+    return "\n".join(rows) + "\n"
 
 
 def parse_override(text: str) -> tuple[str, str, Any]:

@@ -20,6 +20,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import mbs
 from mbs import engine
 
 from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
@@ -356,6 +357,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         "deck": RUN_DECK, "bed_file": render.BED_DATA, "bed_source": str(Path(bed_dir).resolve()),
         "dump_file": DUMP_FILE, "log_file": LOG_FILE,
         "lammps_version": None, "plugin": str(engine.plugin_path()),
+        "plugin_version": mbs.__version__,       # the plugin is built and installed with mbs
         "git_revision": git_revision(), "wall_time": 0.0,
         "config": config, "config_file": config_file,
     }

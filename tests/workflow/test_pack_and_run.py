@@ -15,8 +15,8 @@ from mbs_cli import QUICK, read_dump, read_thermo, run_mbs
 
 RUN_KEYS = {"status", "error", "tau_star", "ustar", "seed", "d_m", "classes", "domain", "dt",
             "dump_interval", "spinup_time", "run_time", "material", "contact_mode", "dump_file",
-            "log_file", "lammps_version", "plugin", "git_revision", "wall_time", "config",
-            "config_file"}
+            "log_file", "lammps_version", "plugin", "plugin_version", "git_revision",
+            "wall_time", "config", "config_file"}
 
 
 def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
