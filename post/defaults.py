@@ -14,6 +14,9 @@ PROFILE_TOP_DM = 10.0           # profiles reach this far above the initial bed 
 # below this fraction of sqrt((s-1) g d_m). A cut-off fixed in units of the mixture's grain
 # velocity scale (not of u*) keeps the definition the same at every tau* of a sweep.
 EXCHANGE_CUTOFF_FRACTION = 0.01
+# summary.json notes when the flow's bed level (the fix's surface band, model.md s5) sits this far
+# (units of d_m) above the initial bed level on average over the window
+FLOW_BED_RISE_NOTE_DM = 0.5
 
 # --- steady window and its statistics ---
 MIN_WINDOW_FRAMES = 16          # fewer frames in the steady window: no mean is reported

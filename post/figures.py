@@ -155,22 +155,44 @@ def fig5_profiles(out_dir: Path, panels: list[dict]) -> Path:
     return _save(fig, out_dir, "fig5_velocity_profiles")
 
 
-def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, cutoff_text: str) -> Path:
-    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, z_stop, cutoff_text: str) -> Path:
+    """thickness: delta/d_m (NaN = undefined); z_stop: signed level where the motion dies out
+    (None/NaN unknown); its negative is drawn too, so a measured 0 shows how far above the initial
+    bed the motion stopped."""
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
     tau, thickness = np.asarray(tau, float), np.asarray(thickness, float)
+    depth = -np.array([np.nan if v is None else v for v in z_stop], dtype=float)
     lb = np.asarray(lower_bound, bool)
     ok = np.isfinite(tau) & np.isfinite(thickness)
-    ax.plot(tau[ok & ~lb], thickness[ok & ~lb], "o-", color="C0", label="exchange layer")
+    zero = ok & ~lb & (thickness == 0)
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.plot(tau[ok & ~lb], thickness[ok & ~lb], "o-", color="C0",
+            label=r"exchange layer $\delta/d_m$")
+    if np.any(zero):
+        ax.plot(tau[zero], thickness[zero], "o", color="C0", mfc="white",
+                label=r"$\delta$ = 0: no motion below the initial bed")
     if np.any(ok & lb):
         ax.plot(tau[ok & lb], thickness[ok & lb], "^", color="C0", mfc="none",
                 label="lower bound (motion reaches the bed bottom)")
+    has_depth = np.isfinite(tau) & np.isfinite(depth)
+    if np.any(has_depth):
+        ax.plot(tau[has_depth], depth[has_depth], "x--", color="C1", lw=0.8,
+                label="depth where the motion stops (< 0: above the initial bed)")
+    if not np.any(ok):
+        ax.text(0.5, 0.5, "no exchange-layer thickness in any run\n(see summary.json: missing)",
+                transform=ax.transAxes, ha="center", va="center", fontsize=8)
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    ax.set_xticks(tau[np.isfinite(tau)])
     ax.set_xlabel(r"$\tau^*$ (based on $d_m$) [-]")
-    ax.set_ylabel(r"exchange-layer thickness $\delta/d_m$ [-]")
-    top = np.nanmax(thickness[ok]) if np.any(ok) else 1.0
-    ax.set_ylim(0, 1.25 * top + 0.5)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.set_ylabel(r"depth below the initial bed level $/d_m$ [-]")
+    values = np.concatenate([thickness[ok], depth[has_depth]])
+    top = np.nanmax(values) if len(values) else 1.0
+    bottom = min(0.0, np.nanmin(values)) if len(values) else 0.0
+    span = max(top - bottom, 0.5)
+    ax.set_ylim(bottom - 0.1 * span, top + 0.6 * span)
+    ax.legend(fontsize=6.5, loc="upper left")
     ax.set_title("Fig. 6  exchange-layer thickness", fontsize=10)
     fig.text(0.5, 0.01, cutoff_text, fontsize=6.5, ha="center", va="bottom", wrap=True)
     return _save(fig, out_dir, "fig6_exchange_layer", rect=(0, 0.05, 1, 1))

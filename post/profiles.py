@@ -32,7 +32,9 @@ class ClassProfiles(FrameAnalysis):
     """results.z_edges, results.z (bin centres, units of d_m), results.velocity (n_classes,
     n_bins) in m/s (NaN where a bin held no class-i area), results.concentration (n_classes,
     n_bins), results.area_weight (n_classes, n_bins) total area-frames behind each velocity,
-    results.velocity_all (n_bins) the all-class area-weighted mean."""
+    results.velocity_all (n_bins) the all-class area-weighted mean, results.fluid_all (n_bins) the
+    all-class area-weighted mean fluid velocity u_fluid at the grains (m/s; zero where the grains
+    lie below the log law's zero level)."""
 
     def __init__(self, run: RunInfo, y_b0: float, window=None, z_bottom: float | None = None,
                  z_top: float = defaults.PROFILE_TOP_DM,
@@ -59,6 +61,7 @@ class ClassProfiles(FrameAnalysis):
         self._area = np.zeros((n_classes, n_bins))
         self._area_u = np.zeros((n_classes, n_bins))
         self._area_per_length = np.zeros((n_classes, n_bins))
+        self._area_fluid = np.zeros(n_bins)
 
     def _single_frame(self, frame: GrainFrame):
         if self._edges is None:
@@ -70,6 +73,7 @@ class ClassProfiles(FrameAnalysis):
         below = disc_area_below(edges_y[None, :] - frame.y[:, None], r[:, None])
         overlap = np.diff(below, axis=1)                            # (grains, bins), m^2
         n_classes = len(self.run.classes)
+        self._area_fluid += frame.u_fluid @ overlap
         for i in range(n_classes):
             mine = self._class_of == i
             if not mine.any():
@@ -86,7 +90,7 @@ class ClassProfiles(FrameAnalysis):
         if self._edges is None:
             r.z_edges = r.z = np.zeros(0)
             r.velocity = r.concentration = r.area_weight = np.zeros((len(self.run.classes), 0))
-            r.velocity_all = np.zeros(0)
+            r.velocity_all = r.fluid_all = np.zeros(0)
             return
         dz = self.bin_width * self.run.d_m
         r.z_edges = self._edges
@@ -95,5 +99,6 @@ class ClassProfiles(FrameAnalysis):
             r.velocity = np.where(self._area > 0, self._area_u / self._area, np.nan)
             total = self._area.sum(axis=0)
             r.velocity_all = np.where(total > 0, self._area_u.sum(axis=0) / total, np.nan)
+            r.fluid_all = np.where(total > 0, self._area_fluid / total, np.nan)
         r.concentration = self._area_per_length / (dz * self._frames)
         r.area_weight = self._area

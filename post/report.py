@@ -142,6 +142,7 @@ def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False)
             out, [r.tau_star for r in layer_runs],
             [np.nan if e["thickness_over_dm"] is None else e["thickness_over_dm"] for e in layers],
             [e["lower_bound"] for e in layers],
+            [e.get("z_motion_stops_over_dm") for e in layers],
             "cut-off: " + layers[0]["cutoff_definition"])
 
     _write_markdown(out / "report.md", sweep_dir, runs, thresholds, made, notes)
@@ -149,6 +150,18 @@ def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False)
         print(f"mbs report: note: {text}", file=sys.stderr)
     print(f"wrote {out / 'report.md'} and {len(made)} figures (PNG + PDF) in {out}")
     return 0
+
+
+def _layer_qualifier(ex: dict) -> str:
+    """What an exchange-layer number in the table means beyond its value."""
+    status = ex.get("status")
+    if ex.get("lower_bound"):
+        return " (lower bound)"
+    if status == "zero":
+        return f" (motion stops at z = {ex['z_motion_stops_over_dm']:+.2f} d_m, above the initial bed)"
+    if status == "no motion":
+        return " (no grain moves faster than the cut-off)"
+    return ""
 
 
 def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) -> None:
@@ -164,7 +177,7 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
         tot = s.get("total") or {}
         ex = s.get("exchange_layer") or {}
         win = f"{w['t_start']:.3g}–{w['t_end']:.3g}" if w.get("t_start") is not None else "—"
-        thick = _fmt(ex.get("thickness_over_dm")) + (" (lower bound)" if ex.get("lower_bound") else "")
+        thick = _fmt(ex.get("thickness_over_dm")) + _layer_qualifier(ex)
         lines.append(f"| {r.tau_star:.4g} | {s.get('status')} | {w.get('steady')} | {win} | "
                      f"{_fmt(tot.get('q_star'), tot.get('q_star_se'))} | {thick} |")
     lines += ["", "## Critical Shields numbers per class", "",

@@ -12,7 +12,7 @@ import numpy as np
 from . import defaults
 from .base import run_together
 from .dumpfile import DumpError
-from .exchange import exchange_layer_thickness
+from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
 from .logfile import LogError, read_thermo
 from .profiles import ClassProfiles
 from .reader import DumpSource
@@ -161,13 +161,16 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     pr = profiles.results
     cutoff = defaults.EXCHANGE_CUTOFF_FRACTION * run.grain_velocity_scale(run.d_m)
     layer = exchange_layer_thickness(pr.z, pr.velocity_all, cutoff)
-    data["exchange_layer"] = {
-        "thickness_over_dm": layer.thickness_dm,
-        "thickness": None if layer.thickness_dm is None else layer.thickness_dm * run.d_m,
-        "cutoff_velocity": cutoff, "lower_bound": layer.lower_bound, "note": layer.reason,
-        "cutoff_definition": (f"mean grain velocity < {defaults.EXCHANGE_CUTOFF_FRACTION:g} "
-                              "sqrt((s-1) g d_m), scanning down from the initial bed level"),
-        "steady": steady.steady}
+    data["exchange_layer"] = layer.as_dict()
+    data["exchange_layer"].update(
+        thickness=None if layer.thickness_dm is None else layer.thickness_dm * run.d_m,
+        cutoff_definition=(f"mean grain velocity < {defaults.EXCHANGE_CUTOFF_FRACTION:g} "
+                           "sqrt((s-1) g d_m), scanning down from the initial bed level"),
+        steady=steady.steady,
+        window_duration=steady.t_end - steady.t_start if steady.n_frames else None)
+    if layer.status in (ZERO, NO_MOTION):
+        summary.message(f"exchange layer 0 over the {steady.t_end - steady.t_start:.3g} s "
+                        f"window: {layer.reason}")
     if layer.thickness_dm is None:
         summary.missing("exchange-layer thickness", layer.reason)
     if not steady.steady:
@@ -175,7 +178,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     data["profiles"] = {"z_over_dm": pr.z, "bin_width_dm": defaults.PROFILE_BIN_WIDTH_DM,
                         "n_frames": pr.n_frames,
                         "velocity": pr.velocity, "concentration": pr.concentration,
-                        "velocity_all": pr.velocity_all}
+                        "velocity_all": pr.velocity_all, "fluid_velocity_all": pr.fluid_all}
 
     sr = surface.results
     win = slice(i0, i1) if i1 > i0 else slice(None)
@@ -186,11 +189,43 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     if thermo is not None and "y_b" in thermo:
         data["bed"].update(y_b_final=float(thermo["y_b"][-1]),
                            k_s_final=float(thermo["k_s"][-1]) if "k_s" in thermo else None)
+    _flow_bed_level(summary, run, thermo, steady, y_b0, data["surface"]["y_b_window_mean"], pr)
     if write:
         _write_tables(run_dir, run, tr, sr, pr, thermo)
         _write_class_table(run_dir, class_rows)
         data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
                          "profiles.csv"] + (["thermo.csv"] if thermo is not None else [])
+
+
+def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, steady, y_b0: float,
+                    y_b_window: float, pr) -> None:
+    """How far the flow's bed level (the fix's surface band, recomputed from the dump) sits above
+    the initial bed level over the window, with how many surface grains (log's n_surf) and what
+    fluid velocity the grains just above z = 0 see: a band held up by a few moving grains leaves
+    the grains of the initial bed surface below the log law's zero level, without drag."""
+    bed = summary.data["bed"]
+    rise = (y_b_window - y_b0) / run.d_m
+    bed["y_b_rise_window_over_dm"] = rise
+    n_surf = None
+    if thermo is not None and "n_surf" in thermo and "Step" in thermo and steady.n_frames:
+        t = thermo["Step"] * run.dt
+        inside = (t >= steady.t_start - 1e-9) & (t <= steady.t_end + 1e-9)
+        if inside.any():
+            n_surf = float(np.nanmean(thermo["n_surf"][inside]))
+    bed["n_surf_window_mean"] = n_surf
+    above = np.nonzero((pr.z > 0) & np.isfinite(pr.fluid_all))[0]
+    fluid = float(pr.fluid_all[above[0]]) if len(above) else None
+    bed["fluid_velocity_above_bed"] = fluid
+    if rise > defaults.FLOW_BED_RISE_NOTE_DM:
+        summary.message(
+            f"the flow's bed level y_b (surface band of grains within d_max of the top centre) "
+            f"averages {rise:+.2f} d_m above the initial bed level over the window"
+            + (f", on {n_surf:.1f} surface grains on average" if n_surf is not None else "")
+            + ": moving grains hold the band up, so the grains of the initial bed surface lie "
+            "near or below the log law's zero level"
+            + (f" (mean fluid velocity at the grains of the bin z = {pr.z[above[0]]:+.2f} d_m: "
+               f"{fluid:.3g} m/s = {fluid / run.ustar:.2g} u*)" if fluid is not None and run.ustar
+               else "") + "; this thins the exchange layer")
 
 
 def _write_class_table(run_dir: Path, rows: list[dict]) -> None:
@@ -212,9 +247,9 @@ def _write_tables(run_dir: Path, run: RunInfo, tr, sr, pr, thermo) -> None:
               [sr.time, sr.y_top, sr.y_b, sr.k_s] + [sr.composition[:, i] for i in range(n)])
     write_csv(run_dir / "profiles.csv",
               ["z_over_dm"] + [f"u_{i + 1}" for i in range(n)]
-              + [f"c_{i + 1}" for i in range(n)] + ["u_all"],
+              + [f"c_{i + 1}" for i in range(n)] + ["u_all", "u_fluid_all"],
               [pr.z] + [pr.velocity[i] for i in range(n)]
-              + [pr.concentration[i] for i in range(n)] + [pr.velocity_all])
+              + [pr.concentration[i] for i in range(n)] + [pr.velocity_all, pr.fluid_all])
     if thermo is not None:
         names = list(thermo)
         write_csv(run_dir / "thermo.csv", names, [thermo[k] for k in names])

@@ -66,5 +66,26 @@ def test_exchange_layer_lower_bound_and_zero():
     assert moving.lower_bound and moving.thickness_dm == 1.75
     still = exchange_layer_thickness(z, np.zeros(5), cutoff=0.1)
     assert still.thickness_dm == 0.0 and "below the cut-off" in still.reason
+    assert still.status == "no motion"
     empty = exchange_layer_thickness(z, np.full(5, np.nan), cutoff=0.1)
     assert empty.thickness_dm is None and empty.reason
+
+
+def test_motion_stopping_above_the_bed_is_a_measured_zero_with_its_level():
+    # grains move only above z = 0.5: u = 0.2 at z = 0.75, 0 below; the cut-off 0.1 is crossed
+    # half-way between the centres 0.25 and 0.75
+    z = np.array([-0.75, -0.25, 0.25, 0.75, 1.25])
+    u = np.array([0.0, 0.01, 0.0, 0.2, 0.4])
+    layer = exchange_layer_thickness(z, u, cutoff=0.1)
+    assert layer.thickness_dm == 0.0 and layer.status == "zero" and not layer.lower_bound
+    assert layer.z_stop_dm == pytest.approx(0.5, rel=1e-12)
+    assert layer.max_below_bed == pytest.approx(0.01)
+    assert "+0.50 d_m, above the initial bed level" in layer.reason
+    # the crossing between the centres -0.25 and 0.25 but above z = 0: also a zero
+    crossing_above = exchange_layer_thickness(z, np.array([0.0, 0.0, 0.15, 0.2, 0.4]), 0.1)
+    assert crossing_above.z_stop_dm == pytest.approx(0.25 - 0.5 / 3, rel=1e-12)
+    assert crossing_above.thickness_dm == 0.0 and crossing_above.status == "zero"
+    measured = exchange_layer_thickness(z, np.array([0.0, 0.09, 0.15, 0.2, 0.4]), 0.1)
+    assert measured.status == "measured" and measured.reason == ""
+    assert measured.thickness_dm == pytest.approx(-measured.z_stop_dm)
+    assert measured.thickness_dm == pytest.approx(1.0 / 6.0, rel=1e-12)
