@@ -21,8 +21,8 @@ from pathlib import Path
 from mbs import physics
 from mbs.workflow import config as cfg
 from mbs.workflow import render, runner
-from mbs.workflow.sweep import ensure_pack
 
+from bed_cache import cached_pack
 from lammps_timing import Timing, run_deck
 
 FIX_LINE = re.compile(r"^fix\s+flow\s+mobile\s+mbs_flow\s.*$", re.M)
@@ -44,21 +44,29 @@ def without_fix(deck: str, config: dict) -> str:
     return re.sub(r"colname f_flow\[\d\] ", "", deck)
 
 
-def held_still(deck: str, restart: Path, steps: int) -> str:
-    """Force evaluations only: read the moving bed's restart, no integrator, no output."""
+def bare_deck(deck: str, read: str, steps: int, integrate: bool = True) -> str:
+    """The deck's system (styles, fixes, thermo) reading `read` (a read_data or read_restart
+    line), then one `run steps`: no segments, dumps, restart files or prints. Without
+    `integrate` the grains are held still (no integrator): force evaluations only."""
     lines = []
     for line in deck.splitlines():
         word = line.split()[:1]
-        if word and word[0] in ("run", "if", "dump", "dump_modify", "restart", "write_restart"):
+        if word and word[0] in ("run", "if", "dump", "dump_modify", "restart", "write_restart",
+                                "label", "jump", "print"):
             continue   # also drops the deck's read_data/read_restart choice, made below
-        if re.match(r"^fix\s+integrate\s", line):
+        if not integrate and re.match(r"^fix\s+integrate\s", line):
             continue
         lines.append(line)
     text = "\n".join(lines)
-    # the restart replaces the data file; it must come before the first command needing a box
+    # the data must come before the first command needing a box
     anchor = re.search(r"^(group|pair_style|neighbor)\s", text, re.M)
-    text = text[:anchor.start()] + f"read_restart    {restart}\n" + text[anchor.start():]
+    text = text[:anchor.start()] + f"{read}\n" + text[anchor.start():]
     return text + f"\nthermo {steps}\nrun {steps}\n"
+
+
+def held_still(deck: str, restart: Path, steps: int) -> str:
+    """Force evaluations only: read the moving bed's restart, no integrator, no output."""
+    return bare_deck(deck, f"read_restart    {restart}", steps, integrate=False)
 
 
 def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time: float = 0.1,
@@ -67,8 +75,8 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
     overrides = [f"run.spinup_time={spinup_time}", f"run.run_time={window_time}",
                  f"run.restart_time={spinup_time}", f"run.dump_time={window_time / 4}"]
     config = cfg.load(config_path, overrides)
-    pack_dir = workdir / "pack"
-    ensure_pack(config, pack_dir, str(config_path), say=lambda text: None)
+    # packed once per config (the run section does not change the bed), cached
+    pack_dir = cached_pack(cfg.load(config_path), str(config_path), say=lambda text: None)
 
     results: dict[str, Timing] = {}
     fix_dir = workdir / "with_fix"
@@ -81,10 +89,7 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
     (gravity_dir / render.BED_DATA).write_text((fix_dir / render.BED_DATA).read_text())
     results["gravity_only"] = run_deck(without_fix(deck, config), gravity_dir)
 
-    restarts = runner.restart_files(fix_dir)
-    if not restarts:
-        raise RuntimeError(f"no restart file in {fix_dir} to hold the moving bed still")
-    moving = restarts[-1][1].resolve()
+    moving = moving_restart(workdir)
     held = {"held_fix": held_still(deck, moving, held_steps),
             "held_gravity": held_still(without_fix(deck, config), moving, held_steps)}
     for _ in range(repeats):
@@ -93,6 +98,14 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
             if name not in results or modify_time(timing) < modify_time(results[name]):
                 results[name] = timing
     return results
+
+
+def moving_restart(workdir: Path) -> Path:
+    """The restart file of the moving bed written by run_bed(..., workdir) (end of the spin-up)."""
+    restarts = runner.restart_files(workdir / "with_fix")
+    if not restarts:
+        raise RuntimeError(f"no restart file in {workdir / 'with_fix'}: run run_bed first")
+    return restarts[-1][1].resolve()
 
 
 def modify_time(timing: Timing) -> float:

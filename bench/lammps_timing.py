@@ -3,6 +3,7 @@ per-section breakdown LAMMPS prints after every run."""
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import time
@@ -23,6 +24,8 @@ class Timing:
     atoms: int
     sections: dict = field(default_factory=dict)   # section -> % of loop time
     wall_time: float = 0.0      # s, whole process
+    max_rss_kb: int = 0         # peak resident set of the process (with np > 1: of the largest rank)
+    neighbor_builds: int = 0    # "Neighbor list builds" of the last run
 
     @property
     def atom_steps_per_second(self) -> float:
@@ -40,23 +43,41 @@ def read_last_timing(log_text: str) -> Timing:
         match = SECTION.match(line.strip())
         if match:
             timing.sections[match.group(1)] = float(match.group(2))
-        elif line.startswith("Nlocal") or line.startswith("Total wall time"):
+        elif line.startswith("Total wall time"):
             break
+    builds = re.search(r"^Neighbor list builds = (\d+)", log_text[last.end():], re.M)
+    timing.neighbor_builds = int(builds.group(1)) if builds else 0
     return timing
 
 
-def run_deck(deck: str, workdir: Path, np: int = 1, extra_args: tuple[str, ...] = ()) -> Timing:
-    """Write deck to workdir/in.bench, run it with the wheel's lmp on np ranks, return its timing."""
+def run_deck(deck: str, workdir: Path, np: int = 1, extra_args: tuple[str, ...] = (),
+             env: dict | None = None) -> Timing:
+    """Write deck to workdir/in.bench, run it with the wheel's lmp on np ranks, return its timing
+    (and the peak resident memory of the process, from its rusage; `env` adds variables)."""
+    wall, max_rss_kb = launch(deck, workdir, np, extra_args, env)
+    timing = read_last_timing((workdir / "log.lammps").read_text())
+    timing.wall_time, timing.max_rss_kb = wall, max_rss_kb
+    return timing
+
+
+def launch(deck: str, workdir: Path, np: int = 1, extra_args: tuple[str, ...] = (),
+           env: dict | None = None) -> tuple[float, int]:
+    """Run deck (written to workdir/in.bench) with lmp; (wall time s, peak RSS KiB)."""
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.bench").write_text(deck)
     cmd = [str(engine.lmp_path()), "-in", "in.bench", "-log", "log.lammps", "-nocite", *extra_args]
     if np > 1:
         cmd = [str(engine.mpirun_path()), "-np", str(np)] + cmd
     start = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=workdir, env=engine.run_env(), capture_output=True, text=True)
+    with open(workdir / "screen.txt", "w") as screen:
+        proc = subprocess.Popen(cmd, cwd=workdir, env={**engine.run_env(), **(env or {})},
+                                stdout=screen, stderr=subprocess.STDOUT)
+        # wait4, not wait: the rusage of this child alone (ru_maxrss covers its own waited-for
+        # children too: the ranks under mpirun), in KiB on Linux
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
     wall = time.perf_counter() - start
     if proc.returncode != 0:
-        raise RuntimeError(f"LAMMPS failed in {workdir}:\n{proc.stdout[-2000:]}{proc.stderr[-1000:]}")
-    timing = read_last_timing((workdir / "log.lammps").read_text())
-    timing.wall_time = wall
-    return timing
+        tail = (workdir / "screen.txt").read_text()[-3000:]
+        raise RuntimeError(f"LAMMPS failed in {workdir}:\n{tail}")
+    return wall, usage.ru_maxrss

@@ -52,20 +52,30 @@ def time_pass(run_dir: Path, reader: str, analyse: bool) -> float:
     return source.n_frames / (time.perf_counter() - start)
 
 
+READERS = ("mdanalysis", "numpy")
+
+
+def measure(frames: int = 300) -> dict:
+    """Frames/s of each reader, read only and read + analyse, on a synthetic 870-grain dump."""
+    with tempfile.TemporaryDirectory() as tmp:
+        run_dir = Path(tmp)
+        make_dump(run_dir, frames)
+        size = (run_dir / "dump.lammpstrj").stat().st_size / 1e6
+        fps = {reader: {"read": time_pass(run_dir, reader, analyse=False),
+                        "analyse": time_pass(run_dir, reader, analyse=True)} for reader in READERS}
+    return {"grains": sum(syn.TABLE1_N), "frames": frames, "dump_mb": round(size, 1),
+            "frames_per_s": {r: {k: round(v, 1) for k, v in f.items()} for r, f in fps.items()}}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=300)
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        run_dir = Path(tmp)
-        make_dump(run_dir, args.frames)
-        size = (run_dir / "dump.lammpstrj").stat().st_size / 1e6
-        print(f"870 grains, {args.frames} frames, {size:.1f} MB text dump")
-        print(f"{'reader':<12} {'read only [frames/s]':>22} {'read + analyse [frames/s]':>27}")
-        for reader in ("mdanalysis", "numpy"):
-            read = time_pass(run_dir, reader, analyse=False)
-            full = time_pass(run_dir, reader, analyse=True)
-            print(f"{reader:<12} {read:22.0f} {full:27.0f}")
+    result = measure(args.frames)
+    print(f"{result['grains']} grains, {args.frames} frames, {result['dump_mb']:.1f} MB text dump")
+    print(f"{'reader':<12} {'read only [frames/s]':>22} {'read + analyse [frames/s]':>27}")
+    for reader, fps in result["frames_per_s"].items():
+        print(f"{reader:<12} {fps['read']:22.0f} {fps['analyse']:27.0f}")
 
 
 if __name__ == "__main__":

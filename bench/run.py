@@ -1,15 +1,23 @@
-"""`make bench`: throughput figures measured in one run on this machine, printed as a table and
-written as JSON (bench/results/latest.json). Machines are noisy: compare the ratios.
+"""`make bench`: the benchmark suite (issue 7), measured in one run on this machine, printed as
+one table and written as JSON (bench/results/latest.json). Machines are noisy: compare the
+ratios, which are measured in the same run.
 
-    .venv/bin/python bench/run.py [--quick] [--out FILE]
+    .venv/bin/python bench/run.py [--quick] [--out FILE] [--workdir DIR]
+
+Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute (chute, the
+870-grain Table-1 bed at tau* = 0.3 with and without fix mbs_flow, a 50 460-grain 2-D bed and a
+32 000-grain 3-D bed under the fix); strong scaling of the large beds on 1 and 2 MPI ranks and
+on 1 rank x 2 OpenMP threads; peak resident memory per grain; a 4-run sweep of inputs/quick.toml
+on 2 ranks against 1; post-processing frames/s. Each target is reported met or missed.
+--quick runs the same machinery at tiny sizes (well under a minute once the beds are cached).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import platform
 import os
+import platform
 import sys
 import tempfile
 import time
@@ -22,16 +30,37 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != REPO]
 sys.path.insert(0, str(HERE))
 
 from mbs import engine  # noqa: E402
+from mbs.workflow import config as cfg  # noqa: E402
 
 import bed_throughput  # noqa: E402
+import ensemble  # noqa: E402
+import large_beds  # noqa: E402
+import post_read  # noqa: E402
 from chute import run_chute  # noqa: E402
 
-FIX_SHARE_TARGET = 0.10
+FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
+BED_VS_CHUTE_TARGET = 0.5      # the 870-grain bed at least half of chute's grain-steps/s
+EFFICIENCY_TARGET = 0.85       # 2-rank parallel efficiency of the large beds
+ENSEMBLE_TARGET = 1.8          # 4-run sweep on 2 ranks at least 1.8x faster than on 1
+
+TABLE1 = REPO / "inputs" / "paper_table1.toml"
+GRADED_3D = HERE / "configs" / "graded_3d.toml"
+QUICK = REPO / "inputs" / "quick.toml"
+
+# sizes of a full and a --quick run
+FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 5000, "repeats": 3,
+        "tiles_2d": (58, 1), "steps_2d": 2000, "tiles_3d": (4, 4), "steps_3d": 1000,
+        "scaling_repeats": 2, "sweep_sets": [[], ["run.run_time=1.0"]], "frames": 300}
+QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
+               "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
+               "steps_3d": 100, "scaling_repeats": 1,
+               "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "frames": 20}
 
 
 def machine() -> dict:
     return {"host": platform.node(), "cpu": _cpu_model(), "cores": os.cpu_count(),
-            "python": platform.python_version(), "lammps": engine.lammps_version()}
+            "memory_gib": _memory_gib(), "python": platform.python_version(),
+            "lammps": engine.lammps_version(), "load_average": list(os.getloadavg())}
 
 
 def _cpu_model() -> str:
@@ -44,58 +73,210 @@ def _cpu_model() -> str:
     return platform.processor()
 
 
-def row(name: str, timing, chute_rate: float) -> dict:
+def _memory_gib() -> float | None:
+    try:
+        kib = int(Path("/proc/meminfo").read_text().split("MemTotal:")[1].split()[0])
+        return round(kib / 2 ** 20, 1)
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def row(name: str, timing, chute_rate: float, parallel: str = "1", group: str = "throughput") -> dict:
     rate = timing.atom_steps_per_second
-    return {"case": name, "grains": timing.atoms, "ranks": timing.procs, "steps": timing.steps,
+    return {"group": group, "case": name, "grains": timing.atoms, "parallel": parallel,
+            "ranks": timing.procs, "steps": timing.steps,
             "loop_time_s": round(timing.loop_time, 4), "grain_steps_per_s": round(rate),
-            "ratio_to_chute": round(rate / chute_rate, 3), "sections_percent": timing.sections}
+            "ratio_to_chute": round(rate / chute_rate, 3), "efficiency": None,
+            "max_rss_mib": round(timing.max_rss_kb / 1024, 1), "neighbor_builds": timing.neighbor_builds,
+            "sections_percent": timing.sections}
+
+
+def best(timings):
+    """The fastest of repeated runs (the machine is shared: slow runs are other people's load)."""
+    return min(timings, key=lambda t: t.loop_time)
+
+
+def verdict(value: float, target: float, higher_is_better: bool = True) -> str:
+    met = value >= target if higher_is_better else value <= target
+    if met:
+        return "met"
+    return f"MISSED by {abs(value - target) / target * 100:.0f} %"
+
+
+def scaling(bed, workdir: Path, steps: int, repeats: int, chute_rate: float, label: str) -> list[dict]:
+    """1 rank, 2 MPI ranks, 1 rank x 2 OpenMP threads, alternated `repeats` times, fastest kept."""
+    runs = {"1": [], "2": [], "1x2 omp": []}
+    for _ in range(repeats):
+        runs["1"].append(large_beds.run_large(bed, workdir / "np1", steps))
+        runs["2"].append(large_beds.run_large(bed, workdir / "np2", steps, np=2))
+        runs["1x2 omp"].append(large_beds.run_large(bed, workdir / "omp2", steps, omp=True))
+    serial = best(runs["1"])
+    rows = []
+    for parallel, timings in runs.items():
+        r = row(label, best(timings), chute_rate, parallel, group="scaling")
+        if parallel != "1":
+            r["efficiency"] = round(best(timings).atom_steps_per_second
+                                    / (2 * serial.atom_steps_per_second), 3)
+        rows.append(r)
+    return rows
 
 
 def print_table(rows: list[dict], extra: list[tuple[str, str]]) -> None:
-    header = f"{'case':<46} {'grains':>7} {'steps':>7} {'loop s':>8} {'Mgrain-steps/s':>15} {'x chute':>8}"
+    header = (f"{'case':<50} {'grains':>7} {'par.':>8} {'steps':>6} {'loop s':>7} "
+              f"{'Mgrain-st/s':>11} {'x chute':>7} {'eff.':>6} {'RSS MiB':>8}")
     print(header)
     print("-" * len(header))
+    group = None
     for r in rows:
-        print(f"{r['case']:<46} {r['grains']:>7} {r['steps']:>7} {r['loop_time_s']:>8.3f} "
-              f"{r['grain_steps_per_s'] / 1e6:>15.3f} {r['ratio_to_chute']:>8.3f}")
+        if r["group"] != group and group is not None:
+            print()
+        group = r["group"]
+        if r.get("not_built"):
+            print(f"{r['case']:<50} {'not built (mbs info: liggghts null)':>60}")
+            continue
+        eff = f"{r['efficiency']:.2f}" if r["efficiency"] is not None else ""
+        print(f"{r['case']:<50} {r['grains']:>7} {r['parallel']:>8} {r['steps']:>6} "
+              f"{r['loop_time_s']:>7.2f} {r['grain_steps_per_s'] / 1e6:>11.3f} "
+              f"{r['ratio_to_chute']:>7.3f} {eff:>6} {r['max_rss_mib']:>8.1f}")
+    print("-" * len(header))
+    width = max(len(name) for name, _ in extra)
     for name, value in extra:
-        print(f"{name:<46} {value}")
+        print(f"{name:<{width}}  {value}")
+
+
+def liggghts_rows() -> list[dict]:
+    """LIGGGHTS rows only when `make liggghts` built it; otherwise 'not built' rows."""
+    if engine.liggghts_path() is not None:
+        # the LIGGGHTS decks of engines/liggghts are checked by the tests, not timed here yet
+        note = "built; not timed by this suite"
+    else:
+        note = None
+    return [{"group": "liggghts", "case": name, "not_built": note is None, "note": note,
+             "efficiency": None}
+            for name in ("LIGGGHTS 3.8 chute", "LIGGGHTS 3.8 Table-1 bed, fix mbs_flow")]
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="shorter runs (noisier figures)")
-    parser.add_argument("--out", type=Path, default=HERE / "results" / "latest.json")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes: checks the machinery only")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="JSON file (default bench/results/latest.json, quick.json with --quick)")
     parser.add_argument("--workdir", type=Path, default=None, help="keep run folders here")
     args = parser.parse_args(argv)
+    sizes = QUICK_SIZES if args.quick else FULL
+    out = args.out or HERE / "results" / ("quick.json" if args.quick else "latest.json")
 
     start = time.perf_counter()
+    load_before = os.getloadavg()
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="mbs-bench-"))
-    chute_steps = 300 if args.quick else 1000
-    print(f"[bench] chute ({chute_steps} steps) ...", flush=True)
-    chute = run_chute(workdir / "chute", steps=chute_steps)
-    print("[bench] Table-1 bed at tau* = 0.3: pack, spin-up, with/without fix mbs_flow ...", flush=True)
-    bed = bed_throughput.run_bed(REPO / "inputs" / "paper_table1.toml", workdir / "table1",
-                                 spinup_time=0.05 if args.quick else 0.1,
-                                 window_time=0.02 if args.quick else 0.04,
-                                 repeats=2 if args.quick else 3)
-    share = bed_throughput.fix_share(bed)
 
+    def say(text: str) -> None:
+        print(f"[bench {time.perf_counter() - start:6.1f} s] {text}", flush=True)
+
+    say(f"chute ({sizes['chute_steps']} steps, 1 and 2 ranks) ...")
+    chute = run_chute(workdir / "chute", steps=sizes["chute_steps"])
+    chute2 = run_chute(workdir / "chute_np2", steps=sizes["chute_steps"], np=2)
     rate = chute.atom_steps_per_second
+
+    say("Table-1 bed at tau* = 0.3: pack (cached), spin-up, with/without fix mbs_flow, held bed ...")
+    bed = bed_throughput.run_bed(TABLE1, workdir / "table1", spinup_time=sizes["spinup"],
+                                 window_time=sizes["window"], held_steps=sizes["held_steps"],
+                                 repeats=sizes["repeats"])
+    share = bed_throughput.fix_share(bed)
+    moving_table1 = bed_throughput.moving_restart(workdir / "table1")
+
+    tiles_2d = sizes["tiles_2d"]
+    say(f"2-D bed: the moving Table-1 bed replicated {tiles_2d[0]} x, {sizes['steps_2d']} steps "
+        "on 1 rank, 2 ranks, 2 threads ...")
+    bed_2d = large_beds.build(cfg.load(TABLE1), tiles_2d, workdir / "large_2d", config_file=str(TABLE1),
+                              name=f"paper_table1_x{tiles_2d[0]}", tile_moving=moving_table1, say=say)
+    rows_2d = scaling(bed_2d, workdir / "large_2d", sizes["steps_2d"], sizes["scaling_repeats"], rate,
+                      f"2-D Table-1 bed x {tiles_2d[0]}, tau* 0.3, fix mbs_flow")
+
+    tiles_3d = sizes["tiles_3d"]
+    say(f"3-D graded bed: tile packed (cached) and spun up, replicated {tiles_3d[0]} x {tiles_3d[1]}, "
+        f"{sizes['steps_3d']} steps ...")
+    full_3d = cfg.load(GRADED_3D)
+    tile_3d = large_beds.tile_of(full_3d, FULL["tiles_3d"])
+    bed_3d = large_beds.build(tile_3d, tiles_3d, workdir / "large_3d", config_file=str(GRADED_3D),
+                              name=full_3d["bed"]["name"] if tiles_3d == FULL["tiles_3d"] else None,
+                              say=say)
+    rows_3d = scaling(bed_3d, workdir / "large_3d", sizes["steps_3d"], sizes["scaling_repeats"], rate,
+                      "3-D graded bed (1, 2, 3 mm), tau* 0.3, fix mbs_flow")
+    gravity_3d = large_beds.run_large(bed_3d, workdir / "large_3d" / "gravity", sizes["steps_3d"],
+                                      with_fix=False)
+
+    say("ensemble: 4-run sweeps of inputs/quick.toml on 1 and 2 ranks ...")
+    sweeps = [ensemble.compare(QUICK, workdir / f"sweep{k}", sets) for k, sets in enumerate(sizes["sweep_sets"])]
+
+    say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
+    post = post_read.measure(sizes["frames"])
+
+    chute_np2 = row("in.chute", chute2, rate, "2", group="scaling")
+    chute_np2["efficiency"] = round(chute2.atom_steps_per_second / (2 * rate), 3)
     rows = [row("in.chute (LAMMPS bench, 3-D, gran/hooke/history)", chute, rate),
-            row("Table-1 bed, tau* 0.3, fix mbs_flow", bed["with_fix"], rate),
-            row("Table-1 bed, gravity only (same contacts)", bed["gravity_only"], rate)]
-    extra = [("fix mbs_flow share of the step (held bed)",
+            row("Table-1 bed (870 grains), tau* 0.3, fix mbs_flow", bed["with_fix"], rate),
+            row("Table-1 bed, gravity only (same contacts)", bed["gravity_only"], rate),
+            dict(rows_2d[0], group="throughput"),
+            dict(rows_3d[0], group="throughput"),
+            row("3-D graded bed, gravity only (same contacts)", gravity_3d, rate),
+            chute_np2, *rows_2d[1:], *rows_3d[1:], *liggghts_rows()]
+
+    # memory: peak RSS of the 1-rank lmp process (a Python launcher + LAMMPS); per grain as is,
+    # and the marginal cost between the 870-grain bed and each large bed
+    small = bed["with_fix"]
+    memory = {}
+    for r in (rows_2d[0], rows_3d[0]):
+        rss, grains = r["max_rss_mib"] * 2 ** 20, r["grains"]
+        memory[r["case"]] = {
+            "grains": grains, "max_rss_mib": r["max_rss_mib"],
+            "bytes_per_grain": round(rss / grains),
+            "marginal_bytes_per_grain": round((rss - small.max_rss_kb * 1024) / (grains - small.atoms))}
+
+    bed_ratio = bed["with_fix"].atom_steps_per_second / rate
+    effs = {r["case"]: r["efficiency"] for r in rows_2d + rows_3d if r["parallel"] == "2"}
+    omp = {r["case"]: r["efficiency"] for r in rows_2d + rows_3d if r["parallel"] == "1x2 omp"}
+    modify_3d = (rows_3d[0]["sections_percent"].get("Modify", 0) * rows_3d[0]["loop_time_s"]
+                 - gravity_3d.sections.get("Modify", 0) * gravity_3d.loop_time) / 100
+    fix_share_3d = modify_3d / rows_3d[0]["loop_time_s"]
+    extra = [("fix mbs_flow share of the step, Table-1 (held bed)",
               f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
-              f"{'met' if share <= FIX_SHARE_TARGET else 'MISSED'})")]
+              f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)})"),
+             ("fix mbs_flow share of the step, 3-D bed (Modify with - without)",
+              f"{100 * fix_share_3d:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
+              f"{verdict(fix_share_3d, FIX_SHARE_TARGET, higher_is_better=False)})"),
+             ("Table-1 bed with fix / chute, 1 core",
+              f"{bed_ratio:.2f}  (target >= {BED_VS_CHUTE_TARGET}: {verdict(bed_ratio, BED_VS_CHUTE_TARGET)})")]
+    for case, eff in effs.items():
+        extra.append((f"2-rank MPI efficiency, {case.split(',')[0]}",
+                      f"{eff:.2f}  (target >= {EFFICIENCY_TARGET}: {verdict(eff, EFFICIENCY_TARGET)}); "
+                      f"2 OpenMP threads: {omp[case]:.2f}"))
+    extra.append(("2-rank MPI efficiency, in.chute (reference, no target)", f"{chute_np2['efficiency']:.2f}"))
+    for s in sweeps:
+        extra.append((f"ensemble: 4-run sweep{' ' + ' '.join(s['set']) if s['set'] else ''}",
+                      f"{s['wall_np1_s']:.1f} s on 1 rank, {s['wall_np2_s']:.1f} s on 2: "
+                      f"{s['speedup']:.2f}x (target >= {ENSEMBLE_TARGET}x: {verdict(s['speedup'], ENSEMBLE_TARGET)})"))
+    for case, m in memory.items():
+        extra.append((f"peak RSS per grain, {case.split(',')[0]}",
+                      f"{m['bytes_per_grain'] / 1024:.2f} KiB ({m['max_rss_mib']:.0f} MiB / {m['grains']}); "
+                      f"marginal over the 870-grain bed {m['marginal_bytes_per_grain'] / 1024:.2f} KiB"))
+    for reader, fps in post["frames_per_s"].items():
+        extra.append((f"post-processing, {reader} reader ({post['grains']} grains)",
+                      f"read {fps['read']:.0f} frames/s, read + analyse {fps['analyse']:.0f} frames/s"))
+
     print()
     print_table(rows, extra)
-    result = {"machine": machine(), "quick": args.quick, "rows": rows,
-              "fix_share": round(share, 4), "fix_share_target": FIX_SHARE_TARGET,
+    result = {"machine": machine(), "quick": args.quick, "load_average_before": list(load_before),
+              "rows": rows, "fix_share": round(share, 4), "fix_share_3d": round(fix_share_3d, 4),
+              "targets": {"fix_share_max": FIX_SHARE_TARGET, "bed_vs_chute_min": BED_VS_CHUTE_TARGET,
+                          "efficiency_min": EFFICIENCY_TARGET, "ensemble_min": ENSEMBLE_TARGET},
+              "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
+              "efficiency_2_threads": omp, "ensemble": sweeps, "memory": memory, "post": post,
+              "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"\n[bench] {result['wall_time_s']} s; figures in {args.out}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"\n[bench] {result['wall_time_s']} s; figures in {out}")
     return 0
 
 

@@ -119,7 +119,7 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "d_m": cfg.mean_diameter(config), "dimension": dim,
         "boundary": "p f p" if dim == 2 else "p p f", "vertical_axis": "y" if dim == 2 else "z",
         "top": geometry["top"],
-        "skin": 0.5 * d_min, "skin_note": "half the smallest diameter",
+        "skin": d_min, "skin_note": "the smallest diameter (bench/PERFORMANCE.md)",
         "neighbor_style": "multi" if polydisperse else "bin",
         "contacts": contacts, "mu": material["mu"], "pairs": pair_table(config),
         "hh": hooke_history_coefficients(config), "stability": report.summary(),

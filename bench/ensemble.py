@@ -1,0 +1,65 @@
+"""Ensemble throughput: the same 4-run sweep (`mbs sweep CONFIG --tau-star ...`) on 2 ranks and
+on 1, wall time of the whole command each. The packed bed is cached and copied into both sweep
+folders first, so the figure is the runs' (and the command's own start-up), not the packing.
+
+    .venv/bin/python bench/ensemble.py [--set run.run_time=1.0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+from mbs import engine
+from mbs.workflow import config as cfg
+
+from bed_cache import cached_pack
+
+TAU_STARS = "0.1,0.2,0.3,0.4"
+
+
+def sweep_wall_time(config_path: Path, out: Path, np: int, sets: list[str], pack: Path) -> float:
+    """Wall time of `mbs sweep` over TAU_STARS on np ranks, with the bed already in out/pack."""
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    shutil.copytree(pack, out / "pack", ignore=shutil.ignore_patterns(".mbs.lock"))
+    cmd = [str(engine.venv_bin() / "mbs"), "sweep", str(config_path), "--tau-star", TAU_STARS,
+           "--np", str(np), "-o", str(out)]
+    for item in sets:
+        cmd += ["--set", item]
+    start = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    if proc.returncode != 0 or "packed bed reused" not in proc.stdout:
+        raise RuntimeError(f"mbs sweep failed (or packed again) in {out}:\n{proc.stdout[-2000:]}{proc.stderr[-2000:]}")
+    return wall
+
+
+def compare(config_path: Path, workdir: Path, sets: list[str] = ()) -> dict:
+    """The sweep on 1 rank and on 2; speed-up = wall(1) / wall(2)."""
+    sets = list(sets)
+    pack = cached_pack(cfg.load(config_path, sets), str(config_path), say=lambda text: None)
+    wall_1 = sweep_wall_time(config_path, workdir / "np1", 1, sets, pack)
+    wall_2 = sweep_wall_time(config_path, workdir / "np2", 2, sets, pack)
+    return {"config": str(config_path), "tau_star": TAU_STARS, "set": sets,
+            "wall_np1_s": round(wall_1, 2), "wall_np2_s": round(wall_2, 2),
+            "speedup": round(wall_1 / wall_2, 3)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("config", type=Path, nargs="?",
+                        default=Path(__file__).resolve().parent.parent / "inputs" / "quick.toml")
+    parser.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        print(compare(args.config.resolve(), Path(tmp), args.set))
+
+
+if __name__ == "__main__":
+    main()
