@@ -3,6 +3,7 @@ and PDF under out_dir, returning the PNG path. Inputs are plain arrays; NaN poin
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -41,31 +42,67 @@ def _positive(x, y, err=None):
     return x[keep], y[keep], e, int((~keep).sum())
 
 
-def fig1_uniform(out_dir: Path, tau, q_star, q_se, label: str) -> Path:
-    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+def _plain_log_ticks(axis) -> None:
+    """Decimal tick labels (0.05, 0.1, 1) on a log axis instead of powers of ten."""
+    axis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+
+
+def _log_points(ax, x, y, se, colour, label, **kw):
+    """q* points on log axes: filled with +-1 s.e. where q* > 2 s.e., open with only the upper
+    bar where q* is within 2 s.e. of 0 (a lower bar would run off the log axis); q* <= 0 left out
+    and counted in the label. Returns the (x, y) drawn."""
+    xs, ys, es, hidden = _positive(x, y, se)
+    es = np.zeros_like(ys) if es is None else es
+    sure = ys > 2 * es
+    label = label + (f" ({hidden} with q* ≤ 0 omitted)" if hidden else "")
+    for mask, lower, face in ((sure, es, colour), (~sure, np.zeros_like(es), "white")):
+        if np.any(mask):
+            ax.errorbar(xs[mask], ys[mask], yerr=[lower[mask], es[mask]], fmt="o", color=colour,
+                        mfc=face, capsize=2, label=label, **kw)
+            label = None
+    if label is not None:                    # nothing to draw: keep the legend entry
+        ax.plot([], [], "o", color=colour, label=label)
+    return xs, ys, bool(np.any(~sure))
+
+
+def fig1_uniform(out_dir: Path, tau, q_star, q_se, label: str,
+                 title: str = "Fig. 1  uniform-sediment calibration") -> Path:
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
     t = np.logspace(np.log10(0.03), np.log10(2.0), 200)
-    ax.plot(t, formulas.meyer_peter_mueller(t), "k-", label="Meyer-Peter & Müller")
+    ax.plot(t, formulas.meyer_peter_mueller(t), "k-", label=r"Meyer-Peter & Müller, 8($\tau^*$-0.047)$^{1.5}$")
     ax.plot(t, formulas.ashida_michiue_bedload(t, physics.TAU_STAR_CM), "k--",
             label=rf"Ashida & Michiue ($\tau^*_c$ = {physics.TAU_STAR_CM:g})")
-    x, y, e, hidden = _positive(tau, q_star, q_se)
-    ax.errorbar(x, y, yerr=e, fmt="o", color="C3", capsize=2,
-                label=label + (f" ({hidden} with q* <= 0 not shown)" if hidden else ""))
+    _, _, unsure = _log_points(ax, tau, q_star, q_se, "C3", label)
+    if unsure:
+        ax.plot([], [], "o", color="C3", mfc="white", label="open: q* within 2 s.e. of 0")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    _plain_log_ticks(ax.xaxis)
     ax.set_xlabel(r"$\tau^*$ [-]")
-    ax.set_ylabel(r"$q^*_B$ [-]")
+    ax.set_ylabel(r"$q^*_B = q_B/\sqrt{(s-1) g d^3}$ [-]")
     ax.set_ylim(1e-5, 20)
-    ax.legend(fontsize=7)
-    ax.set_title("Fig. 1  uniform-sediment calibration")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(title, fontsize=9.5)
     return _save(fig, out_dir, "fig1_uniform_transport")
 
 
 def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarray, n_classes: int,
              diameters, y_b0: float | None) -> Path:
-    """frames: (title, GrainFrame); discs drawn to scale in mm, coloured by class."""
-    fig, axes = plt.subplots(len(frames), 1, figsize=(9.0, 1.0 + 2.0 * len(frames)), squeeze=False)
+    """frames: (title, GrainFrame); discs drawn to scale in mm, coloured by class. Panels side by
+    side for a bed about as deep as long, stacked for a long bed."""
+    y_lo = min(float(np.min(f.y - f.diameter / 2)) for _, f in frames) * 1e3 - 0.5
+    y_hi = max(float(np.max(f.y + f.diameter / 2)) for _, f in frames) * 1e3 + 2.0
+    length = frames[0][1].length * 1e3
+    aspect = length / (y_hi - y_lo)
+    side = aspect < 2.5
+    width = 3.4 if side else 9.0
+    shape = (1, len(frames)) if side else (len(frames), 1)
+    fig, axes = plt.subplots(*shape, figsize=(width * shape[1], (width / aspect + 0.5) * shape[0]
+                                              + 0.7), squeeze=False)
     colours = np.array([class_colour(i, n_classes) for i in range(n_classes)])
-    for ax, (title, frame) in zip(axes[:, 0], frames):
+    for ax, (title, frame) in zip(axes.flat, frames):
         x = (frame.x - frame.box_lo[0]) * 1e3
         y = frame.y * 1e3
         d = frame.diameter * 1e3
@@ -74,84 +111,144 @@ def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarr
                                             transOffset=ax.transData,
                                             facecolors=colours[class_of], edgecolors="none"))
         if y_b0 is not None:
-            ax.axhline(y_b0 * 1e3, color="C3", lw=0.8, ls="--", label="initial mean bed level")
-            ax.legend(fontsize=7, loc="upper right")
-        ax.set_xlim(0, frame.length * 1e3)
-        ax.set_ylim(min(y - d / 2) - 0.5, max(y + d / 2) + 2.0)
+            ax.axhline(y_b0 * 1e3, color="C3", lw=0.9, ls="--")
+        ax.set_xlim(0, length)
+        ax.set_ylim(y_lo, y_hi)
         ax.set_aspect("equal")
-        ax.set_title(title, fontsize=9)
-        ax.set_xlabel("x [mm]")
-        ax.set_ylabel("y [mm]")
+        ax.set_title(title, fontsize=8)
+        ax.set_xlabel("x (streamwise, periodic) [mm]", fontsize=8)
+        ax.set_ylabel("y [mm]", fontsize=8)
+        ax.tick_params(labelsize=7)
     handles = [plt.Line2D([], [], ls="", marker="o", color=colours[i],
                           label=f"class {i + 1}: d = {diameters[i] * 1e3:.2f} mm")
                for i in range(n_classes)]
-    fig.legend(handles=handles, loc="lower center", ncol=min(n_classes, 5), fontsize=7)
-    return _save(fig, out_dir, "fig2_bed_by_class", rect=(0, 0.07, 1, 1))
+    if y_b0 is not None:
+        handles.append(plt.Line2D([], [], color="C3", lw=0.9, ls="--",
+                                  label="initial mean bed level $y_{b0}$"))
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4), fontsize=7)
+    fig.suptitle("Fig. 2  the bed by class (frozen bottom layer not drawn)", fontsize=9)
+    return _save(fig, out_dir, "fig2_bed_by_class", rect=(0, 0.06, 1, 1))
 
 
-def fig3_thresholds(out_dir: Path, d_ratio, estimates: dict[str, tuple]) -> Path:
-    """estimates: method -> (ratio array, uncertainty array)."""
-    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+def fig3_thresholds(out_dir: Path, d_ratio, estimates: dict[str, tuple],
+                    reasons: dict[str, str] | None = None) -> Path:
+    """estimates: method -> (ratio array, uncertainty array); reasons: method -> why it gave no
+    ratio at all (written into the panel)."""
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
     x = np.logspace(np.log10(0.1), np.log10(3.0), 200)
     ax.plot(x, formulas.egiazaroff_ratio(x), "k-", label="Egiazaroff")
     ax.plot(x, formulas.ashida_michiue_ratio(x), "k--", label="Ashida & Michiue")
+    for k, dr in enumerate(np.asarray(d_ratio, float)):
+        ax.axvline(dr, color="0.75", lw=0.7, ls=":", label="classes of the bed" if k == 0 else None)
     markers = {"reference": ("o", "C0", r"simulated, reference $W^*_i$ = 0.002"),
                "fit": ("s", "C1", r"simulated, $q^* \propto (\tau^*-\tau^*_c)^{1.5}$ fit to 0")}
+    empty = []
     for method, (ratio, unc) in estimates.items():
         m, c, label = markers.get(method, ("^", "C2", method))
         xr, yr, er, hidden = _positive(d_ratio, ratio, unc)
         ax.errorbar(xr, yr, yerr=er, fmt=m, color=c, capsize=2, mfc="none",
                     label=label + (f" ({hidden} classes missing)" if hidden else ""))
+        if len(xr) == 0:
+            empty.append(f"{method}: " + (reasons or {}).get(method, "no class threshold"))
+    if empty:
+        text = "\n".join(textwrap.fill(e, 48, subsequent_indent="  ") for e in empty)
+        ax.text(0.03, 0.03, "no simulated ratio:\n" + text, transform=ax.transAxes,
+                fontsize=6, va="bottom", ha="left",
+                bbox={"fc": "white", "ec": "0.7", "lw": 0.5})
     ax.set_xscale("log")
     ax.set_yscale("log")
+    _plain_log_ticks(ax.xaxis)
+    _plain_log_ticks(ax.yaxis)
     ax.set_xlabel(r"$d_i/d_m$ [-]")
     ax.set_ylabel(r"$\tau^*_{ci}/\tau^*_{cm}$ [-]")
-    ax.legend(fontsize=7)
-    ax.set_title("Fig. 3  critical shear stress per class")
+    ax.legend(fontsize=6.5, loc="upper right")
+    ax.set_title("Fig. 3  critical shear stress per class", fontsize=10)
     return _save(fig, out_dir, "fig3_thresholds")
 
 
 def fig4_fractional(out_dir: Path, points: list[dict], d_ratio, diameters) -> Path:
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    fig, ax = plt.subplots(figsize=(6.4, 5.4))
     n = len(points)
+    taus, qs, unsure = [], [], False
+    t_c = [float(formulas.ashida_michiue_class_threshold(r)) for r in d_ratio]
     for i, p in enumerate(points):
-        c = class_colour(i, n)
-        x, y, e, _ = _positive(p["tau_star"], p["q_star"], p["q_star_se"])
-        ax.errorbar(x, y, yerr=e, fmt="o", color=c, capsize=2, ms=4,
-                    label=f"class {i + 1} ($d_i/d_m$ = {d_ratio[i]:.2f})")
-        tc = float(formulas.ashida_michiue_class_threshold(d_ratio[i]))
-        t = np.logspace(np.log10(tc * 1.001), np.log10(max(20 * tc, 10.0)), 200)
-        ax.plot(t, formulas.ashida_michiue_bedload(t, tc), "-", color=c, lw=0.9)
-    ax.plot([], [], "k-", lw=0.9, label="Ashida & Michiue (per class)")
+        xs, ys, u = _log_points(ax, p["tau_star"], p["q_star"], p["q_star_se"],
+                                class_colour(i, n), f"class {i + 1}: $d_i/d_m$ = {d_ratio[i]:.2f} "
+                                f"({diameters[i] * 1e3:.2g} mm)", ms=4)
+        taus += list(xs)
+        qs += list(ys)
+        unsure |= u
+    t_lo = 0.6 * min(taus + t_c)
+    t_hi = 1.6 * max(taus) if taus else 10 * max(t_c)
+    for i, tc in enumerate(t_c):
+        t = np.logspace(np.log10(tc * 1.001), np.log10(t_hi), 200)
+        ax.plot(t, formulas.ashida_michiue_bedload(t, tc), "-", color=class_colour(i, n), lw=0.9)
+    ax.plot([], [], "k-", lw=0.9,
+            label=rf"Ashida & Michiue per class ($\tau^*_{{cm}}$ = {physics.TAU_STAR_CM:g})")
+    if unsure:
+        ax.plot([], [], "o", color="0.4", mfc="white", label="open: q* within 2 s.e. of 0")
+    top = max(qs + [float(formulas.ashida_michiue_bedload(t_hi, min(t_c)))])
+    bottom = max(min(qs) / 5, 1e-6) if qs else 1e-5
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_ylim(1e-5, 100)
-    ax.set_xlim(0.01, 20)
-    ax.set_xlabel(r"$\tau^*_i$ [-]")
-    ax.set_ylabel(r"$q^*_{Bi}$ [-]")
-    ax.legend(fontsize=6.5)
-    ax.set_title("Fig. 4  fractional transport rates")
+    _plain_log_ticks(ax.xaxis)
+    ax.set_xlim(t_lo, t_hi)
+    ax.set_ylim(bottom, 3 * top)
+    ax.set_xlabel(r"$\tau^*_i = u_*^2/((s-1) g d_i)$ [-]")
+    ax.set_ylabel(r"$q^*_{Bi} = q_{Bi}/(f_{0i}\sqrt{(s-1) g d_i^3})$ [-]")
+    ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
+              frameon=False)
+    ax.set_title("Fig. 4  fractional transport rates", fontsize=10)
     return _save(fig, out_dir, "fig4_fractional_transport")
 
 
+SPARSE_BIN = 0.002      # Fig. 5 leaves out bins where the class covers less than this area fraction
+
+
 def fig5_profiles(out_dir: Path, panels: list[dict]) -> Path:
-    """panels: {"tau_star", "ustar", "z", "velocity" (n_classes, n_bins), "labels"}."""
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.0 * len(panels), 4.2), squeeze=False,
-                             sharey=True)
-    for ax, p in zip(axes[0], panels):
+    """panels: {"tau_star", "ustar", "z", "velocity" (n_classes, n_bins), "labels", optional
+    "concentration" (n_classes, n_bins) and "cutoff" (m/s)}. Top row linear in u_p/u* (the
+    shape above the bed), bottom row logarithmic (the decay into the bed, with the
+    exchange-layer cut-off)."""
+    n_p = len(panels)
+    fig, axes = plt.subplots(2, n_p, figsize=(4.0 * n_p, 7.8), squeeze=False, sharey="row")
+    for col, p in enumerate(panels):
         n = len(p["velocity"])
+        z = np.asarray(p["z"], dtype=float)
+        conc = p.get("concentration")
+        filled = np.zeros(len(z), bool)
         for i, u in enumerate(p["velocity"]):
-            u = np.asarray(u, dtype=float)
+            u = np.asarray(u, dtype=float) / p["ustar"]
             keep = np.isfinite(u)
-            ax.plot(u[keep] / p["ustar"], np.asarray(p["z"])[keep], "-o", ms=2.5,
-                    color=class_colour(i, n), label=p["labels"][i])
-        ax.axhline(0.0, color="0.5", lw=0.8, ls="--")
-        ax.axvline(0.0, color="0.8", lw=0.6)
-        ax.set_xlabel(r"$u_p/u_*$ [-]")
-        ax.set_title(rf"$\tau^*$ = {p['tau_star']:.3g}", fontsize=9)
-    axes[0, 0].set_ylabel(r"$(y - y_{b0})/d_m$ [-]")
-    axes[0, 0].legend(fontsize=6.5)
-    fig.suptitle("Fig. 5  per-class streamwise grain velocity profiles", fontsize=10)
+            if conc is not None:
+                keep &= np.asarray(conc[i], dtype=float) >= SPARSE_BIN
+            filled |= keep
+            for row, shown in ((0, keep), (1, keep & (u > 0))):
+                # NaN where a bin is left out: the line breaks there instead of bridging the gap
+                axes[row, col].plot(np.where(shown, u, np.nan), z, "-o", ms=2.5, lw=1.0,
+                                    color=class_colour(i, n), label=p["labels"][i])
+        for row in (0, 1):
+            ax = axes[row, col]
+            ax.axhline(0.0, color="0.5", lw=0.8, ls="--", label="initial mean bed level")
+            ax.set_title(rf"$\tau^*$ = {p['tau_star']:.3g}" + ("" if row == 0 else "  (log scale)"),
+                         fontsize=9)
+        axes[0, col].axvline(0.0, color="0.8", lw=0.6)
+        axes[0, col].set_xlabel(r"$u_p/u_*$ [-]")
+        axes[1, col].set_xscale("log")
+        axes[1, col].set_xlabel(r"$u_p/u_*$ [-] (bins with $u_p \leq 0$ not drawn)")
+        if p.get("cutoff"):
+            cut = p["cutoff"] / p["ustar"]
+            axes[1, col].axvline(cut, color="C3", lw=0.8, ls=":", label="exchange-layer cut-off")
+            axes[1, col].set_xlim(left=1e-2 * cut)
+        if np.any(filled):
+            axes[0, col].set_ylim(max(z[filled].min(), -4.0) - 0.5, z[filled].max() + 0.5)
+            axes[1, col].set_ylim(z[filled].min() - 0.5, z[filled].max() + 0.5)
+    for row in (0, 1):
+        axes[row, 0].set_ylabel(r"$(y - y_{b0})/d_m$ [-]")
+    axes[0, 0].legend(fontsize=6.5, loc="upper right")
+    axes[1, 0].legend(fontsize=6.5, loc="upper left")
+    fig.suptitle("Fig. 5  per-class streamwise grain velocity profiles\n(area-weighted bin means; "
+                 f"bins where a class covers < {SPARSE_BIN:.1%} of the area left out)", fontsize=9)
     return _save(fig, out_dir, "fig5_velocity_profiles")
 
 
@@ -186,7 +283,7 @@ def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, z_stop, cuto
     ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
     ax.set_xticks(tau[np.isfinite(tau)])
     ax.set_xlabel(r"$\tau^*$ (based on $d_m$) [-]")
-    ax.set_ylabel(r"depth below the initial bed level $/d_m$ [-]")
+    ax.set_ylabel(r"depth below $y_{b0}$ (initial bed level) / $d_m$ [-]")
     values = np.concatenate([thickness[ok], depth[has_depth]])
     top = np.nanmax(values) if len(values) else 1.0
     bottom = min(0.0, np.nanmin(values)) if len(values) else 0.0
@@ -194,5 +291,5 @@ def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, z_stop, cuto
     ax.set_ylim(bottom - 0.1 * span, top + 0.6 * span)
     ax.legend(fontsize=6.5, loc="upper left")
     ax.set_title("Fig. 6  exchange-layer thickness", fontsize=10)
-    fig.text(0.5, 0.01, cutoff_text, fontsize=6.5, ha="center", va="bottom", wrap=True)
-    return _save(fig, out_dir, "fig6_exchange_layer", rect=(0, 0.05, 1, 1))
+    fig.text(0.5, 0.01, textwrap.fill(cutoff_text, 100), fontsize=6.5, ha="center", va="bottom")
+    return _save(fig, out_dir, "fig6_exchange_layer", rect=(0, 0.07, 1, 1))

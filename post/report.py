@@ -82,12 +82,15 @@ def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False)
                                    r.summary["classes"][0]["q_star"] for r in uniform]),
                "q_star_se": np.array([r.summary["classes"][0]["q_star_se"] or 0 for r in uniform])}
         label = "simulated, uniform grains"
+        title = "Fig. 1  uniform-sediment calibration"
     else:
         pts = mixture_points(graded)
         label = r"simulated mixture as one sediment ($d_m$)"
+        title = "Fig. 1  the mixture as one sediment (no uniform runs)"
         notes.append("Fig. 1: the sweep has no uniform-sediment runs; it shows the mixture's total "
                      "q*_m against tau*_m instead")
-    made["fig1"] = figures.fig1_uniform(out, pts["tau_star"], pts["q_star"], pts["q_star_se"], label)
+    made["fig1"] = figures.fig1_uniform(out, pts["tau_star"], pts["q_star"], pts["q_star_se"], label,
+                                        title)
 
     # Fig. 2: the bed of the highest-shear run, at its first and last frame
     fig2_run = graded[-1] if graded else (uniform[-1] if uniform else None)
@@ -98,8 +101,9 @@ def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False)
             first, last = source.frame(0), source.frame(-1)
             class_of = assign_classes(first.diameter, info.classes)
             made["fig2"] = figures.fig2_bed(
-                out, [(f"tau* = {info.tau_star:g}, t = {first.time:.3g} s", first),
-                      (f"tau* = {info.tau_star:g}, t = {last.time:.3g} s", last)],
+                out, [(rf"$\tau^*$ = {info.tau_star:g}: first dump frame, t = {first.time:.3g} s",
+                       first),
+                      (rf"$\tau^*$ = {info.tau_star:g}: last frame, t = {last.time:.3g} s", last)],
                 class_of, len(info.classes), info.diameters,
                 (fig2_run.summary.get("bed") or {}).get("y_b0"))
         except (DumpError, RunInfoError) as exc:
@@ -114,7 +118,7 @@ def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False)
             est[method] = (np.array([np.nan if r["ratio"] is None else r["ratio"] for r in m["classes"]]),
                            np.array([np.nan if r["ratio_uncertainty"] is None else r["ratio_uncertainty"]
                                      for r in m["classes"]]))
-        made["fig3"] = figures.fig3_thresholds(out, d_ratio, est)
+        made["fig3"] = figures.fig3_thresholds(out, d_ratio, est, _threshold_reasons(thresholds))
         pts = [class_points(graded, i) for i in range(len(d_ratio))]
         made["fig4"] = figures.fig4_fractional(out, pts, d_ratio,
                                                [c["d"] for c in graded[0].summary["classes"]])
@@ -128,7 +132,8 @@ def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False)
             continue
         prof = r.summary["profiles"]
         panels.append({"tau_star": r.tau_star, "ustar": r.summary["ustar"],
-                       "z": prof["z_over_dm"],
+                       "z": prof["z_over_dm"], "concentration": prof["concentration"],
+                       "cutoff": (r.summary.get("exchange_layer") or {}).get("cutoff_velocity"),
                        "velocity": [[np.nan if v is None else v for v in row]
                                     for row in prof["velocity"]],
                        "labels": [f"class {c['class']} ($d_i/d_m$ = {c['d_over_dm']:.2f})"
@@ -143,13 +148,26 @@ def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False)
             [np.nan if e["thickness_over_dm"] is None else e["thickness_over_dm"] for e in layers],
             [e["lower_bound"] for e in layers],
             [e.get("z_motion_stops_over_dm") for e in layers],
-            "cut-off: " + layers[0]["cutoff_definition"])
+            "cut-off: " + layers[0]["cutoff_definition"] + "; profile bins "
+            f"{defaults.PROFILE_BIN_WIDTH_DM:g} d_m (linear interpolation between bin centres)")
 
     _write_markdown(out / "report.md", sweep_dir, runs, thresholds, made, notes)
     for text in notes:
         print(f"mbs report: note: {text}", file=sys.stderr)
     print(f"wrote {out / 'report.md'} and {len(made)} figures (PNG + PDF) in {out}")
     return 0
+
+
+def _threshold_reasons(thresholds: dict) -> dict[str, str]:
+    """method -> why no class ratio came out (tau*_cm's reason, else the first class's)."""
+    out = {}
+    for method, m in thresholds.get("methods", {}).items():
+        if any(row["ratio"] is not None for row in m["classes"]):
+            continue
+        cm = m["tau_star_cm"]
+        out[method] = (f"tau*_cm: {cm['reason']}" if cm["value"] is None or cm["reason"] else
+                       m["classes"][0]["ratio_missing_reason"]) if m["classes"] else "no classes"
+    return out
 
 
 def _layer_qualifier(ex: dict) -> str:
