@@ -199,30 +199,33 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
 
 def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, steady, y_b0: float,
                     y_b_window: float, pr) -> None:
-    """How far the flow's bed level (the fix's surface band, recomputed from the dump) sits above
-    the initial bed level over the window, with how many surface grains (log's n_surf) and what
-    fluid velocity the grains just above z = 0 see: a band held up by a few moving grains leaves
-    the grains of the initial bed surface below the log law's zero level, without drag."""
+    """How far the flow's bed level sits above the initial bed level over the window (the log's
+    y_b, i.e. the fix's own definition, whichever `surface` rule the deck chose; without it the
+    fix's default rule recomputed from the dump), with how many surface grains (log's n_surf)
+    and what fluid velocity the grains just above z = 0 see: a surface band held up by a few
+    moving grains leaves the grains of the initial bed surface below the log law's zero level."""
     bed = summary.data["bed"]
-    rise = (y_b_window - y_b0) / run.d_m
-    bed["y_b_rise_window_over_dm"] = rise
+    source = "dump frames (surface band below the highest centre)"
     n_surf = None
-    if thermo is not None and "n_surf" in thermo and "Step" in thermo and steady.n_frames:
+    if thermo is not None and "y_b" in thermo and "Step" in thermo and steady.n_frames:
         t = thermo["Step"] * run.dt
         inside = (t >= steady.t_start - 1e-9) & (t <= steady.t_end + 1e-9)
-        if inside.any():
-            n_surf = float(np.nanmean(thermo["n_surf"][inside]))
-    bed["n_surf_window_mean"] = n_surf
+        if inside.any() and np.isfinite(thermo["y_b"][inside]).any():
+            y_b_window = float(np.nanmean(thermo["y_b"][inside]))
+            source = "log.lammps y_b over the window"
+            if "n_surf" in thermo:
+                n_surf = float(np.nanmean(thermo["n_surf"][inside]))
+    rise = (y_b_window - y_b0) / run.d_m
+    bed.update(y_b_rise_window_over_dm=rise, y_b_rise_source=source, n_surf_window_mean=n_surf)
     above = np.nonzero((pr.z > 0) & np.isfinite(pr.fluid_all))[0]
     fluid = float(pr.fluid_all[above[0]]) if len(above) else None
     bed["fluid_velocity_above_bed"] = fluid
     if rise > defaults.FLOW_BED_RISE_NOTE_DM:
         summary.message(
-            f"the flow's bed level y_b (surface band of grains within d_max of the top centre) "
-            f"averages {rise:+.2f} d_m above the initial bed level over the window"
-            + (f", on {n_surf:.1f} surface grains on average" if n_surf is not None else "")
-            + ": moving grains hold the band up, so the grains of the initial bed surface lie "
-            "near or below the log law's zero level"
+            f"the flow's bed level y_b ({source}) averages {rise:+.2f} d_m above the initial bed "
+            "level" + (f", on {n_surf:.1f} surface grains on average" if n_surf is not None else "")
+            + ": moving grains hold the fix's surface band up, so the grains of the initial bed "
+            "surface lie near or below the log law's zero level"
             + (f" (mean fluid velocity at the grains of the bin z = {pr.z[above[0]]:+.2f} d_m: "
                f"{fluid:.3g} m/s = {fluid / run.ustar:.2g} u*)" if fluid is not None and run.ustar
                else "") + "; this thins the exchange layer")

@@ -136,3 +136,18 @@ def test_mdanalysis_reader_gives_the_same_rates(real_run, tmp_path):
     for row, expected in zip(data["classes"], EXPECTED["classes"]):
         assert row["q"] == pytest.approx(expected["q"], rel=1e-5)   # float32 inside MDAnalysis
     assert data["window"]["i_start"] == EXPECTED["window"]["i_start"]
+
+
+def test_bed_level_from_the_dump_is_the_fix_s_own(real_run):
+    """The fix (surface band below the highest centre, this deck's rule) wrote y_b and k_s to the
+    log; the post-processing recomputes them from the dumped grains of the same steps."""
+    run_dir, data, _ = real_run
+    surface, thermo = read_csv(run_dir / "surface.csv"), read_csv(run_dir / "thermo.csv")
+    dt = json.loads((run_dir / "run.json").read_text())["dt"]
+    index = np.searchsorted(thermo["Step"], np.round(surface["time"] / dt))
+    assert np.all(thermo["Step"][index] * dt == pytest.approx(surface["time"], rel=1e-12))
+    # the dump's 6 significant digits round centres of 0.01-0.1 m by at most 5e-8 m (the log's
+    # 8 digits by far less); a mean of rounded centres is off by no more than that
+    np.testing.assert_allclose(surface["y_b"], thermo["y_b"][index], rtol=0, atol=5.1e-8)
+    np.testing.assert_allclose(surface["k_s"], thermo["k_s"][index], rtol=1e-7)
+    assert data["bed"]["y_b_rise_source"] == "log.lammps y_b over the window"

@@ -1,6 +1,8 @@
 """Make the real-dump fixture of tests/post/test_real_fixture.py from the project's own quick deck.
 
     .venv/bin/python tests/post/data/make_fixture.py          (from any directory but the repo root)
+    .venv/bin/python tests/post/data/make_fixture.py --expected-only
+
 
 Runs `mbs run inputs/quick.toml --tau-star 0.3` (real LAMMPS with the fix plugin: 170 grains, three
 classes, packed then 0.1 s spin-up and a 0.3 s window, a dump frame every 0.01 s: 31 frames) in a
@@ -8,7 +10,8 @@ temporary directory and keeps what `mbs post` reads: run.json (absolute paths ma
 log.lammps (gzipped) and dump.lammpstrj (gzipped, every frame and column as LAMMPS wrote them).
 Then it runs `mbs post` on the copy and stores the numbers the regression test compares with in
 expected.json. Regenerate only on purpose (a new deck or fix changes the data; a change of the
-post-processing that changes expected.json must be explained in its commit).
+post-processing that changes expected.json must be explained in its commit); --expected-only
+keeps the stored run and only recomputes expected.json with the installed post-processing.
 """
 
 from __future__ import annotations
@@ -25,7 +28,6 @@ REPO = HERE.parents[2]
 CONFIG = REPO / "inputs" / "quick.toml"
 TAU_STAR = 0.3
 SETTINGS = ["run.spinup_time=0.1", "run.run_time=0.3", "run.dump_time=0.01"]
-KEPT = ("run.json", "log.lammps", "dump.lammpstrj")
 
 
 def expected_numbers(summary: dict) -> dict:
@@ -55,10 +57,25 @@ def unpack(dest: Path) -> Path:
     return dest
 
 
-def main() -> int:
-    from mbs.cli import main as mbs
+def main(argv: list[str]) -> int:
+    if "--expected-only" not in argv and make_run() != 0:
+        return 1
     from mbs.post import post_run
     from mbs.post.tables import jsonable
+    with tempfile.TemporaryDirectory() as tmp:
+        summary = post_run(unpack(Path(tmp) / "run"), reader="numpy", write=False)
+    (HERE / "expected.json").write_text(
+        json.dumps(expected_numbers(jsonable(summary)), indent=1, allow_nan=False) + "\n")
+    size = sum((HERE / n).stat().st_size for n in ("run.json", "log.lammps.gz",
+                                                   "dump.lammpstrj.gz", "expected.json"))
+    print(f"wrote {HERE} ({size / 1e3:.0f} kB): {summary['n_frames']} frames, "
+          f"exchange layer {summary['exchange_layer']['status']}")
+    return 0
+
+
+def make_run() -> int:
+    """Run the quick deck and store run.json, log.lammps.gz and dump.lammpstrj.gz here."""
+    from mbs.cli import main as mbs
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = Path(tmp) / "tau_0.3"
         args = ["run", str(CONFIG), "--tau-star", str(TAU_STAR), "-o", str(run_dir)]
@@ -76,16 +93,8 @@ def main() -> int:
             with open(run_dir / name, "rb") as src, \
                     gzip.GzipFile(HERE / f"{name}.gz", "wb", mtime=0) as out:
                 shutil.copyfileobj(src, out)
-    with tempfile.TemporaryDirectory() as tmp:
-        summary = post_run(unpack(Path(tmp) / "run"), reader="numpy", write=False)
-    (HERE / "expected.json").write_text(
-        json.dumps(expected_numbers(jsonable(summary)), indent=1, allow_nan=False) + "\n")
-    size = sum((HERE / n).stat().st_size for n in ("run.json", "log.lammps.gz",
-                                                   "dump.lammpstrj.gz", "expected.json"))
-    print(f"wrote {HERE} ({size / 1e3:.0f} kB): {summary['n_frames']} frames, "
-          f"exchange layer {summary['exchange_layer']['status']}")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))
