@@ -21,6 +21,7 @@ from mbs import physics
 CONTACT_MODES = ("paper", "scaled", "hooke_history")
 DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
+SURFACE_RULES = ("packed", "highest")
 
 
 class ConfigError(ValueError):
@@ -56,6 +57,10 @@ def _one_of(choices) -> Callable[[Any], str | None]:
 
 def _fraction(value) -> str | None:
     return None if 0 < value <= 1 else f"must be in (0, 1], got {value}"
+
+
+def _open_fraction(value) -> str | None:
+    return None if 0 < value < 1 else f"must be between 0 and 1, got {value}"
 
 
 def _greater_than_one(value) -> str | None:
@@ -116,6 +121,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                    "steps a draw is held (0: 1/(50 Hz dt))"),
         "shelter": Key(str, "exposed", _one_of(SHELTER_RULES),
                        "sheltering rule of fix mbs_flow: none, below or exposed"),
+        "surface": Key(str, "packed", _one_of(SURFACE_RULES),
+                       "y_top of fix mbs_flow: packed (highest centre in the packed bed) or "
+                       "highest (the paper's literal rule)"),
+        "packed_fraction": Key(float, 0.5, _open_fraction,
+                               "solid fraction that counts as packed bed (surface = packed)"),
         "seed": Key(int, 1, _positive, "turbulence seed"),
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
         "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),

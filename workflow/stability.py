@@ -4,8 +4,14 @@ Velocity Verlet integrates a contact of reduced mass m, spring k and dashpot eta
   spring:   dt < 2 sqrt(m / k)      (omega dt < 2)
   dashpot:  dt < 2 m / eta          (the velocity is multiplied by 1 - dt eta/m each step)
 and both in the normal direction (m = m_eff) and the tangential one, where the force also spins
-both spheres, so the mass is m_eff / 3.5 (I = 0.4 m r^2). A run uses at most
-`contacts.stability_margin` of the smallest bound. The paper's absolute dashpot sized for the
+both spheres, so the mass is m_eff / 3.5 (I = 0.4 m r^2). These are two-body bounds. In a packed
+bed a grain holds z contacts at once, and the fastest mode of the contact network (neighbours
+moving in antiphase) is z times as damped and sqrt(z) times as stiff as one pair, so the bounds
+are divided by z (dashpots) and sqrt(z) (springs), with z = COORDINATION[dimension], the
+typical contact number of a random packing. (Measured: the uniform 5 mm bed in mode paper passes
+the two-body bound at 1e-4 s but never settles, its grains jittering at 2-5 cm/s; at 5e-5 s it
+settles in 0.42 s.) A run uses at most `contacts.stability_margin` of the smallest bound.
+The paper's absolute dashpot sized for the
 largest grain makes the dashpot bound of the smallest pair tiny; this module finds it.
 """
 
@@ -27,20 +33,28 @@ class Bound:
     mechanism: str     # e.g. "tangential dashpot"
 
 
-def pair_bounds(pair: PairContact) -> list[Bound]:
+COORDINATION = {2: 4, 3: 6}     # contacts per grain in a random packing of discs / spheres
+
+
+def pair_bounds(pair: PairContact, contacts_per_grain: int = 1) -> list[Bound]:
+    """The pair's bounds, for a grain holding `contacts_per_grain` such contacts at once."""
     m_n, m_t = pair.m_eff, pair.m_eff_tangential
-    bounds = [Bound(pair, 2.0 * math.sqrt(m_n / pair.k_n), "normal spring"),
-              Bound(pair, 2.0 * math.sqrt(m_t / pair.k_s), "tangential spring")]
+    z = contacts_per_grain
+    note = f", {z} contacts per grain" if z > 1 else ""
+    spring, dashpot = 1.0 / math.sqrt(z), 1.0 / z
+    bounds = [Bound(pair, spring * 2.0 * math.sqrt(m_n / pair.k_n), "normal spring" + note),
+              Bound(pair, spring * 2.0 * math.sqrt(m_t / pair.k_s), "tangential spring" + note)]
     if pair.eta_n > 0:
-        bounds.append(Bound(pair, 2.0 * m_n / pair.eta_n, "normal dashpot"))
+        bounds.append(Bound(pair, dashpot * 2.0 * m_n / pair.eta_n, "normal dashpot" + note))
     if pair.eta_s > 0:
-        bounds.append(Bound(pair, 2.0 * m_t / pair.eta_s, "tangential dashpot"))
+        bounds.append(Bound(pair, dashpot * 2.0 * m_t / pair.eta_s, "tangential dashpot" + note))
     return bounds
 
 
 def critical_bound(config: dict) -> Bound:
-    """The smallest bound over all pairs and mechanisms."""
-    return min((b for pair in pair_table(config) for b in pair_bounds(pair)),
+    """The smallest bound over all pairs and mechanisms, in a packed bed."""
+    z = COORDINATION[config["domain"]["dimension"]]
+    return min((b for pair in pair_table(config) for b in pair_bounds(pair, z)),
                key=lambda b: b.dt_max)
 
 

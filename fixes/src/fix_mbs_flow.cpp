@@ -3,9 +3,12 @@
    Gotoh, Harada & Sakai (2000); model restated in shared/docs/model.md.
 
    Per step, for the grains of the group:
-     1. bed level: y_top = highest centre; surface grains = centres within
+     1. bed level: y_top = highest centre (surface highest, the paper's rule)
+        or highest centre in the packed bed (surface packed: a grain whose
+        strip of the solid-fraction profile is at least packed_fraction, so
+        saltating grains do not lift the bed); surface grains = centres within
         `band` below y_top; y_b = their mean centre height, k_s = their mean
-        diameter (two MPI reductions);
+        diameter (two or three MPI reductions);
      2. mean flow: rough-wall log law U(z) = u* (ln(z/k_s)/kappa + A_r),
         z = y - y_b, U = 0 where the law is not positive;
      3. turbulence: Gaussian u', v' with Nezu's rms 2.30 and 1.27 u* exp(-z/h),
@@ -50,7 +53,10 @@ constexpr double NEZU_V = 1.27;    // v'_rms / u* at the bed
 constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass check
 
 const char *const KEYWORDS =
-    "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter";
+    "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter, surface, "
+    "packed_fraction";
+constexpr double STRIPS_PER_BAND = 4.0;      // strip height of the solid-fraction profile = band / 4
+constexpr double MAX_STRIPS = 1.0e6;         // a profile larger than this is refused
 
 /* Counter-based random numbers: a draw is a pure function of (seed, atom ID,
    draw number), so the forcing is the same on any number of ranks, needs no
@@ -94,7 +100,8 @@ std::string num(double value)
 FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), rho(1000.0), s(2.65), cd(0.4),
     cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
-    seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED), vertical(1),
+    seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED),
+    surface(SURFACE_PACKED), packed_fraction(0.5), vertical(1),
     bed_level(0.0), roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0),
     flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
 {
@@ -162,6 +169,15 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       else
         fail(std::string("fix mbs_flow shelter must be 'none', 'below' or 'exposed', got '") +
              value + "'");
+    } else if (strcmp(key, "surface") == 0) {
+      if (strcmp(value, "highest") == 0) surface = SURFACE_HIGHEST;
+      else if (strcmp(value, "packed") == 0) surface = SURFACE_PACKED;
+      else
+        fail(std::string("fix mbs_flow surface must be 'highest' or 'packed', got '") + value + "'");
+    } else if (strcmp(key, "packed_fraction") == 0) {
+      packed_fraction = parse_number(key, value);
+      if (!(packed_fraction > 0.0 && packed_fraction < 1.0))
+        fail("fix mbs_flow packed_fraction must be between 0 and 1, got " + std::string(value));
     } else {
       fail(std::string("Unknown fix mbs_flow keyword '") + key + "' (allowed: " + KEYWORDS + ")");
     }
@@ -328,12 +344,16 @@ void FixMbsFlow::detect_bed()
     top_local = (y > top_local) ? y : top_local;
   }
   MPI_Allreduce(&top_local, &top_level, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (surface == SURFACE_PACKED) {
+    const double packed = packed_top();
+    if (packed > -1.0e300) top_level = packed;    // no packed strip at all: the highest centre
+  }
 
   const double floor_level = top_level - band;
   double count = 0.0, sum_y = 0.0, sum_d = 0.0;
   for (int i = 0; i < nlocal; i++) {
     const double y = x[i][vert];
-    const double in = ((mask[i] & bit) && y >= floor_level) ? 1.0 : 0.0;
+    const double in = ((mask[i] & bit) && y >= floor_level && y <= top_level) ? 1.0 : 0.0;
     count += in;
     sum_y += in * y;
     sum_d += in * radius[i];
@@ -348,7 +368,70 @@ void FixMbsFlow::detect_bed()
   }
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   surface packed: the highest centre among grains in the packed bed. The
+   solid fraction is profiled in horizontal strips of height band/4 over the
+   box; a grain is in the packed bed if the strip holding its centre has a
+   solid fraction >= packed_fraction. Each grain's solid is spread over the
+   strips it crosses with the sphere's cumulative volume (2 + 3u - u^3)/4,
+   u = (height - centre)/r: exact in 3-D, within 0.04 of a disc's area
+   fraction in 2-D, and free of transcendental functions. Returns -1e300 if
+   no strip is packed (a few loose grains: the caller keeps the highest).
+------------------------------------------------------------------------- */
+
+double FixMbsFlow::packed_top()
+{
+  double **x = atom->x;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int vert = vertical;
+  const int bit = groupbit;
+
+  const double lo = domain->boxlo[vert];
+  const double h = band / STRIPS_PER_BAND;
+  const double n_strips_real = ceil(domain->prd[vert] / h);
+  if (n_strips_real > MAX_STRIPS)
+    fail("fix mbs_flow surface packed: the box is " + num(n_strips_real) +
+         " strips of band/4 high; raise band or use surface highest");
+  const int n_strips = static_cast<int>(n_strips_real);
+  strip_local.assign(n_strips, 0.0);
+  strip_solid.resize(n_strips);
+
+  // solid area (2-D) or volume (3-D) of a grain, and the strip's area or volume
+  const bool three_d = (vert == 2);
+  const double strip_size = h * domain->prd[0] * (three_d ? domain->prd[1] : 1.0);
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & bit)) continue;
+    const double r = radius[i];
+    const double y = x[i][vert];
+    const double solid = three_d ? 4.0 / 3.0 * PI * r * r * r : PI * r * r;
+    int k = static_cast<int>(floor((y - r - lo) / h));
+    const int k_last = static_cast<int>(floor((y + r - lo) / h));
+    double below = 0.0;    // cumulative fraction of the grain below the current strip's top
+    for (; k <= k_last; k++) {
+      const double top = fmin(lo + (k + 1) * h, y + r);
+      const double u = (top - y) / r;
+      const double cumulative = 0.25 * (2.0 + 3.0 * u - u * u * u);
+      if (k >= 0 && k < n_strips) strip_local[k] += solid * (cumulative - below);
+      below = cumulative;
+    }
+  }
+  MPI_Allreduce(strip_local.data(), strip_solid.data(), n_strips, MPI_DOUBLE, MPI_SUM, world);
+
+  const double packed_solid = packed_fraction * strip_size;
+  double top_local = -1.0e300;
+  for (int i = 0; i < nlocal; i++) {
+    const double y = x[i][vert];
+    int k = static_cast<int>(floor((y - lo) / h));
+    k = (k < 0) ? 0 : ((k >= n_strips) ? n_strips - 1 : k);
+    const double candidate = ((mask[i] & bit) && strip_solid[k] >= packed_solid) ? y : -1.0e300;
+    top_local = (candidate > top_local) ? candidate : top_local;
+  }
+  double top = -1.0e300;
+  MPI_Allreduce(&top_local, &top, 1, MPI_DOUBLE, MPI_MAX, world);
+  return top;
+}
 
 /* ----------------------------------------------------------------------
    the draw of atom i in this window, computed once per window: atoms keep
@@ -453,7 +536,8 @@ double FixMbsFlow::compute_vector(int n)
 
 double FixMbsFlow::memory_usage()
 {
-  return nmax * (6.0 * sizeof(double) + 2.0 * sizeof(int64_t));
+  return nmax * (6.0 * sizeof(double) + 2.0 * sizeof(int64_t)) +
+         2.0 * strip_solid.size() * sizeof(double);
 }
 
 /* ----------------------------------------------------------------------

@@ -20,6 +20,7 @@ FixStyle(mbs_flow,FixMbsFlow)
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #if defined(__has_include)
 #if __has_include("version_liggghts.h")
@@ -49,6 +50,7 @@ class FixMbsFlow : public Fix {
   void restart(char *) MBS_OVERRIDE;
 
   enum Shelter { SHELTER_NONE, SHELTER_BELOW, SHELTER_EXPOSED };
+  enum Surface { SURFACE_HIGHEST, SURFACE_PACKED };
 
  private:
   // flow and material parameters (SI units); defaults are the paper's
@@ -63,6 +65,9 @@ class FixMbsFlow : public Fix {
   double band;              // thickness of the surface band below y_top
   int band_given;
   int shelter;
+  int surface;              // what y_top is: the highest centre, or that of the packed bed
+  double packed_fraction;   // solid fraction that counts as packed bed (surface packed)
+  std::vector<double> strip_local, strip_solid;    // solid per horizontal strip
 
   int vertical;             // index of the vertical axis: 1 in 2-D, 2 in 3-D
 
@@ -82,6 +87,7 @@ class FixMbsFlow : public Fix {
   [[noreturn]] void fail(const std::string &message);
   double current_ustar();
   void detect_bed();
+  double packed_top();
   void check_added_mass();
   void grow_per_atom();
   void draw_normals(int i, int64_t window);

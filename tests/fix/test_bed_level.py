@@ -1,6 +1,7 @@
 """Bed-level detection on constructed arrangements with a known answer (model.md s5): y_top is
-the highest centre, the surface grains are those within `band` below it, y_b is their mean
-centre height and k_s their mean diameter."""
+the highest centre (surface highest, the paper's rule) or the highest centre in the packed bed
+(surface packed, the default), the surface grains are those within `band` below it, y_b is their
+mean centre height and k_s their mean diameter."""
 
 import numpy as np
 import pytest
@@ -30,7 +31,7 @@ def arrangement_deck(band_keyword: str, dimension: int = 2) -> str:
                   (0.0, 0.05, -0.01, 0.01), zbox=(-0.001, 0.001) if dimension == 2 else (0.0, 0.05))
     for x, h, d in GRAINS:
         deck += grain(x, h, d) if dimension == 2 else grain(x, 0.0, d, z=h)
-    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 {band_keyword}
+    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 surface highest {band_keyword}
 {thermo_fix_vector(1)}run 0
 """
 
@@ -49,6 +50,54 @@ def test_bed_level_of_constructed_arrangement(lammps, tmp_path, band_keyword, ba
     # the default band (the largest diameter, 4 mm) leaves out the grain 4.1 mm below the top
     if not band_keyword:
         assert n_surface == 4
+
+
+D_ROW = 2.0e-3
+N_ROW = 10                      # touching grains per row (per row and column in 3-D)
+Y_ROW0 = 0.0101                 # first row's centres (clear of the strip boundaries, band/4)
+Y_SALTATING = Y_ROW0 + 7 * D_ROW
+
+
+def packed_rows_deck(surface: str, dimension: int) -> str:
+    """Three square-stacked rows of touching grains and one grain five diameters above them."""
+    length = N_ROW * D_ROW
+    if dimension == 2:
+        deck = header(box=(0.0, length, 0.0, 0.05))
+    else:
+        deck = header(dimension=3, box=(0.0, length, 0.0, length), zbox=(0.0, 0.05))
+    columns = [((i + 0.5) * D_ROW, (j + 0.5) * D_ROW) for i in range(N_ROW)
+               for j in range(N_ROW if dimension == 3 else 1)]
+    for row in range(3):
+        h = Y_ROW0 + row * D_ROW
+        for x, y in columns:
+            deck += grain(x, h, D_ROW) if dimension == 2 else grain(x, y, D_ROW, z=h)
+    x, y = columns[3]
+    deck += grain(x, Y_SALTATING, D_ROW) if dimension == 2 else grain(x, y, D_ROW, z=Y_SALTATING)
+    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 surface {surface}
+{thermo_fix_vector(1)}run 0
+"""
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_packed_surface_is_not_lifted_by_a_saltating_grain(lammps, tmp_path, dimension):
+    per_row = N_ROW ** (dimension - 1)
+    lammps(packed_rows_deck("packed", dimension))
+    row = read_thermo(tmp_path / "run" / "log.lammps")[0]
+    # the top of the packed bed is the third row; the band (one diameter) holds rows 2 and 3
+    assert row["f_flow[3]"] == pytest.approx(Y_ROW0 + 2 * D_ROW, rel=1e-12)
+    assert row["f_flow[1]"] == pytest.approx(Y_ROW0 + 1.5 * D_ROW, rel=1e-12)
+    assert row["f_flow[2]"] == pytest.approx(D_ROW, rel=1e-12)
+    assert row["f_flow[5]"] == 2 * per_row
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_highest_surface_follows_the_saltating_grain(lammps, tmp_path, dimension):
+    # the paper's literal rule: the one grain above the bed is the whole surface band
+    lammps(packed_rows_deck("highest", dimension))
+    row = read_thermo(tmp_path / "run" / "log.lammps")[0]
+    assert row["f_flow[3]"] == pytest.approx(Y_SALTATING, rel=1e-12)
+    assert row["f_flow[1]"] == pytest.approx(Y_SALTATING, rel=1e-12)
+    assert row["f_flow[5]"] == 1
 
 
 def test_ustar_from_equal_style_variable_is_evaluated_every_step(lammps, tmp_path):

@@ -23,7 +23,8 @@ def bed_and_probes(probes, shelter="exposed", turbulence="no"):
         deck += grain((k + 0.5) * D_BED, Y_BED, D_BED)
     for x, y, d in probes:
         deck += grain(x, y, d)
-    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4
+    # surface highest: the paper's rule, so the probes count in the surface band
+    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest
 timestep 1.0e-5
 {thermo_fix_vector(1)}{dump_fix_outputs(1)}run 0
 """

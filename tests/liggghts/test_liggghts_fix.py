@@ -76,7 +76,7 @@ comm_modify vel yes
         k += 1
         deck += add(k, x, y, d)
     deck += ("pair_style zero 0.01\npair_coeff * *\n" if lammps else no_contacts())
-    deck += f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4
+    deck += f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest
 timestep 1.0e-5
 {thermo_fix_vector(1)}"""
     if lammps:

@@ -27,14 +27,24 @@ def test_paper_mode_at_the_papers_graded_step_is_refused_naming_the_smallest_pai
 
 
 def test_bound_is_the_explicit_dashpot_limit_of_the_smallest_pair():
-    """Tangential dashpot: dt < 2 m_t / eta_s with m_t = m_eff / 3.5 (rotation included)."""
+    """Tangential dashpot: dt < 2 m_t / (z eta_s) with m_t = m_eff / 3.5 (rotation included)
+    and z = 4 contacts per grain in a 2-D packing."""
     cfg = config.load(TABLE1, ['contacts.mode="paper"'])
     ref = contacts.reference_constants(cfg)
     m = contacts.physics.inertial_mass(0.35e-3)
-    expected = 2.0 * (0.5 * m / 3.5) / ref.eta_s
+    expected = 2.0 * (0.5 * m / 3.5) / ref.eta_s / 4
     bound = stability.critical_bound(cfg)
-    assert bound.mechanism == "tangential dashpot"
+    assert bound.mechanism == "tangential dashpot, 4 contacts per grain"
     assert bound.dt_max == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_packed_grain_divides_the_two_body_bounds_by_z_and_sqrt_z():
+    pair = contacts.pair_table(config.load(TABLE1, ['contacts.mode="paper"']))[0]
+    single = {b.mechanism: b.dt_max for b in stability.pair_bounds(pair)}
+    packed = {b.mechanism.split(",")[0]: b.dt_max for b in stability.pair_bounds(pair, 9)}
+    for mechanism, dt_max in single.items():
+        factor = 9 if "dashpot" in mechanism else 3
+        assert packed[mechanism] == pytest.approx(dt_max / factor, rel=1e-12)
 
 
 def test_shorten_policy_runs_below_the_bound_and_keeps_the_constants():
@@ -57,11 +67,13 @@ def test_hooke_history_is_stable_at_4e6_and_each_mode_costs_what_its_bound_says(
 
 
 def test_uniform_bed_at_the_papers_uniform_step_is_refused_by_the_tangential_dashpot():
-    """With rotating spheres the paper's 2e-4 s exceeds 2 m_t / eta_s; half of it passes."""
+    """With rotating spheres and 4 contacts a grain, the paper's 2e-4 s exceeds
+    2 m_t / (4 eta_s), and so does 1e-4 s (at which the packed bed jitters and never settles)."""
     path = INPUTS_DIR / "uniform_5mm.toml"
-    with pytest.raises(stability.UnstableTimestep, match="tangential dashpot"):
-        stability.check(config.load(path, ["contacts.dt=2e-4"]))
-    assert stability.check(config.load(path)).dt == 1.0e-4
+    for dt in (2e-4, 1e-4):
+        with pytest.raises(stability.UnstableTimestep, match="tangential dashpot"):
+            stability.check(config.load(path, [f"contacts.dt={dt}"]))
+    assert stability.check(config.load(path)).dt == 3.0e-5
 
 
 @pytest.mark.parametrize("path", sorted(INPUTS_DIR.glob("*.toml")), ids=lambda p: p.stem)
