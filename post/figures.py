@@ -74,7 +74,7 @@ def fig1_uniform(out_dir: Path, tau, q_star, q_se, label: str,
     ax.plot(t, formulas.meyer_peter_mueller(t), "k-", label=r"Meyer-Peter & Müller, 8($\tau^*$-0.047)$^{1.5}$")
     ax.plot(t, formulas.ashida_michiue_bedload(t, physics.TAU_STAR_CM), "k--",
             label=rf"Ashida & Michiue ($\tau^*_c$ = {physics.TAU_STAR_CM:g})")
-    _, _, unsure = _log_points(ax, tau, q_star, q_se, "C3", label)
+    _, ys, unsure = _log_points(ax, tau, q_star, q_se, "C3", label)
     if unsure:
         ax.plot([], [], "o", color="C3", mfc="white", label="open: q* within 2 s.e. of 0")
     ax.set_xscale("log")
@@ -82,7 +82,7 @@ def fig1_uniform(out_dir: Path, tau, q_star, q_se, label: str,
     _plain_log_ticks(ax.xaxis)
     ax.set_xlabel(r"$\tau^*$ [-]")
     ax.set_ylabel(r"$q^*_B = q_B/\sqrt{(s-1) g d^3}$ [-]")
-    ax.set_ylim(1e-5, 20)
+    ax.set_ylim(1e-5, max([20.0] + [3.0 * float(v) for v in ys]))
     ax.legend(fontsize=7, loc="lower right")
     ax.set_title(title, fontsize=9.5)
     return _save(fig, out_dir, "fig1_uniform_transport")
@@ -271,10 +271,11 @@ def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, z_stop, cuto
     if np.any(ok & lb):
         ax.plot(tau[ok & lb], thickness[ok & lb], "^", color="C0", mfc="none",
                 label="lower bound (motion reaches the bed bottom)")
-    has_depth = np.isfinite(tau) & np.isfinite(depth)
+    # the stop level is drawn where it is not the thickness itself: the zeros
+    has_depth = np.isfinite(tau) & np.isfinite(depth) & (depth < 0)
     if np.any(has_depth):
-        ax.plot(tau[has_depth], depth[has_depth], "x--", color="C1", lw=0.8,
-                label="depth where the motion stops (< 0: above the initial bed)")
+        ax.plot(tau[has_depth], depth[has_depth], "x", color="C1",
+                label=r"$\delta$ = 0: level where the motion stops (above the initial bed)")
     if not np.any(ok):
         ax.text(0.5, 0.5, "no exchange-layer thickness in any run\n(see summary.json: missing)",
                 transform=ax.transAxes, ha="center", va="center", fontsize=8)
