@@ -11,6 +11,10 @@ Three measurements, all from the deck `mbs run` renders:
                 in both and only adds noise) is the fix's cost per step on the real transport
                 configuration, reported as a fraction of the with-fix step time. The held runs
                 are repeated, alternating, and the fastest of each kept: the machine is shared.
+  moving share  the same from the same restart with the integrator on (the bed goes on moving
+                under the fix, coasts under gravity): the Modify difference per step over the
+                step time of the moving run with the fix; and once more with the fix's
+                `surface highest` (no strip profile of the packed bed), to price that option.
 """
 
 from __future__ import annotations
@@ -64,6 +68,11 @@ def bare_deck(deck: str, read: str, steps: int, integrate: bool = True) -> str:
     return text + f"\nthermo {steps}\nrun {steps}\n"
 
 
+def surface_highest(deck: str) -> str:
+    """The deck with fix mbs_flow's bed surface the highest centre (no packed-bed strip profile)."""
+    return FIX_LINE.sub(lambda m: m.group(0) + " surface highest", deck)
+
+
 def held_still(deck: str, restart: Path, steps: int) -> str:
     """Force evaluations only: read the moving bed's restart, no integrator, no output."""
     return bare_deck(deck, f"read_restart    {restart}", steps, integrate=False)
@@ -90,8 +99,12 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
     results["gravity_only"] = run_deck(without_fix(deck, config), gravity_dir)
 
     moving = moving_restart(workdir)
+    read = f"read_restart    {moving}"
     held = {"held_fix": held_still(deck, moving, held_steps),
-            "held_gravity": held_still(without_fix(deck, config), moving, held_steps)}
+            "held_gravity": held_still(without_fix(deck, config), moving, held_steps),
+            "moving_fix": bare_deck(deck, read, held_steps),
+            "moving_gravity": bare_deck(without_fix(deck, config), read, held_steps),
+            "moving_highest": bare_deck(surface_highest(deck), read, held_steps)}
     for _ in range(repeats):
         for name, text in held.items():
             timing = run_deck(text, workdir / name)
@@ -113,9 +126,11 @@ def modify_time(timing: Timing) -> float:
     return timing.loop_time * timing.sections.get("Modify", 0.0) / 100.0
 
 
-def fix_share(results: dict[str, Timing]) -> float:
-    """Fix cost per step on the moving bed / step time of the run with the fix."""
-    held_fix, held_gravity = results["held_fix"], results["held_gravity"]
-    per_step = modify_time(held_fix) / held_fix.steps - modify_time(held_gravity) / held_gravity.steps
-    with_fix = results["with_fix"]
-    return per_step / (with_fix.loop_time / with_fix.steps)
+def fix_share(results: dict[str, Timing], kind: str = "held", variant: str = "fix") -> float:
+    """Fix cost per step on the moving bed / step time of the run with the fix. kind "held":
+    held-bed difference over the transport run's step; "moving": moving-bed difference over the
+    moving run's own step; variant "highest": the fix with `surface highest`."""
+    fix, gravity = results[f"{kind}_{variant}"], results[f"{kind}_gravity"]
+    per_step = modify_time(fix) / fix.steps - modify_time(gravity) / gravity.steps
+    base = results["with_fix"] if kind == "held" else fix
+    return per_step / (base.loop_time / base.steps)

@@ -108,16 +108,20 @@ def build(config: dict, tiles: tuple[int, int], workdir: Path, tau_star: float =
     return LargeBed(big, transport_deck(big, tau_star, config_file), data, grains)
 
 
-def run_large(bed: LargeBed, workdir: Path, steps: int, np: int = 1, omp: bool = False,
+def run_large(bed: LargeBed, workdir: Path, steps: int, np: int = 1, omp: bool | str = False,
               with_fix: bool = True) -> Timing:
-    """`steps` transport steps of the large bed on np ranks (omp: 2 OpenMP threads instead)."""
+    """`steps` transport steps of the large bed on np ranks (omp: 2 OpenMP threads per rank;
+    omp="passive": with OMP_WAIT_POLICY=passive, idle threads sleep instead of spinning)."""
     deck = bed.deck
     if not with_fix:
         from bed_throughput import without_fix
         deck = without_fix(deck, bed.config)
     text = bare_deck(deck, f"read_data {bed.data.resolve()}", steps)
     if omp:
-        return run_deck(text, workdir, np=np, extra_args=OMP_ARGS, env={"OMP_NUM_THREADS": "2"})
+        env = {"OMP_NUM_THREADS": "2"}
+        if omp == "passive":
+            env["OMP_WAIT_POLICY"] = "passive"
+        return run_deck(text, workdir, np=np, extra_args=OMP_ARGS, env=env)
     return run_deck(text, workdir, np=np)
 
 

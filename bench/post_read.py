@@ -61,8 +61,13 @@ def measure(frames: int = 300) -> dict:
         run_dir = Path(tmp)
         make_dump(run_dir, frames)
         size = (run_dir / "dump.lammpstrj").stat().st_size / 1e6
-        fps = {reader: {"read": time_pass(run_dir, reader, analyse=False),
-                        "analyse": time_pass(run_dir, reader, analyse=True)} for reader in READERS}
+        fps = {}
+        for reader in READERS:
+            # the first pass of a reader also indexes the file (MDAnalysis caches the offsets):
+            # timed apart, as "first read"
+            first = time_pass(run_dir, reader, analyse=False)
+            fps[reader] = {"first_read": first, "read": time_pass(run_dir, reader, analyse=False),
+                           "analyse": time_pass(run_dir, reader, analyse=True)}
     return {"grains": sum(syn.TABLE1_N), "frames": frames, "dump_mb": round(size, 1),
             "frames_per_s": {r: {k: round(v, 1) for k, v in f.items()} for r, f in fps.items()}}
 
@@ -73,9 +78,10 @@ def main() -> None:
     args = parser.parse_args()
     result = measure(args.frames)
     print(f"{result['grains']} grains, {args.frames} frames, {result['dump_mb']:.1f} MB text dump")
-    print(f"{'reader':<12} {'read only [frames/s]':>22} {'read + analyse [frames/s]':>27}")
+    print(f"{'reader':<12} {'first read [frames/s]':>22} {'read only [frames/s]':>22} "
+          f"{'read + analyse [frames/s]':>27}")
     for reader, fps in result["frames_per_s"].items():
-        print(f"{reader:<12} {fps['read']:22.0f} {fps['analyse']:27.0f}")
+        print(f"{reader:<12} {fps['first_read']:22.0f} {fps['read']:22.0f} {fps['analyse']:27.0f}")
 
 
 if __name__ == "__main__":

@@ -7,8 +7,9 @@ ratios, which are measured in the same run.
 Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute (chute, the
 870-grain Table-1 bed at tau* = 0.3 with and without fix mbs_flow, a 50 460-grain 2-D bed and a
 32 000-grain 3-D bed under the fix); strong scaling of the large beds on 1 and 2 MPI ranks and
-on 1 rank x 2 OpenMP threads; peak resident memory per grain; a 4-run sweep of inputs/quick.toml
-on 2 ranks against 1; post-processing frames/s. Each target is reported met or missed.
+on 1 rank x 2 OpenMP threads; the fix's share of the step; peak resident memory per grain; a 4-run sweep of inputs/quick.toml
+on 2 ranks against 1; post-processing frames/s. Each target is reported met or missed; a
+full run also profiles the large beds with `perf` (if installed; --no-profile skips it).
 --quick runs the same machinery at tiny sizes (well under a minute once the beds are cached).
 """
 
@@ -35,7 +36,9 @@ from mbs.workflow import config as cfg  # noqa: E402
 import bed_throughput  # noqa: E402
 import ensemble  # noqa: E402
 import large_beds  # noqa: E402
+import liggghts_bench  # noqa: E402
 import post_read  # noqa: E402
+import profile as perf_profile  # noqa: E402
 from chute import run_chute  # noqa: E402
 
 FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
@@ -48,7 +51,7 @@ GRADED_3D = HERE / "configs" / "graded_3d.toml"
 QUICK = REPO / "inputs" / "quick.toml"
 
 # sizes of a full and a --quick run
-FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 5000, "repeats": 3,
+FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000, "repeats": 3,
         "tiles_2d": (58, 1), "steps_2d": 2000, "tiles_3d": (4, 4), "steps_3d": 1000,
         "scaling_repeats": 2, "sweep_sets": [[], ["run.run_time=1.0"]], "frames": 300}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
@@ -88,6 +91,7 @@ def row(name: str, timing, chute_rate: float, parallel: str = "1", group: str = 
             "loop_time_s": round(timing.loop_time, 4), "grain_steps_per_s": round(rate),
             "ratio_to_chute": round(rate / chute_rate, 3), "efficiency": None,
             "max_rss_mib": round(timing.max_rss_kb / 1024, 1), "neighbor_builds": timing.neighbor_builds,
+            "cpu_use_percent": timing.cpu_use,
             "sections_percent": timing.sections}
 
 
@@ -104,16 +108,19 @@ def verdict(value: float, target: float, higher_is_better: bool = True) -> str:
 
 
 def scaling(bed, workdir: Path, steps: int, repeats: int, chute_rate: float, label: str) -> list[dict]:
-    """1 rank, 2 MPI ranks, 1 rank x 2 OpenMP threads, alternated `repeats` times, fastest kept."""
-    runs = {"1": [], "2": [], "1x2 omp": []}
+    """1 rank, 2 MPI ranks, 1 rank x 2 OpenMP threads (OMP_WAIT_POLICY default and passive),
+    alternated `repeats` times, fastest kept; rows carry their Timing under "timing"."""
+    runs = {"1": [], "2": [], "1x2 omp": [], "omp pas.": []}
     for _ in range(repeats):
         runs["1"].append(large_beds.run_large(bed, workdir / "np1", steps))
         runs["2"].append(large_beds.run_large(bed, workdir / "np2", steps, np=2))
         runs["1x2 omp"].append(large_beds.run_large(bed, workdir / "omp2", steps, omp=True))
+        runs["omp pas."].append(large_beds.run_large(bed, workdir / "omp2_passive", steps, omp="passive"))
     serial = best(runs["1"])
     rows = []
     for parallel, timings in runs.items():
         r = row(label, best(timings), chute_rate, parallel, group="scaling")
+        r["timing"] = best(timings)
         if parallel != "1":
             r["efficiency"] = round(best(timings).atom_steps_per_second
                                     / (2 * serial.atom_steps_per_second), 3)
@@ -123,7 +130,7 @@ def scaling(bed, workdir: Path, steps: int, repeats: int, chute_rate: float, lab
 
 def print_table(rows: list[dict], extra: list[tuple[str, str]]) -> None:
     header = (f"{'case':<50} {'grains':>7} {'par.':>8} {'steps':>6} {'loop s':>7} "
-              f"{'Mgrain-st/s':>11} {'x chute':>7} {'eff.':>6} {'RSS MiB':>8}")
+              f"{'Mgrain-st/s':>11} {'x chute':>7} {'eff.':>6} {'CPU %':>6} {'RSS MiB':>8}")
     print(header)
     print("-" * len(header))
     group = None
@@ -131,29 +138,36 @@ def print_table(rows: list[dict], extra: list[tuple[str, str]]) -> None:
         if r["group"] != group and group is not None:
             print()
         group = r["group"]
-        if r.get("not_built"):
-            print(f"{r['case']:<50} {'not built (mbs info: liggghts null)':>60}")
+        if r.get("note"):
+            print(f"{r['case']:<50} {r['note']}")
             continue
         eff = f"{r['efficiency']:.2f}" if r["efficiency"] is not None else ""
+        cpu = f"{r['cpu_use_percent']:.0f}" if r["cpu_use_percent"] else ""     # LIGGGHTS: none
         print(f"{r['case']:<50} {r['grains']:>7} {r['parallel']:>8} {r['steps']:>6} "
               f"{r['loop_time_s']:>7.2f} {r['grain_steps_per_s'] / 1e6:>11.3f} "
-              f"{r['ratio_to_chute']:>7.3f} {eff:>6} {r['max_rss_mib']:>8.1f}")
+              f"{r['ratio_to_chute']:>7.3f} {eff:>6} {cpu:>6} {r['max_rss_mib']:>8.1f}")
     print("-" * len(header))
     width = max(len(name) for name, _ in extra)
     for name, value in extra:
         print(f"{name:<{width}}  {value}")
 
 
-def liggghts_rows() -> list[dict]:
-    """LIGGGHTS rows only when `make liggghts` built it; otherwise 'not built' rows."""
-    if engine.liggghts_path() is not None:
-        # the LIGGGHTS decks of engines/liggghts are checked by the tests, not timed here yet
-        note = "built; not timed by this suite"
-    else:
-        note = None
-    return [{"group": "liggghts", "case": name, "not_built": note is None, "note": note,
-             "efficiency": None}
-            for name in ("LIGGGHTS 3.8 chute", "LIGGGHTS 3.8 Table-1 bed, fix mbs_flow")]
+def liggghts_rows(results: dict, chute_rate: float) -> list[dict]:
+    """LIGGGHTS rows: figures, or why there are none ('not built', 'failed: ...')."""
+    rows = []
+    for name, result in results.items():
+        if isinstance(result, str):
+            rows.append({"group": "liggghts", "case": name, "note": result, "efficiency": None})
+        else:
+            rows.append(row(name, result, chute_rate, group="liggghts"))
+    return rows
+
+
+def fix_share_modify(with_fix, without) -> float:
+    """Modify time per step with fix mbs_flow minus with fix gravity, over the with-fix step."""
+    per_step = (bed_throughput.modify_time(with_fix) / with_fix.steps
+                - bed_throughput.modify_time(without) / without.steps)
+    return per_step / (with_fix.loop_time / with_fix.steps)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -162,9 +176,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None,
                         help="JSON file (default bench/results/latest.json, quick.json with --quick)")
     parser.add_argument("--workdir", type=Path, default=None, help="keep run folders here")
+    parser.add_argument("--no-profile", action="store_true", help="no perf profiles")
     args = parser.parse_args(argv)
     sizes = QUICK_SIZES if args.quick else FULL
     out = args.out or HERE / "results" / ("quick.json" if args.quick else "latest.json")
+    profiling = not args.quick and not args.no_profile and perf_profile.have_perf()
 
     start = time.perf_counter()
     load_before = os.getloadavg()
@@ -178,20 +194,25 @@ def main(argv: list[str] | None = None) -> int:
     chute2 = run_chute(workdir / "chute_np2", steps=sizes["chute_steps"], np=2)
     rate = chute.atom_steps_per_second
 
-    say("Table-1 bed at tau* = 0.3: pack (cached), spin-up, with/without fix mbs_flow, held bed ...")
+    say("Table-1 bed at tau* = 0.3: pack (cached), spin-up, with/without fix mbs_flow, held and moving bed ...")
     bed = bed_throughput.run_bed(TABLE1, workdir / "table1", spinup_time=sizes["spinup"],
                                  window_time=sizes["window"], held_steps=sizes["held_steps"],
                                  repeats=sizes["repeats"])
-    share = bed_throughput.fix_share(bed)
-    moving_table1 = bed_throughput.moving_restart(workdir / "table1")
+    shares = {"Table-1 bed, held (force evaluations only)": bed_throughput.fix_share(bed),
+              "Table-1 bed, moving": bed_throughput.fix_share(bed, "moving"),
+              "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest")}
 
     tiles_2d = sizes["tiles_2d"]
     say(f"2-D bed: the moving Table-1 bed replicated {tiles_2d[0]} x, {sizes['steps_2d']} steps "
         "on 1 rank, 2 ranks, 2 threads ...")
     bed_2d = large_beds.build(cfg.load(TABLE1), tiles_2d, workdir / "large_2d", config_file=str(TABLE1),
-                              name=f"paper_table1_x{tiles_2d[0]}", tile_moving=moving_table1, say=say)
+                              name=f"paper_table1_x{tiles_2d[0]}",
+                              tile_moving=bed_throughput.moving_restart(workdir / "table1"), say=say)
+    label_2d = f"2-D bed (Table-1 x {tiles_2d[0]})"
     rows_2d = scaling(bed_2d, workdir / "large_2d", sizes["steps_2d"], sizes["scaling_repeats"], rate,
-                      f"2-D Table-1 bed x {tiles_2d[0]}, tau* 0.3, fix mbs_flow")
+                      f"{label_2d}, tau* 0.3, fix mbs_flow")
+    gravity_2d = large_beds.run_large(bed_2d, workdir / "large_2d" / "gravity", sizes["steps_2d"],
+                                      with_fix=False)
 
     tiles_3d = sizes["tiles_3d"]
     say(f"3-D graded bed: tile packed (cached) and spun up, replicated {tiles_3d[0]} x {tiles_3d[1]}, "
@@ -201,10 +222,14 @@ def main(argv: list[str] | None = None) -> int:
     bed_3d = large_beds.build(tile_3d, tiles_3d, workdir / "large_3d", config_file=str(GRADED_3D),
                               name=full_3d["bed"]["name"] if tiles_3d == FULL["tiles_3d"] else None,
                               say=say)
+    label_3d = "3-D graded bed (1/2/3 mm)"
     rows_3d = scaling(bed_3d, workdir / "large_3d", sizes["steps_3d"], sizes["scaling_repeats"], rate,
-                      "3-D graded bed (1, 2, 3 mm), tau* 0.3, fix mbs_flow")
+                      f"{label_3d}, tau* 0.3, fix mbs_flow")
     gravity_3d = large_beds.run_large(bed_3d, workdir / "large_3d" / "gravity", sizes["steps_3d"],
                                       with_fix=False)
+    serial_2d, serial_3d = rows_2d[0]["timing"], rows_3d[0]["timing"]
+    shares[f"{label_2d}, moving"] = fix_share_modify(serial_2d, gravity_2d)
+    shares[f"{label_3d}, moving"] = fix_share_modify(serial_3d, gravity_3d)
 
     say("ensemble: 4-run sweeps of inputs/quick.toml on 1 and 2 ranks ...")
     sweeps = [ensemble.compare(QUICK, workdir / f"sweep{k}", sets) for k, sets in enumerate(sizes["sweep_sets"])]
@@ -212,66 +237,95 @@ def main(argv: list[str] | None = None) -> int:
     say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
     post = post_read.measure(sizes["frames"])
 
+    say("LIGGGHTS rows (if `make liggghts` built it) ...")
+    liggghts = liggghts_bench.measure(workdir / "liggghts", sizes["chute_steps"], TABLE1, 0.3,
+                                      sizes["spinup"], sizes["window"])
+
+    profiles = {}
+    if profiling:
+        say("perf profiles: Table-1 bed moving, large beds on 1 and 2 ranks ...")
+        for name, deck_dir, np in (("Table-1 bed", workdir / "table1" / "moving_fix", 1),
+                                   (label_2d, workdir / "large_2d" / "np1", 1),
+                                   (label_2d, workdir / "large_2d" / "np2", 2),
+                                   (label_3d, workdir / "large_3d" / "np1", 1),
+                                   (label_3d, workdir / "large_3d" / "np2", 2)):
+            profiles[f"{name}, {np} rank{'s' if np > 1 else ''}"] = perf_profile.profile_deck(deck_dir, np=np)
+
     chute_np2 = row("in.chute", chute2, rate, "2", group="scaling")
     chute_np2["efficiency"] = round(chute2.atom_steps_per_second / (2 * rate), 3)
     rows = [row("in.chute (LAMMPS bench, 3-D, gran/hooke/history)", chute, rate),
             row("Table-1 bed (870 grains), tau* 0.3, fix mbs_flow", bed["with_fix"], rate),
             row("Table-1 bed, gravity only (same contacts)", bed["gravity_only"], rate),
             dict(rows_2d[0], group="throughput"),
+            row(f"{label_2d}, gravity only", gravity_2d, rate),
             dict(rows_3d[0], group="throughput"),
-            row("3-D graded bed, gravity only (same contacts)", gravity_3d, rate),
-            chute_np2, *rows_2d[1:], *rows_3d[1:], *liggghts_rows()]
+            row(f"{label_3d}, gravity only", gravity_3d, rate),
+            chute_np2, *rows_2d[1:], *rows_3d[1:], *liggghts_rows(liggghts, rate)]
+    for r in rows:
+        r.pop("timing", None)
 
     # memory: peak RSS of the 1-rank lmp process (a Python launcher + LAMMPS); per grain as is,
     # and the marginal cost between the 870-grain bed and each large bed
     small = bed["with_fix"]
     memory = {}
-    for r in (rows_2d[0], rows_3d[0]):
-        rss, grains = r["max_rss_mib"] * 2 ** 20, r["grains"]
-        memory[r["case"]] = {
-            "grains": grains, "max_rss_mib": r["max_rss_mib"],
+    for label, timing in ((label_2d, serial_2d), (label_3d, serial_3d)):
+        rss, grains = timing.max_rss_kb * 1024, timing.atoms
+        memory[label] = {
+            "grains": grains, "max_rss_mib": round(rss / 2 ** 20, 1),
             "bytes_per_grain": round(rss / grains),
             "marginal_bytes_per_grain": round((rss - small.max_rss_kb * 1024) / (grains - small.atoms))}
 
     bed_ratio = bed["with_fix"].atom_steps_per_second / rate
-    effs = {r["case"]: r["efficiency"] for r in rows_2d + rows_3d if r["parallel"] == "2"}
-    omp = {r["case"]: r["efficiency"] for r in rows_2d + rows_3d if r["parallel"] == "1x2 omp"}
-    modify_3d = (rows_3d[0]["sections_percent"].get("Modify", 0) * rows_3d[0]["loop_time_s"]
-                 - gravity_3d.sections.get("Modify", 0) * gravity_3d.loop_time) / 100
-    fix_share_3d = modify_3d / rows_3d[0]["loop_time_s"]
-    extra = [("fix mbs_flow share of the step, Table-1 (held bed)",
-              f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
-              f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)})"),
-             ("fix mbs_flow share of the step, 3-D bed (Modify with - without)",
-              f"{100 * fix_share_3d:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
-              f"{verdict(fix_share_3d, FIX_SHARE_TARGET, higher_is_better=False)})"),
-             ("Table-1 bed with fix / chute, 1 core",
-              f"{bed_ratio:.2f}  (target >= {BED_VS_CHUTE_TARGET}: {verdict(bed_ratio, BED_VS_CHUTE_TARGET)})")]
+    effs = {r["case"].split(",")[0]: r["efficiency"] for r in rows_2d + rows_3d if r["parallel"] == "2"}
+    omp = {r["case"].split(",")[0]: r["efficiency"] for r in rows_2d + rows_3d if r["parallel"] == "1x2 omp"}
+    omp_passive = {r["case"].split(",")[0]: r["efficiency"] for r in rows_2d + rows_3d
+                   if r["parallel"] == "omp pas."}
+    extra = []
+    for name, share in shares.items():
+        extra.append((f"fix mbs_flow share of the step, {name}",
+                      f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
+                      f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)})"))
+    extra.append(("Table-1 bed with fix / chute, 1 core",
+                  f"{bed_ratio:.2f}  (target >= {BED_VS_CHUTE_TARGET}: {verdict(bed_ratio, BED_VS_CHUTE_TARGET)})"))
     for case, eff in effs.items():
-        extra.append((f"2-rank MPI efficiency, {case.split(',')[0]}",
+        extra.append((f"2-rank MPI efficiency, {case}",
                       f"{eff:.2f}  (target >= {EFFICIENCY_TARGET}: {verdict(eff, EFFICIENCY_TARGET)}); "
-                      f"2 OpenMP threads: {omp[case]:.2f}"))
+                      f"2 OpenMP threads {omp[case]:.2f}, passive wait {omp_passive[case]:.2f}"))
     extra.append(("2-rank MPI efficiency, in.chute (reference, no target)", f"{chute_np2['efficiency']:.2f}"))
     for s in sweeps:
-        extra.append((f"ensemble: 4-run sweep{' ' + ' '.join(s['set']) if s['set'] else ''}",
+        extra.append((f"ensemble: 4-run sweep of quick.toml{' ' + ' '.join(s['set']) if s['set'] else ''}",
                       f"{s['wall_np1_s']:.1f} s on 1 rank, {s['wall_np2_s']:.1f} s on 2: "
                       f"{s['speedup']:.2f}x (target >= {ENSEMBLE_TARGET}x: {verdict(s['speedup'], ENSEMBLE_TARGET)})"))
     for case, m in memory.items():
-        extra.append((f"peak RSS per grain, {case.split(',')[0]}",
+        extra.append((f"peak RSS per grain, {case}",
                       f"{m['bytes_per_grain'] / 1024:.2f} KiB ({m['max_rss_mib']:.0f} MiB / {m['grains']}); "
                       f"marginal over the 870-grain bed {m['marginal_bytes_per_grain'] / 1024:.2f} KiB"))
     for reader, fps in post["frames_per_s"].items():
         extra.append((f"post-processing, {reader} reader ({post['grains']} grains)",
-                      f"read {fps['read']:.0f} frames/s, read + analyse {fps['analyse']:.0f} frames/s"))
+                      f"first read {fps['first_read']:.0f} frames/s, read {fps['read']:.0f}, "
+                      f"read + analyse {fps['analyse']:.0f}"))
+    lig_chute, lig_bed = liggghts.values()
+    if not isinstance(lig_chute, str) and not isinstance(lig_bed, str):
+        extra.append(("LIGGGHTS / LAMMPS, grain-steps/s, 1 core",
+                      f"chute {lig_chute.atom_steps_per_second / rate:.2f}, Table-1 bed with fix "
+                      f"{lig_bed.atom_steps_per_second / bed['with_fix'].atom_steps_per_second:.2f}"))
+    load_after = os.getloadavg()
+    extra.append(("machine load (1-min load average, before / after)",
+                  f"{load_before[0]:.2f} / {load_after[0]:.2f} on {os.cpu_count()} cores"))
 
     print()
     print_table(rows, extra)
+    if profiles:
+        print("\nperf profiles (share of all samples):")
+        for name, prof in profiles.items():
+            print("  " + perf_profile.summary(name, prof))
     result = {"machine": machine(), "quick": args.quick, "load_average_before": list(load_before),
-              "rows": rows, "fix_share": round(share, 4), "fix_share_3d": round(fix_share_3d, 4),
+              "rows": rows, "fix_share": {k: round(v, 4) for k, v in shares.items()},
               "targets": {"fix_share_max": FIX_SHARE_TARGET, "bed_vs_chute_min": BED_VS_CHUTE_TARGET,
                           "efficiency_min": EFFICIENCY_TARGET, "ensemble_min": ENSEMBLE_TARGET},
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
-              "efficiency_2_threads": omp, "ensemble": sweeps, "memory": memory, "post": post,
+              "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
+              "ensemble": sweeps, "memory": memory, "post": post, "profiles": profiles,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
     out.parent.mkdir(parents=True, exist_ok=True)
