@@ -231,10 +231,12 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
     lines += ["", "## Figures", ""]
     for key, png in sorted(made.items()):
         lines.append(f"![{key}]({png.name})  ")
-    if notes or any(r.summary.get("missing") for r in runs):
+    if notes or any(r.summary.get("missing") or r.summary.get("messages") for r in runs):
         lines += ["", "## Missing numbers and notes", ""]
         lines += [f"- {n}" for n in notes]
         for r in runs:
             for m in r.summary.get("missing", []):
                 lines.append(f"- {r.run_dir.name}: {m['quantity']}: {m['reason']}")
+            for text in r.summary.get("messages", []):
+                lines.append(f"- {r.run_dir.name}: note: {text}")
     path.write_text("\n".join(lines) + "\n")

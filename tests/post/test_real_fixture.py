@@ -151,3 +151,17 @@ def test_bed_level_from_the_dump_is_the_fix_s_own(real_run):
     np.testing.assert_allclose(surface["y_b"], thermo["y_b"][index], rtol=0, atol=5.1e-8)
     np.testing.assert_allclose(surface["k_s"], thermo["k_s"][index], rtol=1e-7)
     assert data["bed"]["y_b_rise_source"] == "log.lammps y_b over the window"
+
+
+def test_report_on_the_real_run_states_the_zero_layer(tmp_path):
+    from mbs.cli import main
+    sweep = tmp_path / "sweep"
+    _fixture_module().unpack(sweep / "tau_0.3000")
+    assert main(["report", str(sweep)]) == 0
+    text = (sweep / "report" / "report.md").read_text()
+    z_stop = EXPECTED["exchange_layer"]["z_motion_stops_over_dm"]
+    assert f"0 (motion stops at z = {z_stop:+.2f} d_m, above the initial bed)" in text
+    assert "tau_0.3000: note: exchange layer 0 over the 0.15 s window" in text
+    for name in ("fig3_thresholds", "fig4_fractional_transport", "fig5_velocity_profiles",
+                 "fig6_exchange_layer"):
+        assert (sweep / "report" / f"{name}.png").stat().st_size > 5000
