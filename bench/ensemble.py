@@ -40,15 +40,20 @@ def sweep_wall_time(config_path: Path, out: Path, np: int, sets: list[str], pack
     return wall
 
 
-def compare(config_path: Path, workdir: Path, sets: list[str] = ()) -> dict:
-    """The sweep on 1 rank and on 2; speed-up = wall(1) / wall(2)."""
+def compare(config_path: Path, workdir: Path, sets: list[str] = (), repeats: int = 1) -> dict:
+    """The sweep on 1 rank and on 2, alternated `repeats` times, the fastest of each kept;
+    speed-up = wall(1) / wall(2)."""
     sets = list(sets)
     pack = cached_pack(cfg.load(config_path, sets), str(config_path), say=lambda text: None)
-    wall_1 = sweep_wall_time(config_path, workdir / "np1", 1, sets, pack)
-    wall_2 = sweep_wall_time(config_path, workdir / "np2", 2, sets, pack)
+    walls = {1: [], 2: []}
+    for _ in range(repeats):
+        for np in walls:
+            walls[np].append(sweep_wall_time(config_path, workdir / f"np{np}", np, sets, pack))
+    wall_1, wall_2 = min(walls[1]), min(walls[2])
     return {"config": str(config_path), "tau_star": TAU_STARS, "set": sets,
             "wall_np1_s": round(wall_1, 2), "wall_np2_s": round(wall_2, 2),
-            "speedup": round(wall_1 / wall_2, 3)}
+            "speedup": round(wall_1 / wall_2, 3), "all_walls_s": {k: [round(w, 2) for w in v]
+                                                                  for k, v in walls.items()}}
 
 
 def main() -> None:
@@ -56,9 +61,10 @@ def main() -> None:
     parser.add_argument("config", type=Path, nargs="?",
                         default=Path(__file__).resolve().parent.parent / "inputs" / "quick.toml")
     parser.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    parser.add_argument("--repeats", type=int, default=1)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        print(compare(args.config.resolve(), Path(tmp), args.set))
+        print(compare(args.config.resolve(), Path(tmp), args.set, args.repeats))
 
 
 if __name__ == "__main__":

@@ -109,14 +109,21 @@ def build(config: dict, tiles: tuple[int, int], workdir: Path, tau_star: float =
 
 
 def run_large(bed: LargeBed, workdir: Path, steps: int, np: int = 1, omp: bool | str = False,
-              with_fix: bool = True) -> Timing:
+              with_fix: bool = True, horizontal_split: bool = False) -> Timing:
     """`steps` transport steps of the large bed on np ranks (omp: 2 OpenMP threads per rank;
-    omp="passive": with OMP_WAIT_POLICY=passive, idle threads sleep instead of spinning)."""
+    omp="passive": with OMP_WAIT_POLICY=passive, idle threads sleep instead of spinning;
+    horizontal_split: `processors` keeps the vertical whole, the ranks split the bed's area
+    instead of LAMMPS's default of cutting the longest box side, which in a tall 3-D box is
+    the vertical: one rank then holds the bed, the other the water above it)."""
     deck = bed.deck
     if not with_fix:
         from bed_throughput import without_fix
         deck = without_fix(deck, bed.config)
-    text = bare_deck(deck, f"read_data {bed.data.resolve()}", steps)
+    read = f"read_data {bed.data.resolve()}"
+    if horizontal_split:
+        grid = "* 1 1" if bed.config["domain"]["dimension"] == 2 else "* * 1"
+        read = f"processors {grid}\n{read}"
+    text = bare_deck(deck, read, steps)
     if omp:
         env = {"OMP_NUM_THREADS": "2"}
         if omp == "passive":

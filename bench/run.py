@@ -53,11 +53,13 @@ QUICK = REPO / "inputs" / "quick.toml"
 # sizes of a full and a --quick run
 FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000, "repeats": 3,
         "tiles_2d": (58, 1), "steps_2d": 2000, "tiles_3d": (4, 4), "steps_3d": 1000,
-        "scaling_repeats": 2, "sweep_sets": [[], ["run.run_time=1.0"]], "frames": 300}
+        "scaling_repeats": 2, "sweep_sets": [[], ["run.run_time=1.0"]], "sweep_repeats": 2,
+        "frames": 300}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
                "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
                "steps_3d": 100, "scaling_repeats": 1,
-               "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "frames": 20}
+               "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "sweep_repeats": 1,
+               "frames": 20}
 
 
 def machine() -> dict:
@@ -107,15 +109,25 @@ def verdict(value: float, target: float, higher_is_better: bool = True) -> str:
     return f"MISSED by {abs(value - target) / target * 100:.0f} %"
 
 
-def scaling(bed, workdir: Path, steps: int, repeats: int, chute_rate: float, label: str) -> list[dict]:
-    """1 rank, 2 MPI ranks, 1 rank x 2 OpenMP threads (OMP_WAIT_POLICY default and passive),
-    alternated `repeats` times, fastest kept; rows carry their Timing under "timing"."""
-    runs = {"1": [], "2": [], "1x2 omp": [], "omp pas.": []}
+def scaling(bed, workdir: Path, steps: int, repeats: int, chute_rate: float, label: str,
+            horizontal: bool = False) -> list[dict]:
+    """1 rank, 2 MPI ranks (and with `horizontal`, 2 ranks splitting the bed's area, "2 horiz."),
+    1 rank x 2 OpenMP threads (OMP_WAIT_POLICY default and passive), alternated `repeats` times,
+    fastest kept; rows carry their Timing under "timing"."""
+    runs = {"1": [], "2": [], "2 horiz.": [], "1x2 omp": [], "omp pas.": []}
+    if not horizontal:
+        del runs["2 horiz."]
     for _ in range(repeats):
         runs["1"].append(large_beds.run_large(bed, workdir / "np1", steps))
         runs["2"].append(large_beds.run_large(bed, workdir / "np2", steps, np=2))
-        runs["1x2 omp"].append(large_beds.run_large(bed, workdir / "omp2", steps, omp=True))
-        runs["omp pas."].append(large_beds.run_large(bed, workdir / "omp2_passive", steps, omp="passive"))
+        if horizontal:
+            runs["2 horiz."].append(large_beds.run_large(bed, workdir / "np2_horizontal", steps, np=2,
+                                                         horizontal_split=True))
+        # half the steps: spinning OpenMP threads on a busy machine can be 10-100x slower
+        omp_steps = max(50, steps // 2)
+        runs["1x2 omp"].append(large_beds.run_large(bed, workdir / "omp2", omp_steps, omp=True))
+        runs["omp pas."].append(large_beds.run_large(bed, workdir / "omp2_passive", omp_steps,
+                                                     omp="passive"))
     serial = best(runs["1"])
     rows = []
     for parallel, timings in runs.items():
@@ -224,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
                               say=say)
     label_3d = "3-D graded bed (1/2/3 mm)"
     rows_3d = scaling(bed_3d, workdir / "large_3d", sizes["steps_3d"], sizes["scaling_repeats"], rate,
-                      f"{label_3d}, tau* 0.3, fix mbs_flow")
+                      f"{label_3d}, tau* 0.3, fix mbs_flow", horizontal=True)
     gravity_3d = large_beds.run_large(bed_3d, workdir / "large_3d" / "gravity", sizes["steps_3d"],
                                       with_fix=False)
     serial_2d, serial_3d = rows_2d[0]["timing"], rows_3d[0]["timing"]
@@ -232,7 +244,8 @@ def main(argv: list[str] | None = None) -> int:
     shares[f"{label_3d}, moving"] = fix_share_modify(serial_3d, gravity_3d)
 
     say("ensemble: 4-run sweeps of inputs/quick.toml on 1 and 2 ranks ...")
-    sweeps = [ensemble.compare(QUICK, workdir / f"sweep{k}", sets) for k, sets in enumerate(sizes["sweep_sets"])]
+    sweeps = [ensemble.compare(QUICK, workdir / f"sweep{k}", sets, repeats=sizes["sweep_repeats"])
+              for k, sets in enumerate(sizes["sweep_sets"])]
 
     say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
     post = post_read.measure(sizes["frames"])
@@ -248,7 +261,8 @@ def main(argv: list[str] | None = None) -> int:
                                    (label_2d, workdir / "large_2d" / "np1", 1),
                                    (label_2d, workdir / "large_2d" / "np2", 2),
                                    (label_3d, workdir / "large_3d" / "np1", 1),
-                                   (label_3d, workdir / "large_3d" / "np2", 2)):
+                                   (label_3d, workdir / "large_3d" / "np2", 2),
+                                   (f"{label_3d} side by side", workdir / "large_3d" / "np2_horizontal", 2)):
             profiles[f"{name}, {np} rank{'s' if np > 1 else ''}"] = perf_profile.profile_deck(deck_dir, np=np)
 
     chute_np2 = row("in.chute", chute2, rate, "2", group="scaling")
@@ -280,6 +294,7 @@ def main(argv: list[str] | None = None) -> int:
     omp = {r["case"].split(",")[0]: r["efficiency"] for r in rows_2d + rows_3d if r["parallel"] == "1x2 omp"}
     omp_passive = {r["case"].split(",")[0]: r["efficiency"] for r in rows_2d + rows_3d
                    if r["parallel"] == "omp pas."}
+    horizontal = {r["case"].split(",")[0]: r["efficiency"] for r in rows_3d if r["parallel"] == "2 horiz."}
     extra = []
     for name, share in shares.items():
         extra.append((f"fix mbs_flow share of the step, {name}",
@@ -290,7 +305,9 @@ def main(argv: list[str] | None = None) -> int:
     for case, eff in effs.items():
         extra.append((f"2-rank MPI efficiency, {case}",
                       f"{eff:.2f}  (target >= {EFFICIENCY_TARGET}: {verdict(eff, EFFICIENCY_TARGET)}); "
-                      f"2 OpenMP threads {omp[case]:.2f}, passive wait {omp_passive[case]:.2f}"))
+                      f"2 OpenMP threads {omp[case]:.2f}, passive wait {omp_passive[case]:.2f}"
+                      + (f"; 2 ranks side by side (processors * * 1) {horizontal[case]:.2f}"
+                         if case in horizontal else "")))
     extra.append(("2-rank MPI efficiency, in.chute (reference, no target)", f"{chute_np2['efficiency']:.2f}"))
     for s in sweeps:
         extra.append((f"ensemble: 4-run sweep of quick.toml{' ' + ' '.join(s['set']) if s['set'] else ''}",
@@ -325,6 +342,7 @@ def main(argv: list[str] | None = None) -> int:
                           "efficiency_min": EFFICIENCY_TARGET, "ensemble_min": ENSEMBLE_TARGET},
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
+              "efficiency_2_ranks_horizontal_split": horizontal,
               "ensemble": sweeps, "memory": memory, "post": post, "profiles": profiles,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
