@@ -20,6 +20,9 @@ from mbs import engine
 
 LINE = re.compile(r"^\s*([0-9.]+)%\s+(\S+)\s+\[[.k]\]\s+(.+?)(?:\s+-)*\s*$")
 MPI_DSOS = ("libmpi", "libfabric", "libucp", "libucs")
+# the engine's own work: LAMMPS, the fix, and the C/maths libraries they call (not the Python
+# launcher of the wheel's lmp, the dynamic loader, the kernel or MPI's polling)
+ENGINE_DSOS = ("liblammps", "mbsflowplugin", "libm.", "libm-", "libc.", "libc-", "libstdc++", "libgomp")
 
 
 def have_perf() -> bool:
@@ -57,7 +60,10 @@ def profile_deck(deck_dir: Path, np: int = 1, frequency: int = 499, top: int = 1
     def share_of(test) -> float:
         return round(sum(s for s, dso, sym in rows if test(dso, sym)), 2)
 
+    engine_total = sum(s for s, dso, _ in rows if dso.startswith(ENGINE_DSOS))
+    fix_total = sum(s for s, dso, _ in rows if dso.startswith("mbsflowplugin"))
     return {"np": np, "samples": count.group(1) if count else None,
+            "fix_mbs_flow_of_engine": round(100 * fix_total / engine_total, 2) if engine_total else None,
             "top": [[round(s, 2), dso, sym] for s, dso, sym in rows[:top]],
             "by_dso": {k: round(v, 2) for k, v in sorted(by_dso.items(), key=lambda kv: -kv[1])[:8]},
             "fix_mbs_flow": share_of(lambda dso, sym: dso.startswith("mbsflowplugin")),
@@ -73,7 +79,8 @@ def profile_deck(deck_dir: Path, np: int = 1, frequency: int = 499, top: int = 1
 def summary(name: str, prof: dict) -> str:
     top = ", ".join(f"{sym.split('(')[0].replace('LAMMPS_NS::', '')} {s:.1f}%"
                     for s, _, sym in prof["top"][:5])
-    return (f"{name} ({prof['np']} rank{'s' if prof['np'] > 1 else ''}): fix mbs_flow {prof['fix_mbs_flow']:.1f}% "
-            f"(packed_top {prof['fix_mbs_flow_packed_top']:.1f}%), pair {prof['pair']:.1f}%, "
+    return (f"{name}: fix mbs_flow {prof['fix_mbs_flow']:.1f}% "
+            f"(packed_top {prof['fix_mbs_flow_packed_top']:.1f}%; {prof['fix_mbs_flow_of_engine']:.1f}% of "
+            f"the engine's samples), pair {prof['pair']:.1f}%, "
             f"neighbour {prof['neighbor']:.1f}%, other fixes {prof['other_fixes']:.1f}%, "
             f"MPI {prof['mpi']:.1f}%, kernel {prof['kernel']:.1f}% | top: {top}")

@@ -189,10 +189,11 @@ def main(argv: list[str] | None = None) -> int:
                         help="JSON file (default bench/results/latest.json, quick.json with --quick)")
     parser.add_argument("--workdir", type=Path, default=None, help="keep run folders here")
     parser.add_argument("--no-profile", action="store_true", help="no perf profiles")
+    parser.add_argument("--profile", action="store_true", help="perf profiles with --quick too")
     args = parser.parse_args(argv)
     sizes = QUICK_SIZES if args.quick else FULL
     out = args.out or HERE / "results" / ("quick.json" if args.quick else "latest.json")
-    profiling = not args.quick and not args.no_profile and perf_profile.have_perf()
+    profiling = (args.profile or not args.quick) and not args.no_profile and perf_profile.have_perf()
 
     start = time.perf_counter()
     load_before = os.getloadavg()
@@ -223,8 +224,9 @@ def main(argv: list[str] | None = None) -> int:
     label_2d = f"2-D bed (Table-1 x {tiles_2d[0]})"
     rows_2d = scaling(bed_2d, workdir / "large_2d", sizes["steps_2d"], sizes["scaling_repeats"], rate,
                       f"{label_2d}, tau* 0.3, fix mbs_flow")
-    gravity_2d = large_beds.run_large(bed_2d, workdir / "large_2d" / "gravity", sizes["steps_2d"],
-                                      with_fix=False)
+    gravity_2d = min((large_beds.run_large(bed_2d, workdir / "large_2d" / "gravity", sizes["steps_2d"],
+                                           with_fix=False) for _ in range(sizes["scaling_repeats"])),
+                    key=bed_throughput.modify_time)
 
     tiles_3d = sizes["tiles_3d"]
     say(f"3-D graded bed: tile packed (cached) and spun up, replicated {tiles_3d[0]} x {tiles_3d[1]}, "
@@ -237,8 +239,9 @@ def main(argv: list[str] | None = None) -> int:
     label_3d = "3-D graded bed (1/2/3 mm)"
     rows_3d = scaling(bed_3d, workdir / "large_3d", sizes["steps_3d"], sizes["scaling_repeats"], rate,
                       f"{label_3d}, tau* 0.3, fix mbs_flow", horizontal=True)
-    gravity_3d = large_beds.run_large(bed_3d, workdir / "large_3d" / "gravity", sizes["steps_3d"],
-                                      with_fix=False)
+    gravity_3d = min((large_beds.run_large(bed_3d, workdir / "large_3d" / "gravity", sizes["steps_3d"],
+                                           with_fix=False) for _ in range(sizes["scaling_repeats"])),
+                    key=bed_throughput.modify_time)
     serial_2d, serial_3d = rows_2d[0]["timing"], rows_3d[0]["timing"]
     shares[f"{label_2d}, moving"] = fix_share_modify(serial_2d, gravity_2d)
     shares[f"{label_3d}, moving"] = fix_share_modify(serial_3d, gravity_3d)
@@ -300,6 +303,13 @@ def main(argv: list[str] | None = None) -> int:
         extra.append((f"fix mbs_flow share of the step, {name}",
                       f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
                       f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)})"))
+    for name, prof in profiles.items():
+        if prof["np"] == 1:
+            share = prof["fix_mbs_flow_of_engine"] / 100
+            extra.append((f"fix mbs_flow share of the engine's CPU samples (perf), {name.rsplit(',', 1)[0]}",
+                          f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
+                          f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)}); of all samples "
+                          f"{prof['fix_mbs_flow']:.1f} %, the packed-bed strip profile {prof['fix_mbs_flow_packed_top']:.1f} %"))
     extra.append(("Table-1 bed with fix / chute, 1 core",
                   f"{bed_ratio:.2f}  (target >= {BED_VS_CHUTE_TARGET}: {verdict(bed_ratio, BED_VS_CHUTE_TARGET)})"))
     for case, eff in effs.items():
