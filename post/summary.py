@@ -18,7 +18,7 @@ from .profiles import ClassProfiles
 from .reader import DumpSource
 from .runinfo import RunInfo, RunInfoError, assign_classes, load_run_info
 from .steady import block_average, find_steady_window
-from .surface import BedSurface, bed_surface
+from .surface import BedSurface, bed_surface, surface_rule
 from .tables import write_csv, write_json
 
 SUMMARY_FILE = "summary.json"
@@ -109,7 +109,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     if thermo is not None and "y_b" in thermo and np.isfinite(thermo["y_b"][0]):
         y_b0, y_b0_source = float(thermo["y_b"][0]), "log.lammps first thermo row"
     else:
-        y_b0 = bed_surface(first, class_of, len(run.classes), d_max)[1]
+        y_b0 = bed_surface(first, class_of, len(run.classes), d_max, *surface_rule(run))[1]
         y_b0_source = "first dump frame"
     data["bed"] = {"y_b0": y_b0, "y_b0_source": y_b0_source}
 

@@ -1,7 +1,12 @@
-"""Bed surface per frame, by the flow model's own definition (model.md s5): y_top is the
-highest grain centre, the surface grains are those whose centres lie within one largest-class
-diameter below y_top, y_b is their mean centre height and k_s their mean diameter. The surface
-composition (armouring) is the area fraction of each class among the surface grains."""
+"""Bed surface per frame, by the flow model's own definition (model.md s5, fixes/README.md):
+the surface grains are those whose centres lie within one largest-class diameter below y_top
+(and not above it), y_b is their mean centre height and k_s their mean diameter. y_top follows
+the run's `flow.surface` rule: `highest`, the highest grain centre (the paper's rule, and what
+runs made before the rule existed used), or `packed`, the highest centre in the packed bed: the
+solid area fraction is profiled in horizontal strips of height d_max/4 from the box floor, each
+disc spread over its strips with the sphere's cumulative volume (2 + 3u - u^3)/4 exactly as
+fix mbs_flow does, and a grain counts if its centre's strip holds at least `packed_fraction`.
+The surface composition (armouring) is the area fraction of each class among the surface grains."""
 
 from __future__ import annotations
 
@@ -11,11 +16,48 @@ from .base import FrameAnalysis
 from .frame import GrainFrame
 from .runinfo import RunInfo, assign_classes
 
+STRIPS_PER_BAND = 4.0      # as in fix mbs_flow
 
-def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: float):
+
+def surface_rule(run: RunInfo) -> tuple[str, float]:
+    """(rule, packed_fraction) the run's fix used."""
+    flow = (run.raw.get("config") or {}).get("flow", {})
+    return flow.get("surface", "highest"), float(flow.get("packed_fraction", 0.5))
+
+
+def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float | None:
+    """Highest centre in the packed bed (2-D discs), or None if no strip is packed."""
+    lo, h = float(frame.box_lo[1]), band / STRIPS_PER_BAND
+    n = int(np.ceil((frame.box_hi[1] - lo) / h))
+    r, y = 0.5 * frame.diameter, frame.y
+    solid = np.zeros(n)
+    first = np.floor((y - r - lo) / h).astype(int)
+    last = np.floor((y + r - lo) / h).astype(int)
+    below = np.zeros_like(y)
+    for k_offset in range(int((last - first).max()) + 1):
+        k = first + k_offset
+        active = k <= last
+        top = np.minimum(lo + (k + 1) * h, y + r)
+        u = (top - y) / r
+        cumulative = 0.25 * (2.0 + 3.0 * u - u ** 3)
+        share = np.where(active, np.pi * r ** 2 * (cumulative - below), 0.0)
+        inside = active & (k >= 0) & (k < n)
+        np.add.at(solid, k[inside], share[inside])
+        below = np.where(active, cumulative, below)
+    packed = solid >= packed_fraction * h * frame.length
+    strip = np.clip(np.floor((y - lo) / h).astype(int), 0, n - 1)
+    candidates = y[packed[strip]]
+    return float(candidates.max()) if candidates.size else None
+
+
+def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: float,
+                rule: str = "highest", packed_fraction: float = 0.5):
     """(y_top, y_b, k_s, area fraction per class) of one frame."""
     y_top = float(frame.y.max())
-    surface = frame.y >= y_top - d_max
+    if rule == "packed":
+        top = packed_top(frame, d_max, packed_fraction)
+        y_top = y_top if top is None else top
+    surface = (frame.y >= y_top - d_max) & (frame.y <= y_top)
     d = frame.diameter[surface]
     area = np.bincount(class_of[surface], weights=d ** 2, minlength=n_classes)
     return y_top, float(frame.y[surface].mean()), float(d.mean()), area / area.sum()
@@ -38,7 +80,7 @@ class BedSurface(FrameAnalysis):
         if self._class_of is None:
             self._class_of = assign_classes(frame.diameter, self.run.classes)
         y_top, y_b, k_s, comp = bed_surface(frame, self._class_of, len(self.run.classes),
-                                            self._d_max)
+                                            self._d_max, *surface_rule(self.run))
         self._time.append(frame.time)
         self._rows.append(np.concatenate([[y_top, y_b, k_s], comp]))
 

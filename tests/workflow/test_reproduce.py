@@ -1,0 +1,57 @@
+"""`mbs reproduce --quick` end to end on real LAMMPS: the structure and sanity of its outputs
+(not converged physics)."""
+
+import json
+
+import pytest
+
+from mbs_cli import run_mbs
+
+from mbs.workflow.reproduce import QUICK
+
+
+@pytest.mark.slow
+def test_quick_reproduction_writes_every_part_with_a_number_or_a_reason(tmp_path):
+    out = tmp_path / "repro"
+    proc = run_mbs("reproduce", "--quick", "--np", "2", "-o", out, "--publish",
+                   tmp_path / "published", timeout=900)
+    assert "wrote" in proc.stdout and "REPRODUCTION.md" in proc.stdout
+
+    record = json.loads((out / "reproduction.json").read_text())
+    assert record["schedule"] == "quick" and record["converged"] is False
+    assert set(record["sweeps"]) == {p.name for p in QUICK.sweeps}
+    for name, entry in record["sweeps"].items():
+        assert entry["status"] == 0, name
+        assert entry["runs"] and all(r["status"] == "finished" for r in entry["runs"])
+        assert all(r["wall_time"] > 0 and r["steps"] > 0 for r in entry["runs"])
+
+    text = (out / "REPRODUCTION.md").read_text()
+    assert text.startswith("**NOT CONVERGED")
+    for finding in ("follows Egiazaroff", "agree with Ashida", "velocity profiles",
+                    "exchange layer thickens"):
+        line = next(ln for ln in text.splitlines() if finding in ln)
+        assert any(f"**{mark}**" in line for mark in ("agreed", "partly", "not"))
+    # the ordering of the extreme classes is stated, whichever way it came out
+    assert "Ordering" in text
+
+    # every class of the graded bed has a threshold or the reason it has none, by each method
+    thresholds = json.loads((out / "graded" / "report" / "thresholds.json").read_text())
+    for method, result in thresholds["methods"].items():
+        assert len(result["classes"]) == 5
+        for row in result["classes"]:
+            value = row["tau_star_ci"]
+            assert value["value"] is not None or value["reason"], (method, row["class"])
+
+    # the uniform calibration: q* grows with tau* at the two ends of the sweep
+    for alpha in ("1.0", "1.3"):
+        q = []
+        for tau in ("0.0500", "0.8000"):
+            summary = json.loads((out / f"calibration/alpha_{alpha}/tau_{tau}/summary.json").read_text())
+            q.append(summary["classes"][0]["q_star"])
+        assert q[1] > q[0]
+    assert (out / "calibration.png").read_bytes()[:4] == b"\x89PNG"
+
+    published = tmp_path / "published"
+    assert (published / "REPRODUCTION.md").read_text() == text
+    assert (published / "graded" / "report" / "fig4_fractional_transport.png").is_file()
+    assert not list(published.rglob("*.lammpstrj")) and not list(published.rglob("*.restart"))
