@@ -22,7 +22,7 @@ STRIPS_PER_BAND = 4.0      # as in fix mbs_flow
 def surface_rule(run: RunInfo) -> tuple[str, float]:
     """(rule, packed_fraction) the run's fix used."""
     flow = (run.raw.get("config") or {}).get("flow", {})
-    return flow.get("surface", "highest"), float(flow.get("packed_fraction", 0.5))
+    return flow.get("surface", "highest"), float(flow.get("packed_fraction", 0.2))
 
 
 def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float | None:
@@ -51,7 +51,7 @@ def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float 
 
 
 def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: float,
-                rule: str = "highest", packed_fraction: float = 0.5):
+                rule: str = "highest", packed_fraction: float = 0.2):
     """(y_top, y_b, k_s, area fraction per class) of one frame."""
     y_top = float(frame.y.max())
     if rule == "packed":

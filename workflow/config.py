@@ -124,7 +124,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "surface": Key(str, "packed", _one_of(SURFACE_RULES),
                        "y_top of fix mbs_flow: packed (highest centre in the packed bed) or "
                        "highest (the paper's literal rule)"),
-        "packed_fraction": Key(float, 0.5, _open_fraction,
+        "packed_fraction": Key(float, 0.2, _open_fraction,
                                "solid fraction that counts as packed bed (surface = packed)"),
         "seed": Key(int, 1, _positive, "turbulence seed"),
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),

@@ -101,7 +101,7 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), rho(1000.0), s(2.65), cd(0.4),
     cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
     seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED),
-    surface(SURFACE_PACKED), packed_fraction(0.5), vertical(1),
+    surface(SURFACE_PACKED), packed_fraction(0.2), vertical(1),
     bed_level(0.0), roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0),
     flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
 {

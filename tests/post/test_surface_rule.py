@@ -25,7 +25,7 @@ def test_surface_from_the_dump_is_the_fixs(tmp_path, rule):
                     "--set", "run.run_time=0.2", "--set", "run.thermo_time=0.01",
                     "-o", str(out)], check=True, capture_output=True)
     run = load_run_info(out)
-    assert surface_rule(run) == (rule, 0.5)
+    assert surface_rule(run) == (rule, 0.2)
     thermo = read_thermo(out / "log.lammps")
     y_top_log = dict(zip(np.round(thermo["Step"]).astype(int), thermo["y_top"]))
     d_max = max(c.d for c in run.classes)

@@ -2,11 +2,13 @@
 
 import json
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from mbs import engine, physics
+from mbs.post.surface import packed_top
 from mbs.workflow import config, packing, render
 from mbs.workflow.runner import RUN_JSON, prepare_run, read_json
 from mbs.workflow.sweep import execute_runs
@@ -23,6 +25,16 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
     record = json.loads((quick_bed / packing.PACK_JSON).read_text())
     assert record["status"] == "finished"
     assert record["ke_ratio_max"] < record["ke_tolerance"]      # every grain, not the mean
+    # at rest, the fix's packed-bed surface rule finds the paper's y_top (the highest centre)
+    bed = packing.read_data_atoms(quick_bed / render.BED_DATA)
+    mobile = bed[bed["type"] <= len(quick_config["bed"]["classes"])]
+    frame = SimpleNamespace(box_lo=np.zeros(3),
+                            box_hi=np.array([0.0, record["geometry"]["top"], 0.0]),
+                            y=mobile["y"].astype(float),
+                            diameter=mobile["diameter"].astype(float),
+                            length=record["geometry"]["length"])
+    d_max = quick_config["bed"]["classes"][-1]["d"]
+    assert packed_top(frame, d_max, quick_config["flow"]["packed_fraction"]) == frame.y.max()
     assert (quick_bed / packing.BED_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     atoms = packing.read_data_atoms(quick_bed / render.BED_DATA)
     n = len(quick_config["bed"]["classes"])
