@@ -11,6 +11,7 @@ import os
 import sys
 from pathlib import Path
 
+ENGINES = ("lammps", "liggghts")   # --engine: the wheel's LAMMPS, or LIGGGHTS 3.8 (`make liggghts`)
 PLUGIN_NAME = "mbsflowplugin.so"   # ends in plugin.so: LAMMPS auto-loads it from LAMMPS_PLUGIN_PATH
 FIX_STYLE = "mbs_flow"
 
@@ -64,17 +65,31 @@ def lammps_version() -> str:
         lmp.close()
 
 
+def liggghts_record() -> dict:
+    """$MBS_CACHE/liggghts.json as engines/liggghts/build.py wrote it ({} if not built)."""
+    import json
+    cache = Path(os.environ.get("MBS_CACHE") or Path.home() / ".cache" / "mbs").expanduser()
+    try:
+        record = json.loads((cache / "liggghts.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return record if isinstance(record, dict) else {}
+
+
 def liggghts_path() -> Path | None:
     """The LIGGGHTS 3.8 binary with fix mbs_flow compiled in, or None if `make liggghts` has not
     built it. engines/liggghts/build.py records it in $MBS_CACHE/liggghts.json (MBS_CACHE defaults
     to ~/.cache/mbs) with the mpirun to start it by: Debian's Open MPI, not the wheel's MPICH."""
-    import json
-    cache = Path(os.environ.get("MBS_CACHE") or Path.home() / ".cache" / "mbs").expanduser()
     try:
-        path = Path(json.loads((cache / "liggghts.json").read_text())["path"])
-    except (OSError, ValueError, KeyError, TypeError):
+        path = Path(liggghts_record()["path"])
+    except (KeyError, TypeError):
         return None
     return path if path.is_file() and os.access(path, os.X_OK) else None
+
+
+def liggghts_mpirun() -> Path:
+    """The mpirun LIGGGHTS was built against (Debian's Open MPI), never the wheel's MPICH one."""
+    return Path(liggghts_record().get("mpirun") or "/usr/bin/mpirun")
 
 
 def info() -> dict:

@@ -143,3 +143,23 @@ def hooke_history_coefficients(config: dict) -> dict:
     m_ref_eff = reduced_mass(ref.mass, ref.mass)
     return {"k_n": ref.k_n, "k_t": ref.k_s, "gamma_n": ref.eta_n / m_ref_eff,
             "gamma_t": ref.eta_s / m_ref_eff}
+
+
+def type_pair_matrices(config: dict) -> dict[str, list[list[float]]]:
+    """The pair table as LIGGGHTS's peratomtypepair matrices (types 1..n+1, row-major).
+
+    LIGGGHTS `model hooke/stiffness tangential history absolute_damping on` takes the absolute
+    dashpots eta (N s/m) of every type pair, so every mode maps exactly: hooke_history's
+    mass-proportional -m_eff gamma v becomes the pair's own eta = m_eff gamma (pair_table).
+    The frozen-frozen pair never acts (excluded from the neighbour lists); it gets the largest
+    class's bottom values because LIGGGHTS wants a full matrix.
+    """
+    pairs = pair_table(config)
+    n_types = len(config["bed"]["classes"]) + 1
+    by_types = {(p.type_i, p.type_j): p for p in pairs}
+    by_types[(n_types, n_types)] = by_types[(n_types - 1, n_types)]
+    mu = config["material"]["mu"]
+    values = {"kn": lambda p: p.k_n, "kt": lambda p: p.k_s, "gamman_abs": lambda p: p.eta_n,
+              "gammat_abs": lambda p: p.eta_s, "coefficientFriction": lambda p: mu}
+    return {name: [[get(by_types[(min(i, j), max(i, j))]) for j in range(1, n_types + 1)]
+                   for i in range(1, n_types + 1)] for name, get in values.items()}

@@ -1,8 +1,9 @@
-"""Render LAMMPS decks from the Jinja2 templates in inputs/templates/.
+"""Render LAMMPS (or LIGGGHTS) decks from the Jinja2 templates in inputs/templates/.
 
 The renderer turns a validated config into numbers (steps, contact coefficients, limits) and
 hands them to the templates; the templates only format and comment them. A rendered deck is a
-plain LAMMPS input with every number spelled out.
+plain LAMMPS input with every number spelled out. With engine = "liggghts" the same numbers go
+into inputs/templates/liggghts/, a plain LIGGGHTS 3.8 input (docs/liggghts.md).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import mbs
 from mbs import engine, physics
 
 from . import config as cfg
-from .contacts import hooke_history_coefficients, pair_table
+from .contacts import hooke_history_coefficients, pair_table, type_pair_matrices
 from .stability import StabilityReport
 
 INPUTS_DIR = Path(mbs.__file__).parent / "inputs"
@@ -27,6 +28,8 @@ INIT_DATA = "init.data"       # random placement, written by packing.py
 BED_DATA = "bed.data"         # the settled bed
 DUMP_FILE = "dump.lammpstrj"
 LOG_FILE = "log.lammps"
+ENGINES = engine.ENGINES
+LOG_FILES = {"lammps": LOG_FILE, "liggghts": "log.liggghts"}
 RESTART_PATTERN = "run.*.restart"
 
 SETTLE_SPEED_NOTE = "every grain's KE below ke_tolerance x its own W(d) d"
@@ -93,9 +96,17 @@ def settle_criterion(config: dict) -> dict:
             "v_min": (2.0 * tol * g_sub * d_min) ** 0.5, "v_max": (2.0 * tol * g_sub * d_max) ** 0.5}
 
 
+def template_name(engine_name: str, name: str) -> str:
+    """The template of deck `name` (pack.lmp.j2, run.lmp.j2) for an engine."""
+    if engine_name not in ENGINES:
+        raise ValueError(f"unknown engine {engine_name!r} (allowed: {', '.join(ENGINES)})")
+    return name if engine_name == "lammps" else f"{engine_name}/{name}"
+
+
 def _common_context(config: dict, report: StabilityReport, geometry: dict, kind: str,
-                    template: str, deck_name: str, config_file: str) -> dict:
+                    name: str, deck_name: str, config_file: str, engine_name: str) -> dict:
     material, dim = config["material"], config["domain"]["dimension"]
+    template = template_name(engine_name, name)
     classes = cfg.class_table(config)
     for c in classes:
         c["mass"] = physics.inertial_mass(c["d"], s=material["s"], c_m=material["c_m"],
@@ -113,11 +124,16 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         dt_note = f", shortened from {report.dt_requested:.6g} s by dt_policy = shorten"
     return {
         "kind": kind, "template": template, "deck_name": deck_name, "config_file": config_file,
-        "mbs_version": mbs.__version__, "plugin": str(engine.plugin_path()),
+        "mbs_version": mbs.__version__,
+        "plugin": str(engine.plugin_path()) if engine_name == "lammps" else "",
         "bed": config["bed"], "classes": classes, "n_classes": len(classes),
         "bottom_type": cfg.bottom_type(config), "bottom": geometry["bottom"],
         "d_m": cfg.mean_diameter(config), "dimension": dim,
         "boundary": "p f p" if dim == 2 else "p p f", "vertical_axis": "y" if dim == 2 else "z",
+        "boundary_liggghts": "p fm p" if dim == 2 else "p p fm",
+        "bottom_mass": physics.inertial_mass(geometry["bottom"]["d"], s=material["s"],
+                                             c_m=material["c_m"], rho=material["rho"]),
+        "type_pairs": type_pair_matrices(config),
         "top": geometry["top"],
         "skin": d_min, "skin_note": "the smallest diameter (bench/PERFORMANCE.md)",
         "neighbor_style": "multi" if polydisperse else "bin",
@@ -128,16 +144,17 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "density": physics.inertial_density(material["s"], material["c_m"], material["rho"]),
         "band": d_max, "turbulence_interval": turbulence_interval(config),
         "thermo_steps": run_schedule(config)["thermo_steps"], "settle": None,
+        "log_file": LOG_FILES[engine_name],
     }
 
 
 def render_pack(config: dict, report: StabilityReport, geometry: dict,
-                config_file: str = "") -> str:
+                config_file: str = "", engine_name: str = "lammps") -> str:
     """The settling deck: reads init.data, writes bed.data."""
     dt = config["contacts"]["dt"]
     packing = config["packing"]
     context = _common_context(config, report, geometry, "Packing", "pack.lmp.j2", PACK_DECK,
-                              config_file)
+                              config_file, engine_name)
     check_steps = steps(packing["check_time"], dt)
     context.update({
         "data_file": INIT_DATA, "output_file": BED_DATA,
@@ -147,14 +164,14 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
         "max_checks": max(1, int(round(packing["max_time"] / (check_steps * dt)))),
     })
     context["thermo_steps"] = check_steps
-    return _environment().get_template("pack.lmp.j2").render(context)
+    return _environment().get_template(context["template"]).render(context)
 
 
 def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: float,
-               config_file: str = "") -> str:
+               config_file: str = "", engine_name: str = "lammps") -> str:
     """The transport deck at tau* (on d_m): reads bed.data (or a restart file), dumps, restarts."""
     context = _common_context(config, report, geometry, "Transport run", "run.lmp.j2", RUN_DECK,
-                              config_file)
+                              config_file, engine_name)
     context.update(run_schedule(config))
     context.update({
         "data_file": BED_DATA, "dump_file": DUMP_FILE, "restart_pattern": RESTART_PATTERN,
@@ -162,4 +179,4 @@ def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: 
         "ustar": deck_ustar(config, tau_star),
         "turbulence": "yes" if config["flow"]["turbulence"] else "no",
     })
-    return _environment().get_template("run.lmp.j2").render(context)
+    return _environment().get_template(context["template"]).render(context)
