@@ -36,7 +36,15 @@ $(STAMP): $(VENV)/.build-deps $(SOURCES)
 demo: $(STAMP)
 	$(VENV)/bin/mbs demo -o $(DEMO_DIR)
 
+# LIGGGHTS is built first when the machine allows it (apt-get, a compiler, Open MPI; ~4 min the
+# first time, a no-op once cached in $MBS_CACHE); if it cannot be built, tests/liggghts skip
+# with the reason. MBS_NO_LIGGGHTS=1 skips the attempt.
 test: $(STAMP)
+	@if [ -z "$(MBS_NO_LIGGGHTS)" ]; then \
+	  $(PYTHON) engines/liggghts/build.py > $(VENV)/liggghts-build.log 2>&1 \
+	    && echo "LIGGGHTS with fix mbs_flow: $$($(PYTHON) engines/liggghts/build.py --print-path)" \
+	    || echo "LIGGGHTS not built (see $(VENV)/liggghts-build.log): tests/liggghts will skip"; \
+	fi
 	$(VENV)/bin/pytest -ra tests
 
 # LIGGGHTS 3.8.0 with fix mbs_flow compiled in, cached in $MBS_CACHE (default ~/.cache/mbs, outside
