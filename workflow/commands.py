@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from .config import ConfigError
+from mbs.engine import ENGINES
 
 DEFAULT_RUNS_DIR = Path("runs")
 
@@ -21,6 +22,14 @@ def _load(args):
     cfg = config.load(args.config, args.set or ())
     stability.check(cfg, str(args.config))     # refuse an unstable dt before anything runs
     return cfg
+
+
+def _engine(args) -> str:
+    """The --engine of a command; a LIGGGHTS that is not built stops it before any work."""
+    from mbs import engine
+    if args.engine == "liggghts" and engine.liggghts_path() is None:
+        raise FileNotFoundError("--engine liggghts: LIGGGHTS is not built; run `make liggghts`")
+    return args.engine
 
 
 def _errors(func):
@@ -41,7 +50,7 @@ def cmd_pack(args) -> int:
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
     with directory_lock(out):
-        ensure_pack(cfg, out, str(args.config))
+        ensure_pack(cfg, out, str(args.config), engine_name=_engine(args))
     return 0
 
 
@@ -53,7 +62,7 @@ def cmd_run(args) -> int:
         raise ValueError(f"--tau-star must be >= 0, got {args.tau_star}")
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
     code = single_run(cfg, out, args.tau_star, str(args.config), np=args.np,
-                      bed_dir=args.bed, retry_failed=args.retry_failed)
+                      bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
     print(f"[mbs] run directory: {out}")
     return code
 
@@ -68,7 +77,7 @@ def cmd_sweep(args) -> int:
     if args.np % ranks:
         raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {ranks}")
     code = sweep(cfg, out, taus, str(args.config), np=args.np, ranks_per_run=ranks,
-                 retry_failed=args.retry_failed)
+                 retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
     print(f"[mbs] sweep directory: {out}")
     return code
 
@@ -114,6 +123,8 @@ def _config_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", type=Path, help="bed config (TOML), e.g. inputs/quick.toml")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                    help="override a config value (TOML syntax), e.g. --set contacts.mode=paper")
+    p.add_argument("--engine", choices=ENGINES, default="lammps",
+                   help="lammps (default, the wheel) or liggghts (`make liggghts`; docs/liggghts.md)")
 
 
 def register(subparsers) -> None:
@@ -139,6 +150,8 @@ def register(subparsers) -> None:
     p.add_argument("--ranks-per-run", type=int, default=1,
                    help="ranks per LAMMPS instance (1 is best for beds of a few thousand grains)")
     p.add_argument("--retry-failed", action="store_true", help="rerun failed runs")
+    p.add_argument("--bed", type=Path,
+                   help="run from this packed bed directory (holds bed.data) instead of packing")
     p.add_argument("-o", "--output", type=Path, help="sweep directory (default runs/NAME-sweep)")
     p.set_defaults(func=cmd_sweep)
 

@@ -3,6 +3,9 @@
 Debian's Open MPI `mpirun` on PATH cannot start the wheel's MPICH programs, so the mpirun is
 always engine.mpirun_path(). The worker stays in our process group: a Ctrl-C or a kill of the
 group reaches it too, and on our own exit we stop it.
+
+LIGGGHTS runs need no worker: run_pool keeps up to `workers` LIGGGHTS subprocesses going
+(each under Debian's Open MPI mpirun when it has several ranks), one per run directory.
 """
 
 from __future__ import annotations
@@ -68,3 +71,30 @@ def _stop(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         proc.kill()
         proc.wait()
+
+
+def run_pool(run_dirs: list, workers: int, ranks: int = 1, retry_failed: bool = False,
+             poll: Callable[[], None] | None = None, poll_every: float = 1.0) -> None:
+    """Run prepared LIGGGHTS run directories, up to `workers` at a time, `ranks` ranks each,
+    calling poll() every poll_every s. On an interrupt every LIGGGHTS process is stopped (the
+    runs stay resumable) and the interrupt goes on."""
+    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+    from . import liggghts
+    from .runner import execute_run
+
+    liggghts.accept_new()
+    pool = ThreadPoolExecutor(max_workers=max(1, workers))
+    futures = {pool.submit(execute_run, d, None, retry_failed, ranks) for d in run_dirs}
+    try:
+        while futures:
+            done, futures = wait(futures, timeout=poll_every, return_when=FIRST_COMPLETED)
+            for future in done:
+                future.result()         # an unexpected exception stops the pool
+            if poll is not None:
+                poll()
+    except BaseException:
+        liggghts.stop_all()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)

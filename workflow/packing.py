@@ -13,6 +13,7 @@ Geometry (2-D; 3-D adds a periodic spanwise y and uses z as the vertical):
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -220,8 +221,10 @@ PACK_JSON = "pack.json"
 BED_PNG = "bed.png"
 
 
-def prepare_pack(config: dict, pack_dir: Path, config_file: str = "") -> dict:
-    """Place the grains, write init.data, render in.pack and a pack.json (status running).
+def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
+                 engine_name: str = "lammps") -> dict:
+    """Place the grains, write init.data, render in.pack for the engine (lammps or liggghts)
+    and a pack.json (status running).
 
     Pure Python (no LAMMPS): the settling itself is execute_pack, run by a worker.
     """
@@ -234,13 +237,15 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "") -> dict:
     geom = geometry(stable)
     types, positions = random_placement(stable, geom)
     write_data(pack_dir / render.INIT_DATA, stable, geom, types, positions)
-    (pack_dir / render.PACK_DECK).write_text(render.render_pack(stable, report, geom, config_file))
+    (pack_dir / render.PACK_DECK).write_text(render.render_pack(stable, report, geom, config_file,
+                                                                engine_name))
     record = {"status": STATUS_RUNNING, "error": None, "seed": stable["packing"]["seed"],
               "dt": stable["contacts"]["dt"], "stability": report.summary(),
               "ke_tolerance": stable["packing"]["ke_tolerance"],
               "settle": render.settle_criterion(stable), "geometry": geom,
               "data_file": render.BED_DATA, "picture": BED_PNG, "deck": render.PACK_DECK,
-              "log_file": render.LOG_FILE, "config": config, "config_file": config_file}
+              "log_file": render.LOG_FILES[engine_name], "engine": engine_name,
+              "config": config, "config_file": config_file}
     write_json_atomic(pack_dir / PACK_JSON, record)
     return record
 
@@ -262,8 +267,11 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
     rank = comm.Get_rank() if comm is not None else 0
     started = time.time()
     try:
-        result = run_deck(render.PACK_DECK, pack_dir, comm=comm,
-                          extract=("ke_per_grain", "ke_ratio_max", "s:settled"))
+        if record.get("engine", "lammps") == "lammps":
+            result = run_deck(render.PACK_DECK, pack_dir, comm=comm,
+                              extract=("ke_per_grain", "ke_ratio_max", "s:settled"))
+        else:
+            result = _liggghts_pack(pack_dir, record["log_file"])
     except LammpsError as exc:
         record.update(status=STATUS_FAILED, error=str(exc), wall_time=time.time() - started)
         if rank == 0:
@@ -271,8 +279,11 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
         return STATUS_FAILED
     record.update(wall_time=time.time() - started, settle_time=result["time"],
                   settle_steps=result["step"], ke_per_grain=result["ke_per_grain"],
-                  ke_ratio_max=result["ke_ratio_max"],
-                  lammps_version=result["lammps_version"])
+                  ke_ratio_max=result["ke_ratio_max"])
+    if "lammps_version" in result:
+        record["lammps_version"] = result["lammps_version"]
+    else:
+        record["liggghts_version"] = result["engine_version"]
     if rank == 0:
         config = record["config"]
         atoms = read_data_atoms(pack_dir / render.BED_DATA)
@@ -289,3 +300,22 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
                                 "(raise packing.max_time or packing.ke_tolerance)")
         write_json_atomic(pack_dir / PACK_JSON, record)
     return record["status"]
+
+
+# the pack deck's last line: print "mbs: settled ${settled} at t = $(time) s, max KE/(W d) ..."
+SETTLED_MESSAGE = re.compile(r"settled (\w+) at t = (\S+) s, max KE/\(W d\) (\S+) .*"
+                             r"mean KE per grain (\S+) J")
+
+
+def _liggghts_pack(pack_dir: Path, log: str) -> dict:
+    """Settle with LIGGGHTS (a subprocess); the values LAMMPS hands back, read from the deck's
+    closing message."""
+    from . import liggghts, render
+    result = liggghts.run_deck(render.PACK_DECK, pack_dir, log=log)
+    found = [m for text in result["messages"] if (m := SETTLED_MESSAGE.match(text))]
+    if not found:
+        raise liggghts.LiggghtsError(f"the pack deck ended without its 'mbs: settled' line "
+                                     f"(see {pack_dir / log})")
+    settled, t, ratio, ke = found[-1].groups()
+    result.update(settled=settled, time=float(t), ke_ratio_max=float(ratio), ke_per_grain=float(ke))
+    return result

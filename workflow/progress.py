@@ -1,7 +1,7 @@
 """Progress of a set of runs, read from their directories while workers run them.
 
 The worker processes own LAMMPS; the parent only reads: run.json for the status and the last
-thermo row of log.lammps for the step reached. Simulated time is summed over all runs, and the
+thermo row of the log (log.lammps, log.liggghts) for the step reached. Simulated time is summed over all runs, and the
 ETA extrapolates the simulated-time rate of this session.
 """
 
@@ -31,7 +31,8 @@ class RunProgress:
             return status, self.total_steps
         if not record.get("started"):
             return "pending", 0
-        return status, min(self.total_steps, last_thermo_step(self.run_dir / LOG_FILE) or 0)
+        log = self.run_dir / record.get("log_file", LOG_FILE)
+        return status, min(self.total_steps, last_thermo_step(log) or 0)
 
 
 def _clock(seconds: float) -> str:

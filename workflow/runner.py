@@ -240,10 +240,28 @@ def last_thermo_step(log: Path) -> int | None:
 
 # ---------------------------------------------------------------- one transport run
 
-def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
+def run_engine_deck(record: dict, run_dir: Path, comm=None, ranks: int = 1,
+                    variables: dict | None = None, append_log: bool = False) -> dict:
+    """Run a run directory's deck with the engine its run.json names; {"step", ...}.
+
+    LAMMPS runs in this process on `comm`; LIGGGHTS as a subprocess on `ranks` ranks, after
+    which its dump gets the LAMMPS column names (liggghts.rename_dump_columns).
+    """
+    if record.get("engine", "lammps") == "lammps":
+        return run_deck(RUN_DECK, run_dir, comm=comm, variables=variables, append_log=append_log)
+    from . import liggghts
+    try:
+        return liggghts.run_deck(RUN_DECK, run_dir, np=ranks, variables=variables,
+                                 log=record["log_file"], append_log=append_log)
+    finally:
+        liggghts.rename_dump_columns(Path(run_dir) / record["dump_file"])
+
+
+def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int = 1) -> str:
     """Run (or resume, or skip) the transport run prepared in run_dir; return its status.
 
-    Only rank 0 of `comm` writes files; every rank drives LAMMPS.
+    Only rank 0 of `comm` writes files; every rank drives LAMMPS. A LIGGGHTS run (run.json
+    engine) has no communicator: it is one subprocess on `ranks` ranks.
     """
     run_dir = Path(run_dir).resolve()
     rank = comm.Get_rank() if comm is not None else 0
@@ -265,7 +283,7 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
                           resumed_from=restart.name if restart else None)
             if restart is not None:
                 truncate_dump(run_dir / DUMP_FILE, step)
-                truncate_log(run_dir / LOG_FILE, step)
+                truncate_log(run_dir / record.get("log_file", LOG_FILE), step)
             else:
                 for stale in (run_dir / DUMP_FILE,):
                     stale.unlink(missing_ok=True)
@@ -273,10 +291,10 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
         if comm is not None:
             comm.Barrier()
         try:
-            final = run_deck(RUN_DECK, run_dir, comm=comm,
-                             variables={"resume": 1, "restart_file": restart.name} if restart
-                             else {"resume": 0},
-                             append_log=restart is not None)
+            final = run_engine_deck(record, run_dir, comm=comm, ranks=ranks,
+                                    variables={"resume": 1, "restart_file": restart.name}
+                                    if restart else {"resume": 0},
+                                    append_log=restart is not None)
             error = None
             break
         except LammpsError as exc:
@@ -287,7 +305,10 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
 
     record["wall_time"] = previous_wall + (time.time() - started)
     if final is not None:
-        record["lammps_version"] = final["lammps_version"]
+        if "lammps_version" in final:
+            record["lammps_version"] = final["lammps_version"]
+        else:
+            record["liggghts_version"] = final["engine_version"]
     if error is None and final is not None and final["step"] >= total_steps:
         record.update(status=STATUS_FINISHED, error=None, final_step=final["step"])
         # the newest restart file is enough to extend the run later
@@ -308,8 +329,10 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False) -> str:
 # ---------------------------------------------------------------- preparing a run
 
 def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
-                config_file: str = "", retry_failed: bool = False) -> dict:
-    """Render in.run, copy the packed bed and write run.json (status running, not started).
+                config_file: str = "", retry_failed: bool = False,
+                engine_name: str = "lammps") -> dict:
+    """Render in.run for the engine (lammps or liggghts), copy the packed bed and write run.json
+    (status running, not started).
 
     A run that has started (or finished) is left as it is, so a repeated command resumes it
     with the deck it began with.
@@ -326,6 +349,9 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         if existing.get("config") != config or existing.get("tau_star") != tau_star:
             raise ValueError(f"{run_dir} holds a run of another config or tau*; "
                              "choose a fresh output directory")
+        if existing.get("engine", "lammps") != engine_name:
+            raise ValueError(f"{run_dir} holds a run of engine {existing.get('engine', 'lammps')}, "
+                             f"not {engine_name}; choose a fresh output directory")
         if existing.get("started") or existing["status"] == STATUS_FINISHED:
             if not (existing["status"] == STATUS_FAILED and retry_failed):
                 return existing
@@ -333,7 +359,8 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
     stable, report = stability.with_stable_dt(config, config_file or "<config>")
     geom = geometry(stable)
     shutil.copyfile(Path(bed_dir) / render.BED_DATA, run_dir / render.BED_DATA)
-    (run_dir / RUN_DECK).write_text(render.render_run(stable, report, geom, tau_star, config_file))
+    (run_dir / RUN_DECK).write_text(render.render_run(stable, report, geom, tau_star, config_file,
+                                                      engine_name))
     for _, stale in restart_files(run_dir):       # a retried run starts from scratch
         stale.unlink()
     schedule = render.run_schedule(stable)
@@ -355,11 +382,17 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         "material": stable["material"], "contact_mode": stable["contacts"]["mode"],
         "stability": report.summary(),
         "deck": RUN_DECK, "bed_file": render.BED_DATA, "bed_source": str(Path(bed_dir).resolve()),
-        "dump_file": DUMP_FILE, "log_file": LOG_FILE,
+        "dump_file": DUMP_FILE, "log_file": render.LOG_FILES[engine_name],
+        "engine": engine_name,
         "lammps_version": None, "plugin": str(engine.plugin_path()),
         "plugin_version": mbs.__version__,       # the plugin is built and installed with mbs
         "git_revision": git_revision(), "wall_time": 0.0,
         "config": config, "config_file": config_file,
     }
+    if engine_name == "liggghts":               # the fix is compiled into the binary
+        built = engine.liggghts_record()
+        record.update(lammps_version=None, plugin=None, liggghts=str(engine.liggghts_path()),
+                      liggghts_version=None, liggghts_build_key=built.get("key"),
+                      mpirun=str(engine.liggghts_mpirun()))
     write_json_atomic(run_dir / RUN_JSON, record)
     return record

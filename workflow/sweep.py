@@ -18,7 +18,7 @@ import math
 from pathlib import Path
 
 from . import packing, render
-from .launch import run_worker
+from .launch import run_pool, run_worker
 from .progress import ProgressMonitor, RunProgress
 from .runner import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, prepare_run, read_json,
                      write_json_atomic)
@@ -75,18 +75,25 @@ def directory_lock(directory: Path):
         yield
 
 
-def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say) -> dict:
-    """The packed bed in pack_dir, packing it first unless a finished pack of this config is there."""
+def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
+                engine_name: str = "lammps") -> dict:
+    """The packed bed in pack_dir, packing it first (settling with engine_name) unless a
+    finished pack of this config is there (packed by either engine: the same initial bed for
+    both is what a cross-engine comparison wants)."""
     pack_dir = Path(pack_dir)
     record = read_json(pack_dir / packing.PACK_JSON)
     if record is not None and record.get("status") == STATUS_FINISHED:
         if record.get("config") != config:
             raise WorkflowError(f"{pack_dir} holds a bed packed from another config")
-        say(f"[mbs] packed bed reused: {pack_dir}")
+        say(f"[mbs] packed bed reused: {pack_dir} (settled by {record.get('engine', 'lammps')})")
         return record
-    say(f"[mbs] packing {sum(c['n'] for c in config['bed']['classes'])} grains in {pack_dir} ...")
-    packing.prepare_pack(config, pack_dir, config_file)
-    run_worker(["pack", str(pack_dir.resolve())], np=1, log_path=pack_dir / WORKER_LOG)
+    say(f"[mbs] packing {sum(c['n'] for c in config['bed']['classes'])} grains in {pack_dir} "
+        f"with {engine_name} ...")
+    packing.prepare_pack(config, pack_dir, config_file, engine_name)
+    if engine_name == "lammps":
+        run_worker(["pack", str(pack_dir.resolve())], np=1, log_path=pack_dir / WORKER_LOG)
+    else:
+        packing.execute_pack(pack_dir)          # a LIGGGHTS subprocess, no MPI worker
     record = read_json(pack_dir / packing.PACK_JSON) or {}
     if record.get("status") != STATUS_FINISHED:
         raise WorkflowError(f"packing failed in {pack_dir}: {record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
@@ -103,10 +110,22 @@ def execute_runs(run_dirs: list[Path], np: int, ranks_per_run: int, retry_failed
         raise WorkflowError(f"--np {np} must be a multiple of --ranks-per-run {ranks_per_run}")
     pending = [d for d in run_dirs if (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FINISHED
                and (retry_failed or (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FAILED)]
-    runs = [RunProgress(d.name, d, r["total_steps"], r["dt"])
-            for d in run_dirs for r in [read_json(d / RUN_JSON)]]
+    records = [read_json(d / RUN_JSON) for d in run_dirs]
+    runs = [RunProgress(d.name, d, r["total_steps"], r["dt"]) for d, r in zip(run_dirs, records)]
     monitor = ProgressMonitor(runs, label=label)
-    if pending:
+    engines = {r.get("engine", "lammps") for r in records}
+    if len(engines) > 1:
+        raise WorkflowError(f"runs of both engines in one ensemble: {sorted(engines)}")
+    if pending and engines == {"liggghts"}:
+        # one LIGGGHTS process per run, np / ranks_per_run of them at a time
+        monitor.update(force=True)
+
+        def poll_runs():
+            monitor.update()
+            if on_poll:
+                on_poll()
+        run_pool(pending, np // ranks_per_run, ranks_per_run, retry_failed, poll=poll_runs)
+    elif pending:
         np_used = min(np, ranks_per_run * len(pending))   # no idle groups
         args = ["runs", "--ranks-per-run", str(ranks_per_run)]
         if retry_failed:
@@ -130,33 +149,43 @@ def execute_runs(run_dirs: list[Path], np: int, ranks_per_run: int, retry_failed
     return statuses
 
 
-def _sweep_record(config, tau_stars, config_file, statuses) -> dict:
+def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_dir) -> dict:
     return {"config": config, "config_file": config_file, "tau_star": tau_stars,
-            "pack_dir": "pack",
+            "engine": engine_name, "pack_dir": pack_dir,
             "runs": [{"tau_star": t, "dir": run_dir_name(t), "status": statuses.get(t, "pending")}
                      for t in tau_stars]}
 
 
 def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
-          np: int = 1, ranks_per_run: int = 1, retry_failed: bool = False, say=_say) -> int:
-    """Pack (once) and run every tau*; 0 when all runs finished."""
+          np: int = 1, ranks_per_run: int = 1, retry_failed: bool = False, say=_say,
+          engine_name: str = "lammps", bed_dir: Path | None = None) -> int:
+    """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
+    0 when all runs finished."""
     out_dir = Path(out_dir)
     with directory_lock(out_dir):
         sweep_json = out_dir / SWEEP_JSON
         existing = read_json(sweep_json)
         if existing is not None and existing.get("config") != config:
             raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
+        if existing is not None and existing.get("engine", "lammps") != engine_name:
+            raise WorkflowError(f"{out_dir} holds a sweep run with {existing.get('engine', 'lammps')}, "
+                                f"not {engine_name}; use a fresh directory")
+        if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
+            raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+        pack_dir = Path(bed_dir) if bed_dir is not None else out_dir / "pack"
+        pack_name = "pack" if bed_dir is None else str(pack_dir.resolve())
         known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
         all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
-        write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known))
+        write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
+                                                    engine_name, pack_name))
 
-        pack = ensure_pack(config, out_dir / "pack", config_file, say=say)
+        if bed_dir is None:
+            ensure_pack(config, pack_dir, config_file, say=say, engine_name=engine_name)
         run_dirs = []
         for tau in tau_stars:
             run_dir = out_dir / run_dir_name(tau)
-            prepare_run(config, run_dir, tau, out_dir / "pack", config_file, retry_failed)
+            prepare_run(config, run_dir, tau, pack_dir, config_file, retry_failed, engine_name)
             run_dirs.append(run_dir)
-        del pack
 
         def record_statuses():
             current = dict(known)
@@ -164,9 +193,11 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
                 r = read_json(d / RUN_JSON) or {}
                 current[tau] = r.get("status", "pending") if r.get("started") or \
                     r.get("status") != "running" else "pending"
-            write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, current))
+            write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, current,
+                                                        engine_name, pack_name))
 
-        say(f"[mbs] sweep of {len(run_dirs)} runs on {np} rank(s), {ranks_per_run} per run")
+        say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {np} rank(s), "
+            f"{ranks_per_run} per run")
         statuses = execute_runs(run_dirs, np, ranks_per_run, retry_failed, out_dir,
                                 label="sweep", on_poll=record_statuses)
         record_statuses()
@@ -179,16 +210,17 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
 
 def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = "",
                np: int = 1, bed_dir: Path | None = None, retry_failed: bool = False,
-               say=_say) -> int:
+               say=_say, engine_name: str = "lammps") -> int:
     """One transport run in out_dir (domain-decomposed over np ranks); 0 when finished."""
     out_dir = Path(out_dir)
     with directory_lock(out_dir):
         if bed_dir is None:
             bed_dir = out_dir / "pack"
-            ensure_pack(config, bed_dir, config_file, say=say)
+            ensure_pack(config, bed_dir, config_file, say=say, engine_name=engine_name)
         elif not (Path(bed_dir) / render.BED_DATA).is_file():
             raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
-        prepare_run(config, out_dir, tau_star, Path(bed_dir), config_file, retry_failed)
+        prepare_run(config, out_dir, tau_star, Path(bed_dir), config_file, retry_failed,
+                    engine_name)
         statuses = execute_runs([out_dir], np, np, retry_failed, out_dir, label="run")
     status = statuses[out_dir]
     record = read_json(out_dir / RUN_JSON) or {}
