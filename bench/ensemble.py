@@ -1,6 +1,7 @@
 """Ensemble throughput: the same 4-run sweep (`mbs sweep CONFIG --tau-star ...`) on 2 ranks and
-on 1, wall time of the whole command each. The packed bed is cached and copied into both sweep
-folders first, so the figure is the runs' (and the command's own start-up), not the packing.
+on 1, wall time of the whole command each. The bed is packed first by `mbs pack` (the same
+command line, so the same config as the sweep's) and copied into both sweep folders, so the
+figure is the runs' (and the command's own start-up), not the packing.
 
     .venv/bin/python bench/ensemble.py [--set run.run_time=1.0]
 """
@@ -15,11 +16,24 @@ import time
 from pathlib import Path
 
 from mbs import engine
-from mbs.workflow import config as cfg
-
-from bed_cache import cached_pack
 
 TAU_STARS = "0.1,0.2,0.3,0.4"
+
+
+def mbs_command(sub: str, config_path: Path, out: Path, sets: list[str]) -> list[str]:
+    cmd = [str(engine.venv_bin() / "mbs"), sub, str(config_path), "-o", str(out)]
+    for item in sets:
+        cmd += ["--set", item]
+    return cmd
+
+
+def pack(config_path: Path, out: Path, sets: list[str]) -> Path:
+    """`mbs pack` of the config into out (a few seconds for inputs/quick.toml)."""
+    proc = subprocess.run(mbs_command("pack", config_path, out, sets), cwd=out.parent,
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"mbs pack failed in {out}:\n{proc.stdout[-2000:]}{proc.stderr[-2000:]}")
+    return out
 
 
 def sweep_wall_time(config_path: Path, out: Path, np: int, sets: list[str], pack: Path) -> float:
@@ -28,10 +42,7 @@ def sweep_wall_time(config_path: Path, out: Path, np: int, sets: list[str], pack
         shutil.rmtree(out)
     out.mkdir(parents=True)
     shutil.copytree(pack, out / "pack", ignore=shutil.ignore_patterns(".mbs.lock"))
-    cmd = [str(engine.venv_bin() / "mbs"), "sweep", str(config_path), "--tau-star", TAU_STARS,
-           "--np", str(np), "-o", str(out)]
-    for item in sets:
-        cmd += ["--set", item]
+    cmd = mbs_command("sweep", config_path, out, sets) + ["--tau-star", TAU_STARS, "--np", str(np)]
     start = time.perf_counter()
     proc = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
     wall = time.perf_counter() - start
@@ -44,11 +55,12 @@ def compare(config_path: Path, workdir: Path, sets: list[str] = (), repeats: int
     """The sweep on 1 rank and on 2, alternated `repeats` times, the fastest of each kept;
     speed-up = wall(1) / wall(2)."""
     sets = list(sets)
-    pack = cached_pack(cfg.load(config_path, sets), str(config_path), say=lambda text: None)
+    workdir.mkdir(parents=True, exist_ok=True)
+    bed = pack(config_path, workdir / "pack", sets)
     walls = {1: [], 2: []}
     for _ in range(repeats):
         for np in walls:
-            walls[np].append(sweep_wall_time(config_path, workdir / f"np{np}", np, sets, pack))
+            walls[np].append(sweep_wall_time(config_path, workdir / f"np{np}", np, sets, bed))
     wall_1, wall_2 = min(walls[1]), min(walls[2])
     return {"config": str(config_path), "tau_star": TAU_STARS, "set": sets,
             "wall_np1_s": round(wall_1, 2), "wall_np2_s": round(wall_2, 2),

@@ -123,8 +123,8 @@ def scaling(bed, workdir: Path, steps: int, repeats: int, chute_rate: float, lab
         if horizontal:
             runs["2 horiz."].append(large_beds.run_large(bed, workdir / "np2_horizontal", steps, np=2,
                                                          horizontal_split=True))
-        # half the steps: spinning OpenMP threads on a busy machine can be 10-100x slower
-        omp_steps = max(50, steps // 2)
+        # a quarter of the steps: spinning OpenMP threads on a busy machine can be 10-100x slower
+        omp_steps = max(50, steps // 4)
         runs["1x2 omp"].append(large_beds.run_large(bed, workdir / "omp2", omp_steps, omp=True))
         runs["omp pas."].append(large_beds.run_large(bed, workdir / "omp2_passive", omp_steps,
                                                      omp="passive"))
@@ -247,8 +247,13 @@ def main(argv: list[str] | None = None) -> int:
     shares[f"{label_3d}, moving"] = fix_share_modify(serial_3d, gravity_3d)
 
     say("ensemble: 4-run sweeps of inputs/quick.toml on 1 and 2 ranks ...")
-    sweeps = [ensemble.compare(QUICK, workdir / f"sweep{k}", sets, repeats=sizes["sweep_repeats"])
-              for k, sets in enumerate(sizes["sweep_sets"])]
+    sweeps = []
+    for k, sets in enumerate(sizes["sweep_sets"]):
+        try:
+            sweeps.append(ensemble.compare(QUICK, workdir / f"sweep{k}", sets, repeats=sizes["sweep_repeats"]))
+        except RuntimeError as exc:       # a broken sweep must not lose the rest of the table
+            say(f"ensemble sweep failed: {exc}")
+            sweeps.append({"set": sets, "error": str(exc).splitlines()[0]})
 
     say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
     post = post_read.measure(sizes["frames"])
@@ -266,7 +271,10 @@ def main(argv: list[str] | None = None) -> int:
                                    (label_3d, workdir / "large_3d" / "np1", 1),
                                    (label_3d, workdir / "large_3d" / "np2", 2),
                                    (f"{label_3d} side by side", workdir / "large_3d" / "np2_horizontal", 2)):
-            profiles[f"{name}, {np} rank{'s' if np > 1 else ''}"] = perf_profile.profile_deck(deck_dir, np=np)
+            try:
+                profiles[f"{name}, {np} rank{'s' if np > 1 else ''}"] = perf_profile.profile_deck(deck_dir, np=np)
+            except RuntimeError as exc:
+                say(f"perf failed: {exc}")
 
     chute_np2 = row("in.chute", chute2, rate, "2", group="scaling")
     chute_np2["efficiency"] = round(chute2.atom_steps_per_second / (2 * rate), 3)
@@ -320,6 +328,9 @@ def main(argv: list[str] | None = None) -> int:
                          if case in horizontal else "")))
     extra.append(("2-rank MPI efficiency, in.chute (reference, no target)", f"{chute_np2['efficiency']:.2f}"))
     for s in sweeps:
+        if "error" in s:
+            extra.append(("ensemble: 4-run sweep of quick.toml", f"failed: {s['error']}"))
+            continue
         extra.append((f"ensemble: 4-run sweep of quick.toml{' ' + ' '.join(s['set']) if s['set'] else ''}",
                       f"{s['wall_np1_s']:.1f} s on 1 rank, {s['wall_np2_s']:.1f} s on 2: "
                       f"{s['speedup']:.2f}x (target >= {ENSEMBLE_TARGET}x: {verdict(s['speedup'], ENSEMBLE_TARGET)})"))
