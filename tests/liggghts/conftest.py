@@ -62,6 +62,28 @@ def build_status() -> tuple[bool, str]:
     return True, ""
 
 
+@pytest.fixture(scope="session")
+def liggghts_built() -> None:
+    """Skip (with the reason) unless LIGGGHTS is built from the fix sources now in fixes/src."""
+    usable, reason = build_status()
+    if not usable:
+        pytest.skip(reason)
+
+
+# the workflow tests' helpers (the installed mbs command, dump and log readers)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))
+
+
+@pytest.fixture(scope="session")
+def lammps_quick_bed(tmp_path_factory) -> Path:
+    """The quick bed packed once per session with LAMMPS: the initial condition both engines
+    start from."""
+    from mbs_cli import QUICK, run_mbs
+    pack_dir = tmp_path_factory.mktemp("quick_lammps") / "pack"
+    run_mbs("pack", QUICK, "-o", pack_dir)
+    return pack_dir
+
+
 @pytest.fixture
 def liggghts(tmp_path):
     """Call as liggghts(deck, np=1, check=True, name='run') -> CompletedProcess, in a fresh folder."""
