@@ -45,6 +45,11 @@ def profile_deck(deck_dir: Path, np: int = 1, frequency: int = 499, top: int = 1
                             cwd=deck_dir, env=engine.run_env(), capture_output=True, text=True)
     if record.returncode != 0:
         raise RuntimeError(f"perf record failed in {deck_dir}: {record.stderr[-1000:]}")
+    return read_report(data, np, top)
+
+
+def read_report(data: Path, np: int = 1, top: int = 12) -> dict:
+    """The shares of a perf.data file (see profile_deck)."""
     report = subprocess.run(["perf", "report", "-i", str(data), "--no-children", "--stdio",
                              "--sort", "dso,symbol"], capture_output=True, text=True)
     rows = []
@@ -68,7 +73,7 @@ def profile_deck(deck_dir: Path, np: int = 1, frequency: int = 499, top: int = 1
             "by_dso": {k: round(v, 2) for k, v in sorted(by_dso.items(), key=lambda kv: -kv[1])[:8]},
             "fix_mbs_flow": share_of(lambda dso, sym: dso.startswith("mbsflowplugin")),
             "fix_mbs_flow_packed_top": share_of(lambda dso, sym: "packed_top" in sym),
-            "pair": share_of(lambda dso, sym: "Pair" in sym),
+            "pair": share_of(lambda dso, sym: sym.startswith("LAMMPS_NS::Pair")),
             "neighbor": share_of(lambda dso, sym: "NPair" in sym or "NBin" in sym or "Neighbor::" in sym),
             "mpi": share_of(lambda dso, sym: dso.startswith(MPI_DSOS)),
             "kernel": share_of(lambda dso, sym: dso.startswith("[kernel")),
