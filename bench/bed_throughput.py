@@ -1,7 +1,7 @@
 """Throughput of the project's graded bed (Table 1, 870 grains) in transport, with the fluid fix
 and without it, and the fix's own share of the step.
 
-Three measurements, all from the deck `mbs run` renders:
+The measurements, all from the deck `mbs run` renders:
   with fix      the transport run at tau* (after a spin-up that sets the bed moving);
   gravity only  the same deck with fix mbs_flow replaced by fix gravity giving the same submerged
                 weight (same contacts, no flow): the bed rests, so this is the engine's floor;

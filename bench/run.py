@@ -2,15 +2,17 @@
 one table and written as JSON (bench/results/latest.json). Machines are noisy: compare the
 ratios, which are measured in the same run.
 
-    .venv/bin/python bench/run.py [--quick] [--out FILE] [--workdir DIR]
+    .venv/bin/python bench/run.py [--quick] [--out FILE] [--workdir DIR] [--no-profile | --profile]
 
 Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute (chute, the
 870-grain Table-1 bed at tau* = 0.3 with and without fix mbs_flow, a 50 460-grain 2-D bed and a
-32 000-grain 3-D bed under the fix); strong scaling of the large beds on 1 and 2 MPI ranks and
-on 1 rank x 2 OpenMP threads; the fix's share of the step; peak resident memory per grain; a 4-run sweep of inputs/quick.toml
-on 2 ranks against 1; post-processing frames/s. Each target is reported met or missed; a
-full run also profiles the large beds with `perf` (if installed; --no-profile skips it).
---quick runs the same machinery at tiny sizes (well under a minute once the beds are cached).
+32 000-grain 3-D bed with and without the fix; LIGGGHTS rows when `make liggghts` built it);
+strong scaling of the large beds on 1 and 2 MPI ranks and on 1 rank x 2 OpenMP threads; the
+fix's share of the step; peak resident memory per grain; a 4-run sweep of inputs/quick.toml on
+2 ranks against 1; post-processing frames/s. Each target is reported met or missed; a full run
+also profiles the beds with `perf` (if installed; --no-profile skips it, --profile adds it to
+--quick). --quick runs the same machinery at tiny sizes (under a minute once the beds are
+cached). Figures and method: bench/PERFORMANCE.md.
 """
 
 from __future__ import annotations
