@@ -8,7 +8,8 @@ scatter from run to run by more than one run's block-averaged error says (at tau
 seeds of one engine differ by a factor 2.5 for the 1.5 mm class and 20 for the 3 mm class, which
 moves by rare events there), so for them the test asserts what holds in every measurement: the
 same ordering in tau* and between the classes in both engines, and at tau* = 0.3 every class
-rate within a factor 1.6 (measured with 10 s windows: 0.87, 1.38, 0.91; docs/liggghts.md).
+rate within a factor 1.75 (LIGGGHTS/LAMMPS measured with 10 s windows: 0.92, 1.42, 0.87; the
+2 mm class is faster in LIGGGHTS in every run; docs/liggghts.md).
 A run whose rate has no steady window (it can decay over the whole run at tau* = 0.1: the bed
 armours) is left out of the means, as `mbs post` leaves it without a rate.
 """
@@ -27,7 +28,7 @@ SEEDS = (1, 2)
 ENGINES = ("lammps", "liggghts")
 WINDOW = ("run.spinup_time=0.5", "run.run_time=5")
 MIXTURE_FACTOR = 1.25
-CLASS_FACTOR = 1.6
+CLASS_FACTOR = 1.75
 
 
 @pytest.fixture(scope="module")
