@@ -1,24 +1,27 @@
 """Every shipped config, in every contact mode, renders a LIGGGHTS deck with the LAMMPS deck's
-contact law pair by pair and the model's inertial masses, which LIGGGHTS runs by hand. The
-rendering checks need no LIGGGHTS; the run is skipped (with the reason) when it is not built."""
+contact law pair by pair and the model's inertial masses, which LIGGGHTS runs by hand to the
+LAMMPS deck's numbers. The rendering checks need no LIGGGHTS; the run is skipped (with the
+reason) when it is not built."""
 
 import re
+import shutil
 import subprocess
 
 import numpy as np
 import pytest
 
-from mbs import engine, physics
+from mbs import physics
 from mbs.workflow import config, contacts, packing, render, stability
 
 from mbs_cli import SHIPPED, read_dump, read_thermo
-from test_deck_rendering import MODES, _short
+from test_deck_rendering import MODES, _lmp, _short
 
 LAMMPS_ONLY = ("plugin ", "colname", "ternary(", "wall/reflect", "atom_style      sphere",
                "comm_modify")
 
 
 def _render(tmp_path, path, mode) -> tuple[dict, str]:
+    tmp_path.mkdir(parents=True, exist_ok=True)
     cfg = _short(path, mode)
     stable, report = stability.with_stable_dt(cfg)
     geom = packing.geometry(stable)
@@ -73,21 +76,31 @@ def test_liggghts_deck_has_the_lammps_contact_law_and_masses(tmp_path, path, mod
 @pytest.mark.usefixtures("liggghts_built")
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
-def test_liggghts_runs_the_rendered_deck_by_hand(tmp_path, path, mode):
+def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, mode):
+    """10 steps from the random placement (no contact yet): the same forcing on the same masses,
+    so both engines give the same bed level and the same grain positions, to rounding."""
     from mbs.workflow import liggghts
-    cfg, _ = _render(tmp_path, path, mode)
+    cfg, _ = _render(tmp_path / "lig", path, mode)
+    stable, report = stability.with_stable_dt(cfg)
+    (tmp_path / "lmp").mkdir()
+    shutil.copy(tmp_path / "lig" / render.BED_DATA, tmp_path / "lmp" / render.BED_DATA)
+    (tmp_path / "lmp" / render.RUN_DECK).write_text(
+        render.render_run(stable, report, packing.geometry(stable), 0.1, str(path)))
     proc = subprocess.run(liggghts.command(render.RUN_DECK, 1, None, "log.liggghts"),
-                          cwd=tmp_path, env=liggghts.environment(), capture_output=True,
+                          cwd=tmp_path / "lig", env=liggghts.environment(), capture_output=True,
                           text=True, timeout=300)
-    log = (tmp_path / "log.liggghts").read_text()
+    log = (tmp_path / "lig" / "log.liggghts").read_text()
     assert proc.returncode == 0 and "ERROR" not in log, log[-2000:]
     assert "WARNING: fix mbs_flow" not in log           # rmass = rho (s + C_M) V holds
-    rows = read_thermo(tmp_path / "log.liggghts")
-    assert rows[-1]["Step"] == 10
-    assert rows[-1]["ustar"] == pytest.approx(
-        physics.shear_velocity(0.1, config.mean_diameter(cfg)), rel=1e-5)
-    frames = read_dump(tmp_path / render.DUMP_FILE)
-    assert sorted(frames) == [0, 5, 10]
-    assert frames[10]["columns"][-4:] == ["f_flow[1]", "f_flow[2]", "f_flow[3]", "f_flow[4]"]
-    assert len(frames[10]["data"]) == sum(c["n"] for c in cfg["bed"]["classes"])
-    assert sorted(p.name for p in tmp_path.glob(render.RESTART_PATTERN)) == ["run.10.restart"]
+    assert _lmp(render.RUN_DECK, tmp_path / "lmp").returncode == 0
+    lig, lmp = (read_thermo(tmp_path / name) for name in ("lig/log.liggghts", "lmp/log.lammps"))
+    assert [r["Step"] for r in lig] == [r["Step"] for r in lmp] and lig[-1]["Step"] == 10
+    for a, b in zip(lig, lmp):
+        for column in ("y_b", "k_s", "y_top", "ustar", "n_surf", "KinEng"):
+            assert a[column] == pytest.approx(b[column], rel=1e-7, abs=1e-300), column   # printed digits
+    frames = {name: read_dump(tmp_path / name / render.DUMP_FILE) for name in ("lig", "lmp")}
+    assert sorted(frames["lig"]) == sorted(frames["lmp"]) == [0, 5, 10]
+    assert frames["lig"][10]["columns"][-4:] == ["f_flow[1]", "f_flow[2]", "f_flow[3]", "f_flow[4]"]
+    # every column, the fix's fluid velocities and drag included, to the dump's 6 digits
+    assert np.allclose(frames["lig"][10]["data"], frames["lmp"][10]["data"], rtol=2e-6, atol=1e-300)
+    assert sorted(p.name for p in (tmp_path / "lig").glob(render.RESTART_PATTERN)) == ["run.10.restart"]
