@@ -148,6 +148,65 @@ def _calibration_figure(out_dir: Path, curves: dict) -> Path:
 
 # ----------------------------------------------------------------------------- thresholds
 
+MOTION_SIGMAS = 2.0             # a class moves at a run if q* > this many standard errors
+
+
+def motion_onset(points: list[tuple[float, float | None, float | None]]) -> tuple:
+    """(lower, upper) bracket of the shear where transport starts, from (tau*, q*, s.e.)
+    points: upper = the smallest tau* with q* > MOTION_SIGMAS s.e., lower = the largest tau*
+    below it without. None where the sweep does not reach (no run without motion below, or no
+    run with motion at all)."""
+    moving = [t for t, q, e in points if q is not None and e is not None and q > MOTION_SIGMAS * e]
+    if not moving:
+        still = [t for t, q, e in points if q is not None]
+        return (max(still) if still else None), None
+    upper = min(moving)
+    below = [t for t, q, e in points if t < upper and q is not None]
+    return (max(below) if below else None), upper
+
+
+def _bracket_text(lo, hi) -> str:
+    if lo is None and hi is None:
+        return "—"
+    if lo is None:
+        return f"< {hi:.3g}"
+    if hi is None:
+        return f"> {lo:.3g}"
+    return f"{lo:.3g}–{hi:.3g}"
+
+
+def onset_table(out_dir: Path) -> tuple[list[str], list[dict]]:
+    """Motion-onset brackets per class (in tau*_i) and of the mixture (in tau*_m), and the
+    bracket of tau*_ci/tau*_cm they imply, against Ashida-Michiue."""
+    runs = [r for r in load_runs(out_dir / "graded") if r.ok]
+    if not runs:
+        return [], []
+    mix = motion_onset([(r.tau_star, (r.summary.get("total") or {}).get("q_star"),
+                         (r.summary.get("total") or {}).get("q_star_se")) for r in runs])
+    rows, out = [], []
+    lines = ["Onset of motion (a model-free bracket: the class moves at a run if q*_Bi exceeds "
+             f"{MOTION_SIGMAS:g} standard errors), mixture onset in tau*_m: "
+             f"**{_bracket_text(*mix)}**.", "",
+             "| class | d_i/d_m | onset in tau*_i | tau*_ci/tau*_cm bracket | Ashida–Michiue | "
+             "A–M inside? |", "|---|---|---|---|---|---|"]
+    for i, c in enumerate(runs[0].summary["classes"]):
+        pts = [(r.summary["classes"][i]["tau_star_i"], r.summary["classes"][i].get("q_star"),
+                r.summary["classes"][i].get("q_star_se")) for r in runs]
+        lo, hi = motion_onset(pts)
+        r_lo = lo / mix[1] if (lo is not None and mix[1]) else None
+        r_hi = hi / mix[0] if (hi is not None and mix[0]) else None
+        am = float(formulas.ashida_michiue_ratio(c["d_over_dm"]))
+        inside = (r_lo is None or am >= r_lo) and (r_hi is None or am <= r_hi)
+        verdict = ("yes" if inside else ("no: simulated below" if r_hi is not None and am > r_hi
+                                         else "no: simulated above"))
+        if r_lo is None and r_hi is None:
+            verdict = "no bracket"
+        lines.append(f"| {i + 1} | {c['d_over_dm']:.3f} | {_bracket_text(lo, hi)} | "
+                     f"{_bracket_text(r_lo, r_hi)} | {am:.3g} | {verdict} |")
+        out.append({"class": i + 1, "d_over_dm": c["d_over_dm"], "onset": (lo, hi),
+                    "ratio": (r_lo, r_hi), "ashida_michiue": am, "verdict": verdict})
+    return lines, out
+
 def thresholds(out_dir: Path) -> tuple[list[str], str, str]:
     data = _read(out_dir / "graded" / "report" / "thresholds.json")
     if not data.get("methods"):
@@ -182,6 +241,8 @@ def thresholds(out_dir: Path) -> tuple[list[str], str, str]:
                                           for m, v in cm.items())]
     lines += ["", ordering_statement(data)]
     decreasing = len(ratios) >= 2 and all(b[1] < a[1] for a, b in zip(ratios, ratios[1:]))
+    onset_lines, onsets = onset_table(out_dir)
+    lines += [""] + onset_lines
     if verdicts and all(verdicts):
         mark = "agreed"
     elif decreasing:
@@ -191,6 +252,15 @@ def thresholds(out_dir: Path) -> tuple[list[str], str, str]:
     why = (f"{sum(verdicts)} of {len(verdicts)} classes within {THRESHOLD_TOLERANCE:.0%} (or 2 s.e.) "
            f"of Ashida–Michiue; ratio {'decreases' if decreasing else 'does not decrease'} "
            f"monotonically with d_i/d_m over the {len(ratios)} classes with a number")
+    if onsets:
+        inside = [o for o in onsets if o["verdict"] == "yes"]
+        why += (f"; onset brackets hold Ashida–Michiue's ratio for {len(inside)} of "
+                f"{len(onsets)} classes (" + ", ".join(f"class {o['class']}: {o['verdict']}"
+                                                       for o in onsets) + ")")
+        if not verdicts and inside and len(inside) < len(onsets):
+            mark = "partly"
+        elif not verdicts and len(inside) == len(onsets):
+            mark = "agreed"
     return lines, mark, why
 
 
@@ -341,7 +411,7 @@ def open_choices(out_dir: Path, record: dict) -> list[str]:
             if not r.ok:
                 lines.append(f"| {name.split('/')[-1]} | {r.tau_star:g} | not analysed | | | |")
                 continue
-            tv, tb = r.summary["total"], (b.summary["total"] if b else {})
+            tv, tb = r.summary.get("total") or {}, ((b.summary.get("total") or {}) if b else {})
             q, qb = tv.get("q_star"), tb.get("q_star")
             ratio, err = None, None
             if q and qb:
@@ -370,9 +440,9 @@ def cost(out_dir: Path, record: dict) -> list[str]:
     lines += ["", f"Total wall time: **{total / 60:.1f} min** on {record.get('np', 1)} MPI rank(s) "
               "(sum over the sweeps, including their reports)."]
     graded = [r for r in load_runs(out_dir / "graded") if r.ok]
-    rel = [r.summary["total"]["q_star_se"] / r.summary["total"]["q_star"] for r in graded
-           if r.summary["total"].get("q_star") and r.summary["total"].get("q_star_se") is not None
-           and r.tau_star >= 0.1]
+    totals = [(r, r.summary.get("total") or {}) for r in graded]
+    rel = [t["q_star_se"] / t["q_star"] for r, t in totals
+           if t.get("q_star") and t.get("q_star_se") is not None and r.tau_star >= 0.1]
     if rel:
         lines.append(f"Relative standard error of the mixture rate q*_m at tau* >= 0.1: median "
                      f"{np.median(rel):.1%}, largest {max(rel):.1%} (block averaging over the "

@@ -126,6 +126,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                        "highest (the paper's literal rule)"),
         "packed_fraction": Key(float, 0.2, _open_fraction,
                                "solid fraction that counts as packed bed (surface = packed)"),
+        "surface_every": Key(int, 10, _positive, "steps between packed-bed profiles"),
         "seed": Key(int, 1, _positive, "turbulence seed"),
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
         "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),

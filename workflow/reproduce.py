@@ -1,9 +1,9 @@
 """`mbs reproduce`: the paper's study in one command (issue: reproduce the paper).
 
   (a) calibration: the uniform 5-mm bed swept over tau* for each alpha_cn of the schedule;
-  (b) the graded Table-1 bed swept from below the coarsest class's threshold to tau* = 0.6,
-      dense near the thresholds (all five fall near tau*_m 0.04-0.08 if the mixture follows
-      Egiazaroff: equal mobility);
+  (b) the graded Table-1 bed swept from tau* = 0.005 to 0.6, dense near the thresholds (all
+      five fall near tau*_m 0.04-0.08 if the mixture follows Egiazaroff: equal mobility; the
+      low end is for the fines, which move far earlier in the simulation);
   (c) the open choices: the contact-constant mode and the sheltering rule, each varied alone
       at two shear stresses of the graded bed;
   then `mbs report` on every sweep and REPRODUCTION.md, the point-by-point comparison
@@ -66,7 +66,8 @@ FULL = Schedule("full", True, (
               (0.05, 0.07, 0.1, 0.15, 0.25, 0.4, 0.6, 1.0),
               ("material.alpha_cn=1.3", *_UNIFORM_RUN), "alpha_cn calibration on uniform 5 mm"),
     SweepPlan("graded", GRADED_CONFIG,
-              (0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6),
+              (0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3, 0.45,
+               0.6),
               _GRADED_RUN, "graded Table-1 sweep"),
     SweepPlan("choices/shelter_none", GRADED_CONFIG, (0.06, 0.3),
               ("flow.shelter=none", *_CHOICE_RUN), "sheltering rule: none (vs exposed)"),

@@ -54,9 +54,17 @@ constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass che
 
 const char *const KEYWORDS =
     "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter, surface, "
-    "packed_fraction";
+    "packed_fraction, surface_every";
 constexpr double STRIPS_PER_BAND = 4.0;      // strip height of the solid-fraction profile = band / 4
 constexpr double MAX_STRIPS = 1.0e6;         // a profile larger than this is refused
+
+// index of the strip holding height t (in strip heights above the box floor), floor(t)
+// without the libm call; exact for |t| < 2^31
+inline int strip_of(double t)
+{
+  const int k = static_cast<int>(t);
+  return (t < k) ? k - 1 : k;
+}
 
 /* Counter-based random numbers: a draw is a pure function of (seed, atom ID,
    draw number), so the forcing is the same on any number of ranks, needs no
@@ -101,7 +109,8 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), rho(1000.0), s(2.65), cd(0.4),
     cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
     seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED),
-    surface(SURFACE_PACKED), packed_fraction(0.2), vertical(1),
+    surface(SURFACE_PACKED), packed_fraction(0.2), surface_every(10), packed_level(0.0),
+    packed_valid(0), vertical(1),
     bed_level(0.0), roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0),
     flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
 {
@@ -174,6 +183,10 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       else if (strcmp(value, "packed") == 0) surface = SURFACE_PACKED;
       else
         fail(std::string("fix mbs_flow surface must be 'highest' or 'packed', got '") + value + "'");
+    } else if (strcmp(key, "surface_every") == 0) {
+      surface_every = parse_int(key, value);
+      if (surface_every < 1)
+        fail("fix mbs_flow surface_every must be >= 1 step, got " + std::to_string(surface_every));
     } else if (strcmp(key, "packed_fraction") == 0) {
       packed_fraction = parse_number(key, value);
       if (!(packed_fraction > 0.0 && packed_fraction < 1.0))
@@ -307,6 +320,7 @@ void FixMbsFlow::check_added_mass()
 
 void FixMbsFlow::setup(int vflag)
 {
+  packed_valid = 0;    // a run (or a resumed run) profiles the bed at its first step
   post_force(vflag);
 }
 
@@ -345,8 +359,12 @@ void FixMbsFlow::detect_bed()
   }
   MPI_Allreduce(&top_local, &top_level, 1, MPI_DOUBLE, MPI_MAX, world);
   if (surface == SURFACE_PACKED) {
-    const double packed = packed_top();
-    if (packed > -1.0e300) top_level = packed;    // no packed strip at all: the highest centre
+    // the packed bed's top moves slowly: profiled every surface_every steps and at each setup
+    if (!packed_valid || update->ntimestep % surface_every == 0) {
+      packed_level = packed_top();
+      packed_valid = 1;
+    }
+    if (packed_level > -1.0e300) top_level = packed_level;    // none packed: the highest centre
   }
 
   const double floor_level = top_level - band;
@@ -390,6 +408,7 @@ double FixMbsFlow::packed_top()
 
   const double lo = domain->boxlo[vert];
   const double h = band / STRIPS_PER_BAND;
+  const double inv_h = 1.0 / h;
   const double n_strips_real = ceil(domain->prd[vert] / h);
   if (n_strips_real > MAX_STRIPS)
     fail("fix mbs_flow surface packed: the box is " + num(n_strips_real) +
@@ -406,12 +425,14 @@ double FixMbsFlow::packed_top()
     const double r = radius[i];
     const double y = x[i][vert];
     const double solid = three_d ? 4.0 / 3.0 * PI * r * r * r : PI * r * r;
-    int k = static_cast<int>(floor((y - r - lo) / h));
-    const int k_last = static_cast<int>(floor((y + r - lo) / h));
+    const double inv_r = 1.0 / r;
+    int k = strip_of((y - r - lo) * inv_h);
+    const int k_last = strip_of((y + r - lo) * inv_h);
     double below = 0.0;    // cumulative fraction of the grain below the current strip's top
     for (; k <= k_last; k++) {
-      const double top = fmin(lo + (k + 1) * h, y + r);
-      const double u = (top - y) / r;
+      const double strip_top = lo + (k + 1) * h;
+      const double top = (strip_top < y + r) ? strip_top : y + r;
+      const double u = (top - y) * inv_r;
       const double cumulative = 0.25 * (2.0 + 3.0 * u - u * u * u);
       if (k >= 0 && k < n_strips) strip_local[k] += solid * (cumulative - below);
       below = cumulative;
@@ -423,7 +444,7 @@ double FixMbsFlow::packed_top()
   double top_local = -1.0e300;
   for (int i = 0; i < nlocal; i++) {
     const double y = x[i][vert];
-    int k = static_cast<int>(floor((y - lo) / h));
+    int k = strip_of((y - lo) * inv_h);
     k = (k < 0) ? 0 : ((k >= n_strips) ? n_strips - 1 : k);
     const double candidate = ((mask[i] & bit) && strip_solid[k] >= packed_solid) ? y : -1.0e300;
     top_local = (candidate > top_local) ? candidate : top_local;

@@ -67,6 +67,9 @@ class FixMbsFlow : public Fix {
   int shelter;
   int surface;              // what y_top is: the highest centre, or that of the packed bed
   double packed_fraction;   // solid fraction that counts as packed bed (surface packed)
+  int surface_every;        // steps between profiles of the packed bed
+  double packed_level;      // y_top of the packed bed at the last profile
+  int packed_valid;
   std::vector<double> strip_local, strip_solid;    // solid per horizontal strip
 
   int vertical;             // index of the vertical axis: 1 in 2-D, 2 in 3-D

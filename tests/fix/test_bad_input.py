@@ -39,6 +39,8 @@ CASES = [
      "surface must be 'highest' or 'packed', got 'top'"),
     ("packed fraction above one", "fix flow all mbs_flow ustar 0.05 packed_fraction 1.2",
      "packed_fraction must be between 0 and 1, got 1.2"),
+    ("surface_every zero", "fix flow all mbs_flow ustar 0.05 surface_every 0",
+     "surface_every must be >= 1 step, got 0"),
     ("missing variable", "fix flow all mbs_flow ustar v_nothere",
      "ustar: variable 'nothere' does not exist"),
 ]
