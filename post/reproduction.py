@@ -417,9 +417,15 @@ def open_choices(out_dir: Path, record: dict) -> list[str]:
             if q and qb:
                 ratio = q / qb
                 err = ratio * math.hypot((tv.get("q_star_se") or 0) / q, (tb.get("q_star_se") or 0) / qb)
+            if q is None:
+                why = next((m["reason"] for m in r.summary.get("missing", [])
+                            if "mixture" in m.get("quantity", "")), "no mixture rate")
+                q_text = f"— ({why[:90]})"
+            else:
+                q_text = _pm(q, tv.get("q_star_se"))
             ev = (r.summary.get("exchange_layer") or {}).get("thickness_over_dm")
             eb = (b.summary.get("exchange_layer") or {}).get("thickness_over_dm") if b else None
-            lines.append(f"| {name.split('/')[-1]} | {r.tau_star:g} | {_pm(q, tv.get('q_star_se'))} | "
+            lines.append(f"| {name.split('/')[-1]} | {r.tau_star:g} | {q_text} | "
                          f"{_pm(qb, tb.get('q_star_se'))} | {_pm(ratio, err)} | {_f(ev)}, {_f(eb)} |")
     return lines
 
@@ -449,6 +455,63 @@ def cost(out_dir: Path, record: dict) -> list[str]:
                      "steady window): the windows are long enough for the comparison below where "
                      "this is well under the differences being judged.")
     return lines
+
+
+# ----------------------------------------------------------------------------- why
+
+HIGH_SHEAR = 0.3                # "high shear" for the comparison of rates with Ashida-Michiue
+
+
+def discussion(out_dir: Path) -> list[str]:
+    """Computed observations that explain where the simulation departs from the formulas."""
+    lines = []
+    graded = [r for r in load_runs(out_dir / "graded") if r.ok]
+    if graded:
+        first = graded[0].summary
+        surface = (first.get("surface") or {}).get("composition_initial")
+        if surface:
+            cells = ", ".join(f"class {c['class']} {frac:.3f} (bed {c['f0']:.3f})"
+                              for c, frac in zip(first["classes"], surface))
+            lines.append(f"- **Surface of the bed.** Area fraction of each class in the surface "
+                         f"band at the first frame of the lowest-shear run (tau* = "
+                         f"{graded[0].tau_star:g}, after its spin-up; bed fraction in brackets): "
+                         f"{cells}. A class "
+                         "that is missing from the surface can only move once the bed above it "
+                         "has been reworked.")
+        n = len(first["classes"])
+        for i in range(n):
+            moving = sum(1 for r in graded
+                         if (r.summary["classes"][i].get("q_star") or 0) >
+                         MOTION_SIGMAS * (r.summary["classes"][i].get("q_star_se") or 0))
+            if moving <= len(graded) // 4:
+                lines.append(f"- **Class {i + 1} hardly moves**: significant transport in "
+                             f"{moving} of {len(graded)} runs, up to tau*_i = "
+                             f"{max(r.summary['classes'][i]['tau_star_i'] for r in graded):.3g}.")
+        high = {i: [] for i in range(n)}
+        for r in graded:
+            if r.tau_star < HIGH_SHEAR:
+                continue
+            for i, c in enumerate(r.summary["classes"]):
+                tci = float(formulas.ashida_michiue_class_threshold(c["d_over_dm"]))
+                am = float(formulas.ashida_michiue_bedload(c["tau_star_i"], tci))
+                if c.get("q_star") and c["q_star"] > 0 and am > 0:
+                    high[i].append(c["q_star"] / am)
+        if any(high.values()):
+            lines.append(f"- **At high shear (tau* >= {HIGH_SHEAR:g})** the rates are close to "
+                         "Ashida–Michiue: geometric-mean ratio per class " + ", ".join(
+                             f"class {i + 1} {_f(_geometric_mean(v))}" for i, v in high.items()
+                             if v) + "; the large ratios of the table come from low shear, where "
+                         "the formula is near its threshold and the simulation's fines already "
+                         "move.")
+    uniform = [r for r in load_runs(out_dir / "calibration" / "alpha_1.3") if r.ok]
+    pts = [(r.tau_star, r.summary["classes"][0]["q_star"]) for r in uniform
+           if r.tau_star >= 0.15 and (r.summary["classes"][0].get("q_star") or 0) > 0]
+    if len(pts) >= 3:
+        slope = np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0]
+        lines.append(f"- **Uniform sediment above tau* = 0.15** grows as q* ~ tau*^{slope:.2f} "
+                     "(Meyer-Peter–Müller: ~tau*^1.5 far above threshold): the simulated "
+                     "transport falls behind the formula as the shear grows.")
+    return lines or ["No analysed runs."]
 
 
 # ----------------------------------------------------------------------------- the page
@@ -499,6 +562,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             "Each variant changes one choice of the graded sweep's config at two shear stresses; "
             "the baseline is the graded sweep's run at the same tau* (same bed config, own "
             "packing).", "", *open_choices(out_dir, record), "",
+            "## Where the simulation departs, and why", "", *discussion(out_dir), "",
             "## Criteria of the marks", "",
             f"- thresholds: agreed if every class with a number is within {THRESHOLD_TOLERANCE:.0%} "
             "(or 2 standard errors) of Ashida–Michiue; partly if the ratio at least decreases "

@@ -8,6 +8,7 @@ into inputs/templates/liggghts/, a plain LIGGGHTS 3.8 input (docs/liggghts.md).
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import jinja2
@@ -50,7 +51,10 @@ def deck_ustar(config: dict, tau_star: float) -> float:
     return float(_num(physics.shear_velocity(tau_star, d_m, s=config["material"]["s"])))
 
 
+@functools.lru_cache(maxsize=None)
 def _environment() -> jinja2.Environment:
+    """One environment per process: its compiled templates are reused by every deck of a sweep
+    (compiling them for each deck was 0.3 s of a sweep's start-up)."""
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES_DIR)),
                              undefined=jinja2.StrictUndefined, trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True)

@@ -156,11 +156,14 @@ def reproduce(out_dir: Path, schedule: Schedule, np: int = 1, only: tuple[str, .
     return 1 if failures else 0
 
 
-# what `--publish` copies: everything but dumps, restart files, decks' data and logs
-PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "calibration.pdf",
-             "*/report/*", "*/*/report/*", "*/tau_*/run.json", "*/*/tau_*/run.json",
-             "*/tau_*/summary.json", "*/*/tau_*/summary.json", "*/tau_*/*.csv", "*/*/tau_*/*.csv",
-             "*/pack/bed.png", "*/*/pack/bed.png", "*/sweep.json", "*/*/sweep.json")
+# what `--publish` copies: the records, summaries and PNG figures (no dumps, restart files,
+# logs, PDFs or time series): a few MB that can live in the repository
+PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png",
+             "*/report/*.png", "*/*/report/*.png", "*/report/*.md", "*/*/report/*.md",
+             "*/report/*.json", "*/*/report/*.json",
+             "*/tau_*/run.json", "*/*/tau_*/run.json", "*/tau_*/summary.json",
+             "*/*/tau_*/summary.json", "*/tau_*/classes.csv", "*/*/tau_*/classes.csv",
+             "graded/pack/bed.png", "*/sweep.json", "*/*/sweep.json")
 
 
 def publish(out_dir: Path, dest: Path) -> int:
