@@ -430,6 +430,32 @@ def open_choices(out_dir: Path, record: dict) -> list[str]:
     return lines
 
 
+def contact_modes(out_dir: Path, record: dict) -> list[str]:
+    """The contact modes side by side on one bed, each against hooke_history."""
+    names = sorted(n for n in record.get("sweeps", {}) if n.startswith("contact_modes/"))
+    if not names:
+        return ["No contact-mode sweeps in this output."]
+    runs = {n.split("/")[-1]: {round(r.tau_star, 6): r for r in load_runs(out_dir / n) if r.ok}
+            for n in names}
+    base = runs.get("hooke_history", {})
+    lines = ["| mode | dt [s] | tau* | q*_m | / hooke_history | per class q*_Bi |",
+             "|---|---|---|---|---|---|"]
+    for mode, by_tau in runs.items():
+        for tau, r in sorted(by_tau.items()):
+            t = r.summary.get("total") or {}
+            q, e = t.get("q_star"), t.get("q_star_se")
+            b = (base.get(tau).summary.get("total") or {}) if base.get(tau) else {}
+            ratio = err = None
+            if q and b.get("q_star"):
+                ratio = q / b["q_star"]
+                err = ratio * math.hypot((e or 0) / q, (b.get("q_star_se") or 0) / b["q_star"])
+            classes = ", ".join(_pm(c.get("q_star"), c.get("q_star_se"))
+                                for c in r.summary["classes"])
+            lines.append(f"| {mode} | {r.record.get('dt', 0):.2g} | {tau:g} | {_pm(q, e)} | "
+                         f"{_pm(ratio, err)} | {classes} |")
+    return lines
+
+
 # ----------------------------------------------------------------------------- cost
 
 def cost(out_dir: Path, record: dict) -> list[str]:
@@ -562,6 +588,11 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             "Each variant changes one choice of the graded sweep's config at two shear stresses; "
             "the baseline is the graded sweep's run at the same tau* (same bed config, own "
             "packing).", "", *open_choices(out_dir, record), "",
+            "### Contact modes on the quick bed", "",
+            "The paper's absolute dashpots (`paper`), per-pair dashpots at the paper's damping "
+            "ratio (`scaled`) and LAMMPS's `gran/hooke/history` (the graded sweep's mode) on "
+            "`inputs/quick.toml` (1.5-3 mm), where mode `paper` is affordable, from the same "
+            "config (each mode packs its own bed).", "", *contact_modes(out_dir, record), "",
             "## Where the simulation departs, and why", "", *discussion(out_dir), "",
             "## Criteria of the marks", "",
             f"- thresholds: agreed if every class with a number is within {THRESHOLD_TOLERANCE:.0%} "

@@ -26,6 +26,8 @@ from .config import ConfigError
 
 CALIBRATION_CONFIG = "uniform_5mm.toml"
 GRADED_CONFIG = "paper_table1.toml"
+QUICK_CONFIG = "quick.toml"
+CONTACT_MODES_DIR = "contact_modes"      # one sweep per mode, compared with each other
 REPRODUCTION_JSON = "reproduction.json"
 
 
@@ -57,6 +59,7 @@ _CHOICE_RUN = ("run.spinup_time=0.5", "run.run_time=2.0", "run.dump_time=0.01")
 # Mode paper needs 1.5e-8 s (267 times): 0.5 s of flow would take ~2 h here, so the full
 # schedule leaves it out and REPRODUCTION.md gives its cost instead.
 _SCALED_RUN = ("run.spinup_time=0.2", "run.run_time=0.6", "run.dump_time=0.01")
+_QUICK_BED_RUN = ("run.spinup_time=0.3", "run.run_time=3.0", "run.dump_time=0.01")
 
 FULL = Schedule("full", True, (
     SweepPlan("calibration/alpha_1.0", CALIBRATION_CONFIG,
@@ -79,6 +82,12 @@ FULL = Schedule("full", True, (
     SweepPlan("choices/mode_scaled", GRADED_CONFIG, (0.06, 0.3),
               ("contacts.mode=scaled", "contacts.dt_policy=shorten", *_SCALED_RUN),
               "contact mode: scaled (vs hooke_history)"),
+    # the three contact modes side by side where the paper's own mode is affordable: the quick
+    # bed (1.5-3 mm) runs mode paper at 3.9e-6 s
+    *(SweepPlan(f"{CONTACT_MODES_DIR}/{mode}", QUICK_CONFIG, (0.1, 0.3),
+                (f"contacts.mode={mode}", "contacts.dt_policy=shorten", *_QUICK_BED_RUN),
+                f"contact mode {mode} on the quick bed")
+      for mode in ("hooke_history", "scaled", "paper")),
 ))
 
 _QUICK_UNIFORM = ("run.spinup_time=0.2", "run.run_time=0.6", "run.dump_time=0.01")
