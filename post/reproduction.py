@@ -572,8 +572,9 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             "## Cost", "", *cost(out_dir, record), "",
             "Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = 1.5e-8 s "
             "with the 0.35 mm class (stability bound of a packed grain), 267 times the steps of "
-            "`hooke_history` at 4e-6 s: about 4 h of wall time per simulated second here, so it "
-            "is not in the schedule.", "",
+            "`hooke_history` at 4e-6 s: about 4 h of wall time per simulated second here, so the "
+            "graded bed does not run it; the quick bed (1.5-3 mm) does, in the contact-mode "
+            "comparison below.", "",
             "## Calibration on uniform sediment (Fig. 1)", "", *cal_lines, "",
             "## Thresholds per class (Fig. 3)", "", *th_lines, "",
             "![Fig. 3](graded/report/fig3_thresholds.png)", "",
