@@ -55,8 +55,9 @@ QUICK = REPO / "inputs" / "quick.toml"
 # sizes of a full and a --quick run
 FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000, "repeats": 3,
         "tiles_2d": (58, 1), "steps_2d": 2000, "tiles_3d": (4, 4), "steps_3d": 1000,
-        "scaling_repeats": 2, "sweep_sets": [[], ["run.run_time=1.0"]], "sweep_repeats": 2,
-        "frames": 300}
+        "scaling_repeats": 2, "sweep_repeats": 2, "frames": 300,
+        # the shipped quick runs (0.2 s of flow), 1 s, and the demo's 3 s
+        "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]]}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
                "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
                "steps_3d": 100, "scaling_repeats": 1,
