@@ -57,6 +57,7 @@ const char *const KEYWORDS =
     "packed_fraction, surface_every";
 constexpr double STRIPS_PER_BAND = 4.0;      // strip height of the solid-fraction profile = band / 4
 constexpr double MAX_STRIPS = 1.0e6;         // a profile larger than this is refused
+constexpr double NO_LEVEL = -1.0e300;        // "no grain": below any height
 
 // index of the strip holding height t (in strip heights above the box floor), floor(t)
 // without the libm call; exact for |t| < 2^31
@@ -351,22 +352,18 @@ void FixMbsFlow::detect_bed()
   const int vert = vertical;
   const int bit = groupbit;
 
-  // branch-free loops: the tests below are unpredictable in a bed, and this runs every step
-  double top_local = -1.0e300;
-  for (int i = 0; i < nlocal; i++) {
-    const double y = (mask[i] & bit) ? x[i][vert] : -1.0e300;
-    top_local = (y > top_local) ? y : top_local;
+  // surface packed: the packed bed's top moves slowly, so it is profiled every surface_every
+  // steps and at each setup; if no strip is packed (a few loose grains) the highest centre
+  if (surface == SURFACE_PACKED && (!packed_valid || update->ntimestep % surface_every == 0)) {
+    const Strips strips = strip_geometry();
+    profile_solid(strips);
+    packed_level = highest_centre(&strips);
+    packed_valid = 1;
   }
-  MPI_Allreduce(&top_local, &top_level, 1, MPI_DOUBLE, MPI_MAX, world);
-  if (surface == SURFACE_PACKED) {
-    // the packed bed's top moves slowly: profiled every surface_every steps and at each setup
-    if (!packed_valid || update->ntimestep % surface_every == 0) {
-      packed_level = packed_top();
-      packed_valid = 1;
-    }
-    if (packed_level > -1.0e300) top_level = packed_level;    // none packed: the highest centre
-  }
+  top_level = (surface == SURFACE_PACKED && packed_level > NO_LEVEL) ? packed_level
+                                                                      : highest_centre(nullptr);
 
+  // branch-free loop: the test below is unpredictable in a bed, and this runs every step
   const double floor_level = top_level - band;
   double count = 0.0, sum_y = 0.0, sum_d = 0.0;
   for (int i = 0; i < nlocal; i++) {
@@ -387,69 +384,96 @@ void FixMbsFlow::detect_bed()
 }
 
 /* ----------------------------------------------------------------------
-   surface packed: the highest centre among grains in the packed bed. The
-   solid fraction is profiled in horizontal strips of height band/4 over the
-   box; a grain is in the packed bed if the strip holding its centre has a
-   solid fraction >= packed_fraction. Each grain's solid is spread over the
-   strips it crosses with the sphere's cumulative volume (2 + 3u - u^3)/4,
-   u = (height - centre)/r: exact in 3-D, within 0.04 of a disc's area
-   fraction in 2-D, and free of transcendental functions. Returns -1e300 if
-   no strip is packed (a few loose grains: the caller keeps the highest).
+   surface packed: the solid fraction is profiled in horizontal strips of
+   height band/4 over the box; a grain is in the packed bed if the strip
+   holding its centre has a solid fraction >= packed_fraction.
 ------------------------------------------------------------------------- */
 
-double FixMbsFlow::packed_top()
+FixMbsFlow::Strips FixMbsFlow::strip_geometry()
+{
+  const int vert = vertical;
+  Strips strips;
+  strips.lo = domain->boxlo[vert];
+  strips.h = band / STRIPS_PER_BAND;
+  strips.inv_h = 1.0 / strips.h;
+  const double n_strips = ceil(domain->prd[vert] / strips.h);
+  if (n_strips > MAX_STRIPS)
+    fail("fix mbs_flow surface packed: the box is " + num(n_strips) +
+         " strips of band/4 high; raise band or use surface highest");
+  strips.n = static_cast<int>(n_strips);
+  // a strip's area (2-D) or volume (3-D)
+  strips.size = strips.h * domain->prd[0] * ((vert == 2) ? domain->prd[1] : 1.0);
+  return strips;
+}
+
+/* ----------------------------------------------------------------------
+   solid per strip, summed over ranks into strip_solid. Each grain's solid is
+   spread over the strips it crosses with the sphere's cumulative volume
+   (2 + 3u - u^3)/4, u = (height - centre)/r: exact in 3-D, within 0.04 of a
+   disc's area fraction in 2-D, and free of transcendental functions.
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::profile_solid(const Strips &strips)
 {
   double **x = atom->x;
   double *radius = atom->radius;
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int vert = vertical;
-  const int bit = groupbit;
-
-  const double lo = domain->boxlo[vert];
-  const double h = band / STRIPS_PER_BAND;
-  const double inv_h = 1.0 / h;
-  const double n_strips_real = ceil(domain->prd[vert] / h);
-  if (n_strips_real > MAX_STRIPS)
-    fail("fix mbs_flow surface packed: the box is " + num(n_strips_real) +
-         " strips of band/4 high; raise band or use surface highest");
-  const int n_strips = static_cast<int>(n_strips_real);
-  strip_local.assign(n_strips, 0.0);
-  strip_solid.resize(n_strips);
-
-  // solid area (2-D) or volume (3-D) of a grain, and the strip's area or volume
   const bool three_d = (vert == 2);
-  const double strip_size = h * domain->prd[0] * (three_d ? domain->prd[1] : 1.0);
+
+  strip_local.assign(strips.n, 0.0);
+  strip_solid.resize(strips.n);
   for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & bit)) continue;
+    if (!(mask[i] & groupbit)) continue;
     const double r = radius[i];
     const double y = x[i][vert];
     const double solid = three_d ? 4.0 / 3.0 * PI * r * r * r : PI * r * r;
     const double inv_r = 1.0 / r;
-    int k = strip_of((y - r - lo) * inv_h);
-    const int k_last = strip_of((y + r - lo) * inv_h);
+    int k = strip_of((y - r - strips.lo) * strips.inv_h);
+    const int k_last = strip_of((y + r - strips.lo) * strips.inv_h);
     double below = 0.0;    // cumulative fraction of the grain below the current strip's top
     for (; k <= k_last; k++) {
-      const double strip_top = lo + (k + 1) * h;
+      const double strip_top = strips.lo + (k + 1) * strips.h;
       const double top = (strip_top < y + r) ? strip_top : y + r;
       const double u = (top - y) * inv_r;
       const double cumulative = 0.25 * (2.0 + 3.0 * u - u * u * u);
-      if (k >= 0 && k < n_strips) strip_local[k] += solid * (cumulative - below);
+      if (k >= 0 && k < strips.n) strip_local[k] += solid * (cumulative - below);
       below = cumulative;
     }
   }
-  MPI_Allreduce(strip_local.data(), strip_solid.data(), n_strips, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(strip_local.data(), strip_solid.data(), strips.n, MPI_DOUBLE, MPI_SUM, world);
+}
 
-  const double packed_solid = packed_fraction * strip_size;
-  double top_local = -1.0e300;
+/* ----------------------------------------------------------------------
+   the highest centre of the group's grains over all ranks; with `packed`,
+   only of those in the packed bed (strip_solid of that profile). NO_LEVEL if
+   there is none.
+------------------------------------------------------------------------- */
+
+double FixMbsFlow::highest_centre(const Strips *packed)
+{
+  double **x = atom->x;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int vert = vertical;
+  const int bit = groupbit;
+  const double packed_solid = packed ? packed_fraction * packed->size : 0.0;
+
+  // branch-free: the tests are unpredictable in a bed
+  double top_local = NO_LEVEL;
   for (int i = 0; i < nlocal; i++) {
     const double y = x[i][vert];
-    int k = strip_of((y - lo) * inv_h);
-    k = (k < 0) ? 0 : ((k >= n_strips) ? n_strips - 1 : k);
-    const double candidate = ((mask[i] & bit) && strip_solid[k] >= packed_solid) ? y : -1.0e300;
+    bool in = (mask[i] & bit) != 0;
+    if (packed) {
+      int k = strip_of((y - packed->lo) * packed->inv_h);
+      k = (k < 0) ? 0 : ((k >= packed->n) ? packed->n - 1 : k);
+      in = in && strip_solid[k] >= packed_solid;
+    }
+    const double candidate = in ? y : NO_LEVEL;
     top_local = (candidate > top_local) ? candidate : top_local;
   }
-  double top = -1.0e300;
+  double top = NO_LEVEL;
   MPI_Allreduce(&top_local, &top, 1, MPI_DOUBLE, MPI_MAX, world);
   return top;
 }

@@ -90,7 +90,14 @@ class FixMbsFlow : public Fix {
   [[noreturn]] void fail(const std::string &message);
   double current_ustar();
   void detect_bed();
-  double packed_top();
+  struct Strips {            // geometry of the solid-fraction profile (surface packed)
+    double lo, h, inv_h;      // box floor and strip height, m
+    int n;                    // strips over the box height
+    double size;              // a strip's area (2-D, m^2) or volume (3-D, m^3)
+  };
+  Strips strip_geometry();
+  void profile_solid(const Strips &strips);
+  double highest_centre(const Strips *packed);
   void check_added_mass();
   void grow_per_atom();
   void draw_normals(int i, int64_t window);
