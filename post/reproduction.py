@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +17,7 @@ import numpy as np
 from mbs import physics
 
 from . import formulas
+from .sweep import SweepRun, load_sweep
 
 # criteria of the marks (stated in the report)
 THRESHOLD_TOLERANCE = 0.25      # |ratio / Ashida-Michiue - 1| within this (or 2 s.e.): agreed
@@ -28,17 +28,6 @@ FIG5_TAUS = (0.06, 0.6)
 CALIBRATION_MIN_TAU = 0.1       # alpha_cn is judged where MPM is a fit to data: tau* >= 2 x 0.047
 
 
-@dataclass
-class Run:
-    tau_star: float
-    summary: dict
-    record: dict
-
-    @property
-    def ok(self) -> bool:
-        return bool(self.summary.get("ok"))
-
-
 def _read(path: Path) -> dict:
     try:
         return json.loads(Path(path).read_text())
@@ -46,14 +35,15 @@ def _read(path: Path) -> dict:
         return {}
 
 
-def load_runs(sweep_dir: Path) -> list[Run]:
-    runs = []
-    for run_json in sorted(Path(sweep_dir).glob("tau_*/run.json")):
-        record = _read(run_json)
-        summary = _read(run_json.parent / "summary.json")
-        if record:
-            runs.append(Run(float(record.get("tau_star", 0.0)), summary, record))
-    return sorted(runs, key=lambda r: r.tau_star)
+def load_runs(sweep_dir: Path) -> list[SweepRun]:
+    """The sweep's runs by tau* (`mbs report` has already made their summaries current)."""
+    if not Path(sweep_dir).is_dir():
+        return []
+    return load_sweep(Path(sweep_dir), reader="numpy", log=lambda _text: None)[0]
+
+
+def analysed(runs: list[SweepRun]) -> list[SweepRun]:
+    return [r for r in runs if r.summary.get("ok")]
 
 
 def _f(value, digits: int = 3) -> str:
@@ -84,7 +74,7 @@ def calibration(out_dir: Path, record: dict) -> tuple[list[str], dict]:
     lines += ["| alpha_cn | tau* | q* (sim) | q* MPM | sim / MPM |", "|---|---|---|---|---|"]
     for name in names:
         alpha = float(name.split("_")[-1])
-        runs = [r for r in load_runs(out_dir / name) if r.ok]
+        runs = analysed(load_runs(out_dir / name))
         pts, ratios = [], []
         for r in runs:
             c = r.summary["classes"][0]
@@ -175,10 +165,9 @@ def _bracket_text(lo, hi) -> str:
     return f"{lo:.3g}–{hi:.3g}"
 
 
-def onset_table(out_dir: Path) -> tuple[list[str], list[dict]]:
+def onset_table(runs: list[SweepRun]) -> tuple[list[str], list[dict]]:
     """Motion-onset brackets per class (in tau*_i) and of the mixture (in tau*_m), and the
-    bracket of tau*_ci/tau*_cm they imply, against Ashida-Michiue."""
-    runs = [r for r in load_runs(out_dir / "graded") if r.ok]
+    bracket of tau*_ci/tau*_cm they imply, against Ashida-Michiue (analysed graded runs)."""
     if not runs:
         return [], []
     mix = motion_onset([(r.tau_star, (r.summary.get("total") or {}).get("q_star"),
@@ -207,7 +196,7 @@ def onset_table(out_dir: Path) -> tuple[list[str], list[dict]]:
                     "ratio": (r_lo, r_hi), "ashida_michiue": am, "verdict": verdict})
     return lines, out
 
-def thresholds(out_dir: Path) -> tuple[list[str], str, str]:
+def thresholds(out_dir: Path, graded: list[SweepRun]) -> tuple[list[str], str, str]:
     data = _read(out_dir / "graded" / "report" / "thresholds.json")
     if not data.get("methods"):
         return ["No thresholds: the graded sweep has no report."], "not", "no data"
@@ -241,7 +230,7 @@ def thresholds(out_dir: Path) -> tuple[list[str], str, str]:
                                           for m, v in cm.items())]
     lines += ["", ordering_statement(data)]
     decreasing = len(ratios) >= 2 and all(b[1] < a[1] for a, b in zip(ratios, ratios[1:]))
-    onset_lines, onsets = onset_table(out_dir)
+    onset_lines, onsets = onset_table(graded)
     lines += [""] + onset_lines
     if verdicts and all(verdicts):
         mark = "agreed"
@@ -286,8 +275,7 @@ def ordering_statement(data: dict) -> str:
 
 # ----------------------------------------------------------------------------- transport
 
-def fractional_transport(out_dir: Path) -> tuple[list[str], str, str, dict]:
-    runs = [r for r in load_runs(out_dir / "graded") if r.ok]
+def fractional_transport(runs: list[SweepRun]) -> tuple[list[str], str, str, dict]:
     if not runs:
         return ["No analysed graded runs."], "not", "no data", {}
     n = len(runs[0].summary["classes"])
@@ -325,8 +313,8 @@ def fractional_transport(out_dir: Path) -> tuple[list[str], str, str, dict]:
 
 # ----------------------------------------------------------------------------- profiles
 
-def profiles(out_dir: Path) -> tuple[list[str], str, str]:
-    runs = [r for r in load_runs(out_dir / "graded") if r.ok and r.summary.get("profiles")]
+def profiles(graded: list[SweepRun]) -> tuple[list[str], str, str]:
+    runs = [r for r in graded if r.summary.get("profiles")]
     if not runs:
         return ["No profiles."], "not", "no data"
     lines, spreads, curvature_ok = [], {}, []
@@ -373,8 +361,7 @@ def profiles(out_dir: Path) -> tuple[list[str], str, str]:
 
 # ----------------------------------------------------------------------------- exchange layer
 
-def exchange_layer(out_dir: Path) -> tuple[list[str], str, str]:
-    runs = [r for r in load_runs(out_dir / "graded") if r.ok]
+def exchange_layer(runs: list[SweepRun]) -> tuple[list[str], str, str]:
     lines = ["| tau* | exchange layer / d_m | note |", "|---|---|---|"]
     pts = []
     for r in runs:
@@ -398,8 +385,8 @@ def exchange_layer(out_dir: Path) -> tuple[list[str], str, str]:
 
 # ----------------------------------------------------------------------------- open choices
 
-def open_choices(out_dir: Path, record: dict) -> list[str]:
-    base = {round(r.tau_star, 6): r for r in load_runs(out_dir / "graded") if r.ok}
+def open_choices(out_dir: Path, record: dict, graded: list[SweepRun]) -> list[str]:
+    base = {round(r.tau_star, 6): r for r in graded}
     names = sorted(n for n in record.get("sweeps", {}) if n.startswith("choices/"))
     if not names:
         return ["No open-choice sweeps in this output."]
@@ -408,7 +395,7 @@ def open_choices(out_dir: Path, record: dict) -> list[str]:
     for name in names:
         for r in load_runs(out_dir / name):
             b = base.get(round(r.tau_star, 6))
-            if not r.ok:
+            if not r.summary.get("ok"):
                 lines.append(f"| {name.split('/')[-1]} | {r.tau_star:g} | not analysed | | | |")
                 continue
             tv, tb = r.summary.get("total") or {}, ((b.summary.get("total") or {}) if b else {})
@@ -435,8 +422,10 @@ def contact_modes(out_dir: Path, record: dict) -> list[str]:
     names = sorted(n for n in record.get("sweeps", {}) if n.startswith("contact_modes/"))
     if not names:
         return ["No contact-mode sweeps in this output."]
-    runs = {n.split("/")[-1]: {round(r.tau_star, 6): r for r in load_runs(out_dir / n) if r.ok}
+    runs = {n.split("/")[-1]: {round(r.tau_star, 6): r for r in analysed(load_runs(out_dir / n))}
             for n in names}
+    dts = {(n.split("/")[-1], round(c["tau_star"], 6)): c.get("dt")
+           for n in names for c in record["sweeps"][n].get("runs", [])}
     base = runs.get("hooke_history", {})
     lines = ["| mode | dt [s] | tau* | q*_m | / hooke_history | per class q*_Bi |",
              "|---|---|---|---|---|---|"]
@@ -451,14 +440,14 @@ def contact_modes(out_dir: Path, record: dict) -> list[str]:
                 err = ratio * math.hypot((e or 0) / q, (b.get("q_star_se") or 0) / b["q_star"])
             classes = ", ".join(_pm(c.get("q_star"), c.get("q_star_se"))
                                 for c in r.summary["classes"])
-            lines.append(f"| {mode} | {r.record.get('dt', 0):.2g} | {tau:g} | {_pm(q, e)} | "
+            lines.append(f"| {mode} | {_f(dts.get((mode, tau)), 2)} | {tau:g} | {_pm(q, e)} | "
                          f"{_pm(ratio, err)} | {classes} |")
     return lines
 
 
 # ----------------------------------------------------------------------------- cost
 
-def cost(out_dir: Path, record: dict) -> list[str]:
+def cost(record: dict, graded: list[SweepRun]) -> list[str]:
     lines = ["| sweep | runs | simulated time per run [s] | steps per run | wall time [s] |",
              "|---|---|---|---|---|"]
     total = 0.0
@@ -471,7 +460,6 @@ def cost(out_dir: Path, record: dict) -> list[str]:
                      f"{', '.join(str(s) for s in steps)} | {entry.get('wall_time', 0.0):.0f} |")
     lines += ["", f"Total wall time: **{total / 60:.1f} min** on {record.get('np', 1)} MPI rank(s) "
               "(sum over the sweeps, including their reports)."]
-    graded = [r for r in load_runs(out_dir / "graded") if r.ok]
     totals = [(r, r.summary.get("total") or {}) for r in graded]
     rel = [t["q_star_se"] / t["q_star"] for r, t in totals
            if t.get("q_star") and t.get("q_star_se") is not None and r.tau_star >= 0.1]
@@ -488,10 +476,9 @@ def cost(out_dir: Path, record: dict) -> list[str]:
 HIGH_SHEAR = 0.3                # "high shear" for the comparison of rates with Ashida-Michiue
 
 
-def discussion(out_dir: Path) -> list[str]:
+def discussion(out_dir: Path, graded: list[SweepRun]) -> list[str]:
     """Computed observations that explain where the simulation departs from the formulas."""
     lines = []
-    graded = [r for r in load_runs(out_dir / "graded") if r.ok]
     if graded:
         first = graded[0].summary
         surface = (first.get("surface") or {}).get("composition_initial")
@@ -529,7 +516,7 @@ def discussion(out_dir: Path) -> list[str]:
                              if v) + "; the large ratios of the table come from low shear, where "
                          "the formula is near its threshold and the simulation's fines already "
                          "move.")
-    uniform = [r for r in load_runs(out_dir / "calibration" / "alpha_1.3") if r.ok]
+    uniform = analysed(load_runs(out_dir / "calibration" / "alpha_1.3"))
     pts = [(r.tau_star, r.summary["classes"][0]["q_star"]) for r in uniform
            if r.tau_star >= 0.15 and (r.summary["classes"][0].get("q_star") or 0) > 0]
     if len(pts) >= 3:
@@ -547,10 +534,11 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
 
     out_dir = Path(out_dir)
     cal_lines, cal = calibration(out_dir, record)
-    th_lines, th_mark, th_why = thresholds(out_dir)
-    tr_lines, tr_mark, tr_why, _ = fractional_transport(out_dir)
-    pr_lines, pr_mark, pr_why = profiles(out_dir)
-    ex_lines, ex_mark, ex_why = exchange_layer(out_dir)
+    graded = analysed(load_runs(out_dir / "graded"))    # read once, used by every section
+    th_lines, th_mark, th_why = thresholds(out_dir, graded)
+    tr_lines, tr_mark, tr_why, _ = fractional_transport(graded)
+    pr_lines, pr_mark, pr_why = profiles(graded)
+    ex_lines, ex_mark, ex_why = exchange_layer(graded)
     doc = []
     if not record.get("converged", False):
         doc.append("**NOT CONVERGED: the `--quick` schedule, a test of the pipeline. Do not cite "
@@ -569,7 +557,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             f"**{pr_mark}** | {pr_why} |",
             f"| the exchange layer thickens as tau* grows | **{ex_mark}** | {ex_why} |", "",
             "## Schedule", "", schedule_table(SCHEDULES[record.get("schedule", "full")]),
-            "## Cost", "", *cost(out_dir, record), "",
+            "## Cost", "", *cost(record, graded), "",
             "Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = 1.5e-8 s "
             "with the 0.35 mm class (stability bound of a packed grain), 267 times the steps of "
             "`hooke_history` at 4e-6 s: about 4 h of wall time per simulated second here, so the "
@@ -588,13 +576,13 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             "## Open choices", "",
             "Each variant changes one choice of the graded sweep's config at two shear stresses; "
             "the baseline is the graded sweep's run at the same tau* (same bed config, own "
-            "packing).", "", *open_choices(out_dir, record), "",
+            "packing).", "", *open_choices(out_dir, record, graded), "",
             "### Contact modes on the quick bed", "",
             "The paper's absolute dashpots (`paper`), per-pair dashpots at the paper's damping "
             "ratio (`scaled`) and LAMMPS's `gran/hooke/history` (the graded sweep's mode) on "
             "`inputs/quick.toml` (1.5-3 mm), where mode `paper` is affordable, from the same "
             "config (each mode packs its own bed).", "", *contact_modes(out_dir, record), "",
-            "## Where the simulation departs, and why", "", *discussion(out_dir), "",
+            "## Where the simulation departs, and why", "", *discussion(out_dir, graded), "",
             "## Criteria of the marks", "",
             f"- thresholds: agreed if every class with a number is within {THRESHOLD_TOLERANCE:.0%} "
             "(or 2 standard errors) of Ashida–Michiue; partly if the ratio at least decreases "

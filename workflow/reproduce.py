@@ -17,11 +17,11 @@ REPRODUCTION.md says so on its first line.
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .commands import _errors
 from .config import ConfigError
 
 CALIBRATION_CONFIG = "uniform_5mm.toml"
@@ -123,6 +123,10 @@ def reproduce(out_dir: Path, schedule: Schedule, np: int = 1, only: tuple[str, .
     from .runner import git_revision, read_json, write_json_atomic
     from .sweep import sweep
 
+    unknown = set(only) - {p.name for p in schedule.sweeps}
+    if unknown:
+        raise ValueError(f"--only {', '.join(sorted(unknown))}: not a sweep of the "
+                         f"'{schedule.label}' schedule ({', '.join(p.name for p in schedule.sweeps)})")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     record_path = out_dir / REPRODUCTION_JSON
@@ -167,12 +171,9 @@ def reproduce(out_dir: Path, schedule: Schedule, np: int = 1, only: tuple[str, .
 
 # what `--publish` copies: the records, summaries and PNG figures (no dumps, restart files,
 # logs, PDFs or time series): a few MB that can live in the repository
-PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png",
-             "*/report/*.png", "*/*/report/*.png", "*/report/*.md", "*/*/report/*.md",
-             "*/report/*.json", "*/*/report/*.json",
-             "*/tau_*/run.json", "*/*/tau_*/run.json", "*/tau_*/summary.json",
-             "*/*/tau_*/summary.json", "*/tau_*/classes.csv", "*/*/tau_*/classes.csv",
-             "graded/pack/bed.png", "*/sweep.json", "*/*/sweep.json")
+PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/pack/bed.png",
+             "**/report/*.png", "**/report/*.md", "**/report/*.json", "**/sweep.json",
+             "**/tau_*/run.json", "**/tau_*/summary.json", "**/tau_*/classes.csv")
 
 
 def publish(out_dir: Path, dest: Path) -> int:
@@ -203,19 +204,15 @@ def _run_costs(sweep_dir: Path) -> list[dict]:
     return rows
 
 
+@_errors
 def cmd_reproduce(args) -> int:
-    from .sweep import WorkflowError
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
-    try:
-        code = reproduce(out, schedule, np=args.np, only=tuple(args.only or ()))
-        if args.publish:
-            n = publish(out, args.publish)
-            print(f"[reproduce] published {n} files to {args.publish}")
-        return code
-    except (ConfigError, WorkflowError, ValueError, FileNotFoundError) as exc:
-        print(f"mbs reproduce: error: {exc}", file=sys.stderr)
-        return 2
+    code = reproduce(out, schedule, np=args.np, only=tuple(args.only or ()))
+    if args.publish:
+        n = publish(out, args.publish)
+        print(f"[reproduce] published {n} files to {args.publish}")
+    return code
 
 
 def register(subparsers) -> None:
