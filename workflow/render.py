@@ -96,7 +96,7 @@ def settle_criterion(config: dict) -> dict:
     g_sub = physics.GRAVITY * (m["s"] - 1.0) / (m["s"] + m["c_m"])
     tol = config["packing"]["ke_tolerance"]
     d_min, d_max = config["bed"]["classes"][0]["d"], config["bed"]["classes"][-1]["d"]
-    return {"g_sub": g_sub, "tolerance": tol, "d_min": d_min, "d_max": d_max,
+    return {"g_sub": g_sub, "d_min": d_min, "d_max": d_max,
             "v_min": (2.0 * tol * g_sub * d_min) ** 0.5, "v_max": (2.0 * tol * g_sub * d_max) ** 0.5}
 
 
