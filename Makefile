@@ -14,7 +14,7 @@ DEMO_DIR ?= runs/demo
 LAMMPS_WHEEL := $(shell grep -o '"lammps\[mpi\]==[^"]*"' pyproject.toml | head -1)
 
 # everything that goes into the installed package: reinstall when any of it changes
-SOURCES := pyproject.toml CMakeLists.txt $(shell find mbs workflow post inputs fixes -type f \
+SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post inputs fixes -type f \
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
 .PHONY: install demo test bench clean liggghts
@@ -41,8 +41,8 @@ demo: $(STAMP)
 # with the reason. MBS_NO_LIGGGHTS=1 skips the attempt.
 test: $(STAMP)
 	@if [ -z "$(MBS_NO_LIGGGHTS)" ]; then \
-	  $(PYTHON) engines/liggghts/build.py > $(VENV)/liggghts-build.log 2>&1 \
-	    && echo "LIGGGHTS with fix mbs_flow: $$($(PYTHON) engines/liggghts/build.py --print-path)" \
+	  $(PYTHON) tools/build_liggghts.py > $(VENV)/liggghts-build.log 2>&1 \
+	    && echo "LIGGGHTS with fix mbs_flow: $$($(PYTHON) tools/build_liggghts.py --print-path)" \
 	    || echo "LIGGGHTS not built (see $(VENV)/liggghts-build.log): tests/liggghts will skip"; \
 	fi
 	$(VENV)/bin/pytest -ra tests
@@ -51,7 +51,7 @@ test: $(STAMP)
 # the clone; a no-op when the fix and patches are unchanged). LIGGGHTS_SOURCE=<tarball or dir>
 # builds from that instead of Debian's source package. See docs/liggghts.md.
 liggghts:
-	$(PYTHON) engines/liggghts/build.py
+	$(PYTHON) tools/build_liggghts.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

@@ -4,17 +4,13 @@ fix plugin. Nothing here mocks the engine."""
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-# Test the installed package (it holds the built plugin and maps workflow/ and post/ under mbs),
-# never the source folder that `python -m pytest` run from the checkout would put first.
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != REPO]
+from mbs import engine
 
-from mbs import engine  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 
 def run_lammps(deck: str, workdir: Path, np: int = 1, check: bool = True,

@@ -48,7 +48,7 @@ _stopping = threading.Event()
 def binary() -> Path:
     path = engine.liggghts_path()
     if path is None:
-        raise FileNotFoundError("LIGGGHTS is not built: run `make liggghts` (engines/liggghts/build.py)")
+        raise FileNotFoundError("LIGGGHTS is not built: run `make liggghts` (tools/build_liggghts.py)")
     return path
 
 

@@ -48,12 +48,12 @@ def run_liggghts(deck: str, workdir: Path, np: int = 1, check: bool = True,
     return proc
 
 
-BUILD_SCRIPT = Path(__file__).resolve().parents[2] / "engines" / "liggghts" / "build.py"
+BUILD_SCRIPT = Path(__file__).resolve().parents[2] / "tools" / "build_liggghts.py"
 
 
 @functools.lru_cache(maxsize=1)
 def build_status() -> tuple[bool, str]:
-    """(usable, reason): built, and from the fix sources now in fixes/src (build.py --check)."""
+    """(usable, reason): built, and from the fix sources now in fixes/src (build_liggghts.py --check)."""
     if engine.liggghts_path() is None:
         return False, "LIGGGHTS is not built: run `make liggghts` (needs apt-get, cmake, g++, Open MPI)"
     r = subprocess.run([sys.executable, str(BUILD_SCRIPT), "--check"], capture_output=True, text=True)
@@ -68,10 +68,6 @@ def liggghts_built() -> None:
     usable, reason = build_status()
     if not usable:
         pytest.skip(reason)
-
-
-# the workflow tests' helpers (the installed mbs command, dump and log readers)
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))
 
 
 @pytest.fixture(scope="session")

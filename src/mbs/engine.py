@@ -66,7 +66,7 @@ def lammps_version() -> str:
 
 
 def liggghts_record() -> dict:
-    """$MBS_CACHE/liggghts.json as engines/liggghts/build.py wrote it ({} if not built)."""
+    """$MBS_CACHE/liggghts.json as tools/build_liggghts.py wrote it ({} if not built)."""
     import json
     cache = Path(os.environ.get("MBS_CACHE") or Path.home() / ".cache" / "mbs").expanduser()
     try:
@@ -78,7 +78,7 @@ def liggghts_record() -> dict:
 
 def liggghts_path() -> Path | None:
     """The LIGGGHTS 3.8 binary with fix mbs_flow compiled in, or None if `make liggghts` has not
-    built it. engines/liggghts/build.py records it in $MBS_CACHE/liggghts.json (MBS_CACHE defaults
+    built it. tools/build_liggghts.py records it in $MBS_CACHE/liggghts.json (MBS_CACHE defaults
     to ~/.cache/mbs) with the mpirun to start it by: Debian's Open MPI, not the wheel's MPICH."""
     try:
         path = Path(liggghts_record()["path"])

@@ -21,7 +21,7 @@ with a cached MBS_CACHE does not rebuild. <key> hashes the fix sources, the patc
 flags and the source identity: re-running with nothing changed is a no-op; changing the fix
 recompiles one file in the persistent work tree $MBS_CACHE/liggghts-3.8.0/ and relinks.
 
-Usage: python3 engines/liggghts/build.py [--force] [--print-path] [--check]
+Usage: python3 tools/build_liggghts.py [--force] [--print-path] [--check]
 Only the Python standard library is used: this runs before (and without) the project's venv.
 """
 
@@ -42,7 +42,7 @@ import tempfile
 from pathlib import Path
 
 VERSION = "3.8.0"
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 FIX_FILES = [REPO / "fixes" / "src" / "fix_mbs_flow.h", REPO / "fixes" / "src" / "fix_mbs_flow.cpp"]
 MPIRUN = "/usr/bin/mpirun"      # Debian's Open MPI: the one LIGGGHTS is linked against
 APT_PACKAGES = ["cmake", "g++", "make", "mpi-default-dev", "mpi-default-bin", "xz-utils"]
@@ -187,12 +187,12 @@ def add_deb_src(suite: str, apt: Apt) -> None:
         m = re.search(r"^Signed-By:\s*(\S+)", first, re.M)
         signed_by = m.group(1) if m else signed_by
         target = Path("/etc/apt/sources.list.d/mbs-liggghts-src.sources")
-        text = ("# added by movable-bed-simulator engines/liggghts/build.py: Debian source packages\n"
+        text = ("# added by movable-bed-simulator tools/build_liggghts.py: Debian source packages\n"
                 f"Types: deb-src\nURIs: {uri}\nSuites: {suite}\nComponents: main\n"
                 f"Signed-By: {signed_by}\n")
     else:
         target = Path("/etc/apt/sources.list.d/mbs-liggghts-src.list")
-        text = ("# added by movable-bed-simulator engines/liggghts/build.py\n"
+        text = ("# added by movable-bed-simulator tools/build_liggghts.py\n"
                 f"deb-src {uri} {suite} main\n")
     log(f"adding {target} (deb-src {uri} {suite} main)")
     with tempfile.NamedTemporaryFile("w", delete=False, suffix=target.suffix) as tmp:
