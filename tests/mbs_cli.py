@@ -1,4 +1,5 @@
-"""The installed `mbs` command and readers of its outputs, shared by the workflow tests."""
+"""The installed `mbs` command, readers of its outputs and short decks run by hand, shared by the
+workflow and LIGGGHTS tests."""
 
 from __future__ import annotations
 
@@ -7,11 +8,30 @@ import subprocess
 import sys
 from pathlib import Path
 
+from mbs import engine
+from mbs.workflow import config, stability
 from mbs.workflow.render import INPUTS_DIR
 
 MBS = Path(sys.prefix) / "bin" / "mbs"
 QUICK = INPUTS_DIR / "quick.toml"
 SHIPPED = sorted(INPUTS_DIR.glob("*.toml"))
+
+
+def short_config(path, mode):
+    """The config in `mode`, at a stable dt, with a 10-step run."""
+    cfg = config.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"'])
+    stable, _ = stability.with_stable_dt(cfg)
+    dt = stable["contacts"]["dt"]
+    return config.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"',
+                              "run.spinup_time=0", f"run.run_time={10 * dt!r}",
+                              f"run.dump_time={5 * dt!r}", f"run.restart_time={10 * dt!r}"])
+
+
+def lmp_by_hand(deck, cwd):
+    """`lmp -in deck` in cwd, as a user runs a rendered deck."""
+    return subprocess.run([str(engine.lmp_path()), "-in", deck, "-log", "log.lammps", "-nocite"],
+                          cwd=cwd, env=engine.run_env(), capture_output=True, text=True,
+                          timeout=120)
 
 def run_mbs(*args, cwd: Path | None = None, timeout: float = 300,
             check: bool = True) -> subprocess.CompletedProcess:

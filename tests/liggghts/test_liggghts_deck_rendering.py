@@ -13,8 +13,9 @@ import pytest
 from mbs import physics
 from mbs.workflow import config, contacts, packing, render, stability
 
-from mbs_cli import SHIPPED, read_dump, read_thermo
-from test_deck_rendering import MODES, _lmp, _short
+from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
+
+MODES = config.CONTACT_MODES
 
 LAMMPS_ONLY = ("plugin ", "colname", "ternary(", "wall/reflect", "atom_style      sphere",
                "comm_modify")
@@ -22,7 +23,7 @@ LAMMPS_ONLY = ("plugin ", "colname", "ternary(", "wall/reflect", "atom_style    
 
 def _render(tmp_path, path, mode) -> tuple[dict, str]:
     tmp_path.mkdir(parents=True, exist_ok=True)
-    cfg = _short(path, mode)
+    cfg = short_config(path, mode)
     stable, report = stability.with_stable_dt(cfg)
     geom = packing.geometry(stable)
     types, positions = packing.random_placement(stable, geom)
@@ -92,7 +93,7 @@ def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, 
     log = (tmp_path / "lig" / "log.liggghts").read_text()
     assert proc.returncode == 0 and "ERROR" not in log, log[-2000:]
     assert "WARNING: fix mbs_flow" not in log           # rmass = rho (s + C_M) V holds
-    assert _lmp(render.RUN_DECK, tmp_path / "lmp").returncode == 0
+    assert lmp_by_hand(render.RUN_DECK, tmp_path / "lmp").returncode == 0
     lig, lmp = (read_thermo(tmp_path / name) for name in ("lig/log.liggghts", "lmp/log.lammps"))
     assert [r["Step"] for r in lig] == [r["Step"] for r in lmp] and lig[-1]["Step"] == 10
     for a, b in zip(lig, lmp):

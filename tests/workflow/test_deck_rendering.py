@@ -1,39 +1,21 @@
 """Every shipped config renders plain decks that LAMMPS runs by hand (`lmp -in`)."""
 
 import re
-import shutil
-import subprocess
 
 import pytest
 
 from mbs import engine, physics
 from mbs.workflow import config, packing, render, stability
 
-from mbs_cli import SHIPPED, read_dump, read_thermo
+from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
 
 MODES = config.CONTACT_MODES
-
-
-def _short(path, mode):
-    """The config in `mode`, at a stable dt, with a 10-step run."""
-    cfg = config.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"'])
-    stable, _ = stability.with_stable_dt(cfg)
-    dt = stable["contacts"]["dt"]
-    return config.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"',
-                              "run.spinup_time=0", f"run.run_time={10 * dt!r}",
-                              f"run.dump_time={5 * dt!r}", f"run.restart_time={10 * dt!r}"])
-
-
-def _lmp(deck, cwd):
-    return subprocess.run([str(engine.lmp_path()), "-in", deck, "-log", "log.lammps", "-nocite"],
-                          cwd=cwd, env=engine.run_env(), capture_output=True, text=True,
-                          timeout=120)
 
 
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
-    cfg = _short(path, mode)
+    cfg = short_config(path, mode)
     stable, report = stability.with_stable_dt(cfg)
     geom = packing.geometry(stable)
     types, positions = packing.random_placement(stable, geom)
@@ -55,7 +37,7 @@ def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
         coeffs = re.findall(r"^pair_coeff\s+(\d+) (\d+) hooke", deck, re.M)
         assert len(coeffs) == n * (n + 1) // 2 + n + 1   # every class pair, grain-bottom, bottom-bottom
 
-    proc = _lmp(render.RUN_DECK, tmp_path)
+    proc = lmp_by_hand(render.RUN_DECK, tmp_path)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     log = (tmp_path / "log.lammps").read_text()
     assert "WARNING: fix mbs_flow" not in log           # rmass = rho (s + C_M) V holds
