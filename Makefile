@@ -1,6 +1,7 @@
 # Two commands on a fresh Debian machine (python3, cmake, g++, make):
 #   make demo    set up .venv, build and install the fix plugin, run a short bed under flow
-#   make test    the same setup, then the test suite on real LAMMPS
+#   make test    the same setup, the linter (ruff, as the pre-commit hook), then the test suite
+#                on real LAMMPS
 # Other targets: make install (setup only), make bench, make clean.
 
 PYTHON ?= python3
@@ -17,7 +18,7 @@ LAMMPS_WHEEL := $(shell grep -o '"lammps\[mpi\]==[^"]*"' pyproject.toml | head -
 SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post inputs fixes -type f \
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: install demo test bench clean liggghts
+.PHONY: install demo test lint bench clean liggghts
 
 install: $(STAMP)
 
@@ -25,7 +26,7 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 
 $(VENV)/.build-deps: | $(PY)
-	$(PIP) install -q "scikit-build-core>=0.10" "pytest>=7" $(LAMMPS_WHEEL)
+	$(PIP) install -q "scikit-build-core>=0.10" "pytest>=7" "ruff>=0.5" $(LAMMPS_WHEEL)
 	touch $@
 
 $(STAMP): $(VENV)/.build-deps $(SOURCES)
@@ -39,13 +40,19 @@ demo: $(STAMP)
 # LIGGGHTS is built first when the machine allows it (apt-get, a compiler, Open MPI; ~4 min the
 # first time, a no-op once cached in $MBS_CACHE); if it cannot be built, tests/liggghts skip
 # with the reason. MBS_NO_LIGGGHTS=1 skips the attempt.
-test: $(STAMP)
+test: $(STAMP) lint
 	@if [ -z "$(MBS_NO_LIGGGHTS)" ]; then \
 	  $(PYTHON) tools/build_liggghts.py > $(VENV)/liggghts-build.log 2>&1 \
 	    && echo "LIGGGHTS with fix mbs_flow: $$($(PYTHON) tools/build_liggghts.py --print-path)" \
 	    || echo "LIGGGHTS not built (see $(VENV)/liggghts-build.log): tests/liggghts will skip"; \
 	fi
 	$(VENV)/bin/pytest -ra tests
+
+# the pre-commit hook's check (.pre-commit-config.yaml), from the venv; a venv made before ruff
+# was a build dependency gets it here
+lint: $(VENV)/.build-deps
+	@test -x $(VENV)/bin/ruff || $(PIP) install -q "ruff>=0.5"
+	$(VENV)/bin/ruff check
 
 # LIGGGHTS 3.8.0 with fix mbs_flow compiled in, cached in $MBS_CACHE (default ~/.cache/mbs, outside
 # the clone; a no-op when the fix and patches are unchanged). LIGGGHTS_SOURCE=<tarball or dir>

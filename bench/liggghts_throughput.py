@@ -45,7 +45,7 @@ def _command(engine_name: str) -> tuple[list[str], dict, str]:
         env.pop("LAMMPS_PLUGIN_PATH", None)          # the deck loads the plugin by path
         return ([str(engine.lmp_path()), "-in", render.RUN_DECK, "-var", "resume", "0",
                  "-log", log, "-screen", "none", "-nocite"], env, log)
-    from mbs.workflow import liggghts
+    from mbs.engines import liggghts
     return liggghts.command(render.RUN_DECK, 1, {"resume": 0}, log), liggghts.environment(), log
 
 

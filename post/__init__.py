@@ -1,11 +1,11 @@
-"""Post-processing of fractional transport (issue 4): dump and log readers, per-class
+"""Post-processing of fractional transport: dump and log readers, per-class
 transport rates, steady windows, profiles, exchange layer, thresholds, reference formulas,
 figures and reports. `mbs post RUN_DIR`, `mbs report SWEEP_DIR`."""
 
 from .base import FrameAnalysis, run_together
-from .dumpfile import DumpError, scan_dump
+from mbs.io.dump import DumpError, scan_dump
 from .exchange import exchange_layer_thickness
-from .logfile import read_thermo
+from mbs.io.thermo import read_thermo
 from .profiles import ClassProfiles
 from .reader import DumpSource
 from .runinfo import RunInfo, load_run_info

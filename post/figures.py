@@ -1,4 +1,4 @@
-"""The report's figures (matplotlib, Agg): each function draws one figure and saves it as PNG
+"""The report's figures (matplotlib Figure objects, no global backend): each function draws one figure and saves it as PNG
 and PDF under out_dir, returning the PNG path. Inputs are plain arrays; NaN points are left out."""
 
 from __future__ import annotations
@@ -8,21 +8,26 @@ from pathlib import Path
 
 import matplotlib
 import matplotlib.ticker
+import numpy as np
+from matplotlib.collections import EllipseCollection
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt                      # noqa: E402
-import numpy as np                                   # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
+from mbs import physics
 
-from mbs import physics                              # noqa: E402
+from . import formulas
 
-from . import formulas                               # noqa: E402
-
-CLASS_COLOURS = plt.get_cmap("viridis")
+CLASS_COLOURS = matplotlib.colormaps["viridis"]
 
 
 def class_colour(i: int, n: int):
     return CLASS_COLOURS(0.9 * i / max(n - 1, 1))
+
+
+def _subplots(*grid, figsize, **kwargs):
+    """A figure and its axes, like pyplot.subplots but without pyplot's global state."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*grid, **kwargs)
 
 
 def _save(fig, out_dir: Path, name: str, rect=(0, 0, 1, 1)) -> Path:
@@ -31,7 +36,6 @@ def _save(fig, out_dir: Path, name: str, rect=(0, 0, 1, 1)) -> Path:
     png = out_dir / f"{name}.png"
     fig.savefig(png, dpi=150)
     fig.savefig(out_dir / f"{name}.pdf")
-    plt.close(fig)
     return png
 
 
@@ -69,7 +73,7 @@ def _log_points(ax, x, y, se, colour, label, **kw):
 
 def fig1_uniform(out_dir: Path, tau, q_star, q_se, label: str,
                  title: str = "Fig. 1  uniform-sediment calibration") -> Path:
-    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    fig, ax = _subplots(figsize=(5.2, 4.2))
     t = np.logspace(np.log10(0.03), np.log10(2.0), 200)
     ax.plot(t, formulas.meyer_peter_mueller(t), "k-", label=r"Meyer-Peter & Müller, 8($\tau^*$-0.047)$^{1.5}$")
     ax.plot(t, formulas.ashida_michiue_bedload(t, physics.TAU_STAR_CM), "k--",
@@ -99,7 +103,7 @@ def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarr
     side = aspect < 2.5
     width = 3.4 if side else 9.0
     shape = (1, len(frames)) if side else (len(frames), 1)
-    fig, axes = plt.subplots(*shape, figsize=(width * shape[1], (width / aspect + 0.5) * shape[0]
+    fig, axes = _subplots(*shape, figsize=(width * shape[1], (width / aspect + 0.5) * shape[0]
                                               + 0.7), squeeze=False)
     colours = np.array([class_colour(i, n_classes) for i in range(n_classes)])
     for ax, (title, frame) in zip(axes.flat, frames):
@@ -119,11 +123,11 @@ def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarr
         ax.set_xlabel("x (streamwise, periodic) [mm]", fontsize=8)
         ax.set_ylabel("y [mm]", fontsize=8)
         ax.tick_params(labelsize=7)
-    handles = [plt.Line2D([], [], ls="", marker="o", color=colours[i],
+    handles = [Line2D([], [], ls="", marker="o", color=colours[i],
                           label=f"class {i + 1}: d = {diameters[i] * 1e3:.2f} mm")
                for i in range(n_classes)]
     if y_b0 is not None:
-        handles.append(plt.Line2D([], [], color="C3", lw=0.9, ls="--",
+        handles.append(Line2D([], [], color="C3", lw=0.9, ls="--",
                                   label="initial mean bed level $y_{b0}$"))
     fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4), fontsize=7)
     fig.suptitle("Fig. 2  the bed by class (frozen bottom layer not drawn)", fontsize=9)
@@ -134,7 +138,7 @@ def fig3_thresholds(out_dir: Path, d_ratio, estimates: dict[str, tuple],
                     reasons: dict[str, str] | None = None) -> Path:
     """estimates: method -> (ratio array, uncertainty array); reasons: method -> why it gave no
     ratio at all (written into the panel)."""
-    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    fig, ax = _subplots(figsize=(5.2, 4.2))
     x = np.logspace(np.log10(0.1), np.log10(3.0), 200)
     ax.plot(x, formulas.egiazaroff_ratio(x), "k-", label="Egiazaroff")
     ax.plot(x, formulas.ashida_michiue_ratio(x), "k--", label="Ashida & Michiue")
@@ -167,7 +171,7 @@ def fig3_thresholds(out_dir: Path, d_ratio, estimates: dict[str, tuple],
 
 
 def fig4_fractional(out_dir: Path, points: list[dict], d_ratio, diameters) -> Path:
-    fig, ax = plt.subplots(figsize=(6.4, 5.4))
+    fig, ax = _subplots(figsize=(6.4, 5.4))
     n = len(points)
     taus, qs, unsure = [], [], False
     t_c = [float(formulas.ashida_michiue_class_threshold(r)) for r in d_ratio]
@@ -211,7 +215,7 @@ def fig5_profiles(out_dir: Path, panels: list[dict]) -> Path:
     shape above the bed), bottom row logarithmic (the decay into the bed, with the
     exchange-layer cut-off)."""
     n_p = len(panels)
-    fig, axes = plt.subplots(2, n_p, figsize=(4.0 * n_p, 7.8), squeeze=False, sharey="row")
+    fig, axes = _subplots(2, n_p, figsize=(4.0 * n_p, 7.8), squeeze=False, sharey="row")
     for col, p in enumerate(panels):
         n = len(p["velocity"])
         z = np.asarray(p["z"], dtype=float)
@@ -256,7 +260,7 @@ def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, z_stop, cuto
     """thickness: delta/d_m (NaN = undefined); z_stop: signed level where the motion dies out
     (None/NaN unknown); its negative is drawn too, so a measured 0 shows how far above the initial
     bed the motion stopped."""
-    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    fig, ax = _subplots(figsize=(5.2, 4.2))
     tau, thickness = np.asarray(tau, float), np.asarray(thickness, float)
     depth = -np.array([np.nan if v is None else v for v in z_stop], dtype=float)
     lb = np.asarray(lower_bound, bool)

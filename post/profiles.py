@@ -18,7 +18,7 @@ import numpy as np
 
 from . import defaults
 from .base import FrameAnalysis
-from .frame import GrainFrame
+from mbs.io.frame import GrainFrame
 from .runinfo import RunInfo, assign_classes
 
 
@@ -38,8 +38,8 @@ class ClassProfiles(FrameAnalysis):
 
     def __init__(self, run: RunInfo, y_b0: float, window=None, z_bottom: float | None = None,
                  z_top: float = defaults.PROFILE_TOP_DM,
-                 bin_width: float = defaults.PROFILE_BIN_WIDTH_DM):
-        super().__init__(window)
+                 bin_width: float = defaults.PROFILE_BIN_WIDTH_DM, source=None):
+        super().__init__(source, window)
         self.run, self.y_b0 = run, float(y_b0)
         self.z_bottom, self.z_top, self.bin_width = z_bottom, z_top, bin_width
 

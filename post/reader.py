@@ -1,5 +1,5 @@
-"""Frame sources over a LAMMPS dump: MDAnalysis's LAMMPSDUMP reader (default) or the plain
-numpy parser. Either yields GrainFrame objects one at a time, so memory does not grow with the
+"""Frame sources over a LAMMPS dump: the plain numpy parser (default, the faster) or
+MDAnalysis's LAMMPSDUMP reader, which gives the same frames. Either yields GrainFrame objects one at a time, so memory does not grow with the
 number of frames.
 
 MDAnalysis details this module undoes (checked against the raw file in tests/post/test_reader.py):
@@ -18,8 +18,8 @@ from typing import Iterator
 
 import numpy as np
 
-from .dumpfile import DumpError, DumpLayout, iter_numpy_frames, read_frame_header, scan_dump
-from .frame import GrainFrame
+from mbs.io.dump import DumpError, DumpLayout, iter_numpy_frames, read_frame_header, scan_dump
+from mbs.io.frame import GrainFrame
 
 EXTRA_COLUMNS = ("radius", "u_fluid", "v_fluid", "drag_u", "drag_v")
 READERS = ("mdanalysis", "numpy")
@@ -28,7 +28,7 @@ READERS = ("mdanalysis", "numpy")
 class DumpSource:
     """A dump and the time step that turns steps into seconds."""
 
-    def __init__(self, path: str | os.PathLike, dt: float, reader: str = "mdanalysis"):
+    def __init__(self, path: str | os.PathLike, dt: float, reader: str = "numpy"):
         if reader not in READERS:
             raise ValueError(f"reader must be one of {READERS}, got {reader!r}")
         self.layout: DumpLayout = scan_dump(path)

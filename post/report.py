@@ -11,7 +11,7 @@ import numpy as np
 from mbs import physics
 
 from . import defaults, figures, formulas
-from .dumpfile import DumpError
+from mbs.io.dump import DumpError
 from .reader import DumpSource
 from .runinfo import RunInfoError, assign_classes, load_run_info
 from .sweep import SweepRun, class_points, load_sweep, mixture_points
@@ -60,7 +60,7 @@ def _fmt(v, unc=None, digits=3):
     return f"{v:.{digits}g}" + (f" ± {unc:.2g}" if unc is not None else "")
 
 
-def make_report(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False) -> int:
+def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> int:
     if not sweep_dir.is_dir():
         print(f"mbs report: {sweep_dir} is not a directory", file=sys.stderr)
         return 1

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import physics
+from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
 
 from . import defaults
 
@@ -45,11 +46,11 @@ class RunInfo:
 
     @property
     def dump_path(self) -> Path:
-        return self.run_dir / self.raw.get("dump_file", "dump.lammpstrj")
+        return self.run_dir / self.raw.get("dump_file", DUMP_FILE)
 
     @property
     def log_path(self) -> Path:
-        return self.run_dir / self.raw.get("log_file", "log.lammps")
+        return self.run_dir / self.raw.get("log_file", LOG_FILES[self.raw.get("engine") or "lammps"])
 
     @property
     def diameters(self) -> np.ndarray:
@@ -68,7 +69,7 @@ class RunInfo:
 
 def load_run_info(run_dir: str | Path) -> RunInfo:
     run_dir = Path(run_dir)
-    path = run_dir / "run.json"
+    path = run_dir / RUN_JSON
     if not path.is_file():
         raise RunInfoError(f"{run_dir}: no run.json (not a run directory)")
     try:

@@ -11,9 +11,9 @@ import numpy as np
 
 from . import defaults
 from .base import run_together
-from .dumpfile import DumpError
+from mbs.io.dump import DumpError
 from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
-from .logfile import LogError, read_thermo
+from mbs.io.thermo import LogError, read_thermo
 from .profiles import ClassProfiles
 from .reader import DumpSource
 from .runinfo import RunInfo, RunInfoError, assign_classes, load_run_info
@@ -49,7 +49,7 @@ def _thermo_or_none(run: RunInfo, summary: RunSummary) -> dict | None:
     return thermo
 
 
-def post_run(run_dir: str | Path, reader: str = "mdanalysis",
+def post_run(run_dir: str | Path, reader: str = "numpy",
              window: tuple[float, float] | None = None, write: bool = True) -> dict:
     """Analyse one run directory; return the summary dict (also written unless write=False)."""
     run_dir = Path(run_dir)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import FrameAnalysis
-from .frame import GrainFrame
+from mbs.io.frame import GrainFrame
 from .runinfo import RunInfo, assign_classes
 
 STRIPS_PER_BAND = 4.0      # as in fix mbs_flow
@@ -67,12 +67,12 @@ class BedSurface(FrameAnalysis):
     """results.time, results.y_top, results.y_b, results.k_s (n_frames,) in m and
     results.composition (n_frames, n_classes)."""
 
-    def __init__(self, run: RunInfo, window=None):
-        super().__init__(window)
+    def __init__(self, run: RunInfo, window=None, source=None):
+        super().__init__(source, window)
         self.run = run
 
     def _prepare(self):
-        self._rows, self._time = [], []
+        self._rows = []
         self._class_of = None
         self._d_max = max(c.d for c in self.run.classes)
 
@@ -81,12 +81,11 @@ class BedSurface(FrameAnalysis):
             self._class_of = assign_classes(frame.diameter, self.run.classes)
         y_top, y_b, k_s, comp = bed_surface(frame, self._class_of, len(self.run.classes),
                                             self._d_max, *surface_rule(self.run))
-        self._time.append(frame.time)
         self._rows.append(np.concatenate([[y_top, y_b, k_s], comp]))
 
     def _conclude(self):
         rows = np.array(self._rows).reshape(-1, 3 + len(self.run.classes))
         r = self.results
-        r.time = np.array(self._time)
+        r.time = self.times
         r.y_top, r.y_b, r.k_s = rows[:, 0], rows[:, 1], rows[:, 2]
         r.composition = rows[:, 3:]

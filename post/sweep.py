@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+
 from .summary import SUMMARY_FILE, post_run
 
 
@@ -30,17 +32,17 @@ def _is_current(run_dir: Path) -> bool:
     path = run_dir / SUMMARY_FILE
     if not path.is_file():
         return False
-    newest = max((p.stat().st_mtime for p in run_dir.iterdir()
-                  if p.name in ("run.json", "dump.lammpstrj", "log.lammps")), default=0.0)
+    inputs = {RUN_JSON, DUMP_FILE, *LOG_FILES.values()}   # either engine's log
+    newest = max((p.stat().st_mtime for p in run_dir.iterdir() if p.name in inputs), default=0.0)
     return path.stat().st_mtime >= newest
 
 
-def load_sweep(sweep_dir: Path, reader: str = "mdanalysis", redo: bool = False,
+def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
                log=print) -> tuple[list[SweepRun], list[str]]:
     """Runs sorted by tau*, and notes about subdirectories that were skipped."""
     runs, notes = [], []
     for sub in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
-        if not (sub / "run.json").is_file():
+        if not (sub / RUN_JSON).is_file():
             continue
         if not redo and _is_current(sub):
             summary = json.loads((sub / SUMMARY_FILE).read_text())

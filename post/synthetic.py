@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+
 from .reader import EXTRA_COLUMNS  # noqa: F401  (documents the columns written below)
 
 DUMP_HEADER = "id type radius x y z vx vy vz u_fluid v_fluid drag_u drag_v"
@@ -63,7 +65,7 @@ def write_run_json(path: Path, classes: list[dict], dt: float, length: float, **
             "d_m": d_m, "classes": classes, "domain": {"length": length, "dimension": 2},
             "dt": dt, "dump_interval": 100, "spinup_time": 0.0, "run_time": 1.0,
             "material": {"rho": 1000.0, "s": 2.65, "c_m": 0.5}, "contact_mode": "hooke",
-            "dump_file": "dump.lammpstrj", "log_file": "log.lammps"}
+            "dump_file": DUMP_FILE, "log_file": LOG_FILES["lammps"]}
     info.update(extra)
     if info["ustar"] is None:
         from mbs import physics
@@ -100,13 +102,13 @@ def make_run(run_dir: Path, n_per_class=(20, 10, 8, 6, 3), diameters=TABLE1_D,
         vel = np.column_stack([u, np.zeros_like(u)])
         velocity = lambda step: vel          # noqa: E731
     steps = np.arange(n_frames) * DUMP_EVERY
-    write_dump(run_dir / "dump.lammpstrj", steps, types, radius,
+    write_dump(run_dir / DUMP_FILE, steps, types, radius,
                positions or (lambda s: pos), velocity, box_lo, box_hi)
-    write_log(run_dir / "log.lammps", [{"Step": steps, "Time": steps * DT,
+    write_log(run_dir / LOG_FILES["lammps"], [{"Step": steps, "Time": steps * DT,
                                         "y_b": np.full(n_frames, y_b),
                                         "k_s": np.full(n_frames, 0.003)}])
     classes = run_classes or class_list(diameters, n_per_class)
-    write_run_json(run_dir / "run.json", classes, DT, LENGTH, **run_json)
+    write_run_json(run_dir / RUN_JSON, classes, DT, LENGTH, **run_json)
     return run_dir
 
 
@@ -146,13 +148,13 @@ def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6
         jitter = 1 + noise * rng.standard_normal((n_frames, 1))
         vel = np.zeros((n_frames, len(types), 2))
         vel[:, :, 0] = u[None, :] * jitter
-        write_dump(run_dir / "dump.lammpstrj", steps, types, radius,
+        write_dump(run_dir / DUMP_FILE, steps, types, radius,
                    np.repeat(pos[None], n_frames, axis=0), vel, (0.0, 0.0, -1e-3),
                    (LENGTH, 0.05, 1e-3))
-        write_log(run_dir / "log.lammps", [{"Step": steps, "Time": steps * DT,
+        write_log(run_dir / LOG_FILES["lammps"], [{"Step": steps, "Time": steps * DT,
                                             "y_b": np.full(n_frames, y_b0),
                                             "k_s": np.full(n_frames, 0.003)}])
-        write_run_json(run_dir / "run.json", classes, DT, LENGTH, tau_star=tau, ustar=ustar)
+        write_run_json(run_dir / RUN_JSON, classes, DT, LENGTH, tau_star=tau, ustar=ustar)
     (sweep_dir / "sweep.json").write_text(json.dumps({"tau_stars": list(tau_stars),
                                                       "synthetic": True}))
     return sweep_dir

@@ -14,7 +14,7 @@ import numpy as np
 from mbs import physics
 
 from .base import FrameAnalysis
-from .frame import GrainFrame
+from mbs.io.frame import GrainFrame
 from .runinfo import RunInfo, assign_classes
 
 
@@ -22,12 +22,12 @@ class ClassTransport(FrameAnalysis):
     """results.time (n_frames,), results.step, results.q (n_frames, n_classes) in m^2/s,
     results.q_star (same shape; NaN columns where f0 = 0), results.n_grains (n_classes,)."""
 
-    def __init__(self, run: RunInfo, window=None):
-        super().__init__(window)
+    def __init__(self, run: RunInfo, window=None, source=None):
+        super().__init__(source, window)
         self.run = run
 
     def _prepare(self):
-        self._time, self._step, self._q = [], [], []
+        self._step, self._q = [], []
         self._class_of = None
 
     def _single_frame(self, frame: GrainFrame):
@@ -36,13 +36,12 @@ class ClassTransport(FrameAnalysis):
         weight = physics.A2 * frame.diameter ** 2 * frame.vx
         q = np.bincount(self._class_of, weights=weight, minlength=len(self.run.classes))
         self._q.append(q / frame.length)
-        self._time.append(frame.time)
         self._step.append(frame.step)
 
     def _conclude(self):
         n_classes = len(self.run.classes)
         r = self.results
-        r.time = np.array(self._time)
+        r.time = self.times
         r.step = np.array(self._step, dtype=np.int64)
         r.q = np.array(self._q).reshape(-1, n_classes)
         r.n_grains = (np.bincount(self._class_of, minlength=n_classes)

@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 
 from mbs import engine
+from mbs.io.dump import read_columns
+from mbs.io.thermo import thermo_rows
 from mbs.workflow import config, stability
 from mbs.workflow.render import INPUTS_DIR
 
@@ -48,32 +50,10 @@ def run_mbs(*args, cwd: Path | None = None, timeout: float = 300,
 def read_dump(path: Path) -> dict[int, dict]:
     """Frames of a text dump: step -> {"columns": [...], "data": array}."""
     import numpy as np
-    frames = {}
-    text = Path(path).read_text()
-    for block in text.split("ITEM: TIMESTEP\n")[1:]:
-        lines = block.splitlines()
-        natoms = int(lines[2])
-        columns = lines[7].split()[2:]
-        frames[int(lines[0])] = {"columns": columns,
-                                 "data": np.loadtxt(lines[8:8 + natoms], ndmin=2)}
-    return frames
+    return {step: {"columns": list(frame), "data": np.column_stack(list(frame.values()))}
+            for step, frame in read_columns(path).items()}
 
 
 def read_thermo(path: Path) -> list[dict]:
     """Thermo rows of a LAMMPS log as dicts keyed by the column names."""
-    rows, header = [], None
-    for line in Path(path).read_text().splitlines():
-        words = line.split()
-        if words[:1] == ["Step"]:
-            header = words
-            continue
-        if header and len(words) == len(header):
-            try:
-                values = [float(w) for w in words]
-            except ValueError:
-                header = None
-                continue
-            rows.append(dict(zip(header, values)))
-        elif header:
-            header = None
-    return rows
+    return thermo_rows(path)

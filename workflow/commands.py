@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from .config import ConfigError
-from mbs.engine import ENGINES
+from mbs.engines import ENGINES
 
 DEFAULT_RUNS_DIR = Path("runs")
 
@@ -61,7 +61,7 @@ def cmd_run(args) -> int:
     if args.tau_star < 0:
         raise ValueError(f"--tau-star must be >= 0, got {args.tau_star}")
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
-    code = single_run(cfg, out, args.tau_star, str(args.config), np=args.np,
+    code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
     print(f"[mbs] run directory: {out}")
     return code
@@ -76,7 +76,7 @@ def cmd_sweep(args) -> int:
     ranks = args.ranks_per_run
     if args.np % ranks:
         raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {ranks}")
-    code = sweep(cfg, out, taus, str(args.config), np=args.np, ranks_per_run=ranks,
+    code = sweep(cfg, out, taus, str(args.config), ranks=args.np, ranks_per_run=ranks,
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
     print(f"[mbs] sweep directory: {out}")
     return code
@@ -96,11 +96,11 @@ def cmd_demo(args) -> int:
     from .sweep import sweep
     cfg = config.load(_quick_config(), DEMO_OVERRIDES)
     out = Path(args.output)
-    np = max(1, min(2, os.cpu_count() or 1, len(DEMO_TAU_STARS)))
+    ranks = max(1, min(2, os.cpu_count() or 1, len(DEMO_TAU_STARS)))
     taus = ", ".join(f"{t:g}" for t in DEMO_TAU_STARS)
     print(f"[mbs] demo: pack the quick bed (170 grains, 3 classes) and run it at tau* = {taus} "
-          f"({' '.join(DEMO_OVERRIDES)}) on {np} rank(s) in {out}")
-    code = sweep(cfg, out, list(DEMO_TAU_STARS), str(_quick_config()), np=np)
+          f"({' '.join(DEMO_OVERRIDES)}) on {ranks} rank(s) in {out}")
+    code = sweep(cfg, out, list(DEMO_TAU_STARS), str(_quick_config()), ranks=ranks)
     if code == 0:
         from mbs.post.report import make_report
         code = make_report(out)
@@ -160,5 +160,4 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser("demo", help="pack the quick bed and run it briefly (< 1 min)")
     p.add_argument("-o", "--output", type=Path, default=DEFAULT_RUNS_DIR / "demo")
-    p.add_argument("--tau-star", type=float, default=0.3, help=argparse.SUPPRESS)
     p.set_defaults(func=cmd_demo)

@@ -3,14 +3,14 @@ three contact modes that turn them into LAMMPS pair coefficients.
 
 Eq. 8 fixes the contact period of two equal grains of mass m at T = 20 dt:
     T = 2 pi sqrt(m / (2 k_n))   ->   k_n = (m/2) (2 pi / T)^2
-    k_s = k_n / (2 (1 + nu)),   eta_n = alpha_cn 2 sqrt(m k_n),   eta_s = eta_n / sqrt(2 (1 + nu))
+    k_t = k_n / (2 (1 + nu)),   eta_n = alpha_cn 2 sqrt(m k_n),   eta_t = eta_n / sqrt(2 (1 + nu))
 
 A pair (i, j) moves relative to each other with the reduced mass m_eff = m_i m_j / (m_i + m_j);
 for equal grains m_eff = m/2, so "m" in eq. 8 reads 2 m_eff. The modes:
 
   paper          one set from the largest grain for every pair, absolute dashpots (N s/m):
                  pair_style granular, hooke + linear_history + damping velocity.
-  scaled         the same k_n, k_s for every pair, but each class pair's dashpot sized for
+  scaled         the same k_n, k_t for every pair, but each class pair's dashpot sized for
                  its own m_eff so that every pair has the paper's damping ratio (per-type
                  pair_coeff lines); small-small contacts are no longer hugely over-damped.
   hooke_history  LAMMPS's gran/hooke/history: global k_n, k_t and mass-proportional damping
@@ -34,9 +34,9 @@ TANGENTIAL_MOBILITY = 1.0 + 1.0 / SPHERE_INERTIA_FACTOR
 class ContactConstants:
     """Contact constants of eqs. 8, 10, 11 for one grain mass."""
     k_n: float     # N/m, normal spring
-    k_s: float     # N/m, tangential spring
+    k_t: float     # N/m, tangential spring
     eta_n: float   # N s/m, normal dashpot
-    eta_s: float   # N s/m, tangential dashpot
+    eta_t: float   # N s/m, tangential dashpot
     mass: float    # kg, the inertial mass m they were derived for
 
 
@@ -48,10 +48,10 @@ def constants_from_mass(mass: float, dt: float, alpha_cn: float = physics.DAMPIN
         raise ValueError(f"mass and dt must be > 0, got mass={mass}, dt={dt}")
     period = period_steps * dt
     k_n = 0.5 * mass * (2.0 * math.pi / period) ** 2
-    k_s = k_n / (2.0 * (1.0 + nu))
+    k_t = k_n / (2.0 * (1.0 + nu))
     eta_n = alpha_cn * 2.0 * math.sqrt(mass * k_n)
-    eta_s = eta_n / math.sqrt(2.0 * (1.0 + nu))
-    return ContactConstants(k_n=k_n, k_s=k_s, eta_n=eta_n, eta_s=eta_s, mass=mass)
+    eta_t = eta_n / math.sqrt(2.0 * (1.0 + nu))
+    return ContactConstants(k_n=k_n, k_t=k_t, eta_n=eta_n, eta_t=eta_t, mass=mass)
 
 
 def constants_from_timestep(d: float, dt: float, alpha_cn: float = physics.DAMPING_ALPHA_CN,
@@ -82,9 +82,9 @@ class PairContact:
     label: str          # e.g. "class 1 (0.35 mm) - class 1 (0.35 mm)"
     m_eff: float        # kg, reduced mass (normal direction)
     k_n: float          # N/m
-    k_s: float          # N/m
+    k_t: float          # N/m
     eta_n: float        # N s/m, normal dashpot at this pair's m_eff
-    eta_s: float        # N s/m
+    eta_t: float        # N s/m
 
     @property
     def m_eff_tangential(self) -> float:
@@ -112,7 +112,7 @@ def pair_table(config: dict) -> list[PairContact]:
     ref = reference_constants(config)
     m_ref_eff = reduced_mass(ref.mass, ref.mass)          # the largest-largest pair
     gamma_n = ref.eta_n / m_ref_eff                       # hooke_history: 1/s
-    gamma_s = ref.eta_s / m_ref_eff
+    gamma_s = ref.eta_t / m_ref_eff
 
     classes = config["bed"]["classes"]
     masses = [physics.inertial_mass(c["d"], s=material["s"], c_m=material["c_m"],
@@ -125,15 +125,15 @@ def pair_table(config: dict) -> list[PairContact]:
             frozen = j == n
             m_eff = reduced_mass(masses[i], None if frozen else masses[j])
             if mode == "paper":
-                eta_n, eta_s = ref.eta_n, ref.eta_s
+                eta_n, eta_t = ref.eta_n, ref.eta_t
             elif mode == "scaled":
                 # eta = alpha 2 sqrt(2 m_eff k_n): the paper's ratio at every pair
                 eta_n = material["alpha_cn"] * 2.0 * math.sqrt(2.0 * m_eff * ref.k_n)
-                eta_s = eta_n / math.sqrt(2.0 * (1.0 + material["nu"]))
+                eta_t = eta_n / math.sqrt(2.0 * (1.0 + material["nu"]))
             else:  # hooke_history: force = -m_eff gamma v
-                eta_n, eta_s = gamma_n * m_eff, gamma_s * m_eff
+                eta_n, eta_t = gamma_n * m_eff, gamma_s * m_eff
             label = f"{names[i]} - {'frozen bottom' if frozen else names[j]}"
-            pairs.append(PairContact(i + 1, j + 1, label, m_eff, ref.k_n, ref.k_s, eta_n, eta_s))
+            pairs.append(PairContact(i + 1, j + 1, label, m_eff, ref.k_n, ref.k_t, eta_n, eta_t))
     return pairs
 
 
@@ -141,8 +141,8 @@ def hooke_history_coefficients(config: dict) -> dict:
     """Global coefficients of pair_style gran/hooke/history (Kn, Kt, gamma_n, gamma_t)."""
     ref = reference_constants(config)
     m_ref_eff = reduced_mass(ref.mass, ref.mass)
-    return {"k_n": ref.k_n, "k_t": ref.k_s, "gamma_n": ref.eta_n / m_ref_eff,
-            "gamma_t": ref.eta_s / m_ref_eff}
+    return {"k_n": ref.k_n, "k_t": ref.k_t, "gamma_n": ref.eta_n / m_ref_eff,
+            "gamma_t": ref.eta_t / m_ref_eff}
 
 
 def type_pair_matrices(config: dict) -> dict[str, list[list[float]]]:
@@ -159,7 +159,7 @@ def type_pair_matrices(config: dict) -> dict[str, list[list[float]]]:
     by_types = {(p.type_i, p.type_j): p for p in pairs}
     by_types[(n_types, n_types)] = by_types[(n_types - 1, n_types)]
     mu = config["material"]["mu"]
-    values = {"kn": lambda p: p.k_n, "kt": lambda p: p.k_s, "gamman_abs": lambda p: p.eta_n,
-              "gammat_abs": lambda p: p.eta_s, "coefficientFriction": lambda p: mu}
+    values = {"kn": lambda p: p.k_n, "kt": lambda p: p.k_t, "gamman_abs": lambda p: p.eta_n,
+              "gammat_abs": lambda p: p.eta_t, "coefficientFriction": lambda p: mu}
     return {name: [[get(by_types[(min(i, j), max(i, j))]) for j in range(1, n_types + 1)]
                    for i in range(1, n_types + 1)] for name, get in values.items()}

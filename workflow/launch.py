@@ -10,7 +10,6 @@ LIGGGHTS runs need no worker: run_pool keeps up to `workers` LIGGGHTS subprocess
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
@@ -22,15 +21,15 @@ from mbs import engine
 WORKER_MODULE = "mbs.workflow.worker"
 
 
-def worker_command(job_args: list[str], np: int) -> list[str]:
-    # -P: never import from the current directory (a source checkout would shadow the install)
+def worker_command(job_args: list[str], ranks: int) -> list[str]:
+    # -P: the worker imports installed modules only, whatever directory it is started in
     cmd = [sys.executable, "-P", "-m", WORKER_MODULE, *job_args]
-    if np > 1:
-        cmd = [str(engine.mpirun_path()), "-np", str(np), *cmd]
+    if ranks > 1:
+        cmd = [str(engine.mpirun_path()), "-np", str(ranks), *cmd]
     return cmd
 
 
-def run_worker(job_args: list[str], np: int = 1, poll: Callable[[], None] | None = None,
+def run_worker(job_args: list[str], ranks: int = 1, poll: Callable[[], None] | None = None,
                poll_every: float = 1.0, log_path=None) -> int:
     """Run the worker to completion, calling poll() every poll_every s; its exit code.
 
@@ -40,7 +39,7 @@ def run_worker(job_args: list[str], np: int = 1, poll: Callable[[], None] | None
     env.pop("LAMMPS_PLUGIN_PATH", None)       # the decks load the plugin by absolute path
     env["PYTHONUNBUFFERED"] = "1"
     out = open(log_path, "ab") if log_path else None
-    proc = subprocess.Popen(worker_command(job_args, np), env=env, stdout=out,
+    proc = subprocess.Popen(worker_command(job_args, ranks), env=env, stdout=out,
                             stderr=subprocess.STDOUT if out else None)
     try:
         while True:
@@ -80,7 +79,8 @@ def run_pool(run_dirs: list, workers: int, ranks: int = 1, retry_failed: bool = 
     runs stay resumable) and the interrupt goes on."""
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
-    from . import liggghts
+    from mbs.engines import liggghts
+
     from .runner import execute_run
 
     liggghts.accept_new()

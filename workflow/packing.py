@@ -18,7 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from mbs import physics
+from mbs import engines, physics
+from mbs.engines import EngineError, RunResult
+from mbs.io.datafile import read_data_atoms
 
 from . import config as cfg
 
@@ -133,29 +135,6 @@ def write_data(path: Path, config: dict, geom: dict, types: np.ndarray,
     path.write_text("\n".join(lines) + "\n")
 
 
-def read_data_atoms(path: Path) -> np.ndarray:
-    """Atoms of a sphere-style data file as a structured array (id, type, diameter, x, y, z)."""
-    rows = []
-    in_atoms = False
-    for line in Path(path).read_text().splitlines():
-        stripped = line.split("#")[0].strip()
-        if line.startswith("Atoms"):
-            in_atoms = True
-            continue
-        if in_atoms:
-            if not stripped:
-                if rows:
-                    break
-                continue
-            if stripped[0].isalpha():
-                break
-            f = stripped.split()
-            rows.append((int(f[0]), int(f[1]), float(f[2]), float(f[4]), float(f[5]), float(f[6])))
-    dtype = [("id", int), ("type", int), ("diameter", float), ("x", float), ("y", float),
-             ("z", float)]
-    return np.array(sorted(rows), dtype=dtype)
-
-
 def bed_statistics(config: dict, atoms: np.ndarray) -> dict:
     """Bed surface and thickness of a packed bed (vertical centre heights)."""
     vert = "y" if config["domain"]["dimension"] == 2 else "z"
@@ -173,18 +152,18 @@ def bed_statistics(config: dict, atoms: np.ndarray) -> dict:
 def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "") -> None:
     """Side view of the bed, grains coloured by class (the paper's Fig. 2)."""
     import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.collections import PatchCollection
+    from matplotlib.figure import Figure
     from matplotlib.patches import Circle
 
     classes = cfg.class_table(config)
     n = len(classes)
     vert = "y" if config["domain"]["dimension"] == 2 else "z"
-    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.9, n))
+    colours = matplotlib.colormaps["viridis"](np.linspace(0.0, 0.9, n))
     length = config["domain"]["length"]
     top = float((atoms[vert] + 0.5 * atoms["diameter"]).max())
-    fig, ax = plt.subplots(figsize=(8.0, max(2.0, 8.0 * top / length * 1.1)))
+    fig = Figure(figsize=(8.0, max(2.0, 8.0 * top / length * 1.1)))
+    ax = fig.subplots()
     for t in range(1, n + 2):
         sel = atoms[atoms["type"] == t]
         if not len(sel):
@@ -208,7 +187,6 @@ def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "") -> No
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
-    plt.close(fig)
 
 
 def settled_energy_ok(ke_per_grain: float, limit: float) -> bool:
@@ -229,7 +207,7 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
     Pure Python (no LAMMPS): the settling itself is execute_pack, run by a worker.
     """
     from . import render, stability
-    from .runner import STATUS_RUNNING, write_json_atomic
+    from mbs.io.rundir import STATUS_RUNNING, write_json_atomic
 
     pack_dir = Path(pack_dir)
     pack_dir.mkdir(parents=True, exist_ok=True)
@@ -244,7 +222,7 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
               "ke_tolerance": stable["packing"]["ke_tolerance"],
               "settle": render.settle_criterion(stable), "geometry": geom,
               "data_file": render.BED_DATA, "picture": BED_PNG, "deck": render.PACK_DECK,
-              "log_file": render.LOG_FILES[engine_name], "engine": engine_name,
+              "log_file": engines.get(engine_name).log_file, "engine": engine_name,
               "config": config, "config_file": config_file}
     write_json_atomic(pack_dir / PACK_JSON, record)
     return record
@@ -255,8 +233,7 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
     import time
 
     from . import render
-    from .runner import (STATUS_FAILED, STATUS_FINISHED, LammpsError, read_json, run_deck,
-                         write_json_atomic)
+    from mbs.io.rundir import STATUS_FAILED, STATUS_FINISHED, read_json, write_json_atomic
 
     pack_dir = Path(pack_dir).resolve()
     record = read_json(pack_dir / PACK_JSON)
@@ -266,37 +243,34 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
         return STATUS_FINISHED
     rank = comm.Get_rank() if comm is not None else 0
     started = time.time()
+    eng = engines.get(record.get("engine"))
     try:
-        if record.get("engine", "lammps") == "lammps":
-            result = run_deck(render.PACK_DECK, pack_dir, comm=comm,
-                              extract=("ke_per_grain", "ke_ratio_max", "s:settled"))
-        else:
-            result = _liggghts_pack(pack_dir, record["log_file"])
-    except LammpsError as exc:
+        result = eng.run(render.PACK_DECK, pack_dir, comm=comm, log=record["log_file"],
+                         extract=("ke_per_grain", "ke_ratio_max", "s:settled"))
+        values = result.values or _settled_message(result, pack_dir / record["log_file"])
+    except EngineError as exc:
         record.update(status=STATUS_FAILED, error=str(exc), wall_time=time.time() - started)
         if rank == 0:
             write_json_atomic(pack_dir / PACK_JSON, record)
         return STATUS_FAILED
-    record.update(wall_time=time.time() - started, settle_time=result["time"],
-                  settle_steps=result["step"], ke_per_grain=result["ke_per_grain"],
-                  ke_ratio_max=result["ke_ratio_max"])
-    if "lammps_version" in result:
-        record["lammps_version"] = result["lammps_version"]
-    else:
-        record["liggghts_version"] = result["engine_version"]
+    settle_time = values.get("time", result.time)
+    record.update(wall_time=time.time() - started, settle_time=settle_time,
+                  settle_steps=result.step, ke_per_grain=values["ke_per_grain"],
+                  ke_ratio_max=values["ke_ratio_max"])
+    record[eng.version_key] = result.version
     if rank == 0:
         config = record["config"]
         atoms = read_data_atoms(pack_dir / render.BED_DATA)
         record["bed"] = bed_statistics(config, atoms)
         plot_bed(config, atoms, pack_dir / BED_PNG,
                  f"bed '{config['bed']['name']}' packed (seed {record['seed']}, "
-                 f"settled in {result['time']:.3g} s)")
-        if result["settled"] == "yes":
+                 f"settled in {settle_time:.3g} s)")
+        if values["settled"] == "yes":
             record.update(status=STATUS_FINISHED, error=None)
         else:
             record.update(status=STATUS_FAILED,
-                          error=f"not settled after {result['time']:.3g} s: the largest grain KE / (W d) "
-                                f"is {result['ke_ratio_max']:.3g} > {record['ke_tolerance']:.3g} "
+                          error=f"not settled after {settle_time:.3g} s: the largest grain KE / (W d) "
+                                f"is {values['ke_ratio_max']:.3g} > {record['ke_tolerance']:.3g} "
                                 "(raise packing.max_time or packing.ke_tolerance)")
         write_json_atomic(pack_dir / PACK_JSON, record)
     return record["status"]
@@ -307,15 +281,12 @@ SETTLED_MESSAGE = re.compile(r"settled (\w+) at t = (\S+) s, max KE/\(W d\) (\S+
                              r"mean KE per grain (\S+) J")
 
 
-def _liggghts_pack(pack_dir: Path, log: str) -> dict:
-    """Settle with LIGGGHTS (a subprocess); the values LAMMPS hands back, read from the deck's
-    closing message."""
-    from . import liggghts, render
-    result = liggghts.run_deck(render.PACK_DECK, pack_dir, log=log)
-    found = [m for text in result["messages"] if (m := SETTLED_MESSAGE.match(text))]
+def _settled_message(result: RunResult, log: Path) -> dict:
+    """The values LAMMPS hands back through its library interface, read instead from the pack
+    deck's closing message (an engine that runs as a subprocess)."""
+    found = [m for text in result.messages if (m := SETTLED_MESSAGE.match(text))]
     if not found:
-        raise liggghts.LiggghtsError(f"the pack deck ended without its 'mbs: settled' line "
-                                     f"(see {pack_dir / log})")
+        raise EngineError(f"the pack deck ended without its 'mbs: settled' line (see {log})")
     settled, t, ratio, ke = found[-1].groups()
-    result.update(settled=settled, time=float(t), ke_ratio_max=float(ratio), ke_per_grain=float(ke))
-    return result
+    return {"settled": settled, "time": float(t), "ke_ratio_max": float(ratio),
+            "ke_per_grain": float(ke)}

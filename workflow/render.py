@@ -14,7 +14,8 @@ from pathlib import Path
 import jinja2
 
 import mbs
-from mbs import engine, physics
+from mbs import engines, physics
+from mbs.io import rundir
 
 from . import config as cfg
 from .contacts import hooke_history_coefficients, pair_table, type_pair_matrices
@@ -27,10 +28,10 @@ PACK_DECK = "in.pack"
 RUN_DECK = "in.run"
 INIT_DATA = "init.data"       # random placement, written by packing.py
 BED_DATA = "bed.data"         # the settled bed
-DUMP_FILE = "dump.lammpstrj"
-LOG_FILE = "log.lammps"
-ENGINES = engine.ENGINES
-LOG_FILES = {"lammps": LOG_FILE, "liggghts": "log.liggghts"}
+DUMP_FILE = rundir.DUMP_FILE
+ENGINES = engines.ENGINES
+LOG_FILES = {name: engines.get(name).log_file for name in ENGINES}
+LOG_FILE = LOG_FILES["lammps"]
 RESTART_PATTERN = "run.*.restart"
 
 SETTLE_SPEED_NOTE = "every grain's KE below ke_tolerance x its own W(d) d"
@@ -102,9 +103,7 @@ def settle_criterion(config: dict) -> dict:
 
 def template_name(engine_name: str, name: str) -> str:
     """The template of deck `name` (pack.lmp.j2, run.lmp.j2) for an engine."""
-    if engine_name not in ENGINES:
-        raise ValueError(f"unknown engine {engine_name!r} (allowed: {', '.join(ENGINES)})")
-    return name if engine_name == "lammps" else f"{engine_name}/{name}"
+    return engines.get(engine_name).template(name)
 
 
 def _common_context(config: dict, report: StabilityReport, geometry: dict, kind: str,
@@ -129,7 +128,7 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
     return {
         "kind": kind, "template": template, "deck_name": deck_name, "config_file": config_file,
         "mbs_version": mbs.__version__,
-        "plugin": str(engine.plugin_path()) if engine_name == "lammps" else "",
+        "plugin": engines.get(engine_name).deck_plugin(),
         "bed": config["bed"], "classes": classes, "n_classes": len(classes),
         "bottom_type": cfg.bottom_type(config), "bottom": geometry["bottom"],
         "d_m": cfg.mean_diameter(config), "dimension": dim,

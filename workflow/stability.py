@@ -43,11 +43,11 @@ def pair_bounds(pair: PairContact, contacts_per_grain: int = 1) -> list[Bound]:
     note = f", {z} contacts per grain" if z > 1 else ""
     spring, dashpot = 1.0 / math.sqrt(z), 1.0 / z
     bounds = [Bound(pair, spring * 2.0 * math.sqrt(m_n / pair.k_n), "normal spring" + note),
-              Bound(pair, spring * 2.0 * math.sqrt(m_t / pair.k_s), "tangential spring" + note)]
+              Bound(pair, spring * 2.0 * math.sqrt(m_t / pair.k_t), "tangential spring" + note)]
     if pair.eta_n > 0:
         bounds.append(Bound(pair, dashpot * 2.0 * m_n / pair.eta_n, "normal dashpot" + note))
-    if pair.eta_s > 0:
-        bounds.append(Bound(pair, dashpot * 2.0 * m_t / pair.eta_s, "tangential dashpot" + note))
+    if pair.eta_t > 0:
+        bounds.append(Bound(pair, dashpot * 2.0 * m_t / pair.eta_t, "tangential dashpot" + note))
     return bounds
 
 

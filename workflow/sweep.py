@@ -17,6 +17,8 @@ import fcntl
 import math
 from pathlib import Path
 
+from mbs import engines
+
 from . import packing, render
 from .launch import run_pool, run_worker
 from .progress import ProgressMonitor, RunProgress
@@ -90,10 +92,10 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
     say(f"[mbs] packing {sum(c['n'] for c in config['bed']['classes'])} grains in {pack_dir} "
         f"with {engine_name} ...")
     packing.prepare_pack(config, pack_dir, config_file, engine_name)
-    if engine_name == "lammps":
-        run_worker(["pack", str(pack_dir.resolve())], np=1, log_path=pack_dir / WORKER_LOG)
+    if engines.get(engine_name).in_process:
+        run_worker(["pack", str(pack_dir.resolve())], ranks=1, log_path=pack_dir / WORKER_LOG)
     else:
-        packing.execute_pack(pack_dir)          # a LIGGGHTS subprocess, no MPI worker
+        packing.execute_pack(pack_dir)          # an engine subprocess, no MPI worker
     record = read_json(pack_dir / packing.PACK_JSON) or {}
     if record.get("status") != STATUS_FINISHED:
         raise WorkflowError(f"packing failed in {pack_dir}: {record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
@@ -103,30 +105,30 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
     return record
 
 
-def execute_runs(run_dirs: list[Path], np: int, ranks_per_run: int, retry_failed: bool,
+def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_failed: bool,
                  log_dir: Path, label: str = "mbs", on_poll=None) -> dict[Path, str]:
-    """Run prepared run dirs under np ranks, groups of ranks_per_run; status of each."""
-    if np < 1 or ranks_per_run < 1 or np % ranks_per_run:
-        raise WorkflowError(f"--np {np} must be a multiple of --ranks-per-run {ranks_per_run}")
+    """Run prepared run dirs on `ranks` MPI ranks in all, groups of ranks_per_run; status of each."""
+    if ranks < 1 or ranks_per_run < 1 or ranks % ranks_per_run:
+        raise WorkflowError(f"--np {ranks} must be a multiple of --ranks-per-run {ranks_per_run}")
     pending = [d for d in run_dirs if (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FINISHED
                and (retry_failed or (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FAILED)]
     records = [read_json(d / RUN_JSON) for d in run_dirs]
     runs = [RunProgress(d.name, d, r["total_steps"], r["dt"]) for d, r in zip(run_dirs, records)]
     monitor = ProgressMonitor(runs, label=label)
-    engines = {r.get("engine", "lammps") for r in records}
-    if len(engines) > 1:
-        raise WorkflowError(f"runs of both engines in one ensemble: {sorted(engines)}")
-    if pending and engines == {"liggghts"}:
-        # one LIGGGHTS process per run, np / ranks_per_run of them at a time
+    names = {r.get("engine", "lammps") for r in records}
+    if len(names) > 1:
+        raise WorkflowError(f"runs of both engines in one ensemble: {sorted(names)}")
+    if pending and not engines.get(names.pop()).in_process:
+        # one LIGGGHTS process per run, ranks / ranks_per_run of them at a time
         monitor.update(force=True)
 
         def poll_runs():
             monitor.update()
             if on_poll:
                 on_poll()
-        run_pool(pending, np // ranks_per_run, ranks_per_run, retry_failed, poll=poll_runs)
+        run_pool(pending, ranks // ranks_per_run, ranks_per_run, retry_failed, poll=poll_runs)
     elif pending:
-        np_used = min(np, ranks_per_run * len(pending))   # no idle groups
+        ranks_used = min(ranks, ranks_per_run * len(pending))   # no idle groups
         args = ["runs", "--ranks-per-run", str(ranks_per_run)]
         if retry_failed:
             args.append("--retry-failed")
@@ -136,7 +138,7 @@ def execute_runs(run_dirs: list[Path], np: int, ranks_per_run: int, retry_failed
             monitor.update()
             if on_poll:
                 on_poll()
-        run_worker(args + [str(d.resolve()) for d in pending], np=np_used, poll=poll,
+        run_worker(args + [str(d.resolve()) for d in pending], ranks=ranks_used, poll=poll,
                    log_path=log_dir / WORKER_LOG)
     monitor.update(force=True)
     statuses = {}
@@ -157,7 +159,7 @@ def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_di
 
 
 def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
-          np: int = 1, ranks_per_run: int = 1, retry_failed: bool = False, say=_say,
+          ranks: int = 1, ranks_per_run: int = 1, retry_failed: bool = False, say=_say,
           engine_name: str = "lammps", bed_dir: Path | None = None) -> int:
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
@@ -196,9 +198,9 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
             write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, current,
                                                         engine_name, pack_name))
 
-        say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {np} rank(s), "
+        say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {ranks} rank(s), "
             f"{ranks_per_run} per run")
-        statuses = execute_runs(run_dirs, np, ranks_per_run, retry_failed, out_dir,
+        statuses = execute_runs(run_dirs, ranks, ranks_per_run, retry_failed, out_dir,
                                 label="sweep", on_poll=record_statuses)
         record_statuses()
     for d, status in statuses.items():
@@ -209,9 +211,9 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
 
 
 def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = "",
-               np: int = 1, bed_dir: Path | None = None, retry_failed: bool = False,
+               ranks: int = 1, bed_dir: Path | None = None, retry_failed: bool = False,
                say=_say, engine_name: str = "lammps") -> int:
-    """One transport run in out_dir (domain-decomposed over np ranks); 0 when finished."""
+    """One transport run in out_dir (domain-decomposed over `ranks` MPI ranks); 0 when finished."""
     out_dir = Path(out_dir)
     with directory_lock(out_dir):
         if bed_dir is None:
@@ -221,7 +223,7 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
             raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
         prepare_run(config, out_dir, tau_star, Path(bed_dir), config_file, retry_failed,
                     engine_name)
-        statuses = execute_runs([out_dir], np, np, retry_failed, out_dir, label="run")
+        statuses = execute_runs([out_dir], ranks, ranks, retry_failed, out_dir, label="run")
     status = statuses[out_dir]
     record = read_json(out_dir / RUN_JSON) or {}
     say(f"[mbs] run tau* = {tau_star:g}: {status}"

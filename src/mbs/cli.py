@@ -10,7 +10,7 @@ import json
 import sys
 
 # modules that own subcommands; each defines register(subparsers)
-COMMAND_MODULES = ("mbs.workflow.commands", "mbs.workflow.reproduce", "mbs.post.commands")
+COMMAND_MODULES = ("mbs.workflow.commands", "mbs.workflow.studies.gotoh2000.commands", "mbs.post.commands")
 
 
 def _info(args: argparse.Namespace) -> int:

@@ -1,7 +1,8 @@
-"""Where the simulation engine is: the LAMMPS wheel, its MPICH mpirun, the fix plugin.
+"""Where the engines' files are: the LAMMPS wheel, its MPICH mpirun, the fix plugin, and the
+LIGGGHTS binary `make liggghts` built.
 
-One place answers "which lmp, which mpirun, which plugin" for the CLI, the deck renderer and
-the tests, so they can never disagree.
+One place answers "which lmp, which mpirun, which plugin" for the CLI, the engines (mbs.engines),
+the deck renderer and the tests, so they can never disagree.
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ import os
 import sys
 from pathlib import Path
 
-ENGINES = ("lammps", "liggghts")   # --engine: the wheel's LAMMPS, or LIGGGHTS 3.8 (`make liggghts`)
 PLUGIN_NAME = "mbsflowplugin.so"   # ends in plugin.so: LAMMPS auto-loads it from LAMMPS_PLUGIN_PATH
 FIX_STYLE = "mbs_flow"
 

@@ -7,7 +7,7 @@ explicitly from this module, so a rendered deck never depends on the fix's defau
 Sources:
   [G2000] Gotoh, Harada & Sakai (2000), Movable-bed simulator for fractional transport of
           graded sediment, Annual J. Hydraulic Eng. JSCE. English restatement in
-          shared/docs/model.md (sections in brackets below).
+          docs/model.md (sections in brackets below).
   [N1977] Nezu (1977), turbulence intensities in open-channel flow (universal functions).
 """
 
@@ -36,7 +36,7 @@ TURBULENCE_FREQUENCY = 50.0  # Hz, dominant fluctuation: draws held 0.02 s [mode
 
 # --- contacts [G2000, model.md s3-4] ---
 FRICTION_COEFF = 0.577      # mu, Coulomb sliding (tan 30 deg)
-POISSON_RATIO = 0.3         # nu, sets k_s = k_n / (2 (1 + nu))
+POISSON_RATIO = 0.3         # nu, sets k_t = k_n / (2 (1 + nu))
 DAMPING_ALPHA_CN = 1.3      # alpha_cn, tuned by the paper on uniform sediment
 PERIOD_STEPS = 20           # contact period T = 20 dt (eq. 8)
 

@@ -59,10 +59,10 @@ def test_same_forces_on_one_and_two_ranks(lammps, tmp_path):
 
 def held_grains_deck(part: str) -> str:
     """Grains held in place (not integrated): their forcing depends on the step only."""
-    deck = header(box=(0.0, 0.05, 0.0, 0.05)) if part != "second" else f"""units si
+    deck = header(box=(0.0, 0.05, 0.0, 0.05)) if part != "second" else """units si
 dimension 2
 atom_modify map array
-plugin load {{plugin}}
+plugin load {plugin}
 read_restart half.restart
 """
     if part != "second":

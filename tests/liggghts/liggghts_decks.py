@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from mbs import physics
+from mbs.io.dump import read_columns
+from mbs.io.thermo import thermo_rows
 
 DENSITY = physics.inertial_density()
 DUMP_COLUMNS = ("id type radius mass x y z vx vy vz fx fy fz "
@@ -62,37 +64,11 @@ def thermo_fix_vector(every: int) -> str:
 
 def read_dump(path: Path) -> dict[int, dict[str, np.ndarray]]:
     """All frames of a text dump (LAMMPS or LIGGGHTS): {step: {column: array}}."""
-    frames: dict[int, dict[str, np.ndarray]] = {}
-    lines = Path(path).read_text().splitlines()
-    i = 0
-    while i < len(lines):
-        assert lines[i].startswith("ITEM: TIMESTEP"), lines[i]
-        step = int(lines[i + 1])
-        natoms = int(lines[i + 3])
-        columns = lines[i + 8].split()[2:]
-        rows = np.array([line.split() for line in lines[i + 9:i + 9 + natoms]], dtype=float)
-        rows = rows.reshape(natoms, len(columns))
-        frames[step] = {name: rows[:, k] for k, name in enumerate(columns)}
-        i += 9 + natoms
-    return frames
+    return read_columns(path)
 
 
 def read_thermo(log: Path) -> list[dict[str, float]]:
     """Thermo rows of a log. LIGGGHTS prints fix columns without the f_ prefix (flow[1]); the
     keys are given the LAMMPS names (f_flow[1]) so the tests read the same in both engines."""
-    rows: list[dict[str, float]] = []
-    columns = None
-    for line in Path(log).read_text(errors="replace").splitlines():
-        words = line.split()
-        if words and words[0] == "Step":
-            columns = [("f_" + w if w.startswith("flow[") else w) for w in words]
-            continue
-        if columns is not None:
-            if len(words) == len(columns):
-                try:
-                    rows.append(dict(zip(columns, map(float, words))))
-                    continue
-                except ValueError:
-                    pass
-            columns = None
-    return rows
+    return [{("f_" + k if k.startswith("flow[") else k): v for k, v in row.items()}
+            for row in thermo_rows(log)]

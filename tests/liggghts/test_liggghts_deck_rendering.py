@@ -61,7 +61,7 @@ def test_liggghts_deck_has_the_lammps_contact_law_and_masses(tmp_path, path, mod
         assert tables["kn"][i, j] == pytest.approx(p.k_n, rel=1e-7)
         assert tables["kt"][i, j] == pytest.approx(p.k_s, rel=1e-7)
         assert tables["gamman_abs"][i, j] == pytest.approx(p.eta_n, rel=1e-7)
-        assert tables["gammat_abs"][i, j] == pytest.approx(p.eta_s, rel=1e-7)
+        assert tables["gammat_abs"][i, j] == pytest.approx(p.eta_t, rel=1e-7)
         assert tables["coefficientFriction"][i, j] == cfg["material"]["mu"]
         if mode == "hooke_history":      # LAMMPS damps with m_eff gamma: the same dashpot
             assert tables["gamman_abs"][i, j] == pytest.approx(p.m_eff * gamma["gamma_n"], rel=1e-7)
@@ -80,7 +80,7 @@ def test_liggghts_deck_has_the_lammps_contact_law_and_masses(tmp_path, path, mod
 def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, mode):
     """10 steps from the random placement (no contact yet): the same forcing on the same masses,
     so both engines give the same bed level and the same grain positions, to rounding."""
-    from mbs.workflow import liggghts
+    from mbs.engines import liggghts
     cfg, _ = _render(tmp_path / "lig", path, mode)
     stable, report = stability.with_stable_dt(cfg)
     (tmp_path / "lmp").mkdir()

@@ -88,7 +88,7 @@ def test_a_liggghts_error_fails_that_run_only(tmp_path, lammps_quick_bed):
         prepare_run(quick, d, 0.2, lammps_quick_bed, str(QUICK), engine_name="liggghts")
     deck = dirs[0] / render.RUN_DECK
     deck.write_text(deck.read_text().replace("nve/sphere", "nve/nonexistent"))
-    statuses = execute_runs(dirs, np=2, ranks_per_run=1, retry_failed=False, log_dir=tmp_path)
+    statuses = execute_runs(dirs, ranks=2, ranks_per_run=1, retry_failed=False, log_dir=tmp_path)
     assert statuses == {dirs[0]: "failed", dirs[1]: "finished"}
     broken = read_json(dirs[0] / RUN_JSON)
     assert broken["error"].startswith("ERROR: Invalid fix style")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from mbs.post import DumpSource, read_thermo
-from mbs.post.dumpfile import scan_dump
+from mbs.io.dump import scan_dump
 from mbs.post import synthetic as syn
 
 
@@ -31,7 +31,7 @@ def test_mdanalysis_positions_velocities_match_raw_file(offset_run):
     dump = offset_run / "dump.lammpstrj"
     source = DumpSource(dump, dt=1e-5, reader="mdanalysis")
     raw = raw_frames(dump, scan_dump(dump).n_atoms)
-    for (index, frame), (step, lo, table) in zip(source.frames(), raw):
+    for (_, frame), (step, lo, table) in zip(source.frames(), raw):
         assert frame.step == step
         assert frame.time == pytest.approx(step * 1e-5)
         np.testing.assert_allclose(frame.box_lo, lo)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mbs.post.logfile import read_thermo
+from mbs.io.thermo import read_thermo
 from mbs.post.reader import DumpSource
 from mbs.post.runinfo import assign_classes, load_run_info
 from mbs.post.surface import bed_surface, surface_rule

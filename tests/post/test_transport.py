@@ -70,3 +70,20 @@ def test_given_window_selects_frames(run_factory):
     assert data["window"]["method"] == "given"
     assert data["window"]["n_frames"] == 21
     assert data["window"]["t_start"] == pytest.approx(0.01)
+
+
+def test_analysis_takes_its_source_and_records_frames_and_times(run_factory):
+    """The AnalysisBase shape: source in __init__, frames and times recorded by the base class,
+    results readable as a dict and as attributes; a window keeps only its frames."""
+    from mbs.post import ClassTransport, DumpSource, load_run_info
+    run = run_factory(n_frames=10)
+    info = load_run_info(run)
+    source = DumpSource(info.dump_path, info.dt)
+    every = ClassTransport(info, source=source).run()
+    steps = np.arange(10) * syn.DUMP_EVERY
+    np.testing.assert_array_equal(every.frames, np.arange(10))
+    np.testing.assert_allclose(every.times, steps * syn.DT, rtol=1e-12)
+    assert every.results["q"] is every.results.q
+    assert every.results.q[:, 0] == pytest.approx(exact_q(0), rel=1e-7)
+    later = ClassTransport(info, window=(5 * syn.DUMP_EVERY * syn.DT, 1.0), source=source).run()
+    np.testing.assert_array_equal(later.frames, np.arange(5, 10))

@@ -10,13 +10,13 @@ from mbs.workflow.render import INPUTS_DIR
 
 
 def test_known_answer_of_model_md():
-    """d = 5 mm, dt = 2e-4 s, alpha_cn = 1: m 2.062e-4 kg, k_n 254.3, k_s 97.8, eta 0.458, 0.284."""
+    """d = 5 mm, dt = 2e-4 s, alpha_cn = 1: m 2.062e-4 kg, k_n 254.3, k_t 97.8, eta 0.458, 0.284."""
     c = contacts.constants_from_timestep(5.0e-3, 2.0e-4, alpha_cn=1.0)
     assert c.mass == pytest.approx(2.062e-4, rel=1e-3)
     assert c.k_n == pytest.approx(254.3, rel=1e-3)
-    assert c.k_s == pytest.approx(97.8, rel=1e-3)
+    assert c.k_t == pytest.approx(97.8, rel=1e-3)
     assert c.eta_n == pytest.approx(0.458, rel=1e-3)
-    assert c.eta_s == pytest.approx(0.284, rel=1e-3)
+    assert c.eta_t == pytest.approx(0.284, rel=1e-3)
 
 
 def test_contact_period_is_twenty_steps():

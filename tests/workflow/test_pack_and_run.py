@@ -117,7 +117,7 @@ def test_a_lammps_error_fails_that_run_only(tmp_path, quick_bed, quick_config):
         prepare_run(quick_config, d, 0.2, quick_bed, str(QUICK))
     deck = dirs[0] / "in.run"
     deck.write_text(deck.read_text().replace("wall/reflect", "wall/nonexistent"))
-    statuses = execute_runs(dirs, np=1, ranks_per_run=1, retry_failed=False, log_dir=tmp_path)
+    statuses = execute_runs(dirs, ranks=1, ranks_per_run=1, retry_failed=False, log_dir=tmp_path)
     assert statuses == {dirs[0]: "failed", dirs[1]: "finished"}
     broken = read_json(dirs[0] / RUN_JSON)
     assert broken["error"].startswith("ERROR: Unrecognized fix style 'wall/nonexistent'")

@@ -7,7 +7,7 @@ import pytest
 
 from mbs_cli import run_mbs
 
-from mbs.workflow.reproduce import QUICK
+from mbs.workflow.studies.gotoh2000.schedule import QUICK
 
 
 @pytest.mark.slow

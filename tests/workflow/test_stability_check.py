@@ -27,12 +27,12 @@ def test_paper_mode_at_the_papers_graded_step_is_refused_naming_the_smallest_pai
 
 
 def test_bound_is_the_explicit_dashpot_limit_of_the_smallest_pair():
-    """Tangential dashpot: dt < 2 m_t / (z eta_s) with m_t = m_eff / 3.5 (rotation included)
+    """Tangential dashpot: dt < 2 m_t / (z eta_t) with m_t = m_eff / 3.5 (rotation included)
     and z = 4 contacts per grain in a 2-D packing."""
     cfg = config.load(TABLE1, ['contacts.mode="paper"'])
     ref = contacts.reference_constants(cfg)
     m = contacts.physics.inertial_mass(0.35e-3)
-    expected = 2.0 * (0.5 * m / 3.5) / ref.eta_s / 4
+    expected = 2.0 * (0.5 * m / 3.5) / ref.eta_t / 4
     bound = stability.critical_bound(cfg)
     assert bound.mechanism == "tangential dashpot, 4 contacts per grain"
     assert bound.dt_max == pytest.approx(expected, rel=1e-12)
@@ -68,7 +68,7 @@ def test_hooke_history_is_stable_at_4e6_and_each_mode_costs_what_its_bound_says(
 
 def test_uniform_bed_at_the_papers_uniform_step_is_refused_by_the_tangential_dashpot():
     """With rotating spheres and 4 contacts a grain, the paper's 2e-4 s exceeds
-    2 m_t / (4 eta_s), and so does 1e-4 s (at which the packed bed jitters and never settles)."""
+    2 m_t / (4 eta_t), and so does 1e-4 s (at which the packed bed jitters and never settles)."""
     path = INPUTS_DIR / "uniform_5mm.toml"
     for dt in (2e-4, 1e-4):
         with pytest.raises(stability.UnstableTimestep, match="tangential dashpot"):

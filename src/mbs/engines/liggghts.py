@@ -1,10 +1,10 @@
 """Drive the LIGGGHTS 3.8 binary (`make liggghts`, fix mbs_flow compiled in) through a rendered
 deck: one subprocess per deck, under Debian's Open MPI mpirun when it has several ranks.
 
-LIGGGHTS has no Python module on the wheel's MPICH, so where runner.py drives a LAMMPS instance
-in-process, a LIGGGHTS run is `liggghts -in DECK`: the deck's `print "mbs: ..."` lines and the
-log carry what LAMMPS would hand back through its library interface. Errors come back as
-LiggghtsError with LIGGGHTS's ERROR line, like LammpsError.
+LIGGGHTS has no Python module on the wheel's MPICH, so where the LAMMPS engine drives an
+instance in-process, a LIGGGHTS run is `liggghts -in DECK`: the deck's `print "mbs: ..."` lines
+and the log carry what LAMMPS would hand back through its library interface. Errors come back as
+LiggghtsError (an EngineError) with LIGGGHTS's ERROR line.
 
 LIGGGHTS has no dump_modify colname: its dumps head the fix's per-atom columns f_flow[1..4].
 rename_dump_columns gives them the LAMMPS decks' names, so that mbs post reads both engines'
@@ -20,9 +20,13 @@ import threading
 from pathlib import Path
 
 from mbs import engine
+from mbs.io.dump import rename_columns
+from mbs.io.rundir import LOG_FILES
+from mbs.io.thermo import last_thermo
 
-from .runner import LammpsError
+from .base import Engine, EngineError, EngineInterrupted, RunResult
 
+LOG_FILE = LOG_FILES["liggghts"]
 SCREEN_FILE = "liggghts.out"        # stdout/stderr of the process (mpirun's messages, crashes)
 DUMP_COLUMN_NAMES = {"f_flow[1]": "u_fluid", "f_flow[2]": "v_fluid", "f_flow[3]": "drag_u",
                      "f_flow[4]": "drag_v"}
@@ -30,11 +34,11 @@ MESSAGE = re.compile(r"^mbs: (.*)$")
 VERSION_LINE = re.compile(r"^LIGGGHTS \((Version [^)]*)\)")
 
 
-class LiggghtsError(LammpsError):
+class LiggghtsError(EngineError):
     """LIGGGHTS stopped with an error; the message is its ERROR line."""
 
 
-class LiggghtsInterrupted(RuntimeError):
+class LiggghtsInterrupted(EngineInterrupted):
     """The LIGGGHTS process was stopped from outside (Ctrl-C, stop_all): the run stays resumable."""
 
 
@@ -52,14 +56,14 @@ def binary() -> Path:
     return path
 
 
-def command(deck: str, np: int = 1, variables: dict | None = None,
+def command(deck: str, ranks: int = 1, variables: dict | None = None,
             log: str | None = None) -> list[str]:
     """The command line of one LIGGGHTS run (`log` None: no log opened at start-up)."""
     cmd = [str(binary()), "-in", deck, "-screen", "none", "-log", log or "none"]
     for name, value in (variables or {}).items():
         cmd += ["-var", name, str(value)]
-    if np > 1:
-        cmd = [str(engine.liggghts_mpirun()), "-np", str(np)] + cmd
+    if ranks > 1:
+        cmd = [str(engine.liggghts_mpirun()), "-np", str(ranks)] + cmd
     return cmd
 
 
@@ -101,10 +105,10 @@ def _tail(path: Path, size: int = 1 << 16) -> str:
         return ""
 
 
-def run_deck(deck: str, workdir: Path, np: int = 1, variables: dict | None = None,
-             log: str = "log.liggghts", append_log: bool = False) -> dict:
-    """Run the deck file `deck` in `workdir` with np ranks; return {"step", "time",
-    "engine_version", "messages"} (messages: the text of the deck's `print "mbs: ..."` lines).
+def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = None,
+             log: str = LOG_FILE, append_log: bool = False) -> RunResult:
+    """Run the deck file `deck` in `workdir` on `ranks` MPI ranks (RunResult.messages: the text of the
+    deck's `print "mbs: ..."` lines).
 
     A deck that appends to its log (a resumed run) opens the log itself: LIGGGHTS's -log
     truncates. Raises LiggghtsError with the ERROR line, LiggghtsInterrupted if stopped.
@@ -112,7 +116,7 @@ def run_deck(deck: str, workdir: Path, np: int = 1, variables: dict | None = Non
     workdir = Path(workdir).resolve()
     log_path = workdir / log
     start = log_path.stat().st_size if append_log and log_path.exists() else 0
-    cmd = command(deck, np, variables, None if append_log else log)
+    cmd = command(deck, ranks, variables, None if append_log else log)
     with open(workdir / SCREEN_FILE, "ab") as screen:
         with _lock:
             if _stopping.is_set():
@@ -139,27 +143,7 @@ def run_deck(deck: str, workdir: Path, np: int = 1, variables: dict | None = Non
     version = next((m.group(1) for line in text.splitlines() if (m := VERSION_LINE.match(line))),
                    engine.liggghts_record().get("version"))
     step, time = last_thermo(text)
-    return {"step": step, "time": time, "engine_version": f"LIGGGHTS {version}",
-            "messages": messages}
-
-
-def last_thermo(text: str) -> tuple[int, float]:
-    """(step, time) of the last thermo row of a log text (columns Step Time ...)."""
-    columns = None
-    last = (0, 0.0)
-    for line in text.splitlines():
-        words = line.split()
-        if words[:2] == ["Step", "Time"]:
-            columns = len(words)
-            continue
-        if columns and len(words) == columns:
-            try:
-                last = (int(words[0]), float(words[1]))
-            except ValueError:
-                columns = None
-        elif columns:
-            columns = None
-    return last
+    return RunResult(step=step, time=time, version=f"LIGGGHTS {version}", messages=tuple(messages))
 
 
 def stop_all() -> None:
@@ -183,20 +167,30 @@ def accept_new() -> None:
 
 
 def rename_dump_columns(path: Path) -> bool:
-    """Rename the f_flow[1..4] columns of a LIGGGHTS dump's ITEM: ATOMS lines to the LAMMPS
-    decks' u_fluid v_fluid drag_u drag_v (atomically; True if anything changed)."""
-    path = Path(path)
-    if not path.exists():
-        return False
-    with open(path, "rb") as handle:
-        if not any(line.startswith(b"ITEM: ATOMS") and b"f_flow[" in line for line in handle):
-            return False
-    tmp = path.with_name(path.name + ".tmp")
-    with open(path) as src, open(tmp, "w") as dst:
-        for line in src:
-            if line.startswith("ITEM: ATOMS"):
-                words = line.split()
-                line = " ".join(DUMP_COLUMN_NAMES.get(w, w) for w in words) + "\n"
-            dst.write(line)
-    os.replace(tmp, path)
-    return True
+    """Give a LIGGGHTS dump's f_flow[1..4] columns the LAMMPS decks' names (True if changed)."""
+    return rename_columns(path, DUMP_COLUMN_NAMES)
+
+
+class Liggghts(Engine):
+    name = "liggghts"
+    log_file = LOG_FILE
+    template_prefix = "liggghts/"
+    version_key = "liggghts_version"
+    in_process = False
+
+    def run_fields(self) -> dict:
+        built = engine.liggghts_record()       # the fix is compiled into the binary
+        return dict(lammps_version=None, plugin=None, liggghts=str(engine.liggghts_path()),
+                    liggghts_version=None, liggghts_build_key=built.get("key"),
+                    mpirun=str(engine.liggghts_mpirun()))
+
+    def after_run(self, run_dir: Path, dump_file: str) -> None:
+        rename_dump_columns(Path(run_dir) / dump_file)
+
+    def run(self, deck, workdir, *, comm=None, ranks=1, variables=None, log=None,
+            append_log=False, extract=()) -> RunResult:
+        return run_deck(deck, workdir, ranks=ranks, variables=variables, log=log or LOG_FILE,
+                        append_log=append_log)
+
+
+LIGGGHTS = Liggghts()

@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
 from mbs import physics
+from mbs.post import formulas
+from mbs.post.sweep import SweepRun, load_sweep
 
-from . import formulas
-from .sweep import SweepRun, load_sweep
+from .schedule import GRADED_CONFIG, SCHEDULES, schedule_table
 
 # criteria of the marks (stated in the report)
 THRESHOLD_TOLERANCE = 0.25      # |ratio / Ashida-Michiue - 1| within this (or 2 s.e.): agreed
@@ -98,18 +100,19 @@ def calibration(out_dir: Path, record: dict) -> tuple[list[str], dict]:
                      f"{info['n_points']} points with tau* >= {CALIBRATION_MIN_TAU:g} and q* > 0: "
                      f"**{_f(info['geometric_mean_ratio_to_mpm'])}**")
     if chosen is not None:
+        graded_alpha = graded_alpha_cn(out_dir)
         lines.append(f"- chosen: **alpha_cn = {chosen:g}** (geometric-mean ratio closest to 1); "
-                     "the graded sweep uses the config's alpha_cn = 1.3.")
+                     + (f"the graded sweep uses the config's alpha_cn = {graded_alpha:g}."
+                        if graded_alpha is not None else "the graded sweep has not run."))
     result["figure"] = _calibration_figure(out_dir, curves)
     lines += ["", f"![calibration]({result['figure'].name})"]
     return lines, result
 
 
 def _calibration_figure(out_dir: Path, curves: dict) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(5.5, 4.2))
+    ax = fig.subplots()
     tau = np.logspace(math.log10(0.03), 0.2, 200)
     ax.plot(tau, formulas.meyer_peter_mueller(tau), "k-", lw=1, label="Meyer-Peter & Müller")
     ax.plot(tau, formulas.ashida_michiue_bedload(tau, physics.TAU_STAR_CM), "k--", lw=1,
@@ -132,7 +135,6 @@ def _calibration_figure(out_dir: Path, curves: dict) -> Path:
     path = Path(out_dir) / "calibration.png"
     fig.savefig(path, dpi=150)
     fig.savefig(path.with_suffix(".pdf"))
-    plt.close(fig)
     return path
 
 
@@ -172,7 +174,7 @@ def onset_table(runs: list[SweepRun]) -> tuple[list[str], list[dict]]:
         return [], []
     mix = motion_onset([(r.tau_star, (r.summary.get("total") or {}).get("q_star"),
                          (r.summary.get("total") or {}).get("q_star_se")) for r in runs])
-    rows, out = [], []
+    out = []
     lines = ["Onset of motion (a model-free bracket: the class moves at a run if q*_Bi exceeds "
              f"{MOTION_SIGMAS:g} standard errors), mixture onset in tau*_m: "
              f"**{_bracket_text(*mix)}**.", "",
@@ -529,9 +531,33 @@ def discussion(out_dir: Path, graded: list[SweepRun]) -> list[str]:
 
 # ----------------------------------------------------------------------------- the page
 
-def write_reproduction(out_dir: Path, record: dict) -> Path:
-    from mbs.workflow.reproduce import SCHEDULES, schedule_table
+def paper_mode_cost() -> tuple[float, float, str, float]:
+    """(dt of contact mode paper, dt and mode of the graded config, its smallest diameter): the
+    stability check's answer for the graded bed, which the page quotes."""
+    from mbs.workflow import config as cfg
+    from mbs.workflow import stability
+    from mbs.workflow.render import INPUTS_DIR
 
+    path = INPUTS_DIR / GRADED_CONFIG
+    graded, _ = stability.with_stable_dt(cfg.load(path), str(path))
+    paper, _ = stability.with_stable_dt(
+        cfg.load(path, ['contacts.mode="paper"', 'contacts.dt_policy="shorten"']), str(path))
+    return (paper["contacts"]["dt"], graded["contacts"]["dt"], graded["contacts"]["mode"],
+            graded["bed"]["classes"][0]["d"])
+
+
+def _sci(x: float) -> str:
+    """2 significant digits, exponent without padding (1.5e-8)."""
+    return re.sub(r"e([+-])0*(\d)", r"e\1\2", f"{x:.2g}")
+
+
+def graded_alpha_cn(out_dir: Path) -> float | None:
+    """alpha_cn of the graded sweep's config, as the sweep recorded it."""
+    record = _read(Path(out_dir) / "graded" / "sweep.json")
+    return (record.get("config") or {}).get("material", {}).get("alpha_cn")
+
+
+def write_reproduction(out_dir: Path, record: dict) -> Path:
     out_dir = Path(out_dir)
     cal_lines, cal = calibration(out_dir, record)
     graded = analysed(load_runs(out_dir / "graded"))    # read once, used by every section
@@ -539,6 +565,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
     tr_lines, tr_mark, tr_why, _ = fractional_transport(graded)
     pr_lines, pr_mark, pr_why = profiles(graded)
     ex_lines, ex_mark, ex_why = exchange_layer(graded)
+    paper_dt, graded_dt, graded_mode, d_min = paper_mode_cost()
     doc = []
     if not record.get("converged", False):
         doc.append("**NOT CONVERGED: the `--quick` schedule, a test of the pipeline. Do not cite "
@@ -558,9 +585,10 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             f"| the exchange layer thickens as tau* grows | **{ex_mark}** | {ex_why} |", "",
             "## Schedule", "", schedule_table(SCHEDULES[record.get("schedule", "full")]),
             "## Cost", "", *cost(record, graded), "",
-            "Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = 1.5e-8 s "
-            "with the 0.35 mm class (stability bound of a packed grain), 267 times the steps of "
-            "`hooke_history` at 4e-6 s: about 4 h of wall time per simulated second here, so the "
+            f"Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = "
+            f"{_sci(paper_dt)} s with the {d_min * 1e3:g} mm class (stability bound of a packed "
+            f"grain), {round(graded_dt / paper_dt)} times the steps of `{graded_mode}` at "
+            f"{_sci(graded_dt)} s: about 4 h of wall time per simulated second here, so the "
             "graded bed does not run it; the quick bed (1.5-3 mm) does, in the contact-mode "
             "comparison below.", "",
             "## Calibration on uniform sediment (Fig. 1)", "", *cal_lines, "",

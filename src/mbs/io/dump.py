@@ -1,7 +1,8 @@
-"""Plain numpy reader of LAMMPS text dumps, and the layout scan both readers share.
+"""LAMMPS text dumps: the plain numpy reader, the layout scan both readers share, and the two
+rewrites a run directory needs (cut back for a resume, column names of another engine).
 
-The MDAnalysis reader (reader.py) is the one the analyses use by default; this parser is the
-fallback and the benchmark's reference. Both give the same GrainFrame.
+This parser is the analyses' default reader (mbs.post.reader); MDAnalysis's, selectable there, is
+checked against it. Both give the same GrainFrame.
 """
 
 from __future__ import annotations
@@ -131,3 +132,74 @@ def read_frame_header(layout: DumpLayout, offset: int) -> tuple[int, np.ndarray,
         head = [f.readline() for _ in range(HEADER_LINES)]
     lo, hi = parse_box(head[5:8])
     return int(head[1]), lo, hi
+
+
+def read_columns(path: str | os.PathLike) -> dict[int, dict[str, np.ndarray]]:
+    """Every complete frame of a dump with all its columns, as written: {step: {column: array}}
+    (rows in file order). For small dumps (the fix's tests, deck checks); the analyses use the
+    frame readers above."""
+    frames: dict[int, dict[str, np.ndarray]] = {}
+    lines = Path(path).read_text().splitlines()
+    i = 0
+    while i + HEADER_LINES <= len(lines) and lines[i].startswith("ITEM: TIMESTEP"):
+        step, natoms = int(lines[i + 1]), int(lines[i + 3])
+        columns = lines[i + 8].split()[2:]
+        body = lines[i + HEADER_LINES:i + HEADER_LINES + natoms]
+        if len(body) < natoms:          # a frame cut off by a kill
+            break
+        rows = np.array([line.split() for line in body], dtype=float).reshape(natoms, len(columns))
+        frames[step] = {name: rows[:, k] for k, name in enumerate(columns)}
+        i += HEADER_LINES + natoms
+    return frames
+
+
+def truncate_dump(path: Path, before_step: int) -> int:
+    """Keep the dump frames with timestep <= before_step (the resumed run writes the later ones;
+    the frame of the restart step itself stays the killed run's, written at the end of its
+    segment, as in an uninterrupted run); return the number of frames kept."""
+    if not path.exists():
+        return 0
+    kept, frames = [], 0
+    with open(path) as handle:
+        lines = handle.readlines()
+    i = 0
+    while i < len(lines):
+        if lines[i].startswith("ITEM: TIMESTEP"):
+            step = int(lines[i + 1])
+            if step > before_step:
+                break
+            natoms = int(lines[i + 3])
+            frame_end = i + 9 + natoms
+            if frame_end > len(lines):      # a frame cut off by the kill
+                break
+            kept.extend(lines[i:frame_end])
+            frames += 1
+            i = frame_end
+        else:
+            i += 1
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(kept))
+    os.replace(tmp, path)
+    return frames
+
+
+def rename_columns(path: Path, names: dict[str, str]) -> bool:
+    """Rename columns of the dump's ITEM: ATOMS lines by `names` (atomically; True if anything
+    changed)."""
+    path = Path(path)
+    if not path.exists():
+        return False
+    heads = [name.encode() for name in names]
+    with open(path, "rb") as handle:
+        if not any(line.startswith(b"ITEM: ATOMS") and any(h in line for h in heads)
+                   for line in handle):
+            return False
+    tmp = path.with_name(path.name + ".tmp")
+    with open(path) as src, open(tmp, "w") as dst:
+        for line in src:
+            if line.startswith("ITEM: ATOMS"):
+                words = line.split()
+                line = " ".join(names.get(w, w) for w in words) + "\n"
+            dst.write(line)
+    os.replace(tmp, path)
+    return True

@@ -1,0 +1,10 @@
+# Hooks run from the project's own venv (`make install` puts ruff there): hook repositories
+# cannot be cloned on every machine this project builds on. `make test` runs the same check.
+repos:
+  - repo: local
+    hooks:
+      - id: ruff
+        name: ruff (pyflakes, bugbear, complexity; pyproject.toml [tool.ruff])
+        entry: .venv/bin/ruff check --force-exclude
+        language: system
+        types: [python]

@@ -1,0 +1,131 @@
+"""LAMMPS from the PyPI wheel, driven in this process through its library interface, with the
+fix plugin installed beside the package (mbs.engine says where)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from pathlib import Path
+
+from mbs import engine as where
+
+from mbs.io.rundir import LOG_FILES
+
+from .base import Engine, EngineError, RunResult
+
+LOG_FILE = LOG_FILES["lammps"]
+
+
+class LammpsError(EngineError):
+    """LAMMPS stopped with an error; the message is its ERROR line."""
+
+
+def error_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    for line in text.splitlines():
+        if "ERROR" in line:
+            return line.strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+# LAMMPS names a granular pair style's contact-history fix NEIGH_HISTORY_HH<k>, k counting every
+# Pair ever built in the process (a static), and restores the history from a restart file only
+# into a fix of the same name. A worker that runs several decks in one process would write
+# HH3 into a restart that a fresh process reads as HH0: the contact history is dropped silently
+# and the resumed run leaves the uninterrupted one. Each deck builds exactly one Pair, so
+# starting the count at 0 for every instance gives every restart file the name HH0, as plain lmp.
+_PAIR_INSTANCE_COUNTER = "_ZN9LAMMPS_NS4Pair14instance_totalE"   # LAMMPS_NS::Pair::instance_total
+
+
+def _reset_pair_instance_counter() -> None:
+    import ctypes
+
+    import lammps
+    library = ctypes.CDLL(os.path.join(os.path.dirname(lammps.__file__), "liblammps.so"),
+                          mode=ctypes.RTLD_GLOBAL)      # the already-loaded library, same handle
+    ctypes.c_int.in_dll(library, _PAIR_INSTANCE_COUNTER).value = 0
+
+
+def open_lammps(comm=None, log: str | None = None, variables: dict | None = None):
+    """A LAMMPS instance on `comm` (None: MPI.COMM_WORLD), quiet on screen."""
+    from mpi4py import MPI  # noqa: F401  (before lammps: initialise the wheel's MPICH)
+    from lammps import lammps
+    _reset_pair_instance_counter()
+    args = ["-screen", "none", "-nocite", "-log", "none"]
+    for name, value in (variables or {}).items():
+        args += ["-var", name, str(value)]
+    lmp = lammps(cmdargs=args, comm=comm) if comm is not None else lammps(cmdargs=args)
+    if log:
+        lmp.command(f"log {log}")
+    return lmp
+
+
+def lammps_version_of(lmp) -> str:
+    try:
+        version = lmp.extract_global("lammps_version")
+        if version:
+            return str(version)
+    except Exception:  # older modules: no such global
+        pass
+    return str(lmp.version())
+
+
+@contextlib.contextmanager
+def _in_directory(path: Path):
+    """The library resolves the deck's relative file names (bed.data, dumps, restarts) against
+    the process's working directory: be there for the deck, and come back."""
+    previous = os.getcwd()
+    os.chdir(path)
+    try:
+        yield
+    finally:
+        os.chdir(previous)
+
+
+def run_deck(deck: str, workdir: Path, comm=None, variables: dict | None = None,
+             log: str = LOG_FILE, append_log: bool = False,
+             extract: tuple[str, ...] = ()) -> RunResult:
+    """Run the deck file `deck` in `workdir` on `comm`.
+
+    `extract` names equal-style variables (v) or string variables (s:name) read at the end into
+    RunResult.values. Raises LammpsError with LAMMPS's error line.
+    """
+    lmp = None
+    with _in_directory(Path(workdir).resolve()):
+        try:
+            lmp = open_lammps(comm, log=None, variables=variables)
+            lmp.command(f"log {log}{' append' if append_log else ''}")
+            lmp.file(deck)
+            from lammps import LMP_VAR_EQUAL, LMP_VAR_STRING
+            values = {}
+            for name in extract:
+                if name.startswith("s:"):
+                    values[name[2:]] = lmp.extract_variable(name[2:], None, LMP_VAR_STRING)
+                else:
+                    values[name] = lmp.extract_variable(name, None, LMP_VAR_EQUAL)
+            return RunResult(step=int(lmp.get_thermo("step")), time=float(lmp.get_thermo("time")),
+                             version=lammps_version_of(lmp), values=values)
+        except Exception as exc:  # LAMMPS reports every error as a plain Exception
+            raise LammpsError(error_line(exc)) from exc
+        finally:
+            if lmp is not None:
+                lmp.close()
+
+
+class Lammps(Engine):
+    name = "lammps"
+    log_file = LOG_FILE
+    template_prefix = ""
+    version_key = "lammps_version"
+    in_process = True
+
+    def deck_plugin(self) -> str:
+        return str(where.plugin_path())
+
+    def run(self, deck, workdir, *, comm=None, ranks=1, variables=None, log=None,
+            append_log=False, extract=()) -> RunResult:
+        return run_deck(deck, workdir, comm=comm, variables=variables, log=log or LOG_FILE,
+                        append_log=append_log, extract=extract)
+
+
+LAMMPS = Lammps()

@@ -1,0 +1,40 @@
+"""The checkout's layout: nothing at the top level shadows the installed package, and the README's
+layout table names folders that exist and every top-level folder of the tree."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import mbs
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_no_top_level_package_shadows_the_installed_one():
+    assert not (REPO / "mbs").exists()
+    assert Path(mbs.__file__).resolve().parent != REPO / "mbs"
+    assert (Path(mbs.__file__).parent / "workflow").is_dir()      # the installed mapping
+
+
+def test_the_readme_layout_table_matches_the_tree():
+    text = (REPO / "README.md").read_text()
+    table = text[text.index("## Layout"):text.index("## The fix")]
+    named = re.findall(r"^\| `([^`]+)` \|", table, flags=re.M)
+    missing = [p for p in named if not (REPO / p.rstrip("/")).exists()]
+    assert not missing, f"README layout names missing paths: {missing}"
+    tops = {p.split("/")[0] for p in named}
+    # the tracked top-level folders (hidden ones and build outputs aside)
+    folders = {p.name for p in REPO.iterdir() if p.is_dir() and not p.name.startswith(".")
+               and p.name not in ("build", "runs", "demo-output", "__pycache__")}
+    assert folders <= tops, f"top-level folders missing from the README layout: {folders - tops}"
+
+
+def test_one_engine_error_and_no_engine_derives_from_another():
+    from mbs import engines
+    from mbs.engines.lammps import LammpsError
+    from mbs.engines.liggghts import LiggghtsError
+    assert issubclass(LammpsError, engines.EngineError) and issubclass(LiggghtsError, engines.EngineError)
+    assert not issubclass(LiggghtsError, LammpsError)
+    assert {engines.get(name).name for name in engines.ENGINES} == set(engines.ENGINES)
+    assert engines.get(None) is engines.get("lammps")         # a run.json without an engine key

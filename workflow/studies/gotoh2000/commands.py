@@ -1,0 +1,38 @@
+"""`mbs reproduce`: the command line of the study."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mbs.workflow.commands import _errors
+
+from .schedule import FULL, QUICK
+from .study import publish, reproduce
+
+
+@_errors
+def cmd_reproduce(args) -> int:
+    schedule = QUICK if args.quick else FULL
+    out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
+    code = reproduce(out, schedule, ranks=args.np, only=tuple(args.only or ()))
+    if args.publish:
+        n = publish(out, args.publish)
+        print(f"[reproduce] published {n} files to {args.publish}")
+    return code
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "reproduce", help="the paper's study: calibration, graded sweep, open choices, report",
+        description="Run the uniform calibration sweeps, the graded Table-1 sweep and the "
+                    "open-choice variants, report each, and write REPRODUCTION.md. Resumable.")
+    p.add_argument("--quick", action="store_true",
+                   help="a shortened schedule (minutes; not converged, labelled so)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks for each sweep's ensemble")
+    p.add_argument("--only", action="append", metavar="SWEEP",
+                   help="run only this sweep of the schedule (e.g. graded); repeatable")
+    p.add_argument("-o", "--output", type=Path, help="output directory")
+    p.add_argument("--publish", type=Path, metavar="DIR",
+                   help="then copy the tables, figures and records (no dumps) to DIR, "
+                        "e.g. results/paper")
+    p.set_defaults(func=cmd_reproduce)

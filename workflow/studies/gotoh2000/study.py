@@ -1,0 +1,109 @@
+"""Running the study: every sweep of a schedule, its reports, REPRODUCTION.md, and publishing
+the light results."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from mbs.workflow.config import ConfigError
+
+from .schedule import REPRODUCTION_JSON, Schedule
+
+
+def _inputs_dir() -> Path:
+    from mbs.workflow.render import INPUTS_DIR
+    return INPUTS_DIR
+
+
+def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str, ...] = (),
+              say=print) -> int:
+    """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok."""
+    from mbs import engine
+    from mbs.post.report import make_report
+    from mbs.workflow import config as cfg
+    from mbs.workflow import stability
+    from mbs.workflow.runner import git_revision, read_json, write_json_atomic
+    from mbs.workflow.sweep import sweep
+
+    from .page import write_reproduction
+
+    unknown = set(only) - {p.name for p in schedule.sweeps}
+    if unknown:
+        raise ValueError(f"--only {', '.join(sorted(unknown))}: not a sweep of the "
+                         f"'{schedule.label}' schedule ({', '.join(p.name for p in schedule.sweeps)})")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    record_path = out_dir / REPRODUCTION_JSON
+    record = read_json(record_path) or {}
+    if record.get("schedule") not in (None, schedule.label):
+        raise ConfigError(str(out_dir), "--quick",
+                          f"{out_dir} holds a '{record['schedule']}' reproduction; use another -o")
+    record.update(schedule=schedule.label, converged=schedule.converged, np=ranks,
+                  lammps_version=engine.lammps_version(), git_revision=git_revision(),
+                  sweeps=record.get("sweeps", {}))
+    plans = [p for p in schedule.sweeps if not only or p.name in only]
+    # every config is checked before the first run starts
+    configs = {}
+    for plan in plans:
+        path = _inputs_dir() / plan.config
+        configs[plan.name] = cfg.load(path, plan.overrides)
+        stability.with_stable_dt(configs[plan.name], str(path))
+    started = time.time()
+    failures = 0
+    for k, plan in enumerate(plans, 1):
+        say(f"[reproduce] {k}/{len(plans)} {plan.name}: {plan.purpose}, tau* = "
+            f"{', '.join(f'{t:g}' for t in plan.tau_stars)}")
+        t0 = time.time()
+        sweep_dir = out_dir / plan.name
+        code = sweep(configs[plan.name], sweep_dir, list(plan.tau_stars),
+                     str(_inputs_dir() / plan.config), ranks=ranks)
+        code = make_report(sweep_dir, reader="numpy") or code
+        failures += code != 0
+        entry = record["sweeps"].get(plan.name, {})
+        entry.update(config=plan.config, overrides=list(plan.overrides),
+                     tau_star=list(plan.tau_stars), purpose=plan.purpose, status=code,
+                     wall_time=entry.get("wall_time", 0.0) + time.time() - t0)
+        entry["runs"] = _run_costs(sweep_dir)
+        record["sweeps"][plan.name] = entry
+        write_json_atomic(record_path, record)
+    record["wall_time_this_call"] = time.time() - started
+    write_json_atomic(record_path, record)
+    write_reproduction(out_dir, record)
+    say(f"[reproduce] wrote {out_dir / 'REPRODUCTION.md'} ({time.time() - started:.0f} s)")
+    return 1 if failures else 0
+
+
+# what `--publish` copies: the records, summaries and PNG figures (no dumps, restart files,
+# logs, PDFs or time series): a few MB that can live in the repository
+PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/pack/bed.png",
+             "**/report/*.png", "**/report/*.md", "**/report/*.json", "**/sweep.json",
+             "**/tau_*/run.json", "**/tau_*/summary.json", "**/tau_*/classes.csv")
+
+
+def publish(out_dir: Path, dest: Path) -> int:
+    """Copy the light results (tables, figures, records) of a reproduction to dest."""
+    import shutil
+    out_dir, dest = Path(out_dir), Path(dest)
+    copied = 0
+    for pattern in PUBLISHED:
+        for src in out_dir.glob(pattern):
+            if src.is_file():
+                target = dest / src.relative_to(out_dir)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, target)
+                copied += 1
+    return copied
+
+
+def _run_costs(sweep_dir: Path) -> list[dict]:
+    """Per run: tau*, simulated time, steps, wall time (from run.json)."""
+    from mbs.workflow.runner import read_json
+    rows = []
+    for run_json in sorted(sweep_dir.glob("tau_*/run.json")):
+        r = read_json(run_json) or {}
+        rows.append({"run": run_json.parent.name, "tau_star": r.get("tau_star"),
+                     "status": r.get("status"), "dt": r.get("dt"),
+                     "simulated_time": (r.get("spinup_time") or 0) + (r.get("run_time") or 0),
+                     "steps": r.get("total_steps"), "wall_time": r.get("wall_time")})
+    return rows
