@@ -40,7 +40,7 @@ class ClassProfiles(FrameAnalysis):
                  z_top: float = defaults.PROFILE_TOP_DM,
                  bin_width: float = defaults.PROFILE_BIN_WIDTH_DM, source=None):
         super().__init__(source, window)
-        self.run, self.y_b0 = run, float(y_b0)
+        self.run_info, self.y_b0 = run, float(y_b0)
         self.z_bottom, self.z_top, self.bin_width = z_bottom, z_top, bin_width
 
     def _prepare(self):
@@ -49,15 +49,15 @@ class ClassProfiles(FrameAnalysis):
         self._frames = 0
 
     def _setup(self, frame: GrainFrame):
-        self._class_of = assign_classes(frame.diameter, self.run.classes)
+        self._class_of = assign_classes(frame.diameter, self.run_info.classes)
         w = self.bin_width
         bottom = self.z_bottom
         if bottom is None:   # down to the lowest grain bottom of the first frame
-            bottom = (float(np.min(frame.y - 0.5 * frame.diameter)) - self.y_b0) / self.run.d_m
+            bottom = (float(np.min(frame.y - 0.5 * frame.diameter)) - self.y_b0) / self.run_info.d_m
         lo = math.floor(bottom / w - 1e-9) * w
         hi = math.ceil(self.z_top / w - 1e-9) * w
         self._edges = np.arange(round((hi - lo) / w) + 1) * w + lo
-        n_classes, n_bins = len(self.run.classes), len(self._edges) - 1
+        n_classes, n_bins = len(self.run_info.classes), len(self._edges) - 1
         self._area = np.zeros((n_classes, n_bins))
         self._area_u = np.zeros((n_classes, n_bins))
         self._area_per_length = np.zeros((n_classes, n_bins))
@@ -66,13 +66,13 @@ class ClassProfiles(FrameAnalysis):
     def _single_frame(self, frame: GrainFrame):
         if self._edges is None:
             self._setup(frame)
-        edges_y = self.y_b0 + self._edges * self.run.d_m          # m
+        edges_y = self.y_b0 + self._edges * self.run_info.d_m          # m
         r = 0.5 * frame.diameter
         # the overlap of each disc with each bin is a difference of areas below the edges;
         # only discs near a bin contribute, but the dense form is small (grains x bins)
         below = disc_area_below(edges_y[None, :] - frame.y[:, None], r[:, None])
         overlap = np.diff(below, axis=1)                            # (grains, bins), m^2
-        n_classes = len(self.run.classes)
+        n_classes = len(self.run_info.classes)
         self._area_fluid += frame.u_fluid @ overlap
         for i in range(n_classes):
             mine = self._class_of == i
@@ -89,10 +89,10 @@ class ClassProfiles(FrameAnalysis):
         r.n_frames = self._frames
         if self._edges is None:
             r.z_edges = r.z = np.zeros(0)
-            r.velocity = r.concentration = r.area_weight = np.zeros((len(self.run.classes), 0))
+            r.velocity = r.concentration = r.area_weight = np.zeros((len(self.run_info.classes), 0))
             r.velocity_all = r.fluid_all = np.zeros(0)
             return
-        dz = self.bin_width * self.run.d_m
+        dz = self.bin_width * self.run_info.d_m
         r.z_edges = self._edges
         r.z = 0.5 * (self._edges[1:] + self._edges[:-1])
         with np.errstate(invalid="ignore", divide="ignore"):

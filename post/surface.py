@@ -69,22 +69,22 @@ class BedSurface(FrameAnalysis):
 
     def __init__(self, run: RunInfo, window=None, source=None):
         super().__init__(source, window)
-        self.run = run
+        self.run_info = run
 
     def _prepare(self):
         self._rows = []
         self._class_of = None
-        self._d_max = max(c.d for c in self.run.classes)
+        self._d_max = max(c.d for c in self.run_info.classes)
 
     def _single_frame(self, frame: GrainFrame):
         if self._class_of is None:
-            self._class_of = assign_classes(frame.diameter, self.run.classes)
-        y_top, y_b, k_s, comp = bed_surface(frame, self._class_of, len(self.run.classes),
-                                            self._d_max, *surface_rule(self.run))
+            self._class_of = assign_classes(frame.diameter, self.run_info.classes)
+        y_top, y_b, k_s, comp = bed_surface(frame, self._class_of, len(self.run_info.classes),
+                                            self._d_max, *surface_rule(self.run_info))
         self._rows.append(np.concatenate([[y_top, y_b, k_s], comp]))
 
     def _conclude(self):
-        rows = np.array(self._rows).reshape(-1, 3 + len(self.run.classes))
+        rows = np.array(self._rows).reshape(-1, 3 + len(self.run_info.classes))
         r = self.results
         r.time = self.times
         r.y_top, r.y_b, r.k_s = rows[:, 0], rows[:, 1], rows[:, 2]

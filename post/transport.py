@@ -24,7 +24,7 @@ class ClassTransport(FrameAnalysis):
 
     def __init__(self, run: RunInfo, window=None, source=None):
         super().__init__(source, window)
-        self.run = run
+        self.run_info = run
 
     def _prepare(self):
         self._step, self._q = [], []
@@ -32,24 +32,24 @@ class ClassTransport(FrameAnalysis):
 
     def _single_frame(self, frame: GrainFrame):
         if self._class_of is None:
-            self._class_of = assign_classes(frame.diameter, self.run.classes)
+            self._class_of = assign_classes(frame.diameter, self.run_info.classes)
         weight = physics.A2 * frame.diameter ** 2 * frame.vx
-        q = np.bincount(self._class_of, weights=weight, minlength=len(self.run.classes))
+        q = np.bincount(self._class_of, weights=weight, minlength=len(self.run_info.classes))
         self._q.append(q / frame.length)
         self._step.append(frame.step)
 
     def _conclude(self):
-        n_classes = len(self.run.classes)
+        n_classes = len(self.run_info.classes)
         r = self.results
         r.time = self.times
         r.step = np.array(self._step, dtype=np.int64)
         r.q = np.array(self._q).reshape(-1, n_classes)
         r.n_grains = (np.bincount(self._class_of, minlength=n_classes)
                       if self._class_of is not None else np.zeros(n_classes, dtype=int))
-        scale = np.array([c.f0 * np.sqrt((self.run.s - 1.0) * self.run.g * c.d ** 3)
-                          for c in self.run.classes])
+        scale = np.array([c.f0 * np.sqrt((self.run_info.s - 1.0) * self.run_info.g * c.d ** 3)
+                          for c in self.run_info.classes])
         with np.errstate(divide="ignore", invalid="ignore"):
             r.q_star = np.where(scale > 0, r.q / np.where(scale > 0, scale, 1.0), np.nan)
         # the mixture as one sediment of diameter d_m (sum of f0 is 1): q*_m = sum q_Bi / sqrt((s-1) g d_m^3)
         r.q_total = r.q.sum(axis=1)
-        r.q_star_total = r.q_total / np.sqrt((self.run.s - 1.0) * self.run.g * self.run.d_m ** 3)
+        r.q_star_total = r.q_total / np.sqrt((self.run_info.s - 1.0) * self.run_info.g * self.run_info.d_m ** 3)

@@ -59,7 +59,7 @@ def test_liggghts_deck_has_the_lammps_contact_law_and_masses(tmp_path, path, mod
     for p in contacts.pair_table(cfg):
         i, j = p.type_i - 1, p.type_j - 1
         assert tables["kn"][i, j] == pytest.approx(p.k_n, rel=1e-7)
-        assert tables["kt"][i, j] == pytest.approx(p.k_s, rel=1e-7)
+        assert tables["kt"][i, j] == pytest.approx(p.k_t, rel=1e-7)
         assert tables["gamman_abs"][i, j] == pytest.approx(p.eta_n, rel=1e-7)
         assert tables["gammat_abs"][i, j] == pytest.approx(p.eta_t, rel=1e-7)
         assert tables["coefficientFriction"][i, j] == cfg["material"]["mu"]
