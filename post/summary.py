@@ -4,6 +4,7 @@ tables. Anything that cannot be computed is null in summary.json with the reason
 
 from __future__ import annotations
 
+import logging
 import time as wallclock
 from pathlib import Path
 
@@ -20,6 +21,8 @@ from .runinfo import RunInfo, RunInfoError, assign_classes, load_run_info
 from .steady import block_average, find_steady_window
 from .surface import BedSurface, bed_surface, surface_rule
 from .tables import write_csv, write_json
+
+log = logging.getLogger(__name__)
 
 SUMMARY_FILE = "summary.json"
 
@@ -81,9 +84,10 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
     except (DumpError, RunInfoError) as exc:
         data["ok"] = False
         summary.missing("transport rates, profiles, exchange layer, surface composition", str(exc))
-    data["elapsed_s"] = wallclock.perf_counter() - started
-    if data.get("n_frames"):
-        data["frames_per_second"] = data["n_frames"] / max(data["elapsed_s"], 1e-9)
+    # the analysis time is logged, not stored: summary.json holds only what the run determines,
+    # so the same run analysed anywhere gives the same file
+    log.info("post %s: %s frames in %.2f s", run_dir, data.get("n_frames", 0),
+             wallclock.perf_counter() - started)
     if write:
         write_json(run_dir / SUMMARY_FILE, data)
     return data

@@ -76,10 +76,52 @@ def cmd_sweep(args) -> int:
     ranks = args.ranks_per_run
     if args.np % ranks:
         raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {ranks}")
+    if args.slurm:
+        return _sweep_on_slurm(args, cfg, taus, out)
+    if args.submit or args.partition or args.time or args.nodes:
+        raise ValueError("--submit, --partition, --time and --nodes go with --slurm")
     code = sweep(cfg, out, taus, str(args.config), ranks=args.np, ranks_per_run=ranks,
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
     print(f"[mbs] sweep directory: {out}")
     return code
+
+
+def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
+    """--slurm: prepare the sweep here, write the job-array scripts, submit with --submit."""
+    from . import slurm
+    from .sweep import directory_lock, prepare_sweep
+    with directory_lock(out):
+        run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
+                                    engine_name=_engine(args), bed_dir=args.bed)
+    options = slurm.SlurmOptions(partition=args.partition, time=args.time,
+                                 ranks_per_run=args.ranks_per_run, nodes=args.nodes,
+                                 job_name=f"mbs-{cfg['bed']['name']}")
+    paths = slurm.write_scripts(out, run_dirs, options)
+    print(f"[mbs] {len(run_dirs)} runs prepared; job array {paths['array']}, "
+          f"report job {paths['report']}")
+    if not args.submit:
+        print(f"[mbs] submit with: sbatch {paths['array']}   then   "
+              f"sbatch --dependency=afterany:<array job id> {paths['report']}   "
+              "(or run again with --submit)")
+        return 0
+    jobs = slurm.submit(paths)
+    print(f"[mbs] submitted: job array {jobs['array']} ({len(run_dirs)} tasks), "
+          f"report job {jobs['report']}")
+    return 0
+
+
+def cmd_status(args) -> int:
+    from .slurm import run_states
+    if not Path(args.sweep_dir).is_dir():
+        raise FileNotFoundError(f"{args.sweep_dir} is not a directory")
+    rows = run_states(Path(args.sweep_dir))
+    counts = {s: sum(r["state"] == s for r in rows) for s in ("done", "running", "failed", "pending")}
+    for r in rows:
+        share = f"{100 * r['steps'] / r['total_steps']:.0f} %" if r["total_steps"] else ""
+        detail = f"  {r['error']}" if r["state"] == "failed" and r["error"] else ""
+        print(f"{r['run']:<24} {r['state']:<8} {share:>6}{detail}")
+    print(", ".join(f"{n} {s}" for s, n in counts.items()))
+    return 1 if counts["failed"] else 0
 
 
 # The demo: a five-point shear sweep of the quick bed (170 grains), run as an MPI ensemble on
@@ -153,7 +195,20 @@ def register(subparsers) -> None:
     p.add_argument("--bed", type=Path,
                    help="run from this packed bed directory (holds bed.data) instead of packing")
     p.add_argument("-o", "--output", type=Path, help="sweep directory (default runs/NAME-sweep)")
+    g = p.add_argument_group("on a Slurm cluster (one array task per run, then `mbs report`)")
+    g.add_argument("--slurm", action="store_true",
+                   help="prepare the runs and write SWEEP/slurm/{array,report}.sbatch")
+    g.add_argument("--submit", action="store_true", help="with --slurm: submit them (sbatch)")
+    g.add_argument("--partition", help="Slurm partition")
+    g.add_argument("--time", help="time limit of each array task, e.g. 02:00:00")
+    g.add_argument("--nodes", type=int, help="nodes per array task")
     p.set_defaults(func=cmd_sweep)
+
+    p = subparsers.add_parser("status", help="runs of a sweep done / running / failed / pending",
+                              description="Read the run directories under SWEEP_DIR (run.json, "
+                                          "the log) without taking their locks.")
+    p.add_argument("sweep_dir", metavar="SWEEP_DIR")
+    p.set_defaults(func=_errors(cmd_status))
 
     p = subparsers.add_parser("keys", help="print every config key with its type, default and meaning")
     p.set_defaults(func=cmd_keys)

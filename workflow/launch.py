@@ -25,7 +25,7 @@ def worker_command(job_args: list[str], ranks: int) -> list[str]:
     # -P: the worker imports installed modules only, whatever directory it is started in
     cmd = [sys.executable, "-P", "-m", WORKER_MODULE, *job_args]
     if ranks > 1:
-        cmd = [str(engine.mpirun_path()), "-np", str(ranks), *cmd]
+        cmd = [*engine.mpi_launcher(ranks), *cmd]
     return cmd
 
 

@@ -158,45 +158,57 @@ def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_di
                      for t in tau_stars]}
 
 
+def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
+                  retry_failed: bool = False, say=_say, engine_name: str = "lammps",
+                  bed_dir: Path | None = None) -> tuple[list[Path], dict]:
+    """Under the sweep directory's lock (held by the caller): sweep.json, the packed bed (or
+    bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
+    sweep_json = out_dir / SWEEP_JSON
+    existing = read_json(sweep_json)
+    if existing is not None and existing.get("config") != config:
+        raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
+    if existing is not None and existing.get("engine", "lammps") != engine_name:
+        raise WorkflowError(f"{out_dir} holds a sweep run with {existing.get('engine', 'lammps')}, "
+                            f"not {engine_name}; use a fresh directory")
+    if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
+        raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+    pack_dir = Path(bed_dir) if bed_dir is not None else out_dir / "pack"
+    pack_name = "pack" if bed_dir is None else str(pack_dir.resolve())
+    known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
+    all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
+    write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
+                                                engine_name, pack_name))
+    if bed_dir is None:
+        ensure_pack(config, pack_dir, config_file, say=say, engine_name=engine_name)
+    run_dirs = []
+    for tau in tau_stars:
+        run_dir = out_dir / run_dir_name(tau)
+        prepare_run(config, run_dir, tau, pack_dir, config_file, retry_failed, engine_name)
+        run_dirs.append(run_dir)
+    return run_dirs, {"known": known, "all_taus": all_taus, "pack_name": pack_name}
+
+
 def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
           ranks: int = 1, ranks_per_run: int = 1, retry_failed: bool = False, say=_say,
           engine_name: str = "lammps", bed_dir: Path | None = None) -> int:
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
-    with directory_lock(out_dir):
+    with directory_lock(out_dir), contextlib.ExitStack() as held:
+        run_dirs, rec = prepare_sweep(config, out_dir, tau_stars, config_file, retry_failed, say,
+                                      engine_name, bed_dir)
+        for run_dir in run_dirs:      # a run held by a Slurm array task is not run twice
+            held.enter_context(directory_lock(run_dir))
         sweep_json = out_dir / SWEEP_JSON
-        existing = read_json(sweep_json)
-        if existing is not None and existing.get("config") != config:
-            raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
-        if existing is not None and existing.get("engine", "lammps") != engine_name:
-            raise WorkflowError(f"{out_dir} holds a sweep run with {existing.get('engine', 'lammps')}, "
-                                f"not {engine_name}; use a fresh directory")
-        if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
-            raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
-        pack_dir = Path(bed_dir) if bed_dir is not None else out_dir / "pack"
-        pack_name = "pack" if bed_dir is None else str(pack_dir.resolve())
-        known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
-        all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
-        write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
-                                                    engine_name, pack_name))
-
-        if bed_dir is None:
-            ensure_pack(config, pack_dir, config_file, say=say, engine_name=engine_name)
-        run_dirs = []
-        for tau in tau_stars:
-            run_dir = out_dir / run_dir_name(tau)
-            prepare_run(config, run_dir, tau, pack_dir, config_file, retry_failed, engine_name)
-            run_dirs.append(run_dir)
 
         def record_statuses():
-            current = dict(known)
+            current = dict(rec["known"])
             for tau, d in zip(tau_stars, run_dirs):
                 r = read_json(d / RUN_JSON) or {}
                 current[tau] = r.get("status", "pending") if r.get("started") or \
                     r.get("status") != "running" else "pending"
-            write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, current,
-                                                        engine_name, pack_name))
+            write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
+                                                        current, engine_name, rec["pack_name"]))
 
         say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {ranks} rank(s), "
             f"{ranks_per_run} per run")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -41,6 +42,15 @@ def lmp_path() -> Path:
 def mpirun_path() -> Path:
     """The wheel's MPICH mpirun, by path: Debian's Open MPI mpirun on PATH cannot start it."""
     return venv_bin() / "mpirun"
+
+
+def mpi_launcher(ranks: int) -> list[str]:
+    """The command that starts `ranks` MPI processes: MBS_MPIRUN if set (e.g. 'srun --mpi=pmi2'
+    inside a Slurm job, or a site's mpirun), else the wheel's MPICH mpirun."""
+    custom = os.environ.get("MBS_MPIRUN", "").strip()
+    if custom:
+        return [*shlex.split(custom), "-n", str(ranks)]
+    return [str(mpirun_path()), "-np", str(ranks)]
 
 
 def run_env(base: dict | None = None) -> dict:

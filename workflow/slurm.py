@@ -1,0 +1,178 @@
+"""A sweep on a Slurm cluster: one job-array task per prepared run directory, then a dependent
+job that writes the report.
+
+    mbs sweep CONFIG --tau-star ... -o SWEEP --slurm [--submit] [--partition P] [--time T]
+                     [--ranks-per-run K] [--nodes N]
+
+prepares the sweep exactly as a local sweep does (sweep.json, the packed bed, every run
+directory with its deck), then writes SWEEP/slurm/:
+
+    runs.txt        the run directories, one per line; array task i runs line i + 1
+    array.sbatch    the job array: each task holds its run directory's lock and runs its deck on
+                    K ranks started by `srun --mpi=pmi2` (Slurm's PMI-2 serves the MPICH of the
+                    LAMMPS wheel and of tools/build_lammps.py); a finished run is skipped and an
+                    interrupted one resumes from its newest restart file, as locally
+    report.sbatch   after the whole array (afterany): sweep.json statuses, then `mbs report`
+    jobs.json       the job ids, when submitted
+
+Resubmitting the same command after a time-out or a node failure goes on where the runs stopped.
+`mbs status SWEEP` reads the run directories (never their locks) to show what is done.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import shlex
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from .runner import RUN_JSON, read_json, write_json_atomic
+
+log = logging.getLogger(__name__)
+
+SLURM_DIR = "slurm"
+RUN_LIST = "runs.txt"
+ARRAY_SCRIPT = "array.sbatch"
+REPORT_SCRIPT = "report.sbatch"
+JOBS_JSON = "jobs.json"
+# srun's plugin for the MPICH programs (PMI-2 wire protocol); without it srun would start K
+# unconnected singletons of size 1
+SRUN = "srun --mpi=pmi2"
+MODULE = __name__                # `python -m` target of the batch scripts
+
+
+@dataclass(frozen=True)
+class SlurmOptions:
+    partition: str | None = None
+    time: str | None = None          # --time of each array task (and of the report job)
+    ranks_per_run: int = 1           # MPI ranks (Slurm tasks) per run
+    nodes: int | None = None         # nodes per array task (default: Slurm's choice)
+    job_name: str = "mbs"
+
+
+def _header(options: SlurmOptions, name: str, output: str, extra: list[str]) -> list[str]:
+    lines = ["#!/bin/bash", f"#SBATCH --job-name={name}", f"#SBATCH --output={output}"]
+    if options.partition:
+        lines.append(f"#SBATCH --partition={options.partition}")
+    if options.time:
+        lines.append(f"#SBATCH --time={options.time}")
+    return lines + [f"#SBATCH {e}" for e in extra]
+
+
+def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
+                  workdir: Path | None = None) -> dict[str, Path]:
+    """Write SWEEP/slurm/{runs.txt, array.sbatch, report.sbatch}; their paths."""
+    sweep_dir = Path(sweep_dir)
+    workdir = Path(workdir or os.getcwd()).resolve()
+    out = sweep_dir.resolve() / SLURM_DIR
+    out.mkdir(parents=True, exist_ok=True)
+    runs = out / RUN_LIST
+    runs.write_text("".join(f"{Path(d).resolve()}\n" for d in run_dirs))
+    python = shlex.quote(sys.executable)
+    k = options.ranks_per_run
+    extra = [f"--array=0-{len(run_dirs) - 1}", f"--ntasks={k}", f"--chdir={workdir}"]
+    if options.nodes:
+        extra.append(f"--nodes={options.nodes}")
+    array = _header(options, f"{options.job_name}-runs", str(out / "task_%a.out"), extra) + [
+        "set -euo pipefail",
+        f"export MBS_MPIRUN={shlex.quote(SRUN)}",
+        f"exec {python} -P -m {MODULE} task {shlex.quote(str(runs))} \"$SLURM_ARRAY_TASK_ID\" "
+        f"--ranks {k}", ""]
+    report = _header(options, f"{options.job_name}-report", str(out / "report.out"),
+                     ["--ntasks=1", f"--chdir={workdir}"]) + [
+        "set -euo pipefail",
+        # the path as the user gave it, from the submission directory: summary.json records it
+        f"exec {python} -P -m {MODULE} finish {shlex.quote(str(sweep_dir))}", ""]
+    paths = {"runs": runs, "array": out / ARRAY_SCRIPT, "report": out / REPORT_SCRIPT}
+    paths["array"].write_text("\n".join(array))
+    paths["report"].write_text("\n".join(report))
+    return paths
+
+
+def _sbatch(args: list[str]) -> str:
+    r = subprocess.run(["sbatch", "--parsable", *args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"sbatch {' '.join(args)} failed: {r.stderr.strip()}")
+    return r.stdout.strip().split(";")[0]
+
+
+def submit(paths: dict[str, Path]) -> dict[str, str]:
+    """Submit the array, then the report after it; the job ids (also in slurm/jobs.json)."""
+    array = _sbatch([str(paths["array"])])
+    report = _sbatch([f"--dependency=afterany:{array}", str(paths["report"])])
+    jobs = {"array": array, "report": report}
+    write_json_atomic(paths["array"].parent / JOBS_JSON, jobs)
+    return jobs
+
+
+# ------------------------------------------------------------------ inside the jobs
+
+def run_task(run_list: Path, index: int, ranks: int) -> int:
+    """Array task `index`: run line index + 1 of run_list on `ranks` ranks, holding the run
+    directory's lock throughout (a local command or a second task on it stops at once)."""
+    from .sweep import directory_lock, execute_runs
+    run_dir = Path(run_list.read_text().splitlines()[index])
+    with directory_lock(run_dir):
+        statuses = execute_runs([run_dir], ranks, ranks, retry_failed=False, log_dir=run_dir,
+                                label=f"task {index}")
+    status = statuses[run_dir]
+    print(f"[mbs] {run_dir.name}: {status}", flush=True)
+    return 0 if status == "finished" else 1
+
+
+def finish(sweep_dir: Path) -> int:
+    """The report job: bring sweep.json's statuses up to date, then `mbs report` (the command
+    itself, so the report is the one a user typing it gets: same reader, same defaults)."""
+    from mbs import cli
+
+    from .sweep import SWEEP_JSON, directory_lock
+    with directory_lock(sweep_dir):
+        record = read_json(sweep_dir / SWEEP_JSON) or {}
+        for run in record.get("runs", []):
+            run["status"] = (read_json(sweep_dir / run["dir"] / RUN_JSON) or {}).get(
+                "status", run["status"])
+        if record:
+            write_json_atomic(sweep_dir / SWEEP_JSON, record)
+    return cli.main(["report", str(sweep_dir)])
+
+
+# ------------------------------------------------------------------ mbs status
+
+def run_states(sweep_dir: Path) -> list[dict]:
+    """Each run directory's state from its files alone (no lock is taken or tested):
+    done, failed, running (started, not finished), pending (never started)."""
+    from .progress import RunProgress
+    rows = []
+    for sub in sorted(p for p in Path(sweep_dir).iterdir() if (p / RUN_JSON).is_file()):
+        record = read_json(sub / RUN_JSON) or {}
+        total = int(record.get("total_steps") or 0)
+        status, done = RunProgress(sub.name, sub, total, record.get("dt") or 0.0).state()
+        state = {"finished": "done", "failed": "failed", "pending": "pending"}.get(status,
+                                                                                  "running")
+        rows.append({"run": sub.name, "state": state, "steps": done, "total_steps": total,
+                     "error": record.get("error")})
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog=f"python -m {MODULE}")
+    sub = parser.add_subparsers(dest="job", required=True)
+    t = sub.add_parser("task")
+    t.add_argument("run_list", type=Path)
+    t.add_argument("index", type=int)
+    t.add_argument("--ranks", type=int, default=1)
+    f = sub.add_parser("finish")
+    f.add_argument("sweep_dir", type=Path)
+    args = parser.parse_args(argv)
+    if args.job == "task":
+        return run_task(args.run_list, args.index, args.ranks)
+    return finish(args.sweep_dir)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
