@@ -35,10 +35,11 @@ def lmp_by_hand(deck, cwd):
                           cwd=cwd, env=engine.run_env(), capture_output=True, text=True,
                           timeout=120)
 
-def run_mbs(*args, cwd: Path | None = None, timeout: float = 300,
-            check: bool = True) -> subprocess.CompletedProcess:
-    """Run the installed mbs command; fail the test with its output if check and it fails."""
-    env = dict(os.environ)
+def run_mbs(*args, cwd: Path | None = None, timeout: float = 300, check: bool = True,
+            env: dict | None = None) -> subprocess.CompletedProcess:
+    """Run the installed mbs command (in `env`, default ours); fail the test with its output if
+    check and it fails."""
+    env = dict(os.environ if env is None else env)
     proc = subprocess.run([str(MBS), *map(str, args)], cwd=cwd, env=env, capture_output=True,
                           text=True, timeout=timeout)
     if check and proc.returncode != 0:

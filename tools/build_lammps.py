@@ -218,7 +218,7 @@ def smoke(binary: Path, mpirun: Path) -> None:
         Path(d, "in.smoke").write_text(SMOKE_DECK)
         r = subprocess.run([str(mpirun), "-np", "2", str(binary), "-in", "in.smoke", "-log", "none"],
                            cwd=d, capture_output=True, text=True, errors="replace", timeout=120)
-    if r.returncode != 0 or "ERROR" in r.stdout or "2 by 1 by 1 MPI processor grid" not in r.stdout:
+    if r.returncode != 0 or "ERROR" in r.stdout or "on 2 procs for 10 steps" not in r.stdout:
         ds.die(f"smoke run of {binary} on 2 ranks failed ({r.returncode}):\n"
                f"{r.stdout[-2000:]}\n{r.stderr[-1000:]}")
     ds.log("smoke test: fix mbs_flow runs in-tree on 2 MPI ranks")

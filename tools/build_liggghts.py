@@ -33,17 +33,17 @@ import fcntl
 import hashlib
 import json
 import os
-import re
 import shutil
 import subprocess
 import sys
-import tarfile
 import tempfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import debian_source as ds  # noqa: E402
+from debian_source import FIX_FILES, REPO, die, log  # noqa: E402
+
 VERSION = "3.8.0"
-REPO = Path(__file__).resolve().parents[1]
-FIX_FILES = [REPO / "fixes" / "src" / "fix_mbs_flow.h", REPO / "fixes" / "src" / "fix_mbs_flow.cpp"]
 MPIRUN = "/usr/bin/mpirun"      # Debian's Open MPI: the one LIGGGHTS is linked against
 APT_PACKAGES = ["cmake", "g++", "make", "mpi-default-dev", "mpi-default-bin", "xz-utils"]
 RECIPE = "3"                     # bump when the build steps change in a way the key cannot see
@@ -69,175 +69,14 @@ CMAKE_CXX_FLAGS = ("-O2 -funroll-loops -fstrict-aliasing -Wall -Wno-uninitialize
                    "-Wno-literal-suffix -fPIC")
 
 
-def log(msg: str) -> None:
-    print(f"[liggghts] {msg}", flush=True)
+ds.set_tag("liggghts")
 
 
-def die(msg: str) -> None:
-    print(f"[liggghts] ERROR: {msg}", file=sys.stderr, flush=True)
-    sys.exit(1)
-
-
-def cache_dir() -> Path:
-    return Path(os.environ.get("MBS_CACHE") or Path.home() / ".cache" / "mbs").expanduser()
-
-
-def run(cmd: list[str], **kw) -> subprocess.CompletedProcess:
-    log("$ " + " ".join(cmd))
-    return subprocess.run(cmd, check=True, **kw)
-
-
-# ---------------------------------------------------------------------- apt
-
-class Apt:
-    """apt-get as root (or via sudo), with a single `apt-get update` per invocation."""
-
-    def __init__(self) -> None:
-        self.updated = False
-        if os.geteuid() == 0:
-            self.prefix: list[str] | None = []
-        elif shutil.which("sudo"):
-            self.prefix = ["sudo", "-n"]
-        else:
-            self.prefix = None
-
-    def require(self, what: str) -> list[str]:
-        if self.prefix is None:
-            die(f"{what} needs apt-get as root (no root, no sudo); install it yourself or "
-                "set LIGGGHTS_SOURCE / install the build deps and re-run")
-        return self.prefix
-
-    def update(self) -> None:
-        if not self.updated:
-            run(self.require("apt-get update") + ["apt-get", "update", "-q"])
-            self.updated = True
-
-    def install(self, packages: list[str]) -> None:
-        self.update()
-        env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-        run(self.require("installing " + " ".join(packages))
-            + ["apt-get", "install", "-y", "-q", "--no-install-recommends"] + packages, env=env)
-
-
-def installed(package: str) -> bool:
-    r = subprocess.run(["dpkg-query", "-W", "-f=${Status}", package], capture_output=True, text=True)
-    return r.returncode == 0 and "install ok installed" in r.stdout
-
-
-def ensure_build_deps(apt: Apt) -> None:
-    missing = [p for p in APT_PACKAGES if not installed(p)] if shutil.which("dpkg-query") else []
-    if missing:
-        log("installing build dependencies: " + " ".join(missing))
-        apt.install(missing)
-    for tool in ("cmake", "make", "g++", "mpicxx"):
-        if not shutil.which(tool):
-            die(f"{tool} not found after installing {APT_PACKAGES}")
-
-
-def codename() -> str:
-    try:
-        text = Path("/etc/os-release").read_text()
-    except OSError:
-        return "bookworm"
-    m = re.search(r"^VERSION_CODENAME=\"?([a-z]+)", text, re.M)
-    return m.group(1) if m else "bookworm"
-
-
-def has_deb_src(suite: str) -> bool:
-    """Is there an enabled deb-src entry for `suite`, one-line (.list) or deb822 (.sources)?"""
-    files = [Path("/etc/apt/sources.list")]
-    d = Path("/etc/apt/sources.list.d")
-    if d.is_dir():
-        files += sorted(d.glob("*.list")) + sorted(d.glob("*.sources"))
-    for f in files:
-        try:
-            text = f.read_text()
-        except OSError:
-            continue
-        if f.suffix == ".sources":
-            for stanza in re.split(r"\n\s*\n", text):
-                fields = {}
-                for line in stanza.splitlines():
-                    if line.strip().startswith("#") or ":" not in line:
-                        continue
-                    k, v = line.split(":", 1)
-                    fields[k.strip().lower()] = v.split()
-                if ("deb-src" in fields.get("types", []) and suite in fields.get("suites", [])
-                        and fields.get("enabled", ["yes"])[0].lower() != "no"):
-                    return True
-        else:
-            for line in text.splitlines():
-                parts = line.split("#", 1)[0].split()
-                if len(parts) >= 3 and parts[0] == "deb-src":
-                    rest = [p for p in parts[1:] if not p.startswith("[")]
-                    if len(rest) >= 2 and rest[1] == suite:
-                        return True
-    return False
-
-
-def add_deb_src(suite: str, apt: Apt) -> None:
-    """Add a deb-src entry for the main Debian archive, in the format the system uses."""
-    prefix = apt.require("adding a deb-src entry")
-    uri, signed_by = "http://deb.debian.org/debian", "/usr/share/keyrings/debian-archive-keyring.gpg"
-    deb822 = Path("/etc/apt/sources.list.d/debian.sources")
-    if deb822.is_file():      # reuse the mirror and key of the system's own entry
-        first = re.split(r"\n\s*\n", deb822.read_text())[0]
-        m = re.search(r"^URIs:\s*(\S+)", first, re.M)
-        uri = m.group(1) if m else uri
-        m = re.search(r"^Signed-By:\s*(\S+)", first, re.M)
-        signed_by = m.group(1) if m else signed_by
-        target = Path("/etc/apt/sources.list.d/mbs-liggghts-src.sources")
-        text = ("# added by movable-bed-simulator tools/build_liggghts.py: Debian source packages\n"
-                f"Types: deb-src\nURIs: {uri}\nSuites: {suite}\nComponents: main\n"
-                f"Signed-By: {signed_by}\n")
-    else:
-        target = Path("/etc/apt/sources.list.d/mbs-liggghts-src.list")
-        text = ("# added by movable-bed-simulator tools/build_liggghts.py\n"
-                f"deb-src {uri} {suite} main\n")
-    log(f"adding {target} (deb-src {uri} {suite} main)")
-    with tempfile.NamedTemporaryFile("w", delete=False, suffix=target.suffix) as tmp:
-        tmp.write(text)
-    run(prefix + ["install", "-m", "0644", tmp.name, str(target)])
-    os.unlink(tmp.name)
-    apt.updated = False    # the new entry needs an update
-
-
-def debian_tarball(apt: Apt, downloads: Path) -> Path:
-    """The upstream orig tarball from Debian's liggghts source package (cached in downloads/)."""
-    downloads.mkdir(parents=True, exist_ok=True)
-    found = sorted(downloads.glob(f"liggghts_{VERSION}*.orig.tar.*"))
-    if found:
-        return found[-1]
-    if not shutil.which("apt-get"):
-        die("no apt-get: download LIGGGHTS 3.8.0 yourself and set LIGGGHTS_SOURCE=<tarball or dir>")
-    suite = codename()
-    if not has_deb_src(suite):
-        add_deb_src(suite, apt)
-    apt.update()
-    # --download-only: no dpkg-source needed; the Debian diff tarball may 404 (apt then exits 100)
-    # but the orig tarball, all we use, is already there
-    cmd = ["apt-get", "source", "--download-only", "-q", "liggghts"]
-    log("$ " + " ".join(cmd) + f"   (in {downloads})")
-    r = subprocess.run(cmd, cwd=downloads)
-    found = sorted(downloads.glob(f"liggghts_{VERSION}*.orig.tar.*"))
-    if not found:
-        die(f"apt-get source liggghts (exit {r.returncode}) gave no liggghts_{VERSION}*.orig.tar.*; "
-            "set LIGGGHTS_SOURCE=<tarball or directory of LIGGGHTS-PUBLIC 3.8.0>")
-    if r.returncode != 0:
-        log("apt-get source failed for a part of the package (the Debian patch tarball); "
-            f"the orig tarball {found[-1].name} is all this build uses")
-    return found[-1]
+def ensure_build_deps(apt: ds.Apt) -> None:
+    ds.ensure_packages(apt, APT_PACKAGES, ("cmake", "make", "g++", "mpicxx"))
 
 
 # ---------------------------------------------------------------------- source tree
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
 
 def find_src(root: Path) -> Path:
     """The LIGGGHTS src/ directory under an extracted tree or a user-named directory."""
@@ -249,9 +88,7 @@ def find_src(root: Path) -> Path:
 
 
 def extract(tarball: Path, dest: Path) -> Path:
-    with tarfile.open(tarball) as tar:
-        members = [m for m in tar.getmembers() if not (m.name.startswith("/") or ".." in m.name)]
-        tar.extractall(dest, members=members)
+    ds.safe_extract(tarball, dest)
     return find_src(dest)
 
 
@@ -273,16 +110,6 @@ def apply_patches(src: Path) -> None:
             log(f"removed {name}")
 
 
-def install_fix(src: Path) -> None:
-    """Copy the fix sources into src/, touching them only when the content changed (make)."""
-    for f in FIX_FILES:
-        dest = src / f.name
-        data = f.read_bytes()
-        if not dest.is_file() or dest.read_bytes() != data:
-            dest.write_bytes(data)
-            log(f"installed {f.relative_to(REPO)} -> {dest}")
-
-
 # ---------------------------------------------------------------------- main
 
 def source_identity() -> tuple[str, str | None]:
@@ -291,7 +118,7 @@ def source_identity() -> tuple[str, str | None]:
     if user:
         p = Path(user).expanduser().resolve()
         if p.is_file():
-            return "tarball:" + sha256_file(p), str(p)
+            return "tarball:" + ds.sha256_file(p), str(p)
         if p.is_dir():
             return "dir:" + str(p), str(p)
         die(f"LIGGGHTS_SOURCE={user}: no such file or directory")
@@ -303,8 +130,7 @@ def build_key(identity: str) -> tuple[str, str]:
     h = hashlib.sha256()
     h.update(json.dumps([RECIPE, VERSION, identity, PATCHES, REMOVE]).encode())
     tree = h.hexdigest()[:12]
-    for f in FIX_FILES:
-        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    ds.hash_fix_sources(h)
     h.update(CMAKE_CXX_FLAGS.encode())
     return tree, h.hexdigest()[:12]
 
@@ -317,7 +143,7 @@ def main() -> None:
                     help="exit 0 if the recorded build matches the current fix sources, else 1")
     args = ap.parse_args()
 
-    cache = cache_dir()
+    cache = ds.cache_dir()
     record_path = cache / "liggghts.json"
     if args.print_path:
         try:
@@ -354,7 +180,7 @@ def main() -> None:
             return
 
         t0 = datetime.datetime.now()
-        apt = Apt()
+        apt = ds.Apt()
         ensure_build_deps(apt)
 
         work = cache / f"liggghts-{VERSION}"          # persistent: make rebuilds incrementally
@@ -370,25 +196,26 @@ def main() -> None:
                                 ignore=shutil.ignore_patterns("*.o", "Obj_*", ".git"))
                 src = find_src(work / "source" / "tree")
             else:
-                tarball = Path(user_source) if user_source else debian_tarball(apt, cache / "downloads")
+                tarball = (Path(user_source) if user_source
+                           else ds.debian_orig_tarball("liggghts", VERSION, apt, cache / "downloads"))
                 log(f"extracting {tarball}")
                 src = extract(tarball, work / "source")
             apply_patches(src)
             (work / "src-path").write_text(str(src))
             stamp.write_text(tree_key + "\n")
         src = Path((work / "src-path").read_text().strip())
-        install_fix(src)
+        ds.install_fix(src)
 
         bdir = work / "build"
         bdir.mkdir(exist_ok=True)
         jobs = os.environ.get("LIGGGHTS_JOBS", "2")
         # configure every time: CMakeLists globs *.cpp at configure time
-        run(["cmake", "-S", str(src), "-B", str(bdir), "-DCMAKE_BUILD_TYPE=Release",
+        ds.run(["cmake", "-S", str(src), "-B", str(bdir), "-DCMAKE_BUILD_TYPE=Release",
              f"-DCMAKE_CXX_FLAGS={CMAKE_CXX_FLAGS}", "-DCMAKE_CXX_COMPILER=mpicxx",
              "-DCMAKE_C_COMPILER=mpicc", "-DCMAKE_DISABLE_FIND_PACKAGE_VTK=ON",
              "-DCMAKE_DISABLE_FIND_PACKAGE_JPEG=ON"], stdout=subprocess.DEVNULL)
         try:
-            run(["cmake", "--build", str(bdir), "--target", "liggghts_bin", "--", f"-j{jobs}"])
+            ds.run(["cmake", "--build", str(bdir), "--target", "liggghts_bin", "--", f"-j{jobs}"])
         except subprocess.CalledProcessError:
             die(f"the LIGGGHTS build failed (work tree {work}); see the compiler output above")
         built = bdir / "liggghts"
@@ -430,17 +257,9 @@ def prune(cache: Path, keep: Path) -> None:
 
 
 def write_record(path: Path, binary: Path, key: str, identity: str, tree_key: str) -> None:
-    record = {"path": str(binary), "mpirun": MPIRUN, "version": VERSION, "key": key,
-              "tree_key": tree_key, "source": identity,
-              "fix_sources": [str(f.relative_to(REPO)) for f in FIX_FILES]}
-    try:
-        if json.loads(path.read_text()) == record:
-            return
-    except (OSError, ValueError):
-        pass
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(record, indent=2) + "\n")
-    os.replace(tmp, path)
+    ds.write_record(path, {"path": str(binary), "mpirun": MPIRUN, "version": VERSION, "key": key,
+                           "tree_key": tree_key, "source": identity,
+                           "fix_sources": [str(f.relative_to(REPO)) for f in FIX_FILES]})
 
 
 if __name__ == "__main__":

@@ -22,8 +22,6 @@ Resubmitting the same command after a time-out or a node failure goes on where t
 from __future__ import annotations
 
 import argparse
-import json
-import logging
 import os
 import shlex
 import subprocess
@@ -33,7 +31,6 @@ from pathlib import Path
 
 from .runner import RUN_JSON, read_json, write_json_atomic
 
-log = logging.getLogger(__name__)
 
 SLURM_DIR = "slurm"
 RUN_LIST = "runs.txt"
@@ -87,7 +84,9 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
                      ["--ntasks=1", f"--chdir={workdir}"]) + [
         "set -euo pipefail",
         # the path as the user gave it, from the submission directory: summary.json records it
-        f"exec {python} -P -m {MODULE} finish {shlex.quote(str(sweep_dir))}", ""]
+        f"{python} -P -m {MODULE} finish {shlex.quote(str(sweep_dir))}",
+        f"exec {shlex.quote(str(Path(sys.executable).parent / 'mbs'))} report "
+        f"{shlex.quote(str(sweep_dir))}", ""]
     paths = {"runs": runs, "array": out / ARRAY_SCRIPT, "report": out / REPORT_SCRIPT}
     paths["array"].write_text("\n".join(array))
     paths["report"].write_text("\n".join(report))
@@ -126,10 +125,7 @@ def run_task(run_list: Path, index: int, ranks: int) -> int:
 
 
 def finish(sweep_dir: Path) -> int:
-    """The report job: bring sweep.json's statuses up to date, then `mbs report` (the command
-    itself, so the report is the one a user typing it gets: same reader, same defaults)."""
-    from mbs import cli
-
+    """The report job, before `mbs report`: bring sweep.json's statuses up to date."""
     from .sweep import SWEEP_JSON, directory_lock
     with directory_lock(sweep_dir):
         record = read_json(sweep_dir / SWEEP_JSON) or {}
@@ -138,7 +134,7 @@ def finish(sweep_dir: Path) -> int:
                 "status", run["status"])
         if record:
             write_json_atomic(sweep_dir / SWEEP_JSON, record)
-    return cli.main(["report", str(sweep_dir)])
+    return 0
 
 
 # ------------------------------------------------------------------ mbs status

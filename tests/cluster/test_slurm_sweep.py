@@ -5,29 +5,15 @@ byte for byte, as the same sweep run locally; `mbs status` reads the run directo
 from __future__ import annotations
 
 import fcntl
-import os
 import re
 import subprocess
 import sys
-from pathlib import Path
 
-from mbs.workflow.render import INPUTS_DIR
+from mbs_cli import QUICK, run_mbs
 
-MBS = Path(sys.prefix) / "bin" / "mbs"
-QUICK = INPUTS_DIR / "quick.toml"
 TAUS = "0.1,0.2,0.3,0.4"
 SHORT = ("--set", "run.spinup_time=0.05", "--set", "run.run_time=0.1")
 RUNS = [f"tau_{float(t):.4f}" for t in TAUS.split(",")]
-
-
-def mbs(*args, cwd: Path, env: dict | None = None, check: bool = True,
-        timeout: float = 600) -> subprocess.CompletedProcess:
-    proc = subprocess.run([str(MBS), *map(str, args)], cwd=cwd, env=env or dict(os.environ),
-                          capture_output=True, text=True, timeout=timeout)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"mbs {' '.join(map(str, args))} -> {proc.returncode}\n"
-                             f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
-    return proc
 
 
 def test_slurm_sweep_matches_local_sweep(slurm_cluster, tmp_path):
@@ -35,20 +21,21 @@ def test_slurm_sweep_matches_local_sweep(slurm_cluster, tmp_path):
     remote.mkdir()
     local.mkdir()
     # the same relative sweep path in both: summary.json records the run directory as given
-    proc = mbs("sweep", QUICK, "--tau-star", TAUS, *SHORT, "-o", "sweep", "--slurm", "--submit",
-               "--time", "10", "--ranks-per-run", "1", cwd=remote, env=slurm_cluster.env)
+    proc = run_mbs("sweep", QUICK, "--tau-star", TAUS, *SHORT, "-o", "sweep", "--slurm", "--submit",
+               "--time", "10", "--ranks-per-run", "1", cwd=remote, env=slurm_cluster.env,
+                   timeout=600)
     ids = re.search(r"job array (\d+) \(4 tasks\), report job (\d+)", proc.stdout)
     assert ids, proc.stdout
     states = slurm_cluster.wait_jobs(list(ids.groups()), timeout=900)
     array, report = ids.groups()
     assert states == {**{f"{array}_{i}": "COMPLETED" for i in range(4)}, report: "COMPLETED"}, \
         (states, slurm_cluster.logs())
-    status = mbs("status", "sweep", cwd=remote)
+    status = run_mbs("status", "sweep", cwd=remote)
     assert status.stdout.strip().endswith("4 done, 0 running, 0 failed, 0 pending"), status.stdout
 
-    mbs("sweep", QUICK, "--tau-star", TAUS, *SHORT, "-o", "sweep", "--np", "2",
-        "--bed", remote / "sweep" / "pack", cwd=local)
-    mbs("report", "sweep", cwd=local)
+    run_mbs("sweep", QUICK, "--tau-star", TAUS, *SHORT, "-o", "sweep", "--np", "2",
+        "--bed", remote / "sweep" / "pack", cwd=local, timeout=600)
+    run_mbs("report", "sweep", cwd=local)
     for run in RUNS:
         for name in ("dump.lammpstrj", "summary.json"):
             a, b = remote / "sweep" / run / name, local / "sweep" / run / name
@@ -60,8 +47,8 @@ def test_status_of_a_prepared_sweep_and_a_task_refused_while_its_run_is_held(tmp
     """Without --submit the runs are prepared and pending; an array task whose run directory is
     locked by another mbs command stops before running anything."""
     out = tmp_path / "sweep"
-    mbs("sweep", QUICK, "--tau-star", "0.1,0.3", *SHORT, "-o", out, "--slurm", cwd=tmp_path)
-    status = mbs("status", out, cwd=tmp_path)
+    run_mbs("sweep", QUICK, "--tau-star", "0.1,0.3", *SHORT, "-o", out, "--slurm", cwd=tmp_path)
+    status = run_mbs("status", out, cwd=tmp_path)
     assert status.stdout.strip().endswith("0 done, 0 running, 0 failed, 2 pending")
     script = (out / "slurm" / "array.sbatch").read_text()
     assert "#SBATCH --array=0-1" in script and "MBS_MPIRUN='srun --mpi=pmi2'" in script
