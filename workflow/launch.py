@@ -79,11 +79,11 @@ def run_pool(run_dirs: list, workers: int, ranks: int = 1, retry_failed: bool = 
     runs stay resumable) and the interrupt goes on."""
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
-    from mbs.engines import liggghts
+    from mbs.engines import process
 
     from .runner import execute_run
 
-    liggghts.accept_new()
+    process.accept_new()
     pool = ThreadPoolExecutor(max_workers=max(1, workers))
     futures = {pool.submit(execute_run, d, None, retry_failed, ranks) for d in run_dirs}
     try:
@@ -94,7 +94,7 @@ def run_pool(run_dirs: list, workers: int, ranks: int = 1, retry_failed: bool = 
             if poll is not None:
                 poll()
     except BaseException:
-        liggghts.stop_all()
+        process.stop_all()
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)

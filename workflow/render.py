@@ -129,6 +129,7 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "kind": kind, "template": template, "deck_name": deck_name, "config_file": config_file,
         "mbs_version": mbs.__version__,
         "plugin": engines.get(engine_name).deck_plugin(),
+        "colname": engines.get(engine_name).deck_colname(),
         "bed": config["bed"], "classes": classes, "n_classes": len(classes),
         "bottom_type": cfg.bottom_type(config), "bottom": geometry["bottom"],
         "d_m": cfg.mean_diameter(config), "dimension": dim,

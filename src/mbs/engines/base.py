@@ -42,6 +42,11 @@ class Engine(ABC):
         """The fix plugin the deck loads ('' when the fix is compiled in)."""
         return ""
 
+    def deck_colname(self) -> bool:
+        """Whether the engine names thermo and dump columns itself (thermo_modify colname,
+        dump_modify colname); without, after_run renames them."""
+        return True
+
     def run_fields(self) -> dict:
         """Provenance a run.json records beyond the common keys."""
         return {}

@@ -1,17 +1,22 @@
-"""LAMMPS from the PyPI wheel, driven in this process through its library interface, with the
-fix plugin installed beside the package (mbs.engine says where)."""
+"""LAMMPS: by default the PyPI wheel, driven in this process through its library interface, with
+the fix plugin installed beside the package; with MBS_LMP set, a LAMMPS binary (a site build,
+the in-tree build of tools/build_lammps.py) run as one subprocess per deck, with the plugin
+only if the binary lacks fix mbs_flow (mbs.engine says which)."""
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 from pathlib import Path
 
 from mbs import engine as where
-
 from mbs.io.rundir import LOG_FILES
+from mbs.io.dump import FLOW_DUMP_COLUMNS, rename_columns
+from mbs.io.thermo import FLOW_THERMO_COLUMNS, last_thermo, rename_thermo_columns
 
-from .base import Engine, EngineError, RunResult
+from . import process
+from .base import Engine, EngineError, EngineInterrupted, RunResult
 
 LOG_FILE = LOG_FILES["lammps"]
 
@@ -112,18 +117,74 @@ def run_deck(deck: str, workdir: Path, comm=None, variables: dict | None = None,
                 lmp.close()
 
 
+class LammpsInterrupted(EngineInterrupted):
+    """The LAMMPS process was stopped from outside: the run stays resumable."""
+
+
+SCREEN_FILE = "lammps.out"          # stdout/stderr of a LAMMPS binary (mpirun's messages, crashes)
+WRAPPER_DECK = ".mbs-log.lmp"       # opens the log as the in-process driver does, then the deck
+MESSAGE = re.compile(r"^mbs: (.*)$")
+
+
+def run_binary_deck(binary: Path, deck: str, workdir: Path, ranks: int = 1,
+                    variables: dict | None = None, log: str = LOG_FILE,
+                    append_log: bool = False) -> RunResult:
+    """Run the deck with the LAMMPS binary on `ranks` ranks; RunResult.messages holds the text of
+    the deck's `print "mbs: ..."` lines (a subprocess hands back no variables)."""
+    workdir = Path(workdir).resolve()
+    (workdir / WRAPPER_DECK).write_text(f"log {log}{' append' if append_log else ''}\n"
+                                        f"include {deck}\n")
+    cmd = [str(binary), "-in", WRAPPER_DECK, "-screen", "none", "-log", "none", "-nocite"]
+    for name, value in (variables or {}).items():
+        cmd += ["-var", name, str(value)]
+    if ranks > 1:
+        cmd = [*where.binary_launcher(ranks), *cmd]
+    text = process.run(cmd, workdir, workdir / log, append_log, where.binary_env(), SCREEN_FILE,
+                       LammpsError, LammpsInterrupted, "LAMMPS")
+    messages = [m.group(1) for line in text.splitlines() if (m := MESSAGE.match(line))]
+    version = where.binary_styles(binary)[0]
+    step, time = last_thermo(text)
+    return RunResult(step=step, time=time, version=version, messages=tuple(messages))
+
+
 class Lammps(Engine):
     name = "lammps"
     log_file = LOG_FILE
     template_prefix = ""
     version_key = "lammps_version"
-    in_process = True
+
+    @property
+    def in_process(self) -> bool:
+        return where.site_lmp() is None
 
     def deck_plugin(self) -> str:
+        binary = where.site_lmp()
+        if binary is not None and where.binary_styles(binary)[1]:
+            return ""                   # fix mbs_flow is compiled into the binary
         return str(where.plugin_path())
+
+    def deck_colname(self) -> bool:
+        binary = where.site_lmp()
+        return binary is None or where.binary_styles(binary)[2]
+
+    def after_run(self, run_dir: Path, dump_file: str) -> None:
+        if not self.deck_colname():       # an older LAMMPS: name the fix's columns here
+            rename_columns(Path(run_dir) / dump_file, FLOW_DUMP_COLUMNS)
+            rename_thermo_columns(Path(run_dir) / LOG_FILE, FLOW_THERMO_COLUMNS)
+
+    def run_fields(self) -> dict:
+        binary = where.site_lmp()
+        if binary is None:
+            return {}
+        return {"lmp": str(binary), "plugin": self.deck_plugin() or None,
+                "mpirun": " ".join(where.binary_launcher(2)[:-2])}
 
     def run(self, deck, workdir, *, comm=None, ranks=1, variables=None, log=None,
             append_log=False, extract=()) -> RunResult:
+        binary = where.site_lmp()
+        if binary is not None:
+            return run_binary_deck(binary, deck, workdir, ranks=ranks, variables=variables,
+                                   log=log or LOG_FILE, append_log=append_log)
         return run_deck(deck, workdir, comm=comm, variables=variables, log=log or LOG_FILE,
                         append_log=append_log, extract=extract)
 

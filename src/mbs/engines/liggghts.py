@@ -15,21 +15,18 @@ from __future__ import annotations
 
 import os
 import re
-import subprocess
-import threading
 from pathlib import Path
 
 from mbs import engine
-from mbs.io.dump import rename_columns
+from mbs.io.dump import FLOW_DUMP_COLUMNS, rename_columns
 from mbs.io.rundir import LOG_FILES
 from mbs.io.thermo import last_thermo
 
+from . import process
 from .base import Engine, EngineError, EngineInterrupted, RunResult
 
 LOG_FILE = LOG_FILES["liggghts"]
 SCREEN_FILE = "liggghts.out"        # stdout/stderr of the process (mpirun's messages, crashes)
-DUMP_COLUMN_NAMES = {"f_flow[1]": "u_fluid", "f_flow[2]": "v_fluid", "f_flow[3]": "drag_u",
-                     "f_flow[4]": "drag_v"}
 MESSAGE = re.compile(r"^mbs: (.*)$")
 VERSION_LINE = re.compile(r"^LIGGGHTS \((Version [^)]*)\)")
 
@@ -40,13 +37,6 @@ class LiggghtsError(EngineError):
 
 class LiggghtsInterrupted(EngineInterrupted):
     """The LIGGGHTS process was stopped from outside (Ctrl-C, stop_all): the run stays resumable."""
-
-
-# processes started by run_deck and still alive; stop_all() ends them (a pool interrupted by
-# Ctrl-C must not leave LIGGGHTS running behind it)
-_live: set[subprocess.Popen] = set()
-_lock = threading.Lock()
-_stopping = threading.Event()
 
 
 def binary() -> Path:
@@ -67,42 +57,12 @@ def command(deck: str, ranks: int = 1, variables: dict | None = None,
     return cmd
 
 
-def _die_with_parent() -> None:
-    """In the child before exec: SIGKILL when the process that started it dies (Linux
-    PR_SET_PDEATHSIG), so a killed mbs leaves no LIGGGHTS writing into the run directory
-    that the resumed run is about to use."""
-    import ctypes
-    import signal
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
-    except (OSError, AttributeError):
-        pass
-
-
 def environment() -> dict:
     env = dict(os.environ, OMP_NUM_THREADS="1")
     # Open MPI refuses root unless told (CI containers run as root) and more ranks than cores
     env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1")
     return env
-
-
-def _error_line(texts: list[str]) -> str | None:
-    for text in texts:
-        for line in reversed(text.splitlines()):
-            if "ERROR" in line:
-                return line.strip()
-    return None
-
-
-def _tail(path: Path, size: int = 1 << 16) -> str:
-    try:
-        with open(path, "rb") as handle:
-            handle.seek(0, os.SEEK_END)
-            handle.seek(max(0, handle.tell() - size))
-            return handle.read().decode(errors="replace")
-    except FileNotFoundError:
-        return ""
 
 
 def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = None,
@@ -114,31 +74,9 @@ def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = 
     truncates. Raises LiggghtsError with the ERROR line, LiggghtsInterrupted if stopped.
     """
     workdir = Path(workdir).resolve()
-    log_path = workdir / log
-    start = log_path.stat().st_size if append_log and log_path.exists() else 0
     cmd = command(deck, ranks, variables, None if append_log else log)
-    with open(workdir / SCREEN_FILE, "ab") as screen:
-        with _lock:
-            if _stopping.is_set():
-                raise LiggghtsInterrupted("stopped before LIGGGHTS started")
-            proc = subprocess.Popen(cmd, cwd=workdir, env=environment(), stdout=screen,
-                                    stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
-            _live.add(proc)
-        try:
-            code = proc.wait()
-        finally:
-            with _lock:
-                _live.discard(proc)
-    text = ""
-    if log_path.exists():
-        with open(log_path, "rb") as handle:
-            handle.seek(start)
-            text = handle.read().decode(errors="replace")
-    if _stopping.is_set() or code < 0:
-        raise LiggghtsInterrupted(f"LIGGGHTS stopped by signal (exit {code})")
-    error = _error_line([text, _tail(workdir / SCREEN_FILE)])
-    if code != 0 or error:
-        raise LiggghtsError(error or f"LIGGGHTS exited with status {code}: see {workdir / SCREEN_FILE}")
+    text = process.run(cmd, workdir, workdir / log, append_log, environment(), SCREEN_FILE,
+                       LiggghtsError, LiggghtsInterrupted, "LIGGGHTS")
     messages = [m.group(1) for line in text.splitlines() if (m := MESSAGE.match(line))]
     version = next((m.group(1) for line in text.splitlines() if (m := VERSION_LINE.match(line))),
                    engine.liggghts_record().get("version"))
@@ -146,29 +84,9 @@ def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = 
     return RunResult(step=step, time=time, version=f"LIGGGHTS {version}", messages=tuple(messages))
 
 
-def stop_all() -> None:
-    """End every LIGGGHTS process started here (and refuse new ones)."""
-    _stopping.set()
-    with _lock:
-        procs = list(_live)
-    for proc in procs:
-        if proc.poll() is None:
-            proc.terminate()
-    for proc in procs:
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-
-
-def accept_new() -> None:
-    """Start processes again after a stop_all (a new pool in the same Python process)."""
-    _stopping.clear()
-
-
 def rename_dump_columns(path: Path) -> bool:
     """Give a LIGGGHTS dump's f_flow[1..4] columns the LAMMPS decks' names (True if changed)."""
-    return rename_columns(path, DUMP_COLUMN_NAMES)
+    return rename_columns(path, FLOW_DUMP_COLUMNS)
 
 
 class Liggghts(Engine):

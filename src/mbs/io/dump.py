@@ -183,6 +183,12 @@ def truncate_dump(path: Path, before_step: int) -> int:
     return frames
 
 
+# the fix's per-atom outputs under the names the LAMMPS decks give them (dump_modify colname);
+# engines that cannot name dump columns get them renamed after the run
+FLOW_DUMP_COLUMNS = {"f_flow[1]": "u_fluid", "f_flow[2]": "v_fluid", "f_flow[3]": "drag_u",
+                     "f_flow[4]": "drag_v"}
+
+
 def rename_columns(path: Path, names: dict[str, str]) -> bool:
     """Rename columns of the dump's ITEM: ATOMS lines by `names` (atomically; True if anything
     changed)."""

@@ -89,6 +89,29 @@ def read_thermo(path: str | os.PathLike) -> dict[str, np.ndarray]:
 
 THERMO_ROW = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
 
+# the fix's global outputs under the names the LAMMPS decks give them (thermo_modify colname);
+# engines that cannot name thermo columns get them renamed after the run
+FLOW_THERMO_COLUMNS = {"f_flow[1]": "y_b", "f_flow[2]": "k_s", "f_flow[3]": "y_top",
+                       "f_flow[4]": "ustar", "f_flow[5]": "n_surf", "c_ke_ratio": "ke_ratio_max"}
+
+
+def rename_thermo_columns(path: Path, names: dict[str, str]) -> bool:
+    """Rename columns in the log's thermo headers by `names` (atomically; True if changed)."""
+    if not path.exists():
+        return False
+    lines = path.read_text().splitlines(keepends=True)
+    changed = False
+    for k, line in enumerate(lines):
+        words = line.split()
+        if words[:1] == ["Step"] and any(w in names for w in words):
+            lines[k] = " ".join(names.get(w, w) for w in words) + "\n"
+            changed = True
+    if changed:
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text("".join(lines))
+        os.replace(tmp, path)
+    return changed
+
 
 def truncate_log(path: Path, before_step: int) -> None:
     """Cut the log after the thermo row of step before_step (the resumed run writes the later
