@@ -18,7 +18,7 @@ LAMMPS_WHEEL := $(shell grep -o '"lammps\[mpi\]==[^"]*"' pyproject.toml | head -
 SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post inputs fixes -type f \
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: install demo test lint bench clean liggghts
+.PHONY: install demo test lint bench clean liggghts lammps-in-tree
 
 install: $(STAMP)
 
@@ -39,12 +39,20 @@ demo: $(STAMP)
 
 # LIGGGHTS is built first when the machine allows it (apt-get, a compiler, Open MPI; ~4 min the
 # first time, a no-op once cached in $MBS_CACHE); if it cannot be built, tests/liggghts skip
-# with the reason. MBS_NO_LIGGGHTS=1 skips the attempt.
+# with the reason. MBS_NO_LIGGGHTS=1 skips the attempt. Then the LAMMPS of Debian's source
+# package with fix mbs_flow in-tree, on the venv's MPICH (tools/build_lammps.py; ~10 min on 2
+# quiet cores the first time, cached in $MBS_CACHE) for tests/cluster, which also start a
+# single-node Slurm (apt-get install slurm-wlm munge as root). MBS_NO_LAMMPS_BUILD=1 skips it.
 test: $(STAMP) lint
 	@if [ -z "$(MBS_NO_LIGGGHTS)" ]; then \
 	  $(PYTHON) tools/build_liggghts.py > $(VENV)/liggghts-build.log 2>&1 \
 	    && echo "LIGGGHTS with fix mbs_flow: $$($(PYTHON) tools/build_liggghts.py --print-path)" \
 	    || echo "LIGGGHTS not built (see $(VENV)/liggghts-build.log): tests/liggghts will skip"; \
+	fi
+	@if [ -z "$(MBS_NO_LAMMPS_BUILD)" ]; then \
+	  MBS_VENV=$(VENV) $(PYTHON) tools/build_lammps.py > $(VENV)/lammps-build.log 2>&1 \
+	    && echo "LAMMPS with fix mbs_flow in-tree: $$($(PYTHON) tools/build_lammps.py --print-path)" \
+	    || echo "in-tree LAMMPS not built (see $(VENV)/lammps-build.log): tests/cluster build it or skip"; \
 	fi
 	$(VENV)/bin/pytest -ra tests
 
@@ -59,6 +67,11 @@ lint: $(VENV)/.build-deps
 # builds from that instead of Debian's source package. See docs/liggghts.md.
 liggghts:
 	$(PYTHON) tools/build_liggghts.py
+
+# LAMMPS 29 Sep 2021 (Debian bookworm's lammps source package) with fix mbs_flow compiled into
+# src/GRANULAR, MPI from the venv's MPICH; cached in $MBS_CACHE. Use it with MBS_LMP=in-tree.
+lammps-in-tree: $(STAMP)
+	MBS_VENV=$(VENV) $(PYTHON) tools/build_lammps.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

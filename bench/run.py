@@ -41,6 +41,7 @@ import large_beds  # noqa: E402
 import liggghts_bench  # noqa: E402
 import post_read  # noqa: E402
 import profile as perf_profile  # noqa: E402
+import scaling as cluster_scaling  # noqa: E402
 from chute import run_chute  # noqa: E402
 
 FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
@@ -258,6 +259,10 @@ def main(argv: list[str] | None = None) -> int:
             say(f"ensemble sweep failed: {exc}")
             sweeps.append({"set": sets, "error": str(exc).splitlines()[0]})
 
+    say("scaling: 3-D bed, strong and weak over 1-2 ranks, interleaved (bench/scaling.py) ...")
+    scale = cluster_scaling.measure(workdir / "scaling", sizes["steps_3d"],
+                                    sizes["scaling_repeats"] + 1, say=say)
+
     say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
     post = post_read.measure(sizes["frames"])
 
@@ -337,6 +342,10 @@ def main(argv: list[str] | None = None) -> int:
         extra.append((f"ensemble: 4-run sweep of quick.toml{' ' + ' '.join(s['set']) if s['set'] else ''}",
                       f"{s['wall_np1_s']:.1f} s on 1 rank, {s['wall_np2_s']:.1f} s on 2: "
                       f"{s['speedup']:.2f}x (target >= {ENSEMBLE_TARGET}x: {verdict(s['speedup'], ENSEMBLE_TARGET)})"))
+    extra.append(("scaling, 3-D bed x 4 x 2 (bench/scaling.py): strong / weak efficiency, 2 ranks",
+                  f"{scale['strong_efficiency']:.2f} / {scale['weak_efficiency']:.2f}; "
+                  f"{1e9 * scale['cases']['strong_1']['core_s_per_grain_step']:.0f} ns per "
+                  f"grain-step; MPI {scale['mpi_bytes_per_step'] / 1024:.0f} KiB per step"))
     for case, m in memory.items():
         extra.append((f"peak RSS per grain, {case}",
                       f"{m['bytes_per_grain'] / 1024:.2f} KiB ({m['max_rss_mib']:.0f} MiB / {m['grains']}); "
@@ -367,7 +376,7 @@ def main(argv: list[str] | None = None) -> int:
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
               "efficiency_2_ranks_horizontal_split": horizontal,
-              "ensemble": sweeps, "memory": memory, "post": post, "profiles": profiles,
+              "ensemble": sweeps, "scaling": scale, "memory": memory, "post": post, "profiles": profiles,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
     out.parent.mkdir(parents=True, exist_ok=True)

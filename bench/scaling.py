@@ -127,7 +127,23 @@ def measure(workdir: Path, steps: int = 1000, repeats: int = 5, say=print) -> di
     }
 
 
-def projection(m: dict, reproduction: dict | None = None) -> dict:
+def quiet_inputs(latest: Path) -> dict | None:
+    """Cost per grain-step and 2-rank efficiency of the same 3-D bed (32 000 grains) from the
+    last full `make bench` on a quiet machine (bench/results/latest.json), if there is one."""
+    try:
+        rows = json.loads(latest.read_text())["rows"]
+    except (OSError, ValueError, KeyError):
+        return None
+    bed = [r for r in rows if r["case"].startswith("3-D graded bed") and "fix mbs_flow" in r["case"]]
+    one = next((r for r in bed if r["parallel"] == "1"), None)
+    two = next((r for r in bed if r["parallel"] == "2 horiz."), None)
+    if not one or not two:
+        return None
+    return {"core_s_per_grain_step": 1.0 / one["grain_steps_per_s"],
+            "strong_efficiency": two["efficiency"], "source": str(latest.relative_to(REPO))}
+
+
+def projection(m: dict, reproduction: dict | None = None, cost: dict | None = None) -> dict:
     """The model: a bed of TARGET_GRAINS of the measured grading and depth, cut into square
     columns, one per rank (CORES_PER_NODE ranks per node).
 
@@ -138,12 +154,15 @@ def projection(m: dict, reproduction: dict | None = None) -> dict:
                                                  n_A grains per m^2, g remote ghosts per metre of
                                                  boundary (both measured on the 2-rank run)
       network per step  = SWAPS_PER_STEP * NET_LATENCY_S
-                          + CORES_PER_NODE * 4 s g * BYTES_PER_GHOST / NET_BANDWIDTH_BPS
-                          (only when there is more than one node; every rank's ghost traffic
-                          counted through the node's link: an upper bound)
+                          + 4 S g * BYTES_PER_GHOST / NET_BANDWIDTH_BPS
+                          (only with more than one node; S = sqrt(A / nodes): a node holds a
+                          square block of columns and only the ghosts on the block's edge
+                          cross its link; on-node exchanges are in e2)
     """
-    c = m["cases"]["strong_1"]["core_s_per_grain_step"]
-    e2 = min(1.0, m["strong_efficiency"])
+    cost = cost or {"core_s_per_grain_step": m["cases"]["strong_1"]["core_s_per_grain_step"],
+                    "strong_efficiency": m["strong_efficiency"], "source": "this run"}
+    c = cost["core_s_per_grain_step"]
+    e2 = min(1.0, cost["strong_efficiency"])
     n_a, g = m["grains_per_m2"], m["remote_ghosts_per_m_of_boundary"]
     area = TARGET_GRAINS / n_a
     rows = []
@@ -155,8 +174,9 @@ def projection(m: dict, reproduction: dict | None = None) -> dict:
         compute = c * TARGET_GRAINS / ranks / e2
         network = 0.0
         if nodes > 1:
+            node_side = math.sqrt(area / nodes)
             network = (SWAPS_PER_STEP * NET_LATENCY_S
-                       + CORES_PER_NODE * ghosts * BYTES_PER_GHOST / NET_BANDWIDTH_BPS)
+                       + 4 * node_side * g * BYTES_PER_GHOST / NET_BANDWIDTH_BPS)
         step = compute + network
         rows.append({"nodes": nodes, "ranks": ranks, "grains_per_rank": round(TARGET_GRAINS / ranks),
                      "column_side_mm": round(1e3 * side, 1), "remote_ghosts_per_rank": round(ghosts),
@@ -169,11 +189,12 @@ def projection(m: dict, reproduction: dict | None = None) -> dict:
                            "net_bandwidth_bytes_per_s": NET_BANDWIDTH_BPS,
                            "bytes_per_ghost_per_step": BYTES_PER_GHOST,
                            "swaps_per_step": SWAPS_PER_STEP},
-           "inputs": {"core_s_per_grain_step": c, "strong_efficiency_2_ranks": e2,
+           "inputs": {"cost_source": cost["source"],
+                      "core_s_per_grain_step": c, "strong_efficiency_2_ranks": e2,
                       "grains_per_m2": n_a, "remote_ghosts_per_m": g},
            "nodes": rows}
     if reproduction:
-        out["reproduction"] = project_reproduction(reproduction, c)
+        out["reproduction"] = project_reproduction(reproduction)
     return out
 
 
@@ -191,22 +212,22 @@ def reproduction_runs(results: Path) -> dict:
             "runs": runs}
 
 
-def project_reproduction(rep: dict, c: float, replicates=(1, 5, 10)) -> dict:
+def project_reproduction(rep: dict, replicates=(1, 5, 10)) -> dict:
     """The reproduction as one Slurm job array (one task per tau* x replicate, 1 rank each:
-    the beds are 200-870 grains, below a rank's useful share): core-hours and the wall time if
-    every task gets a core at once (then the longest run sets it)."""
+    the beds are 200-870 grains, below a rank's useful share): core-hours from the runs'
+    measured wall times (run.json, one rank each), and the wall time if every task gets a core
+    at once (then the longest run sets it)."""
     runs = rep["runs"]
-    grain_steps = [r["grains"] * r["steps"] for r in runs]
-    model = [c * gs for gs in grain_steps]               # s per run at the measured cost
     measured = [r["wall_time_s"] for r in runs if r["wall_time_s"]]
     rows = []
     for k in replicates:
         rows.append({"replicates": k, "array_tasks": k * len(runs),
-                     "core_hours_model": round(k * sum(model) / 3600, 2),
-                     "core_hours_measured_walls": round(k * sum(measured) / 3600, 2),
-                     "wall_h_all_at_once": round(max(measured) / 3600, 2),
+                     "core_hours": round(k * sum(measured) / 3600, 2),
+                     "wall_h_all_at_once": round(max(measured) / 3600, 3),
                      "nodes_for_all_at_once": math.ceil(k * len(runs) / CORES_PER_NODE)})
-    return {"source": rep["source"], "runs": len(runs), "grain_steps": sum(grain_steps),
+    return {"source": rep["source"], "runs": len(runs),
+            "grain_steps": sum(r["grains"] * r["steps"] for r in runs),
+            "core_s_measured": round(sum(measured), 1),
             "longest_run_s": round(max(measured), 1), "rows": rows}
 
 
@@ -223,7 +244,8 @@ def print_report(m: dict, p: dict) -> None:
           f"{m['weak_efficiency']:.2f}; remote ghosts per rank {m['remote_ghosts_per_rank']:.0f}, "
           f"MPI volume {m['mpi_bytes_per_step'] / 1024:.1f} KiB per step")
     print(f"\nprojection: {p['target_grains']} grains, {p['bed_area_m2']} m^2, "
-          f"{CORES_PER_NODE} ranks per node")
+          f"{CORES_PER_NODE} ranks per node; cost per grain-step and 2-rank efficiency from "
+          f"{p['inputs']['cost_source']}")
     print(f"{'nodes':>5} {'ranks':>6} {'grains/rank':>11} {'ghost/own':>9} {'ms/step':>8} "
           f"{'net %':>6} {'eff.':>5} {'steps/s':>8}")
     for r in p["nodes"]:
@@ -236,8 +258,21 @@ def print_report(m: dict, p: dict) -> None:
               f"{rep['longest_run_s']:.0f} s):")
         for r in rep["rows"]:
             print(f"  {r['replicates']:>2} replicates: {r['array_tasks']} tasks, "
-                  f"{r['core_hours_measured_walls']} core-h (model {r['core_hours_model']}), "
-                  f"{r['wall_h_all_at_once']} h on {r['nodes_for_all_at_once']} node(s)")
+                  f"{r['core_hours']} core-h, {r['wall_h_all_at_once']} h on "
+                  f"{r['nodes_for_all_at_once']} node(s)")
+
+
+def reproject(path: Path) -> None:
+    """Print (and rewrite) the projections of a saved measurement (--from FILE)."""
+    data = json.loads(path.read_text())
+    rep = reproduction_runs(REPO / "results" / "paper")
+    data["projection"] = projection(data["measured"], rep)
+    quiet = quiet_inputs(HERE / "results" / "latest.json")
+    data["projection_quiet_cost"] = projection(data["measured"], rep, quiet) if quiet else None
+    for p in (data["projection"], data["projection_quiet_cost"]):
+        if p:
+            print_report(data["measured"], p)
+    path.write_text(json.dumps(data, indent=2) + "\n")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -246,15 +281,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--out", type=Path, default=HERE / "results" / "scaling.json")
     ap.add_argument("--workdir", type=Path, default=None)
+    ap.add_argument("--from", dest="saved", type=Path, help="re-project a saved measurement")
     args = ap.parse_args(argv)
+    if args.saved:
+        reproject(args.saved)
+        return 0
     start = time.perf_counter()
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="mbs-scaling-"))
     m = measure(workdir, args.steps, args.repeats,
                 say=lambda t: print(f"[scaling {time.perf_counter() - start:6.1f} s] {t}", flush=True))
-    p = projection(m, reproduction_runs(REPO / "results" / "paper"))
+    rep = reproduction_runs(REPO / "results" / "paper")
+    p = projection(m, rep)
     print_report(m, p)
+    quiet = quiet_inputs(HERE / "results" / "latest.json")
+    pq = None
+    if quiet:
+        pq = projection(m, rep, quiet)
+        print_report(m, pq)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"measured": m, "projection": p}, indent=2) + "\n")
+    args.out.write_text(json.dumps({"measured": m, "projection": p, "projection_quiet_cost": pq},
+                                   indent=2) + "\n")
     print(f"\n[scaling] {time.perf_counter() - start:.0f} s; figures in {args.out}")
     return 0
 
