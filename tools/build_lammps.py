@@ -126,19 +126,6 @@ def find_tree(root: Path) -> Path:
     raise AssertionError
 
 
-def source_identity() -> tuple[str, str | None]:
-    """(identity for the key, tarball-or-dir named by the user or None for Debian)."""
-    user = os.environ.get("LAMMPS_SOURCE")
-    if user:
-        p = Path(user).expanduser().resolve()
-        if p.is_file():
-            return "tarball:" + ds.sha256_file(p), str(p)
-        if p.is_dir():
-            return "dir:" + str(p), str(p)
-        ds.die(f"LAMMPS_SOURCE={user}: no such file or directory")
-    return "debian:lammps_" + VERSION, None
-
-
 def prepare_tree(work: Path, tree_key: str, user_source: str | None, apt: ds.Apt,
                  cache: Path, force: bool) -> Path:
     stamp = work / "tree-key"
@@ -260,7 +247,7 @@ def main() -> None:
         print(path)
         return
 
-    identity, user_source = source_identity()
+    identity, user_source = ds.source_identity("LAMMPS_SOURCE", "lammps", VERSION)
     mpi_source = (args.mpi_prefix or venv_prefix()).resolve()
     if not (mpi_source / "bin" / "mpichversion").is_file():
         ds.die(f"no MPICH at {mpi_source} (bin/mpichversion): run `make install` first")

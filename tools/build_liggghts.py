@@ -112,19 +112,6 @@ def apply_patches(src: Path) -> None:
 
 # ---------------------------------------------------------------------- main
 
-def source_identity() -> tuple[str, str | None]:
-    """(identity for the key, tarball-or-dir named by the user or None for Debian)."""
-    user = os.environ.get("LIGGGHTS_SOURCE")
-    if user:
-        p = Path(user).expanduser().resolve()
-        if p.is_file():
-            return "tarball:" + ds.sha256_file(p), str(p)
-        if p.is_dir():
-            return "dir:" + str(p), str(p)
-        die(f"LIGGGHTS_SOURCE={user}: no such file or directory")
-    return "debian:liggghts_" + VERSION, None
-
-
 def build_key(identity: str) -> tuple[str, str]:
     """(tree key: source + patches + recipe, full key: tree key + fix sources + flags)."""
     h = hashlib.sha256()
@@ -155,7 +142,7 @@ def main() -> None:
     for f in FIX_FILES:
         if not f.is_file():
             die(f"missing fix source {f}")
-    identity, user_source = source_identity()
+    identity, user_source = ds.source_identity("LIGGGHTS_SOURCE", "liggghts", VERSION)
     tree_key, key = build_key(identity)
     install_dir = cache / f"liggghts-{VERSION}-{key}"
     binary = install_dir / "bin" / "liggghts"

@@ -55,6 +55,20 @@ def sha256_file(path: Path) -> str:
     return h.hexdigest()
 
 
+def source_identity(variable: str, package: str, version: str) -> tuple[str, str | None]:
+    """(identity for the build key, the tarball or directory the environment variable names, or
+    None for Debian's source package)."""
+    user = os.environ.get(variable)
+    if user:
+        p = Path(user).expanduser().resolve()
+        if p.is_file():
+            return "tarball:" + sha256_file(p), str(p)
+        if p.is_dir():
+            return "dir:" + str(p), str(p)
+        die(f"{variable}={user}: no such file or directory")
+    return f"debian:{package}_{version}", None
+
+
 def hash_fix_sources(h) -> None:
     """Feed the fix sources into the hash `h`: a changed fix gives a new build key."""
     for f in FIX_FILES:

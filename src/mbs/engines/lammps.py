@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import re
 from pathlib import Path
 
 from mbs import engine as where
@@ -123,7 +122,6 @@ class LammpsInterrupted(EngineInterrupted):
 
 SCREEN_FILE = "lammps.out"          # stdout/stderr of a LAMMPS binary (mpirun's messages, crashes)
 WRAPPER_DECK = ".mbs-log.lmp"       # opens the log as the in-process driver does, then the deck
-MESSAGE = re.compile(r"^mbs: (.*)$")
 
 
 def run_binary_deck(binary: Path, deck: str, workdir: Path, ranks: int = 1,
@@ -141,10 +139,9 @@ def run_binary_deck(binary: Path, deck: str, workdir: Path, ranks: int = 1,
         cmd = [*where.binary_launcher(ranks), *cmd]
     text = process.run(cmd, workdir, workdir / log, append_log, where.binary_env(), SCREEN_FILE,
                        LammpsError, LammpsInterrupted, "LAMMPS")
-    messages = [m.group(1) for line in text.splitlines() if (m := MESSAGE.match(line))]
     version = where.binary_styles(binary)[0]
     step, time = last_thermo(text)
-    return RunResult(step=step, time=time, version=version, messages=tuple(messages))
+    return RunResult(step=step, time=time, version=version, messages=process.messages(text))
 
 
 class Lammps(Engine):

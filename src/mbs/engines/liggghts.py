@@ -27,7 +27,6 @@ from .base import Engine, EngineError, EngineInterrupted, RunResult
 
 LOG_FILE = LOG_FILES["liggghts"]
 SCREEN_FILE = "liggghts.out"        # stdout/stderr of the process (mpirun's messages, crashes)
-MESSAGE = re.compile(r"^mbs: (.*)$")
 VERSION_LINE = re.compile(r"^LIGGGHTS \((Version [^)]*)\)")
 
 
@@ -77,11 +76,11 @@ def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = 
     cmd = command(deck, ranks, variables, None if append_log else log)
     text = process.run(cmd, workdir, workdir / log, append_log, environment(), SCREEN_FILE,
                        LiggghtsError, LiggghtsInterrupted, "LIGGGHTS")
-    messages = [m.group(1) for line in text.splitlines() if (m := MESSAGE.match(line))]
     version = next((m.group(1) for line in text.splitlines() if (m := VERSION_LINE.match(line))),
                    engine.liggghts_record().get("version"))
     step, time = last_thermo(text)
-    return RunResult(step=step, time=time, version=f"LIGGGHTS {version}", messages=tuple(messages))
+    return RunResult(step=step, time=time, version=f"LIGGGHTS {version}",
+                     messages=process.messages(text))
 
 
 def rename_dump_columns(path: Path) -> bool:

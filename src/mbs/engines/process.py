@@ -4,6 +4,7 @@ back, and stop every such process when a pool is interrupted."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import threading
 from pathlib import Path
@@ -13,6 +14,12 @@ from pathlib import Path
 _live: set[subprocess.Popen] = set()
 _lock = threading.Lock()
 _stopping = threading.Event()
+MESSAGE = re.compile(r"^mbs: (.*)$")     # a deck's `print "mbs: ..."` line in the log
+
+
+def messages(text: str) -> tuple[str, ...]:
+    """The text of the deck's `print "mbs: ..."` lines in a log text."""
+    return tuple(m.group(1) for line in text.splitlines() if (m := MESSAGE.match(line)))
 
 
 def _die_with_parent() -> None:
