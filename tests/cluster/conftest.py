@@ -68,14 +68,14 @@ class SlurmCluster:
         for sub in ("munge", "state", "spool", "log"):
             (self.root / sub).mkdir(parents=True, exist_ok=True)
         # munged refuses a key readable by others; clients of any user must reach the socket,
-        # so every folder on its path is o+x
+        # so every folder on its path is x for group and others (munged checks both)
         key = self.root / "munge" / "munge.key"
         key.write_bytes(os.urandom(1024))
         key.chmod(0o600)
         for folder in [self.socket.parent, *self.socket.parent.parents]:
             mode = folder.stat().st_mode
-            if not mode & 0o001:
-                folder.chmod(mode | 0o001)
+            if mode & 0o011 != 0o011:
+                folder.chmod(mode | 0o011)
         r = self.root
         lines = {
             "ClusterName": "mbs",

@@ -4,15 +4,18 @@ job does the same."""
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 
-# each rank prints "rank size sum-of-ranks": an allreduce over one world of n ranks gives n(n-1)/2
+# rank 0 prints "rank size sum-of-ranks" of every rank (gathered: the ranks' own lines could
+# interleave); an allreduce over one world of n ranks gives n(n-1)/2
 PROBE = ("from mpi4py import MPI; c = MPI.COMM_WORLD; "
-         "print(c.Get_rank(), c.Get_size(), c.allreduce(c.Get_rank()), flush=True)")
+         "rows = c.gather((c.Get_rank(), c.Get_size(), c.allreduce(c.Get_rank()))); "
+         "print(chr(10).join(' '.join(map(str, r)) for r in rows) if rows else '', flush=True)")
 
 
-def probe_lines(text: str) -> list[tuple[int, int, int]]:
+def probe_lines(text: str) -> list[tuple[int, ...]]:
     return sorted(tuple(int(x) for x in ln.split()) for ln in text.splitlines()
                   if ln.strip() and ln.split()[0].isdigit())
 
@@ -27,7 +30,7 @@ def test_mpirun_inside_sbatch_gives_one_world(slurm_cluster, tmp_path):
     mpirun = Path(sys.prefix) / "bin" / "mpirun"
     out = tmp_path / "probe.out"
     r = slurm_cluster.slurm(["sbatch", "--parsable", "-n", "2", "-t", "2", "-o", str(out),
-                             "--wrap", f"{mpirun} -np 2 {sys.executable} -c '{PROBE}'"])
+                             "--wrap", f"{mpirun} -np 2 {sys.executable} -c {shlex.quote(PROBE)}"])
     job = r.stdout.strip().split(";")[0]
     states = slurm_cluster.wait_jobs([job], timeout=180)
     assert states == {job: "COMPLETED"}, slurm_cluster.logs()
