@@ -1,6 +1,6 @@
 /* ----------------------------------------------------------------------
    fix mbs_flow: fluid forcing of the movable-bed simulator
-   Gotoh, Harada & Sakai (2000); model restated in shared/docs/model.md.
+   Gotoh, Harada & Sakai (2000); model restated in docs/model.md.
 
    Per step, for the grains of the group:
      1. bed level: y_top = highest centre (surface highest, the paper's rule)
@@ -18,6 +18,10 @@
         velocity w, plus the submerged weight rho (s-1) A3 d^3 g.
    The inertial mass (added mass included) is the atom's rmass, set by the
    deck through the particle density rho (s + C_M).
+
+   fluid rans replaces steps 1-4: the mean flow is solved on a 1-D vertical
+   grid from the grains' solid fraction and drag (two-way coupling, see the
+   block "fluid rans" below); fluctuations scale with the local shear velocity.
 ------------------------------------------------------------------------- */
 
 #include "fix_mbs_flow.h"
@@ -54,10 +58,39 @@ constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass che
 
 const char *const KEYWORDS =
     "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter, surface, "
-    "packed_fraction, surface_every";
+    "packed_fraction, surface_every, fluid, nu, phi_max, grid, coupling_every, hindrance, "
+    "mixing_length, bottom";
 constexpr double STRIPS_PER_BAND = 4.0;      // strip height of the solid-fraction profile = band / 4
 constexpr double MAX_STRIPS = 1.0e6;         // a profile larger than this is refused
 constexpr double NO_LEVEL = -1.0e300;        // "no grain": below any height
+
+// fluid rans (fixes/README.md, "fluid rans")
+constexpr double NU_WATER = 1.0e-6;          // kinematic viscosity of water near 20 C, m^2/s
+constexpr double PHI_MAX_2D = 0.82;          // random disc packing, measured on this project's beds
+constexpr double PHI_MAX_3D = 0.60;          // random loose sphere packing
+constexpr double GRID_FRACTION = 0.25;       // default cell height / smallest diameter
+constexpr double GRID_FRACTION_MAX = 0.5;    // coarser cells blur the bed's phi profile
+constexpr double MAX_CELLS = 1.0e6;
+constexpr double SPINUP_TOLERANCE = 1.0e-6;  // steady residual / total driving force
+constexpr int SPINUP_MAX_ITERATIONS = 2000;
+constexpr double SPINUP_STEP = 0.5;          // longest pseudo-time step / (depth / (kappa u*))
+constexpr int RESTART_HEADER = 9;            // doubles before the per-cell fluid state
+
+// fraction of a sphere's volume below height u (in radii from its centre)
+inline double sphere_below(double u)
+{
+  if (u <= -1.0) return 0.0;
+  if (u >= 1.0) return 1.0;
+  return 0.25 * (2.0 + 3.0 * u - u * u * u);
+}
+
+// fraction of a grain's solid below height u: a sphere's volume in 3-D, a disc's area in 2-D
+// (the exact overlaps with slabs and strips)
+inline double solid_below(double u, bool three_d)
+{
+  if (three_d || u <= -1.0 || u >= 1.0) return sphere_below(u);
+  return 0.5 + (u * std::sqrt(1.0 - u * u) + std::asin(u)) / PI;
+}
 
 // index of the strip holding height t (in strip heights above the box floor), floor(t)
 // without the libm call; exact for |t| < 2^31
@@ -111,7 +144,10 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
     seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED),
     surface(SURFACE_PACKED), packed_fraction(0.2), surface_every(10), packed_level(0.0),
-    packed_valid(0), vertical(1),
+    packed_valid(0), vertical(1), fluid(FLUID_LOGLAW), nu(NU_WATER), phi_max(0.0),
+    grid_fraction(GRID_FRACTION), coupling_every(10), hindrance(0.0), mixing_length(1),
+    bottom_given(NO_LEVEL), grid(), fluid_ready(0), coupled_step(-1.0), bed_stress_fluid(0.0),
+    bed_stress_total(0.0),
     bed_level(0.0), roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0),
     flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
 {
@@ -192,6 +228,39 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       packed_fraction = parse_number(key, value);
       if (!(packed_fraction > 0.0 && packed_fraction < 1.0))
         fail("fix mbs_flow packed_fraction must be between 0 and 1, got " + std::string(value));
+    } else if (strcmp(key, "fluid") == 0) {
+      if (strcmp(value, "loglaw") == 0) fluid = FLUID_LOGLAW;
+      else if (strcmp(value, "rans") == 0) fluid = FLUID_RANS;
+      else fail(std::string("fix mbs_flow fluid must be 'loglaw' or 'rans', got '") + value + "'");
+    } else if (strcmp(key, "nu") == 0) {
+      nu = parse_number(key, value);
+      check_positive(key, nu, false);
+    } else if (strcmp(key, "phi_max") == 0) {
+      if (strcmp(value, "measured") == 0) phi_max = -1.0;
+      else {
+        phi_max = parse_number(key, value);
+        if (!(phi_max > 0.0 && phi_max < 1.0))
+          fail("fix mbs_flow phi_max must be between 0 and 1 or 'measured', got " +
+               std::string(value));
+      }
+    } else if (strcmp(key, "grid") == 0) {
+      grid_fraction = parse_number(key, value);
+      if (!(grid_fraction > 0.0 && grid_fraction <= GRID_FRACTION_MAX))
+        fail("fix mbs_flow grid (cell height / smallest diameter) must be > 0 and <= " +
+             num(GRID_FRACTION_MAX) + ", got " + std::string(value));
+    } else if (strcmp(key, "coupling_every") == 0) {
+      coupling_every = parse_int(key, value);
+      if (coupling_every < 1)
+        fail("fix mbs_flow coupling_every must be >= 1 step, got " + std::to_string(coupling_every));
+    } else if (strcmp(key, "hindrance") == 0) {
+      hindrance = parse_number(key, value);
+      check_positive(key, hindrance, true);
+    } else if (strcmp(key, "mixing_length") == 0) {
+      if (strcmp(value, "yes") == 0) mixing_length = 1;
+      else if (strcmp(value, "no") == 0) mixing_length = 0;
+      else fail(std::string("fix mbs_flow mixing_length must be 'yes' or 'no', got '") + value + "'");
+    } else if (strcmp(key, "bottom") == 0) {
+      bottom_given = parse_number(key, value);
     } else {
       fail(std::string("Unknown fix mbs_flow keyword '") + key + "' (allowed: " + KEYWORDS + ")");
     }
@@ -204,7 +273,7 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
   vertical = (domain->dimension == 2) ? 1 : 2;
 
   vector_flag = 1;
-  size_vector = 5;
+  size_vector = 8;
   global_freq = 1;
   extvector = 0;
   peratom_flag = 1;
@@ -215,6 +284,17 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
   // per-atom output exists from the start, zero until the first force call
   grow_per_atom();
   for (int i = 0; i < atom->nlocal; i++) flow[i][0] = flow[i][1] = flow[i][2] = flow[i][3] = 0.0;
+
+  // fluid rans: the grid is laid over the bed as it is now (a restart file's grid replaces it),
+  // so that its size is known to fix ave/time and other consumers of the global array
+  if (fluid == FLUID_RANS) {
+    if (phi_max == 0.0) phi_max = (vertical == 2) ? PHI_MAX_3D : PHI_MAX_2D;
+    lay_grid();
+    array_flag = 1;
+    size_array_rows = grid.n;
+    size_array_cols = 5;
+    extarray = 0;
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -280,16 +360,22 @@ void FixMbsFlow::init()
   }
 
   // default band: the largest diameter in the group (model.md s5)
-  if (!band_given) {
-    double dmax_local = 0.0;
-    for (int i = 0; i < atom->nlocal; i++)
-      if (atom->mask[i] & groupbit) dmax_local = fmax(dmax_local, 2.0 * atom->radius[i]);
-    MPI_Allreduce(&dmax_local, &band, 1, MPI_DOUBLE, MPI_MAX, world);
-    if (band <= 0.0) fail("fix mbs_flow: grains of the group have zero radius");
-  }
+  if (!band_given) band = largest_diameter();
 
   if (!mass_checked) check_added_mass();
   mass_checked = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixMbsFlow::largest_diameter()
+{
+  double dmax_local = 0.0, dmax = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) dmax_local = fmax(dmax_local, 2.0 * atom->radius[i]);
+  MPI_Allreduce(&dmax_local, &dmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (dmax <= 0.0) fail("fix mbs_flow: grains of the group have zero radius");
+  return dmax;
 }
 
 /* ----------------------------------------------------------------------
@@ -497,8 +583,15 @@ void FixMbsFlow::draw_normals(int i, int64_t window)
 void FixMbsFlow::post_force(int /*vflag*/)
 {
   grow_per_atom();
-
   ustar_now = current_ustar();
+  if (fluid == FLUID_RANS) post_force_rans();
+  else post_force_loglaw();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixMbsFlow::post_force_loglaw()
+{
   detect_bed();
 
   double **x = atom->x;
@@ -564,6 +657,462 @@ void FixMbsFlow::post_force(int /*vflag*/)
   }
 }
 
+
+/* ======================================================================
+   fluid rans: horizontally averaged streamwise momentum of the fluid on a
+   1-D vertical grid (fixes/README.md, "fluid rans"; Revil-Baudard &
+   Chauchat 2013, Maurin et al. 2015):
+     rho eps dU/dt = d/dz[rho eps (nu + nu_t) dU/dz] + rho eps G - F_p,
+     eps = 1 - phi, nu_t = l_m^2 |dU/dz|, l_m = kappa int (phi_max - phi)/phi_max dz,
+   U = 0 at the grid bottom, dU/dz = 0 at the free surface. Finite volumes:
+   U, phi, F_p per cell, nu_t and the shear stress per face.
+   ====================================================================== */
+
+/* ----------------------------------------------------------------------
+   the grid over the bed as it is when the fix is defined: from the lowest
+   point of the group's grains (or `bottom`) to the free surface at the
+   initial bed level (the bed rule on the bed at rest) plus depth
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::lay_grid()
+{
+  if (group->count(igroup) == 0)
+    fail("fix mbs_flow fluid rans: the group has no atoms; define the fix after the grains");
+  if (!band_given) band = largest_diameter();
+  detect_bed();
+  if (n_surface <= 0.0) fail("fix mbs_flow fluid rans: no surface grains to set the bed level");
+
+  double low_local = 1.0e300, dmin_local = 1.0e300, low = 0.0, dmin = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    low_local = fmin(low_local, atom->x[i][vertical] - atom->radius[i]);
+    dmin_local = fmin(dmin_local, 2.0 * atom->radius[i]);
+  }
+  MPI_Allreduce(&low_local, &low, 1, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(&dmin_local, &dmin, 1, MPI_DOUBLE, MPI_MIN, world);
+
+  grid.bed = bed_level;
+  grid.surface = grid.bed + depth;
+  grid.bottom = (bottom_given > NO_LEVEL) ? bottom_given : low;
+  if (!(grid.surface > grid.bottom))
+    fail("fix mbs_flow bottom: the grid bottom " + num(grid.bottom) +
+         " m is not below the free surface " + num(grid.surface) + " m");
+  const double cells = ceil((grid.surface - grid.bottom) / (grid_fraction * dmin));
+  if (cells > MAX_CELLS)
+    fail("fix mbs_flow grid: " + num(cells) + " cells of " + num(grid_fraction) +
+         " smallest diameters over the depth; raise grid");
+  grid.n = static_cast<int>(cells);
+  grid.h = (grid.surface - grid.bottom) / grid.n;    // the top face is the free surface
+  make_grid();
+  fluid_ready = 0;
+}
+
+/* per-cell and per-face storage for grid.n cells; U starts at rest */
+
+void FixMbsFlow::make_grid()
+{
+  const size_t n = static_cast<size_t>(grid.n);
+  grid.cell_size = grid.h * domain->prd[0] * ((vertical == 2) ? domain->prd[1] : 1.0);
+  u_cell.assign(n, 0.0);
+  phi_cell.assign(n, 0.0);
+  drag_cell.assign(n, 0.0);
+  jac_cell.assign(n, 0.0);
+  hinder_cell.assign(n, 1.0);
+  nut_face.assign(n + 1, 0.0);
+  ushear_face.assign(n + 1, 0.0);
+  lm_face.assign(n + 1, 0.0);
+  tau_face.assign(n + 1, 0.0);
+  cell_local.assign(3 * n, 0.0);
+  cell_sum.assign(3 * n, 0.0);
+  tri_c.assign(n, 0.0);
+  tri_d.assign(n, 0.0);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixMbsFlow::cell_of(double y) const
+{
+  int k = strip_of((y - grid.bottom) / grid.h);
+  return (k < 0) ? 0 : ((k >= grid.n) ? grid.n - 1 : k);
+}
+
+/* ----------------------------------------------------------------------
+   the fluid velocity a grain of radius r centred at y sees: U averaged over
+   the grain's volume, cell by cell with the sphere's slice weights (a few
+   flops per cell, no transcendental function). U is 0 below the bottom and
+   the top cell's above the free surface. Averaging, rather than sampling U
+   at the centre, makes every cell's U act on the drag of the solid in it:
+   sampled at centres, the cells between two rows of centres decouple from
+   the grains and the profile oscillates cell to cell inside the bed.
+------------------------------------------------------------------------- */
+
+double FixMbsFlow::grain_velocity(double y, double r) const
+{
+  const double inv_r = 1.0 / r;
+  const int n = grid.n;
+  int k = strip_of((y - r - grid.bottom) / grid.h);
+  const int k_last = strip_of((y + r - grid.bottom) / grid.h);
+  if (k < 0) k = 0;
+  double below = sphere_below((grid.bottom + k * grid.h - y) * inv_r);
+  double sum = 0.0;
+  for (; k <= k_last && k < n; k++) {
+    const double above = sphere_below((grid.bottom + (k + 1) * grid.h - y) * inv_r);
+    sum += (above - below) * u_cell[k];
+    below = above;
+  }
+  if (k_last >= n) sum += (1.0 - below) * u_cell[n - 1];
+  return sum;
+}
+
+/* local shear velocity sqrt(nu_t |dU/dz|) = l_m |dU/dz|, linear between faces */
+
+double FixMbsFlow::shear_velocity_at(double y) const
+{
+  const double t = (y - grid.bottom) / grid.h;
+  if (t <= 0.0 || t >= grid.n) return 0.0;
+  const int f = static_cast<int>(t);
+  return ushear_face[f] + (t - f) * (ushear_face[f + 1] - ushear_face[f]);
+}
+
+double FixMbsFlow::driving_acceleration() const
+{
+  return ustar_now * ustar_now / depth;    // shear rho u*^2 at the initial bed level in clear water
+}
+
+/* ----------------------------------------------------------------------
+   solid fraction phi, drag per unit volume F_p and its derivative in U per
+   cell, from the grains' drag at the current profile (summed over ranks in
+   one reduction). A grain's share of a cell is its exact overlap (disc and
+   strip in 2-D, sphere and slab in 3-D); F_p is the grain's drag per unit
+   grain volume times that share of solid, so in 2-D the grains are spheres
+   in a slab as thick as their volume per disc area, consistently with phi.
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::profile_fluid(bool fluctuate)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int vert = vertical;
+  const bool three_d = (vert == 2);
+  const int n = grid.n;
+  const double drag_coeff = 0.5 * rho * cd * A2;
+  const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
+  fluctuate = fluctuate && turbulence && ustar_now > 0.0;
+
+  std::fill(cell_local.begin(), cell_local.end(), 0.0);
+  double *solid = cell_local.data(), *drag = solid + n, *jac = drag + n;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double r = radius[i];
+    const double d = 2.0 * r;
+    const double y = x[i][vert];
+    if (y + r <= grid.bottom || y - r >= grid.surface) continue;
+
+    double u_prime = 0.0, v_fluid = 0.0;
+    if (fluctuate) {
+      draw_normals(i, window);
+      const double u_shear = shear_velocity_at(y);
+      u_prime = NEZU_U * u_shear * xi[i][0];
+      v_fluid = NEZU_V * u_shear * xi[i][1];
+    }
+    const double wu = grain_velocity(y, r) + u_prime - v[i][0];
+    const double wv = v_fluid - v[i][vert];
+    const double wl = three_d ? -v[i][1] : 0.0;
+    const double w2 = wu * wu + wv * wv + wl * wl;
+    const double c = drag_coeff * d * d * sqrt(w2) * hinder_cell[cell_of(y)];
+    // d(c wu)/dU for the quadratic drag: c (1 + wu^2/|w|^2)
+    const double dc = (w2 > 0.0) ? c * (1.0 + wu * wu / w2) : 0.0;
+
+    // the grain's drag is c (sum_k w_k U_k + u' - u_p) with the slice weights w_k of
+    // grain_velocity; cell k takes the part w_k c (U_k + u' - u_p), linear in its own U_k, so
+    // the cells sum to the grain's drag and each cell's U acts on the drag in it
+    const double grain_solid = three_d ? A3 * d * d * d : PI * r * r;    // sphere, or disc area
+    const double per_volume = grain_solid / (A3 * d * d * d);
+    const double slip = u_prime - v[i][0];
+    const double inv_r = 1.0 / r;
+    const int k_first = cell_of(y - r), k_last = cell_of(y + r);
+    const double u_first = (grid.bottom + k_first * grid.h - y) * inv_r;
+    double below = solid_below(u_first, three_d), below_weight = sphere_below(u_first);
+    for (int k = k_first; k <= k_last; k++) {
+      const double u_top = (grid.bottom + (k + 1) * grid.h - y) * inv_r;
+      const double above = solid_below(u_top, three_d), above_weight = sphere_below(u_top);
+      const double weight = (above_weight - below_weight) * per_volume;
+      solid[k] += grain_solid * (above - below);
+      drag[k] += weight * c * (u_cell[k] + slip);
+      jac[k] += weight * dc;
+      below = above;
+      below_weight = above_weight;
+    }
+  }
+  MPI_Allreduce(cell_local.data(), cell_sum.data(), 3 * n, MPI_DOUBLE, MPI_SUM, world);
+  const double inv_size = 1.0 / grid.cell_size;
+  for (int k = 0; k < n; k++) {
+    phi_cell[k] = cell_sum[k] * inv_size;
+    drag_cell[k] = cell_sum[n + k] * inv_size;
+    jac_cell[k] = cell_sum[2 * n + k] * inv_size;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   mixing length and hindrance from phi; eddy viscosity, local shear velocity
+   and shear stress per face from U. phi counts as phi_max below the highest
+   cell that reaches phi_max: turbulence is fully damped in the packed bed.
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::update_closure()
+{
+  const int n = grid.n;
+  const double h = grid.h;
+  int packed_top = -1;
+  for (int k = 0; k < n; k++)
+    if (phi_cell[k] >= phi_max) packed_top = k;
+  lm_face[0] = 0.0;
+  for (int k = 0; k < n; k++) {
+    const double phi = (k <= packed_top) ? phi_max : phi_cell[k];
+    lm_face[k + 1] = lm_face[k] + (mixing_length ? kappa * (phi_max - phi) / phi_max * h : 0.0);
+    const double eps = 1.0 - phi_cell[k];
+    hinder_cell[k] = (hindrance > 0.0 && eps > 0.0) ? pow(eps, -hindrance) : 1.0;
+  }
+  nut_face[0] = nut_face[n] = ushear_face[0] = ushear_face[n] = tau_face[n] = 0.0;
+  tau_face[0] = rho * (1.0 - phi_cell[0]) * nu * u_cell[0] / (0.5 * h);
+  for (int f = 1; f < n; f++) {
+    const double gradient = (u_cell[f] - u_cell[f - 1]) / h;
+    const double lm = lm_face[f];
+    nut_face[f] = lm * lm * fabs(gradient);
+    ushear_face[f] = lm * fabs(gradient);
+    const double eps = 1.0 - 0.5 * (phi_cell[f - 1] + phi_cell[f]);
+    tau_face[f] = rho * eps * (nu + nut_face[f]) * gradient;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   one implicit step of dt_fluid (backward Euler; dt_fluid <= 0: the steady
+   equation). The drag is linearised about the current profile with its
+   derivative in U (implicit drag), the eddy viscosity is lagged and
+   linearised about the current profile (Newton's flux
+   rho eps [(nu + 2 nu_t) dU_new/dz - nu_t dU_old/dz], which converges where
+   plain lagging oscillates). One tridiagonal solve (Thomas algorithm).
+   Returns the largest change of U.
+------------------------------------------------------------------------- */
+
+double FixMbsFlow::advance_fluid(double dt_fluid, double G)
+{
+  const int n = grid.n;
+  const double h = grid.h;
+  std::vector<double> &c = tri_c, &d = tri_d;
+
+  double below_coeff = rho * (1.0 - phi_cell[0]) * nu / (0.5 * h), below_explicit = 0.0;
+  for (int k = 0; k < n; k++) {
+    const double eps = 1.0 - phi_cell[k];
+    double above_coeff = 0.0, above_explicit = 0.0;
+    if (k < n - 1) {
+      const double eps_face = 1.0 - 0.5 * (phi_cell[k] + phi_cell[k + 1]);
+      const double nut = nut_face[k + 1];
+      above_coeff = rho * eps_face * (nu + 2.0 * nut) / h;
+      above_explicit = rho * eps_face * nut * (u_cell[k + 1] - u_cell[k]) / h;
+    }
+    const double mass = (dt_fluid > 0.0) ? rho * eps * h / dt_fluid : 0.0;
+    const double diag = mass + below_coeff + above_coeff + jac_cell[k] * h;
+    const double rhs = mass * u_cell[k] + h * (rho * eps * G - drag_cell[k] + jac_cell[k] * u_cell[k]) -
+                       above_explicit + below_explicit;
+    const double lower = (k > 0) ? -below_coeff : 0.0;
+    const double denom = diag - ((k > 0) ? lower * c[k - 1] : 0.0);    // forward sweep
+    c[k] = -above_coeff / denom;
+    d[k] = (rhs - ((k > 0) ? lower * d[k - 1] : 0.0)) / denom;
+    below_coeff = above_coeff;
+    below_explicit = above_explicit;
+  }
+  double change = 0.0;
+  for (int k = n - 1; k >= 0; k--) {
+    const double u_new = d[k] - ((k < n - 1) ? c[k] * u_cell[k + 1] : 0.0);
+    const double du = u_new - u_cell[k];
+    drag_cell[k] += jac_cell[k] * du;    // F_p at the new profile, as the solve balanced it
+    change = fmax(change, fabs(du));
+    u_cell[k] = u_new;
+  }
+  update_closure();
+  return change;
+}
+
+
+/* ----------------------------------------------------------------------
+   residual of the steady equation at the current profile, summed |R_k| over
+   the cells, relative to the total driving force rho G int eps dz
+------------------------------------------------------------------------- */
+
+double FixMbsFlow::steady_residual(double G)
+{
+  double residual = 0.0, forcing = 0.0;
+  for (int k = 0; k < grid.n; k++) {
+    const double source = rho * (1.0 - phi_cell[k]) * G * grid.h;
+    residual += fabs(tau_face[k + 1] - tau_face[k] + source - drag_cell[k] * grid.h);
+    forcing += source;
+  }
+  return (forcing > 0.0) ? residual / forcing : 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   the clear-water profile over the bed as it is (grains not moved, mean
+   drag, no fluctuations): pseudo-time steps of growing length until the
+   steady residual is below SPINUP_TOLERANCE
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::spin_up()
+{
+  const double G = driving_acceleration();
+  std::fill(u_cell.begin(), u_cell.end(), 0.0);
+  profile_fluid(false);
+  update_closure();
+  if (G <= 0.0) return;
+  // pseudo-time steps up to a fraction of the outer flow's relaxation time depth / (kappa u*):
+  // longer ones overshoot (the drag's derivative vanishes where the water is still)
+  const double dt_max = SPINUP_STEP * depth / (kappa * ustar_now);
+  double dt_pseudo = 1.0e-3 * dt_max;
+  double residual = steady_residual(G), last = residual;
+  int iteration = 0;
+  for (; iteration < SPINUP_MAX_ITERATIONS && residual > SPINUP_TOLERANCE; iteration++) {
+    advance_fluid(dt_pseudo, G);
+    profile_fluid(false);    // drag at the new profile
+    update_closure();
+    residual = steady_residual(G);
+    dt_pseudo = (residual < last) ? fmin(2.0 * dt_pseudo, dt_max) : 0.5 * dt_pseudo;
+    last = residual;
+  }
+  if (comm->me == 0) {
+    const std::string report = "fix mbs_flow fluid rans: clear-water profile over " +
+                               std::to_string(grid.n) + " cells, steady residual " + num(residual) +
+                               " after " + std::to_string(iteration) + " pseudo-time steps";
+    if (residual > SPINUP_TOLERANCE) error->warning(FLERR, (report + " (not converged)").c_str());
+    else if (screen) fprintf(screen, "%s\n", report.c_str());
+    if (logfile) fprintf(logfile, "%s\n", report.c_str());
+  }
+}
+
+/* ----------------------------------------------------------------------
+   phi_max measured: the mean solid fraction of the cells one band above the
+   bottom to one band below the initial bed level (the packed bed's plateau)
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::measure_phi_max()
+{
+  double sum = 0.0;
+  int count = 0;
+  for (int k = 0; k < grid.n; k++) {
+    const double z = grid.bottom + (k + 0.5) * grid.h;
+    if (z < grid.bottom + band || z > grid.bed - band) continue;
+    sum += phi_cell[k];
+    count++;
+  }
+  if (count == 0 || !(sum > 0.0))
+    fail("fix mbs_flow phi_max measured: the bed is less than two bands (" + num(2.0 * band) +
+         " m) deep; give phi_max a value");
+  phi_max = fmin(sum / count, 0.99);
+}
+
+/* ----------------------------------------------------------------------
+   fluid shear stress at the initial bed level (faces interpolated), and the
+   total: plus the drag on the grains above that level
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::bed_stresses()
+{
+  const double t = (grid.bed - grid.bottom) / grid.h;
+  const int f = (t < 0.0) ? 0 : ((t >= grid.n) ? grid.n - 1 : static_cast<int>(t));
+  const double part = fmin(fmax(t - f, 0.0), 1.0);
+  bed_stress_fluid = tau_face[f] + part * (tau_face[f + 1] - tau_face[f]);
+  double drag_above = drag_cell[f] * (1.0 - part) * grid.h;
+  for (int k = f + 1; k < grid.n; k++) drag_above += drag_cell[k] * grid.h;
+  bed_stress_total = bed_stress_fluid + drag_above;
+}
+
+/* ----------------------------------------------------------------------
+   fluid rans, per step: every coupling_every steps the fluid is advanced by
+   coupling_every * dt from the grains' drag at the current profile, then
+   every grain gets the (new) profile at its centre. A step is coupled once:
+   the setup of a later run at the same step (or of a resumed run) only
+   applies the forces.
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::post_force_rans()
+{
+  if (!fluid_ready) {
+    profile_fluid(false);
+    if (phi_max < 0.0) measure_phi_max();
+    spin_up();
+    fluid_ready = 1;
+  }
+  const bigint step = update->ntimestep;
+  if (step % coupling_every == 0 && static_cast<double>(step) != coupled_step) {
+    detect_bed();    // the bed outputs follow the grains at the coupled steps
+    profile_fluid(true);
+    update_closure();
+    advance_fluid(coupling_every * update->dt, driving_acceleration());
+    bed_stresses();
+    coupled_step = static_cast<double>(step);
+  }
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int vert = vertical;
+  const int three_d = (vert == 2);
+  const double weight_coeff = rho * (s - 1.0) * A3 * g;
+  const double drag_coeff = 0.5 * rho * cd * A2;
+  const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
+  const bool fluctuate = turbulence && ustar_now > 0.0;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double r = radius[i];
+    const double d = 2.0 * r;
+    const double y = x[i][vert];
+    double u_fluid = grain_velocity(y, r), v_fluid = 0.0;
+    if (fluctuate) {
+      draw_normals(i, window);
+      const double u_shear = shear_velocity_at(y);
+      u_fluid += NEZU_U * u_shear * xi[i][0];
+      v_fluid = NEZU_V * u_shear * xi[i][1];
+    }
+    const double wu = u_fluid - v[i][0];
+    const double wv = v_fluid - v[i][vert];
+    const double wl = three_d ? -v[i][1] : 0.0;
+    const double c =
+        drag_coeff * d * d * sqrt(wu * wu + wv * wv + wl * wl) * hinder_cell[cell_of(y)];
+
+    f[i][0] += c * wu;
+    f[i][vert] += c * wv - weight_coeff * d * d * d;
+    if (three_d) f[i][1] += c * wl;
+
+    flow[i][0] = u_fluid;
+    flow[i][1] = v_fluid;
+    flow[i][2] = c * wu;
+    flow[i][3] = c * wv;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   global array (fluid rans), one row per cell: height of the centre, U, phi,
+   F_p, nu_t (mean of the cell's faces)
+------------------------------------------------------------------------- */
+
+double FixMbsFlow::compute_array(int i, int j)
+{
+  if (fluid != FLUID_RANS || i < 0 || i >= grid.n) return 0.0;
+  switch (j) {
+    case 0: return grid.bottom + (i + 0.5) * grid.h;
+    case 1: return u_cell[i];
+    case 2: return phi_cell[i];
+    case 3: return drag_cell[i];
+    default: return 0.5 * (nut_face[i] + nut_face[i + 1]);
+  }
+}
+
 /* ---------------------------------------------------------------------- */
 
 double FixMbsFlow::compute_vector(int n)
@@ -573,7 +1122,10 @@ double FixMbsFlow::compute_vector(int n)
     case 1: return roughness;
     case 2: return top_level;
     case 3: return ustar_now;
-    default: return n_surface;
+    case 4: return n_surface;
+    case 5: return bed_stress_fluid;
+    case 6: return bed_stress_total;
+    default: return (fluid == FLUID_RANS) ? grid.bed : 0.0;
   }
 }
 
@@ -582,26 +1134,37 @@ double FixMbsFlow::compute_vector(int n)
 double FixMbsFlow::memory_usage()
 {
   return nmax * (6.0 * sizeof(double) + 2.0 * sizeof(int64_t)) +
-         2.0 * strip_solid.size() * sizeof(double);
+         2.0 * strip_solid.size() * sizeof(double) + 19.0 * u_cell.size() * sizeof(double);
 }
 
 /* ----------------------------------------------------------------------
    restart: the draws are a function of (seed, id, step / interval), so the
-   seed and interval are all the state there is
+   seed and interval are all the turbulence state there is; fluid rans adds
+   its grid, the last coupled step and the per-cell U, phi and F_p:
+   seed, interval, fluid, n, h, bottom, bed, coupled_step, phi_max, U[n], phi[n], F_p[n]
 ------------------------------------------------------------------------- */
 
 void FixMbsFlow::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  double list[2] = {static_cast<double>(seed), static_cast<double>(interval)};
-  int size = sizeof(list);
+  std::vector<double> list = {static_cast<double>(seed), static_cast<double>(interval),
+                              static_cast<double>(fluid)};
+  if (fluid == FLUID_RANS) {
+    const double header[RESTART_HEADER - 3] = {static_cast<double>(grid.n), grid.h, grid.bottom,
+                                               grid.bed, coupled_step, phi_max};
+    list.insert(list.end(), header, header + RESTART_HEADER - 3);
+    list.insert(list.end(), u_cell.begin(), u_cell.end());
+    list.insert(list.end(), phi_cell.begin(), phi_cell.end());
+    list.insert(list.end(), drag_cell.begin(), drag_cell.end());
+  }
+  int size = static_cast<int>(list.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 2, fp);
+  fwrite(list.data(), sizeof(double), list.size(), fp);
 }
 
 void FixMbsFlow::restart(char *buf)
 {
-  double list[2];
+  double list[3];
   memcpy(list, buf, sizeof(list));
   const uint64_t saved_seed = static_cast<uint64_t>(list[0]);
   const int saved_interval = static_cast<int>(list[1]);
@@ -615,6 +1178,33 @@ void FixMbsFlow::restart(char *buf)
     error->warning(FLERR, ("fix mbs_flow: interval " + std::to_string(interval) +
                            " differs from the restart file's " + std::to_string(saved_interval))
                               .c_str());
+
+  if (fluid != FLUID_RANS) return;
+  if (static_cast<int>(list[2]) != FLUID_RANS) {
+    if (comm->me == 0)
+      error->warning(FLERR, "fix mbs_flow fluid rans: the restart file has no fluid state; the "
+                            "clear-water profile is converged afresh over the current bed");
+    return;
+  }
+  double header[RESTART_HEADER];
+  memcpy(header, buf, sizeof(header));
+  grid.n = static_cast<int>(header[3]);
+  grid.h = header[4];
+  grid.bottom = header[5];
+  grid.bed = header[6];
+  grid.surface = grid.bed + depth;
+  coupled_step = header[7];
+  phi_max = header[8];
+  const int n = grid.n;
+  std::vector<double> state(3 * static_cast<size_t>(n));
+  memcpy(state.data(), buf + sizeof(header), state.size() * sizeof(double));
+  make_grid();    // buffers for the saved size; keeps the saved geometry
+  u_cell.assign(state.begin(), state.begin() + n);
+  phi_cell.assign(state.begin() + n, state.begin() + 2 * n);
+  drag_cell.assign(state.begin() + 2 * n, state.end());
+  size_array_rows = n;
+  update_closure();
+  fluid_ready = 1;
 }
 
 /* ----------------------------------------------------------------------

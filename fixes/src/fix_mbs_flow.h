@@ -45,12 +45,14 @@ class FixMbsFlow : public Fix {
   void setup(int) MBS_OVERRIDE;
   void post_force(int) MBS_OVERRIDE;
   double compute_vector(int) MBS_OVERRIDE;
+  double compute_array(int, int) MBS_OVERRIDE;
   double memory_usage() MBS_OVERRIDE;
   void write_restart(FILE *) MBS_OVERRIDE;
   void restart(char *) MBS_OVERRIDE;
 
   enum Shelter { SHELTER_NONE, SHELTER_BELOW, SHELTER_EXPOSED };
   enum Surface { SURFACE_HIGHEST, SURFACE_PACKED };
+  enum Fluid { FLUID_LOGLAW, FLUID_RANS };
 
  private:
   // flow and material parameters (SI units); defaults are the paper's
@@ -73,6 +75,33 @@ class FixMbsFlow : public Fix {
   std::vector<double> strip_local, strip_solid;    // solid per horizontal strip
 
   int vertical;             // index of the vertical axis: 1 in 2-D, 2 in 3-D
+
+  // fluid rans: 1-D mixing-length RANS on a vertical grid, two-way coupled
+  int fluid;
+  double nu;                // kinematic viscosity, m^2/s
+  double phi_max;           // packed solid fraction of the mixing length (< 0: measure at setup)
+  double grid_fraction;     // cell height / smallest diameter
+  int coupling_every;       // DEM steps per fluid step
+  double hindrance;         // exponent xi of the drag factor (1 - phi)^-xi
+  int mixing_length;        // 0: laminar (nu_t = 0)
+  double bottom_given;      // grid bottom from the deck (NO_LEVEL: the group's lowest point)
+  struct FluidGrid {
+    int n;                  // cells
+    double h;               // cell height, m
+    double bottom;          // grid bottom (U = 0), m
+    double bed;             // initial bed level y_b (paper's rule on the bed at rest), m
+    double surface;         // free surface bed + depth (dU/dz = 0), m
+    double cell_size;       // a cell's area (2-D, m^2) or volume (3-D, m^3)
+  } grid;
+  int fluid_ready;          // 1 once the clear-water profile is converged (or read from a restart)
+  double coupled_step;      // last step the fluid was advanced (a double, for the restart list)
+  std::vector<double> u_cell, phi_cell, drag_cell, jac_cell;    // per cell: U, phi, F_p, dF_p/dU
+  std::vector<double> hinder_cell;                              // per cell: (1 - phi)^-xi
+  std::vector<double> nut_face, ushear_face;                    // per face: nu_t, sqrt(nu_t |dU/dz|)
+  std::vector<double> lm_face, tau_face;                        // per face: l_m, fluid shear stress
+  std::vector<double> cell_local, cell_sum;                     // reduction buffers (3 per cell)
+  std::vector<double> tri_c, tri_d;                             // Thomas algorithm scratch
+  double bed_stress_fluid, bed_stress_total;                    // at the initial bed level, Pa
 
   // bed state of the current step (global vector output)
   double bed_level, roughness, top_level, ustar_now, n_surface;
@@ -99,6 +128,22 @@ class FixMbsFlow : public Fix {
   void profile_solid(const Strips &strips);
   double highest_centre(const Strips *packed);
   void check_added_mass();
+  double largest_diameter();
+  void post_force_loglaw();
+  void post_force_rans();
+  void lay_grid();
+  void make_grid();
+  void measure_phi_max();
+  void profile_fluid(bool fluctuate);
+  void update_closure();
+  double advance_fluid(double dt_fluid, double G);
+  double steady_residual(double G);
+  void spin_up();
+  void bed_stresses();
+  double driving_acceleration() const;
+  double grain_velocity(double y, double r) const;
+  double shear_velocity_at(double y) const;
+  int cell_of(double y) const;
   void grow_per_atom();
   void draw_normals(int i, int64_t window);
 };

@@ -42,3 +42,17 @@ def read_thermo(log: Path) -> list[dict[str, float]]:
                     pass
             columns = None
     return rows
+
+
+def read_ave_time_vector(path: Path) -> dict[int, np.ndarray]:
+    """Blocks of a `fix ave/time ... mode vector` file: {step: array (rows, columns)}, the row
+    index column dropped."""
+    blocks: dict[int, np.ndarray] = {}
+    lines = [line for line in Path(path).read_text().splitlines() if not line.startswith("#")]
+    i = 0
+    while i < len(lines):
+        step, nrows = (int(word) for word in lines[i].split()[:2])
+        rows = np.array([line.split()[1:] for line in lines[i + 1:i + 1 + nrows]], dtype=float)
+        blocks[step] = rows
+        i += 1 + nrows
+    return blocks

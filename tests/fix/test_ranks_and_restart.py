@@ -9,7 +9,10 @@ from decks import DENSITY, dump_fix_outputs, grain, header, no_contacts
 COLUMNS = ["fx", "fy", "f_flow[1]", "f_flow[2]", "f_flow[3]", "f_flow[4]"]
 
 
-def falling_bed_deck(steps: int) -> str:
+FLUIDS = ["loglaw", "rans"]
+
+
+def falling_bed_deck(steps: int, fluid: str = "loglaw") -> str:
     """A lattice of mixed grains, pressed together and falling under flow onto a wall."""
     deck = f"""units si
 dimension 2
@@ -30,7 +33,7 @@ velocity all create 1.0e-9 5 loop geom
 pair_style granular
 pair_coeff * * hooke 200.0 0.02 tangential linear_history 80.0 0.0 0.577 damping velocity
 fix wall all wall/gran granular hooke 200.0 0.02 tangential linear_history 80.0 0.0 0.577 damping velocity yplane 0.0 NULL
-fix flow all mbs_flow ustar 0.05 interval 5 seed 99
+fix flow all mbs_flow ustar 0.05 interval 5 seed 99 fluid {fluid} coupling_every 3
 fix move all nve/sphere
 fix plane all enforce2d
 timestep 2.0e-6
@@ -40,10 +43,11 @@ timestep 2.0e-6
 
 
 @pytest.mark.mpi
-def test_same_forces_on_one_and_two_ranks(lammps, tmp_path):
+@pytest.mark.parametrize("fluid", FLUIDS)
+def test_same_forces_on_one_and_two_ranks(lammps, tmp_path, fluid):
     from lammps_output import read_dump
-    lammps(falling_bed_deck(30), np=1, name="np1")
-    lammps(falling_bed_deck(30), np=2, name="np2")
+    lammps(falling_bed_deck(30, fluid), np=1, name="np1")
+    lammps(falling_bed_deck(30, fluid), np=2, name="np2")
     one = read_dump(tmp_path / "np1" / "dump.txt")
     two = read_dump(tmp_path / "np2" / "dump.txt")
     assert sorted(one) == sorted(two) == [0, 10, 20, 30]
@@ -52,12 +56,16 @@ def test_same_forces_on_one_and_two_ranks(lammps, tmp_path):
         for column in COLUMNS:
             a, b = one[step][column], two[step][column]
             scale = np.abs(a).max()
+            if fluid == "rans" and column == "f_flow[2]":
+                # the lattice is denser than phi_max: no eddy viscosity, no fluctuation in it
+                assert scale == 0.0 and np.all(b == 0.0)
+                continue
             assert scale > 0.0, column
             # same physics and draws; only the order of floating-point sums may differ
             np.testing.assert_allclose(b, a, rtol=0, atol=1e-9 * scale, err_msg=f"{column} @ {step}")
 
 
-def held_grains_deck(part: str) -> str:
+def held_grains_deck(part: str, fluid: str = "loglaw") -> str:
     """Grains held in place (not integrated): their forcing depends on the step only."""
     deck = header(box=(0.0, 0.05, 0.0, 0.05)) if part != "second" else f"""units si
 dimension 2
@@ -71,7 +79,8 @@ read_restart half.restart
     deck += no_contacts()
     # the second half names no seed: the fix takes it from the restart file
     seed = "" if part == "second" else "seed 777"
-    deck += f"fix flow all mbs_flow ustar 0.03 interval 4 band 0.01 shelter none {seed}\n"
+    deck += (f"fix flow all mbs_flow ustar 0.03 interval 4 band 0.01 shelter none {seed} "
+             f"fluid {fluid} coupling_every 4\n")
     deck += "timestep 1.0e-5\n" + dump_fix_outputs(3)
     if part == "whole":
         return deck + "run 60\n"
@@ -80,11 +89,14 @@ read_restart half.restart
     return deck + "run 30\n"
 
 
-def test_restart_continues_the_same_turbulence_sequence(lammps, tmp_path):
+@pytest.mark.parametrize("fluid", FLUIDS)
+def test_restart_continues_the_same_turbulence_sequence(lammps, tmp_path, fluid):
+    """In fluid rans the restart file also carries the fluid profile, coupled on steps that are
+    multiples of 4 (30 is not one: the resumed run starts between two fluid steps)."""
     from lammps_output import read_dump
-    lammps(held_grains_deck("whole"), name="whole")
-    lammps(held_grains_deck("first"), name="split")
-    lammps(held_grains_deck("second"), name="split")
+    lammps(held_grains_deck("whole", fluid), name="whole")
+    lammps(held_grains_deck("first", fluid), name="split")
+    lammps(held_grains_deck("second", fluid), name="split")
     whole = read_dump(tmp_path / "whole" / "dump.txt")
     resumed = read_dump(tmp_path / "split" / "dump.txt")   # the second run rewrote the dump
     assert min(resumed) == 30 and max(resumed) == 60
