@@ -22,6 +22,7 @@ CONTACT_MODES = ("paper", "scaled", "hooke_history")
 DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
 SURFACE_RULES = ("packed", "highest")
+FLUID_MODELS = ("loglaw", "rans")
 
 
 class ConfigError(ValueError):
@@ -131,6 +132,16 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
         "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),
         "ar": Key(float, physics.LOG_LAW_AR, _non_negative, "rough-wall log-law constant A_r"),
+        "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
+                     "mean flow of fix mbs_flow: loglaw (imposed over y_b, the paper's) or rans "
+                     "(1-D mixing-length fluid solved from the grains, two-way coupled)"),
+        "phi_max": Key(float, 0.0, _non_negative,
+                       "fluid rans: packed solid fraction of the mixing length (0: the fix's "
+                       "default, 0.82 in 2-D, 0.6 in 3-D)"),
+        "grid": Key(float, 0.25, _positive, "fluid rans: cell height / smallest diameter"),
+        "coupling_every": Key(int, 10, _positive, "fluid rans: DEM steps per fluid step"),
+        "hindrance": Key(float, 0.0, _non_negative,
+                         "fluid rans: drag factor (1 - phi)^-hindrance (0: the paper's drag)"),
     },
     "run": {
         "spinup_time": Key(float, None, _non_negative, "flow time before averaging, s"),
