@@ -60,7 +60,7 @@ constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass che
 const char *const KEYWORDS =
     "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter, surface, "
     "packed_fraction, surface_every, fluid, nu, phi_max, grid, coupling_every, hindrance, "
-    "mixing_length, bottom";
+    "mixing_length, bottom, roughness";
 constexpr double STRIPS_PER_BAND = 4.0;      // strip height of the solid-fraction profile = band / 4
 constexpr double MAX_STRIPS = 1.0e6;         // a profile larger than this is refused
 constexpr double NO_LEVEL = -1.0e300;        // "no grain": below any height
@@ -145,7 +145,7 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
     seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED),
     surface(SURFACE_PACKED), packed_fraction(0.2), surface_every(10), packed_level(0.0),
-    packed_valid(0), vertical(1), fluid(FLUID_LOGLAW), nu(NU_WATER), phi_max(0.0),
+    packed_valid(0), roughness_rule(ROUGHNESS_FRACTION), vertical(1), fluid(FLUID_LOGLAW), nu(NU_WATER), phi_max(0.0),
     grid_fraction(GRID_FRACTION), coupling_every(10), hindrance(0.0), mixing_length(1),
     bottom_given(NO_LEVEL), grid(), fluid_ready(0), coupled_step(-1.0), bed_stress_fluid(0.0),
     bed_stress_total(0.0),
@@ -229,6 +229,12 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       packed_fraction = parse_number(key, value);
       if (!(packed_fraction > 0.0 && packed_fraction < 1.0))
         fail("fix mbs_flow packed_fraction must be between 0 and 1, got " + std::string(value));
+    } else if (strcmp(key, "roughness") == 0) {
+      if (strcmp(value, "fraction") == 0) roughness_rule = ROUGHNESS_FRACTION;
+      else if (strcmp(value, "number") == 0) roughness_rule = ROUGHNESS_NUMBER;
+      else
+        fail(std::string("fix mbs_flow roughness must be 'fraction' or 'number', got '") + value +
+             "'");
     } else if (strcmp(key, "fluid") == 0) {
       if (strcmp(value, "loglaw") == 0) fluid = FLUID_LOGLAW;
       else if (strcmp(value, "rans") == 0) fluid = FLUID_RANS;
@@ -452,21 +458,33 @@ void FixMbsFlow::detect_bed()
 
   // branch-free loop: the test below is unpredictable in a bed, and this runs every step
   const double floor_level = top_level - band;
-  double count = 0.0, sum_y = 0.0, sum_d = 0.0;
+  // k_s weights each grain by its share of the bed: d^2 (disc area) in 2-D, d^3 (volume) in
+  // 3-D, so k_s = sum d^3 / sum d^2 or sum d^4 / sum d^3 (the paper's d_m = sum f_i d_i); or
+  // the plain number mean (roughness number). y_b is the number mean of the centre heights.
+  const bool by_fraction = (roughness_rule == ROUGHNESS_FRACTION);
+  const bool three_d = (vert == 2);
+  double count = 0.0, sum_y = 0.0, sum_d = 0.0, sum_w = 0.0, sum_wd = 0.0;
   for (int i = 0; i < nlocal; i++) {
     const double y = x[i][vert];
     const double in = ((mask[i] & bit) && y >= floor_level && y <= top_level) ? 1.0 : 0.0;
     count += in;
     sum_y += in * y;
     sum_d += in * radius[i];
+    if (by_fraction) {
+      const double d = 2.0 * radius[i];
+      const double w = in * (three_d ? d * d * d : d * d);
+      sum_w += w;
+      sum_wd += w * d;
+    }
   }
-  double sums_local[3] = {count, sum_y, 2.0 * sum_d};    // count, sum of heights, of diameters
-  double sums[3];
-  MPI_Allreduce(sums_local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
+  // count, sum of heights, of diameters, of weights, of weighted diameters
+  double sums_local[5] = {count, sum_y, 2.0 * sum_d, sum_w, sum_wd};
+  double sums[5];
+  MPI_Allreduce(sums_local, sums, by_fraction ? 5 : 3, MPI_DOUBLE, MPI_SUM, world);
   n_surface = sums[0];
   if (n_surface > 0.0) {
     bed_level = sums[1] / n_surface;
-    roughness = sums[2] / n_surface;
+    roughness = by_fraction ? sums[4] / sums[3] : sums[2] / n_surface;
   }
 }
 

@@ -53,6 +53,7 @@ class FixMbsFlow : public Fix {
   enum Shelter { SHELTER_NONE, SHELTER_BELOW, SHELTER_EXPOSED };
   enum Surface { SURFACE_HIGHEST, SURFACE_PACKED };
   enum Fluid { FLUID_LOGLAW, FLUID_RANS };
+  enum Roughness { ROUGHNESS_FRACTION, ROUGHNESS_NUMBER };
 
  private:
   // flow and material parameters (SI units); defaults are the paper's
@@ -73,6 +74,7 @@ class FixMbsFlow : public Fix {
   double packed_level;      // y_top of the packed bed at the last profile
   int packed_valid;
   std::vector<double> strip_local, strip_solid;    // solid per horizontal strip
+  int roughness_rule;       // k_s: size-fraction-weighted (default) or number mean diameter
 
   int vertical;             // index of the vertical axis: 1 in 2-D, 2 in 3-D
 

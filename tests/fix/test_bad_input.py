@@ -43,6 +43,8 @@ CASES = [
      "surface_every must be >= 1 step, got 0"),
     ("missing variable", "fix flow all mbs_flow ustar v_nothere",
      "ustar: variable 'nothere' does not exist"),
+    ("bad roughness", "fix flow all mbs_flow ustar 0.05 roughness mean",
+     "roughness must be 'fraction' or 'number', got 'mean'"),
     ("bad fluid", "fix flow all mbs_flow ustar 0.05 fluid potential",
      "fluid must be 'loglaw' or 'rans', got 'potential'"),
     ("zero viscosity", "fix flow all mbs_flow ustar 0.05 fluid rans nu 0", "nu must be > 0, got 0"),

@@ -1,7 +1,9 @@
 """Bed-level detection on constructed arrangements with a known answer (model.md s5): y_top is
 the highest centre (surface highest, the paper's rule) or the highest centre in the packed bed
 (surface packed, the default), the surface grains are those within `band` below it, y_b is their
-mean centre height and k_s their mean diameter."""
+mean centre height (every grain counts alike) and k_s their mean diameter weighted by size
+fraction, the paper's d_m convention: sum d^3 / sum d^2 in 2-D (area), sum d^4 / sum d^3 in 3-D
+(volume); `roughness number` gives the plain number mean."""
 
 import numpy as np
 import pytest
@@ -18,12 +20,14 @@ GRAINS = [
 ]
 
 
-def expected_bed(grains, band):
+def expected_bed(grains, band, dimension=2, roughness="fraction"):
     heights = np.array([g[1] for g in grains])
     diameters = np.array([g[2] for g in grains])
     top = heights.max()
     surface = heights >= top - band
-    return heights[surface].mean(), diameters[surface].mean(), top, surface.sum()
+    d = diameters[surface]
+    weight = d ** dimension if roughness == "fraction" else np.ones_like(d)
+    return heights[surface].mean(), np.sum(weight * d) / np.sum(weight), top, surface.sum()
 
 
 def arrangement_deck(band_keyword: str, dimension: int = 2) -> str:
@@ -42,7 +46,7 @@ def arrangement_deck(band_keyword: str, dimension: int = 2) -> str:
 def test_bed_level_of_constructed_arrangement(lammps, tmp_path, band_keyword, band, dimension):
     lammps(arrangement_deck(band_keyword, dimension))
     row = read_thermo(tmp_path / "run" / "log.lammps")[0]
-    y_b, k_s, top, n_surface = expected_bed(GRAINS, band)
+    y_b, k_s, top, n_surface = expected_bed(GRAINS, band, dimension)
     assert row["f_flow[1]"] == pytest.approx(y_b, rel=1e-12)
     assert row["f_flow[2]"] == pytest.approx(k_s, rel=1e-12)
     assert row["f_flow[3]"] == pytest.approx(top, rel=1e-12)
@@ -50,6 +54,24 @@ def test_bed_level_of_constructed_arrangement(lammps, tmp_path, band_keyword, ba
     # the default band (the largest diameter, 4 mm) leaves out the grain 4.1 mm below the top
     if not band_keyword:
         assert n_surface == 4
+
+
+@pytest.mark.parametrize("keyword, rule", [("", "fraction"), ("roughness fraction", "fraction"),
+                                           ("roughness number", "number")])
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_roughness_weighting(lammps, tmp_path, keyword, rule, dimension):
+    lammps(arrangement_deck(keyword, dimension))
+    row = read_thermo(tmp_path / "run" / "log.lammps")[0]
+    # the default band holds the 2, 3, 1 and 4 mm grains: by hand,
+    # number (2+3+1+4)/4 = 2.5 mm; 2-D (8+27+1+64)/(4+9+1+16) = 10/3 mm;
+    # 3-D (16+81+1+256)/(8+27+1+64) = 3.54 mm
+    by_hand = {"number": 2.5e-3, "fraction": 10.0e-3 / 3.0 if dimension == 2 else 3.54e-3}[rule]
+    assert row["f_flow[2]"] == pytest.approx(by_hand, rel=1e-12)
+    assert row["f_flow[2]"] == pytest.approx(expected_bed(GRAINS, 4.0e-3, dimension, rule)[1],
+                                             rel=1e-12)
+    # y_b is the plain mean of the centre heights whatever the roughness rule
+    heights = [0.0150, 0.0165, 0.0170, 0.0185]
+    assert row["f_flow[1]"] == pytest.approx(np.mean(heights), rel=1e-12)
 
 
 D_ROW = 2.0e-3

@@ -43,7 +43,8 @@ def test_drag_on_held_grain_follows_log_law(lammps, tmp_path):
 
     # surface band = one largest diameter below the top: every grain here
     y_b = (N_BED * Y_BED + Y_BED + height) / (N_BED + 1)
-    k_s = (N_BED * D_BED + d) / (N_BED + 1)
+    # k_s weighted by disc area (2-D): sum d^3 / sum d^2
+    k_s = (N_BED * D_BED ** 3 + d ** 3) / (N_BED * D_BED ** 2 + d ** 2)
     assert vector["f_flow[1]"] == pytest.approx(y_b, rel=1e-12)
     assert vector["f_flow[2]"] == pytest.approx(k_s, rel=1e-12)
     assert vector["f_flow[3]"] == pytest.approx(Y_BED + height, rel=1e-12)
