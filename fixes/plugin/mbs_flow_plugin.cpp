@@ -13,8 +13,8 @@
 using namespace LAMMPS_NS;
 
 extern "C" {
-typedef void *(lammpsplugin_factory1)(void *);
-typedef void *(lammpsplugin_factory2)(void *, int, char **);
+typedef void *(lammpsplugin_factory1) (void *);
+typedef void *(lammpsplugin_factory2) (void *, int, char **);
 
 typedef struct {
   const char *version;
@@ -33,9 +33,7 @@ typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
 }
 
 static Fix *mbs_flow_creator(LAMMPS *lmp, int argc, char **argv)
-{
-  return new FixMbsFlow(lmp, argc, argv);
-}
+{ return new FixMbsFlow(lmp, argc, argv); }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {

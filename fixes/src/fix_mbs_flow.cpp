@@ -51,19 +51,19 @@ namespace {
 
 // constants of the model (model.md s2, s5); the keywords' defaults
 constexpr double PI = 3.14159265358979323846;
-constexpr double A2 = PI / 4.0;    // projected area = A2 d^2
-constexpr double A3 = PI / 6.0;    // volume = A3 d^3
-constexpr double NEZU_U = 2.30;    // u'_rms / u* at the bed (Nezu 1977)
-constexpr double NEZU_V = 1.27;    // v'_rms / u* at the bed
+constexpr double A2 = PI / 4.0;              // projected area = A2 d^2
+constexpr double A3 = PI / 6.0;              // volume = A3 d^3
+constexpr double NEZU_U = 2.30;              // u'_rms / u* at the bed (Nezu 1977)
+constexpr double NEZU_V = 1.27;              // v'_rms / u* at the bed
 constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass check
 
 const char *const KEYWORDS =
     "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter, surface, "
     "packed_fraction, surface_every, fluid, nu, phi_max, grid, coupling_every, hindrance, "
     "mixing_length, bottom, roughness";
-constexpr double STRIPS_PER_BAND = 4.0;      // strip height of the solid-fraction profile = band / 4
-constexpr double MAX_STRIPS = 1.0e6;         // a profile larger than this is refused
-constexpr double NO_LEVEL = -1.0e300;        // "no grain": below any height
+constexpr double STRIPS_PER_BAND = 4.0;    // strip height of the solid-fraction profile = band / 4
+constexpr double MAX_STRIPS = 1.0e6;       // a profile larger than this is refused
+constexpr double NO_LEVEL = -1.0e300;      // "no grain": below any height
 
 // fluid rans (fixes/README.md, "fluid rans")
 constexpr double NU_WATER = 1.0e-6;          // kinematic viscosity of water near 20 C, m^2/s
@@ -72,10 +72,10 @@ constexpr double PHI_MAX_3D = 0.60;          // random loose sphere packing
 constexpr double GRID_FRACTION = 0.25;       // default cell height / smallest diameter
 constexpr double GRID_FRACTION_MAX = 0.5;    // coarser cells blur the bed's phi profile
 constexpr double MAX_CELLS = 1.0e6;
-constexpr double SPINUP_TOLERANCE = 1.0e-6;  // steady residual / total driving force
+constexpr double SPINUP_TOLERANCE = 1.0e-6;    // steady residual / total driving force
 constexpr int SPINUP_MAX_ITERATIONS = 2000;
-constexpr double SPINUP_STEP = 0.5;          // longest pseudo-time step / (depth / (kappa u*))
-constexpr int RESTART_HEADER = 9;            // doubles before the per-cell fluid state
+constexpr double SPINUP_STEP = 0.5;    // longest pseudo-time step / (depth / (kappa u*))
+constexpr int RESTART_HEADER = 9;      // doubles before the per-cell fluid state
 
 // fraction of a sphere's volume below height u (in radii from its centre)
 inline double sphere_below(double u)
@@ -114,9 +114,7 @@ inline uint64_t mix64(uint64_t z)
 }
 
 inline double unit_open(uint64_t bits)    // uniform in (0,1), never 0
-{
-  return (static_cast<double>(bits >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-}
+{ return (static_cast<double>(bits >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
 
 // two independent standard normals for (seed, id, draw), by Box-Muller
 inline void gaussian_pair(uint64_t seed, uint64_t id, uint64_t draw, double &n1, double &n2)
@@ -141,19 +139,20 @@ std::string num(double value)
 /* ---------------------------------------------------------------------- */
 
 FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), rho(1000.0), s(2.65), cd(0.4),
-    cm(0.5), kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100),
-    seed(12345), seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED),
-    surface(SURFACE_PACKED), packed_fraction(0.2), surface_every(10), packed_level(0.0),
-    packed_valid(0), roughness_rule(ROUGHNESS_FRACTION), vertical(1), fluid(FLUID_LOGLAW), nu(NU_WATER), phi_max(0.0),
-    grid_fraction(GRID_FRACTION), coupling_every(10), hindrance(0.0), mixing_length(1),
-    bottom_given(NO_LEVEL), grid(), fluid_ready(0), coupled_step(-1.0), bed_stress_fluid(0.0),
-    bed_stress_total(0.0),
-    bed_level(0.0), roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0),
-    flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
+    Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), rho(1000.0), s(2.65), cd(0.4), cm(0.5),
+    kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100), seed(12345),
+    seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED), surface(SURFACE_PACKED),
+    packed_fraction(0.2), surface_every(10), packed_level(0.0), packed_valid(0),
+    roughness_rule(ROUGHNESS_FRACTION), vertical(1), fluid(FLUID_LOGLAW), nu(NU_WATER),
+    phi_max(0.0), grid_fraction(GRID_FRACTION), coupling_every(10), hindrance(0.0),
+    mixing_length(1), bottom_given(NO_LEVEL), grid(), fluid_ready(0), coupled_step(-1.0),
+    bed_stress_fluid(0.0), bed_stress_total(0.0), bed_level(0.0), roughness(0.0), top_level(0.0),
+    ustar_now(0.0), n_surface(0.0), flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr),
+    nmax(0), mass_checked(0)
 {
   if (narg < 5 || strcmp(arg[3], "ustar") != 0)
-    fail("Illegal fix mbs_flow command: expected 'fix ID group mbs_flow ustar U [keyword value ...]'");
+    fail("Illegal fix mbs_flow command: expected 'fix ID group mbs_flow ustar U [keyword value "
+         "...]'");
 
   if (strncmp(arg[4], "v_", 2) == 0) {
     ustar_var = arg[4] + 2;
@@ -193,16 +192,20 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       g = parse_number(key, value);
       check_positive(key, g, true);
     } else if (strcmp(key, "turbulence") == 0) {
-      if (strcmp(value, "yes") == 0) turbulence = 1;
-      else if (strcmp(value, "no") == 0) turbulence = 0;
-      else fail(std::string("fix mbs_flow turbulence must be 'yes' or 'no', got '") + value + "'");
+      if (strcmp(value, "yes") == 0)
+        turbulence = 1;
+      else if (strcmp(value, "no") == 0)
+        turbulence = 0;
+      else
+        fail(std::string("fix mbs_flow turbulence must be 'yes' or 'no', got '") + value + "'");
     } else if (strcmp(key, "interval") == 0) {
       interval = parse_int(key, value);
       if (interval < 1)
         fail("fix mbs_flow interval must be >= 1 step, got " + std::to_string(interval));
     } else if (strcmp(key, "seed") == 0) {
       const int value_int = parse_int(key, value);
-      if (value_int < 1) fail("fix mbs_flow seed must be a positive integer, got " + std::string(value));
+      if (value_int < 1)
+        fail("fix mbs_flow seed must be a positive integer, got " + std::string(value));
       seed = static_cast<uint64_t>(value_int);
       seed_given = 1;
     } else if (strcmp(key, "band") == 0) {
@@ -210,17 +213,23 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       check_positive(key, band, false);
       band_given = 1;
     } else if (strcmp(key, "shelter") == 0) {
-      if (strcmp(value, "none") == 0) shelter = SHELTER_NONE;
-      else if (strcmp(value, "below") == 0) shelter = SHELTER_BELOW;
-      else if (strcmp(value, "exposed") == 0) shelter = SHELTER_EXPOSED;
+      if (strcmp(value, "none") == 0)
+        shelter = SHELTER_NONE;
+      else if (strcmp(value, "below") == 0)
+        shelter = SHELTER_BELOW;
+      else if (strcmp(value, "exposed") == 0)
+        shelter = SHELTER_EXPOSED;
       else
         fail(std::string("fix mbs_flow shelter must be 'none', 'below' or 'exposed', got '") +
              value + "'");
     } else if (strcmp(key, "surface") == 0) {
-      if (strcmp(value, "highest") == 0) surface = SURFACE_HIGHEST;
-      else if (strcmp(value, "packed") == 0) surface = SURFACE_PACKED;
+      if (strcmp(value, "highest") == 0)
+        surface = SURFACE_HIGHEST;
+      else if (strcmp(value, "packed") == 0)
+        surface = SURFACE_PACKED;
       else
-        fail(std::string("fix mbs_flow surface must be 'highest' or 'packed', got '") + value + "'");
+        fail(std::string("fix mbs_flow surface must be 'highest' or 'packed', got '") + value +
+             "'");
     } else if (strcmp(key, "surface_every") == 0) {
       surface_every = parse_int(key, value);
       if (surface_every < 1)
@@ -230,20 +239,26 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       if (!(packed_fraction > 0.0 && packed_fraction < 1.0))
         fail("fix mbs_flow packed_fraction must be between 0 and 1, got " + std::string(value));
     } else if (strcmp(key, "roughness") == 0) {
-      if (strcmp(value, "fraction") == 0) roughness_rule = ROUGHNESS_FRACTION;
-      else if (strcmp(value, "number") == 0) roughness_rule = ROUGHNESS_NUMBER;
+      if (strcmp(value, "fraction") == 0)
+        roughness_rule = ROUGHNESS_FRACTION;
+      else if (strcmp(value, "number") == 0)
+        roughness_rule = ROUGHNESS_NUMBER;
       else
         fail(std::string("fix mbs_flow roughness must be 'fraction' or 'number', got '") + value +
              "'");
     } else if (strcmp(key, "fluid") == 0) {
-      if (strcmp(value, "loglaw") == 0) fluid = FLUID_LOGLAW;
-      else if (strcmp(value, "rans") == 0) fluid = FLUID_RANS;
-      else fail(std::string("fix mbs_flow fluid must be 'loglaw' or 'rans', got '") + value + "'");
+      if (strcmp(value, "loglaw") == 0)
+        fluid = FLUID_LOGLAW;
+      else if (strcmp(value, "rans") == 0)
+        fluid = FLUID_RANS;
+      else
+        fail(std::string("fix mbs_flow fluid must be 'loglaw' or 'rans', got '") + value + "'");
     } else if (strcmp(key, "nu") == 0) {
       nu = parse_number(key, value);
       check_positive(key, nu, false);
     } else if (strcmp(key, "phi_max") == 0) {
-      if (strcmp(value, "measured") == 0) phi_max = -1.0;
+      if (strcmp(value, "measured") == 0)
+        phi_max = -1.0;
       else {
         phi_max = parse_number(key, value);
         if (!(phi_max > 0.0 && phi_max < 1.0))
@@ -258,14 +273,18 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(key, "coupling_every") == 0) {
       coupling_every = parse_int(key, value);
       if (coupling_every < 1)
-        fail("fix mbs_flow coupling_every must be >= 1 step, got " + std::to_string(coupling_every));
+        fail("fix mbs_flow coupling_every must be >= 1 step, got " +
+             std::to_string(coupling_every));
     } else if (strcmp(key, "hindrance") == 0) {
       hindrance = parse_number(key, value);
       check_positive(key, hindrance, true);
     } else if (strcmp(key, "mixing_length") == 0) {
-      if (strcmp(value, "yes") == 0) mixing_length = 1;
-      else if (strcmp(value, "no") == 0) mixing_length = 0;
-      else fail(std::string("fix mbs_flow mixing_length must be 'yes' or 'no', got '") + value + "'");
+      if (strcmp(value, "yes") == 0)
+        mixing_length = 1;
+      else if (strcmp(value, "no") == 0)
+        mixing_length = 0;
+      else
+        fail(std::string("fix mbs_flow mixing_length must be 'yes' or 'no', got '") + value + "'");
     } else if (strcmp(key, "bottom") == 0) {
       bottom_given = parse_number(key, value);
     } else {
@@ -350,7 +369,8 @@ int FixMbsFlow::setmask()
 void FixMbsFlow::init()
 {
   if (strcmp(update->unit_style, "si") != 0)
-    fail(std::string("fix mbs_flow requires 'units si', the deck uses '") + update->unit_style + "'");
+    fail(std::string("fix mbs_flow requires 'units si', the deck uses '") + update->unit_style +
+         "'");
   if (group->count(igroup) == 0)
     fail(std::string("fix mbs_flow group '") + group->names[igroup] + "' has no atoms");
 
@@ -404,8 +424,9 @@ void FixMbsFlow::check_added_mass()
   MPI_Allreduce(&bad_local, &bad, 1, MPI_DOUBLE, MPI_SUM, world);
   if (bad > 0.0 && comm->me == 0)
     error->warning(FLERR,
-                   ("fix mbs_flow: " + num(bad) + " grains have rmass != rho (s + cm) V = " +
-                    num(density) + " kg/m^3 x sphere volume; the inertial mass then does not carry "
+                   ("fix mbs_flow: " + num(bad) +
+                    " grains have rmass != rho (s + cm) V = " + num(density) +
+                    " kg/m^3 x sphere volume; the inertial mass then does not carry "
                     "the added mass (set the particle density to rho (s + cm))")
                        .c_str());
 }
@@ -454,7 +475,7 @@ void FixMbsFlow::detect_bed()
     packed_valid = 1;
   }
   top_level = (surface == SURFACE_PACKED && packed_level > NO_LEVEL) ? packed_level
-                                                                      : highest_centre(nullptr);
+                                                                     : highest_centre(nullptr);
 
   // branch-free loop: the test below is unpredictable in a bed, and this runs every step
   const double floor_level = top_level - band;
@@ -603,8 +624,10 @@ void FixMbsFlow::post_force(int /*vflag*/)
 {
   grow_per_atom();
   ustar_now = current_ustar();
-  if (fluid == FLUID_RANS) post_force_rans();
-  else post_force_loglaw();
+  if (fluid == FLUID_RANS)
+    post_force_rans();
+  else
+    post_force_loglaw();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -624,7 +647,8 @@ void FixMbsFlow::post_force_loglaw()
 
   const double ks = roughness;
   const double z0 = ks * exp(-kappa * ar);    // where the log law reaches zero
-  const double log_offset = ar - log(ks > 0.0 ? ks : 1.0) / kappa;    // U = u* (ln z / kappa + this)
+  const double log_offset =
+      ar - log(ks > 0.0 ? ks : 1.0) / kappa;    // U = u* (ln z / kappa + this)
   const double inv_kappa = 1.0 / kappa;
   const double inv_depth = 1.0 / depth;
   const double weight_coeff = rho * (s - 1.0) * A3 * g;
@@ -642,8 +666,10 @@ void FixMbsFlow::post_force_loglaw()
     // exposure: the fraction of the grain's height above y_b, or a step (shelter below), or 1
     double exposure = 1.0;
     if (shelter != SHELTER_NONE) {
-      if (z <= -r) exposure = 0.0;
-      else if (shelter == SHELTER_EXPOSED && z < r) exposure = (z + r) / d;
+      if (z <= -r)
+        exposure = 0.0;
+      else if (shelter == SHELTER_EXPOSED && z < r)
+        exposure = (z + r) / d;
     }
 
     // sheltered grains (most of a bed) skip the transcendental functions
@@ -675,7 +701,6 @@ void FixMbsFlow::post_force_loglaw()
     flow[i][3] = c * wv;
   }
 }
-
 
 /* ======================================================================
    fluid rans: horizontally averaged streamwise momentum of the fluid on a
@@ -935,8 +960,9 @@ double FixMbsFlow::advance_fluid(double dt_fluid, double G)
     }
     const double mass = (dt_fluid > 0.0) ? rho * eps * h / dt_fluid : 0.0;
     const double diag = mass + below_coeff + above_coeff + jac_cell[k] * h;
-    const double rhs = mass * u_cell[k] + h * (rho * eps * G - drag_cell[k] + jac_cell[k] * u_cell[k]) -
-                       above_explicit + below_explicit;
+    const double rhs = mass * u_cell[k] +
+        h * (rho * eps * G - drag_cell[k] + jac_cell[k] * u_cell[k]) - above_explicit +
+        below_explicit;
     const double lower = (k > 0) ? -below_coeff : 0.0;
     const double denom = diag - ((k > 0) ? lower * c[k - 1] : 0.0);    // forward sweep
     c[k] = -above_coeff / denom;
@@ -955,7 +981,6 @@ double FixMbsFlow::advance_fluid(double dt_fluid, double G)
   update_closure();
   return change;
 }
-
 
 /* ----------------------------------------------------------------------
    residual of the steady equation at the current profile, summed |R_k| over
@@ -1002,10 +1027,12 @@ void FixMbsFlow::spin_up()
   }
   if (comm->me == 0) {
     const std::string report = "fix mbs_flow fluid rans: clear-water profile over " +
-                               std::to_string(grid.n) + " cells, steady residual " + num(residual) +
-                               " after " + std::to_string(iteration) + " pseudo-time steps";
-    if (residual > SPINUP_TOLERANCE) error->warning(FLERR, (report + " (not converged)").c_str());
-    else if (screen) fprintf(screen, "%s\n", report.c_str());
+        std::to_string(grid.n) + " cells, steady residual " + num(residual) + " after " +
+        std::to_string(iteration) + " pseudo-time steps";
+    if (residual > SPINUP_TOLERANCE)
+      error->warning(FLERR, (report + " (not converged)").c_str());
+    else if (screen)
+      fprintf(screen, "%s\n", report.c_str());
     if (logfile) fprintf(logfile, "%s\n", report.c_str());
   }
 }
@@ -1124,11 +1151,16 @@ double FixMbsFlow::compute_array(int i, int j)
 {
   if (fluid != FLUID_RANS || i < 0 || i >= grid.n) return 0.0;
   switch (j) {
-    case 0: return grid.bottom + (i + 0.5) * grid.h;
-    case 1: return u_cell[i];
-    case 2: return phi_cell[i];
-    case 3: return drag_cell[i];
-    default: return 0.5 * (nut_face[i] + nut_face[i + 1]);
+    case 0:
+      return grid.bottom + (i + 0.5) * grid.h;
+    case 1:
+      return u_cell[i];
+    case 2:
+      return phi_cell[i];
+    case 3:
+      return drag_cell[i];
+    default:
+      return 0.5 * (nut_face[i] + nut_face[i + 1]);
   }
 }
 
@@ -1137,14 +1169,22 @@ double FixMbsFlow::compute_array(int i, int j)
 double FixMbsFlow::compute_vector(int n)
 {
   switch (n) {
-    case 0: return bed_level;
-    case 1: return roughness;
-    case 2: return top_level;
-    case 3: return ustar_now;
-    case 4: return n_surface;
-    case 5: return bed_stress_fluid;
-    case 6: return bed_stress_total;
-    default: return (fluid == FLUID_RANS) ? grid.bed : 0.0;
+    case 0:
+      return bed_level;
+    case 1:
+      return roughness;
+    case 2:
+      return top_level;
+    case 3:
+      return ustar_now;
+    case 4:
+      return n_surface;
+    case 5:
+      return bed_stress_fluid;
+    case 6:
+      return bed_stress_total;
+    default:
+      return (fluid == FLUID_RANS) ? grid.bed : 0.0;
   }
 }
 
@@ -1153,7 +1193,7 @@ double FixMbsFlow::compute_vector(int n)
 double FixMbsFlow::memory_usage()
 {
   return nmax * (6.0 * sizeof(double) + 2.0 * sizeof(int64_t)) +
-         2.0 * strip_solid.size() * sizeof(double) + 19.0 * u_cell.size() * sizeof(double);
+      2.0 * strip_solid.size() * sizeof(double) + 19.0 * u_cell.size() * sizeof(double);
 }
 
 /* ----------------------------------------------------------------------
@@ -1169,8 +1209,8 @@ void FixMbsFlow::write_restart(FILE *fp)
   std::vector<double> list = {static_cast<double>(seed), static_cast<double>(interval),
                               static_cast<double>(fluid)};
   if (fluid == FLUID_RANS) {
-    const double header[RESTART_HEADER - 3] = {static_cast<double>(grid.n), grid.h, grid.bottom,
-                                               grid.bed, coupled_step, phi_max};
+    const double header[RESTART_HEADER - 3] = {
+        static_cast<double>(grid.n), grid.h, grid.bottom, grid.bed, coupled_step, phi_max};
     list.insert(list.end(), header, header + RESTART_HEADER - 3);
     list.insert(list.end(), u_cell.begin(), u_cell.end());
     list.insert(list.end(), phi_cell.begin(), phi_cell.end());
@@ -1187,22 +1227,26 @@ void FixMbsFlow::restart(char *buf)
   memcpy(list, buf, sizeof(list));
   const uint64_t saved_seed = static_cast<uint64_t>(list[0]);
   const int saved_interval = static_cast<int>(list[1]);
-  if (!seed_given) seed = saved_seed;
+  if (!seed_given)
+    seed = saved_seed;
   else if (seed != saved_seed && comm->me == 0)
-    error->warning(FLERR, ("fix mbs_flow: seed " + std::to_string(seed) +
-                           " differs from the restart file's " + std::to_string(saved_seed) +
-                           "; the turbulence sequence does not continue")
-                              .c_str());
+    error->warning(FLERR,
+                   ("fix mbs_flow: seed " + std::to_string(seed) +
+                    " differs from the restart file's " + std::to_string(saved_seed) +
+                    "; the turbulence sequence does not continue")
+                       .c_str());
   if (saved_interval != interval && comm->me == 0)
-    error->warning(FLERR, ("fix mbs_flow: interval " + std::to_string(interval) +
-                           " differs from the restart file's " + std::to_string(saved_interval))
-                              .c_str());
+    error->warning(FLERR,
+                   ("fix mbs_flow: interval " + std::to_string(interval) +
+                    " differs from the restart file's " + std::to_string(saved_interval))
+                       .c_str());
 
   if (fluid != FLUID_RANS) return;
   if (static_cast<int>(list[2]) != FLUID_RANS) {
     if (comm->me == 0)
-      error->warning(FLERR, "fix mbs_flow fluid rans: the restart file has no fluid state; the "
-                            "clear-water profile is converged afresh over the current bed");
+      error->warning(FLERR,
+                     "fix mbs_flow fluid rans: the restart file has no fluid state; the "
+                     "clear-water profile is converged afresh over the current bed");
     return;
   }
   double header[RESTART_HEADER];

@@ -61,59 +61,59 @@ class FixMbsFlow : public Fix {
   std::string ustar_var;    // name of an equal-style variable for u*, else empty
   int ustar_ivar;
   double rho, s, cd, cm, kappa, ar, depth, g;
-  int turbulence;           // 1 = Monte-Carlo fluctuations on
-  int interval;             // steps a turbulence draw is held
+  int turbulence;    // 1 = Monte-Carlo fluctuations on
+  int interval;      // steps a turbulence draw is held
   uint64_t seed;
-  int seed_given;           // 1 if the deck named the seed (wins over a restart file's)
-  double band;              // thickness of the surface band below y_top
+  int seed_given;    // 1 if the deck named the seed (wins over a restart file's)
+  double band;       // thickness of the surface band below y_top
   int band_given;
   int shelter;
-  int surface;              // what y_top is: the highest centre, or that of the packed bed
-  double packed_fraction;   // solid fraction that counts as packed bed (surface packed)
-  int surface_every;        // steps between profiles of the packed bed
-  double packed_level;      // y_top of the packed bed at the last profile
+  int surface;               // what y_top is: the highest centre, or that of the packed bed
+  double packed_fraction;    // solid fraction that counts as packed bed (surface packed)
+  int surface_every;         // steps between profiles of the packed bed
+  double packed_level;       // y_top of the packed bed at the last profile
   int packed_valid;
   std::vector<double> strip_local, strip_solid;    // solid per horizontal strip
-  int roughness_rule;       // k_s: size-fraction-weighted (default) or number mean diameter
+  int roughness_rule;    // k_s: size-fraction-weighted (default) or number mean diameter
 
-  int vertical;             // index of the vertical axis: 1 in 2-D, 2 in 3-D
+  int vertical;    // index of the vertical axis: 1 in 2-D, 2 in 3-D
 
   // fluid rans: 1-D mixing-length RANS on a vertical grid, two-way coupled
   int fluid;
-  double nu;                // kinematic viscosity, m^2/s
-  double phi_max;           // packed solid fraction of the mixing length (< 0: measure at setup)
-  double grid_fraction;     // cell height / smallest diameter
-  int coupling_every;       // DEM steps per fluid step
-  double hindrance;         // exponent xi of the drag factor (1 - phi)^-xi
-  int mixing_length;        // 0: laminar (nu_t = 0)
-  double bottom_given;      // grid bottom from the deck (NO_LEVEL: the group's lowest point)
+  double nu;               // kinematic viscosity, m^2/s
+  double phi_max;          // packed solid fraction of the mixing length (< 0: measure at setup)
+  double grid_fraction;    // cell height / smallest diameter
+  int coupling_every;      // DEM steps per fluid step
+  double hindrance;        // exponent xi of the drag factor (1 - phi)^-xi
+  int mixing_length;       // 0: laminar (nu_t = 0)
+  double bottom_given;     // grid bottom from the deck (NO_LEVEL: the group's lowest point)
   struct FluidGrid {
-    int n;                  // cells
-    double h;               // cell height, m
-    double bottom;          // grid bottom (U = 0), m
-    double bed;             // initial bed level y_b (paper's rule on the bed at rest), m
-    double surface;         // free surface bed + depth (dU/dz = 0), m
-    double cell_size;       // a cell's area (2-D, m^2) or volume (3-D, m^3)
+    int n;               // cells
+    double h;            // cell height, m
+    double bottom;       // grid bottom (U = 0), m
+    double bed;          // initial bed level y_b (paper's rule on the bed at rest), m
+    double surface;      // free surface bed + depth (dU/dz = 0), m
+    double cell_size;    // a cell's area (2-D, m^2) or volume (3-D, m^3)
   } grid;
-  int fluid_ready;          // 1 once the clear-water profile is converged (or read from a restart)
-  double coupled_step;      // last step the fluid was advanced (a double, for the restart list)
+  int fluid_ready;        // 1 once the clear-water profile is converged (or read from a restart)
+  double coupled_step;    // last step the fluid was advanced (a double, for the restart list)
   std::vector<double> u_cell, phi_cell, drag_cell, jac_cell;    // per cell: U, phi, F_p, dF_p/dU
   std::vector<double> hinder_cell;                              // per cell: (1 - phi)^-xi
-  std::vector<double> nut_face, ushear_face;                    // per face: nu_t, sqrt(nu_t |dU/dz|)
-  std::vector<double> lm_face, tau_face;                        // per face: l_m, fluid shear stress
-  std::vector<double> cell_local, cell_sum;                     // reduction buffers (3 per cell)
-  std::vector<double> tri_c, tri_d;                             // Thomas algorithm scratch
-  double bed_stress_fluid, bed_stress_total;                    // at the initial bed level, Pa
+  std::vector<double> nut_face, ushear_face;    // per face: nu_t, sqrt(nu_t |dU/dz|)
+  std::vector<double> lm_face, tau_face;        // per face: l_m, fluid shear stress
+  std::vector<double> cell_local, cell_sum;     // reduction buffers (3 per cell)
+  std::vector<double> tri_c, tri_d;             // Thomas algorithm scratch
+  double bed_stress_fluid, bed_stress_total;    // at the initial bed level, Pa
 
   // bed state of the current step (global vector output)
   double bed_level, roughness, top_level, ustar_now, n_surface;
 
-  double **flow;            // per-atom output: u_fluid, v_fluid, drag_u, drag_v
-  double **xi;              // per-atom cache of the current draw (two standard normals) ...
-  int64_t *xi_key;          // ... valid while xi_key[i] == atom ID and xi_window[i] == window
+  double **flow;      // per-atom output: u_fluid, v_fluid, drag_u, drag_v
+  double **xi;        // per-atom cache of the current draw (two standard normals) ...
+  int64_t *xi_key;    // ... valid while xi_key[i] == atom ID and xi_window[i] == window
   int64_t *xi_window;
   int nmax;
-  int mass_checked;         // the added-mass warning is given once
+  int mass_checked;    // the added-mass warning is given once
 
   double parse_number(const char *keyword, const char *value);
   int parse_int(const char *keyword, const char *value);
@@ -121,10 +121,10 @@ class FixMbsFlow : public Fix {
   [[noreturn]] void fail(const std::string &message);
   double current_ustar();
   void detect_bed();
-  struct Strips {            // geometry of the solid-fraction profile (surface packed)
-    double lo, h, inv_h;      // box floor and strip height, m
-    int n;                    // strips over the box height
-    double size;              // a strip's area (2-D, m^2) or volume (3-D, m^3)
+  struct Strips {           // geometry of the solid-fraction profile (surface packed)
+    double lo, h, inv_h;    // box floor and strip height, m
+    int n;                  // strips over the box height
+    double size;            // a strip's area (2-D, m^2) or volume (3-D, m^3)
   };
   Strips strip_geometry();
   void profile_solid(const Strips &strips);
