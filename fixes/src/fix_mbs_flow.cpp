@@ -192,16 +192,9 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       g = parse_number(key, value);
       check_positive(key, g, true);
     } else if (strcmp(key, "turbulence") == 0) {
-      if (strcmp(value, "yes") == 0)
-        turbulence = 1;
-      else if (strcmp(value, "no") == 0)
-        turbulence = 0;
-      else
-        fail(std::string("fix mbs_flow turbulence must be 'yes' or 'no', got '") + value + "'");
+      turbulence = parse_yes_no(key, value);
     } else if (strcmp(key, "interval") == 0) {
-      interval = parse_int(key, value);
-      if (interval < 1)
-        fail("fix mbs_flow interval must be >= 1 step, got " + std::to_string(interval));
+      interval = parse_steps(key, value);
     } else if (strcmp(key, "seed") == 0) {
       const int value_int = parse_int(key, value);
       if (value_int < 1)
@@ -213,46 +206,19 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
       check_positive(key, band, false);
       band_given = 1;
     } else if (strcmp(key, "shelter") == 0) {
-      if (strcmp(value, "none") == 0)
-        shelter = SHELTER_NONE;
-      else if (strcmp(value, "below") == 0)
-        shelter = SHELTER_BELOW;
-      else if (strcmp(value, "exposed") == 0)
-        shelter = SHELTER_EXPOSED;
-      else
-        fail(std::string("fix mbs_flow shelter must be 'none', 'below' or 'exposed', got '") +
-             value + "'");
+      shelter = parse_choice(key, value, {"none", "below", "exposed"});
     } else if (strcmp(key, "surface") == 0) {
-      if (strcmp(value, "highest") == 0)
-        surface = SURFACE_HIGHEST;
-      else if (strcmp(value, "packed") == 0)
-        surface = SURFACE_PACKED;
-      else
-        fail(std::string("fix mbs_flow surface must be 'highest' or 'packed', got '") + value +
-             "'");
+      surface = parse_choice(key, value, {"highest", "packed"});
     } else if (strcmp(key, "surface_every") == 0) {
-      surface_every = parse_int(key, value);
-      if (surface_every < 1)
-        fail("fix mbs_flow surface_every must be >= 1 step, got " + std::to_string(surface_every));
+      surface_every = parse_steps(key, value);
     } else if (strcmp(key, "packed_fraction") == 0) {
       packed_fraction = parse_number(key, value);
       if (!(packed_fraction > 0.0 && packed_fraction < 1.0))
         fail("fix mbs_flow packed_fraction must be between 0 and 1, got " + std::string(value));
     } else if (strcmp(key, "roughness") == 0) {
-      if (strcmp(value, "fraction") == 0)
-        roughness_rule = ROUGHNESS_FRACTION;
-      else if (strcmp(value, "number") == 0)
-        roughness_rule = ROUGHNESS_NUMBER;
-      else
-        fail(std::string("fix mbs_flow roughness must be 'fraction' or 'number', got '") + value +
-             "'");
+      roughness_rule = parse_choice(key, value, {"fraction", "number"});
     } else if (strcmp(key, "fluid") == 0) {
-      if (strcmp(value, "loglaw") == 0)
-        fluid = FLUID_LOGLAW;
-      else if (strcmp(value, "rans") == 0)
-        fluid = FLUID_RANS;
-      else
-        fail(std::string("fix mbs_flow fluid must be 'loglaw' or 'rans', got '") + value + "'");
+      fluid = parse_choice(key, value, {"loglaw", "rans"});
     } else if (strcmp(key, "nu") == 0) {
       nu = parse_number(key, value);
       check_positive(key, nu, false);
@@ -271,20 +237,12 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
         fail("fix mbs_flow grid (cell height / smallest diameter) must be > 0 and <= " +
              num(GRID_FRACTION_MAX) + ", got " + std::string(value));
     } else if (strcmp(key, "coupling_every") == 0) {
-      coupling_every = parse_int(key, value);
-      if (coupling_every < 1)
-        fail("fix mbs_flow coupling_every must be >= 1 step, got " +
-             std::to_string(coupling_every));
+      coupling_every = parse_steps(key, value);
     } else if (strcmp(key, "hindrance") == 0) {
       hindrance = parse_number(key, value);
       check_positive(key, hindrance, true);
     } else if (strcmp(key, "mixing_length") == 0) {
-      if (strcmp(value, "yes") == 0)
-        mixing_length = 1;
-      else if (strcmp(value, "no") == 0)
-        mixing_length = 0;
-      else
-        fail(std::string("fix mbs_flow mixing_length must be 'yes' or 'no', got '") + value + "'");
+      mixing_length = parse_yes_no(key, value);
     } else if (strcmp(key, "bottom") == 0) {
       bottom_given = parse_number(key, value);
     } else {
@@ -630,6 +588,34 @@ void FixMbsFlow::post_force(int /*vflag*/)
     post_force_loglaw();
 }
 
+/* ----------------------------------------------------------------------
+   grain i in a fluid moving at (u_fluid, v_fluid): the quadratic drag on the
+   relative velocity (times `factor`, the hindrance) and the submerged weight
+   added to its force, and its per-atom output
+------------------------------------------------------------------------- */
+
+inline void FixMbsFlow::apply_fluid_force(int i, double u_fluid, double v_fluid, double factor)
+{
+  double **v = atom->v;
+  double **f = atom->f;
+  const int vert = vertical;
+  const bool three_d = (vert == 2);
+  const double d = 2.0 * atom->radius[i];
+  const double wu = u_fluid - v[i][0];
+  const double wv = v_fluid - v[i][vert];
+  const double wl = three_d ? -v[i][1] : 0.0;    // lateral (3-D): relative motion only
+  const double c = 0.5 * rho * cd * A2 * d * d * sqrt(wu * wu + wv * wv + wl * wl) * factor;
+
+  f[i][0] += c * wu;
+  f[i][vert] += c * wv - rho * (s - 1.0) * A3 * g * d * d * d;
+  if (three_d) f[i][1] += c * wl;
+
+  flow[i][0] = u_fluid;
+  flow[i][1] = v_fluid;
+  flow[i][2] = c * wu;
+  flow[i][3] = c * wv;
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixMbsFlow::post_force_loglaw()
@@ -637,13 +623,10 @@ void FixMbsFlow::post_force_loglaw()
   detect_bed();
 
   double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
   double *radius = atom->radius;
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int vert = vertical;
-  const int three_d = (vert == 2);
 
   const double ks = roughness;
   const double z0 = ks * exp(-kappa * ar);    // where the log law reaches zero
@@ -651,8 +634,6 @@ void FixMbsFlow::post_force_loglaw()
       ar - log(ks > 0.0 ? ks : 1.0) / kappa;    // U = u* (ln z / kappa + this)
   const double inv_kappa = 1.0 / kappa;
   const double inv_depth = 1.0 / depth;
-  const double weight_coeff = rho * (s - 1.0) * A3 * g;
-  const double drag_coeff = 0.5 * rho * cd * A2;
   const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
   const bool fluctuate = turbulence && ustar_now > 0.0;
   const double u_rms0 = NEZU_U * ustar_now, v_rms0 = NEZU_V * ustar_now;
@@ -686,19 +667,7 @@ void FixMbsFlow::post_force_loglaw()
       v_fluid *= exposure;
     }
 
-    const double wu = u_fluid - v[i][0];
-    const double wv = v_fluid - v[i][vert];
-    const double wl = three_d ? -v[i][1] : 0.0;    // lateral (3-D): relative motion only
-    const double c = drag_coeff * d * d * sqrt(wu * wu + wv * wv + wl * wl);
-
-    f[i][0] += c * wu;
-    f[i][vert] += c * wv - weight_coeff * d * d * d;
-    if (three_d) f[i][1] += c * wl;
-
-    flow[i][0] = u_fluid;
-    flow[i][1] = v_fluid;
-    flow[i][2] = c * wu;
-    flow[i][3] = c * wv;
+    apply_fluid_force(i, u_fluid, v_fluid, 1.0);
   }
 }
 
@@ -1101,22 +1070,16 @@ void FixMbsFlow::post_force_rans()
   }
 
   double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
   double *radius = atom->radius;
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int vert = vertical;
-  const int three_d = (vert == 2);
-  const double weight_coeff = rho * (s - 1.0) * A3 * g;
-  const double drag_coeff = 0.5 * rho * cd * A2;
   const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
   const bool fluctuate = turbulence && ustar_now > 0.0;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double r = radius[i];
-    const double d = 2.0 * r;
     const double y = x[i][vert];
     double u_fluid = grain_velocity(y, r), v_fluid = 0.0;
     if (fluctuate) {
@@ -1125,20 +1088,7 @@ void FixMbsFlow::post_force_rans()
       u_fluid += NEZU_U * u_shear * xi[i][0];
       v_fluid = NEZU_V * u_shear * xi[i][1];
     }
-    const double wu = u_fluid - v[i][0];
-    const double wv = v_fluid - v[i][vert];
-    const double wl = three_d ? -v[i][1] : 0.0;
-    const double c =
-        drag_coeff * d * d * sqrt(wu * wu + wv * wv + wl * wl) * hinder_cell[cell_of(y)];
-
-    f[i][0] += c * wu;
-    f[i][vert] += c * wv - weight_coeff * d * d * d;
-    if (three_d) f[i][1] += c * wl;
-
-    flow[i][0] = u_fluid;
-    flow[i][1] = v_fluid;
-    flow[i][2] = c * wu;
-    flow[i][3] = c * wv;
+    apply_fluid_force(i, u_fluid, v_fluid, hinder_cell[cell_of(y)]);
   }
 }
 
@@ -1291,6 +1241,33 @@ int FixMbsFlow::parse_int(const char *keyword, const char *value)
   if (end == value || *end != '\0' || result > 2147483647L || result < -2147483647L)
     fail(std::string("fix mbs_flow ") + keyword + ": expected an integer, got '" + value + "'");
   return static_cast<int>(result);
+}
+
+// a step count >= 1
+int FixMbsFlow::parse_steps(const char *keyword, const char *value)
+{
+  const int steps = parse_int(keyword, value);
+  if (steps < 1)
+    fail(std::string("fix mbs_flow ") + keyword + " must be >= 1 step, got " +
+         std::to_string(steps));
+  return steps;
+}
+
+int FixMbsFlow::parse_yes_no(const char *keyword, const char *value)
+{ return 1 - parse_choice(keyword, value, {"yes", "no"}); }
+
+// the index of value among the keyword's words (the enums follow their order)
+int FixMbsFlow::parse_choice(const char *keyword, const char *value,
+                             const std::vector<const char *> &choices)
+{
+  std::string allowed;
+  for (size_t k = 0; k < choices.size(); k++) {
+    if (strcmp(value, choices[k]) == 0) return static_cast<int>(k);
+    allowed +=
+        std::string(k == 0 ? "'" : (k + 1 < choices.size() ? ", '" : " or '")) + choices[k] + "'";
+  }
+  fail(std::string("fix mbs_flow ") + keyword + " must be " + allowed + ", got '" + value + "'");
+  return 0;
 }
 
 void FixMbsFlow::check_positive(const char *keyword, double value, bool allow_zero)

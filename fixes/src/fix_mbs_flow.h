@@ -117,6 +117,10 @@ class FixMbsFlow : public Fix {
 
   double parse_number(const char *keyword, const char *value);
   int parse_int(const char *keyword, const char *value);
+  int parse_steps(const char *keyword, const char *value);
+  int parse_yes_no(const char *keyword, const char *value);
+  int parse_choice(const char *keyword, const char *value,
+                   const std::vector<const char *> &choices);
   void check_positive(const char *keyword, double value, bool allow_zero);
   [[noreturn]] void fail(const std::string &message);
   double current_ustar();
@@ -132,6 +136,7 @@ class FixMbsFlow : public Fix {
   void check_added_mass();
   double largest_diameter();
   void post_force_loglaw();
+  void apply_fluid_force(int i, double u_fluid, double v_fluid, double factor);
   void post_force_rans();
   void lay_grid();
   void make_grid();
