@@ -1208,6 +1208,10 @@ void FixMbsFlow::restart(char *buf)
   grid.surface = grid.bed + depth;
   coupled_step = header[7];
   phi_max = header[8];
+  const double saved_surface = grid.bottom + grid.n * grid.h;
+  if (fabs(saved_surface - grid.surface) > 1.0e-9 * (fabs(saved_surface) + depth))
+    fail("fix mbs_flow depth " + num(depth) + " differs from the restart file's " +
+         num(saved_surface - grid.bed) + ": its fluid grid ends at the free surface");
   const int n = grid.n;
   std::vector<double> state(3 * static_cast<size_t>(n));
   memcpy(state.data(), buf + sizeof(header), state.size() * sizeof(double));

@@ -105,3 +105,12 @@ def test_restart_continues_the_same_turbulence_sequence(lammps, tmp_path, fluid)
             assert np.array_equal(resumed[step][column], whole[step][column]), f"{column} @ {step}"
     # and the sequence did change over the run: the test would catch a frozen generator
     assert not np.array_equal(whole[30]["f_flow[2]"], whole[60]["f_flow[2]"])
+
+
+def test_restart_with_another_depth_is_refused(lammps, tmp_path):
+    """The fluid grid of a restart file ends at its free surface: another depth cannot resume it."""
+    lammps(held_grains_deck("first", "rans"), name="split")
+    deck = held_grains_deck("second", "rans").replace("fluid rans", "fluid rans depth 0.1")
+    proc = lammps(deck, name="split", check=False)
+    assert proc.returncode != 0
+    assert "fix mbs_flow depth 0.1 differs from the restart file's 0.2" in proc.stdout
