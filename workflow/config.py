@@ -23,6 +23,7 @@ DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
 SURFACE_RULES = ("packed", "highest")
 FLUID_MODELS = ("loglaw", "rans")
+ROUGHNESS_RULES = ("fraction", "number")
 
 
 class ConfigError(ValueError):
@@ -132,6 +133,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
         "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),
         "ar": Key(float, physics.LOG_LAW_AR, _non_negative, "rough-wall log-law constant A_r"),
+        "roughness": Key(str, "fraction", _one_of(ROUGHNESS_RULES),
+                         "k_s of fix mbs_flow: fraction (mean diameter weighted by area in 2-D, "
+                         "volume in 3-D, the paper's d_m) or number (number mean)"),
         "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
                      "mean flow of fix mbs_flow: loglaw (imposed over y_b, the paper's) or rans "
                      "(1-D mixing-length fluid solved from the grains, two-way coupled)"),
