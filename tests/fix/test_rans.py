@@ -187,3 +187,22 @@ def test_momentum_balance_with_moving_grains(lammps, tmp_path):
     # each grain's slab (drag * disc area / sphere volume = 0.75 F / r per unit length)
     length = 20 * 2.0e-3
     assert np.sum(fp) * h * length == pytest.approx(rows[-1]["c_slab"], rel=1e-3)
+
+
+def test_hindrance_multiplies_the_drag_by_the_local_porosity_power(lammps, tmp_path):
+    xi = 3.1
+    deck = clear_water_deck().replace("turbulence no", f"turbulence no hindrance {xi}")
+    deck = deck.replace("run 1\n", "dump d all custom 1 dump.txt id y vx f_flow[1] f_flow[3]\n"
+                        "dump_modify d sort id format float %.17g\nrun 1\n")
+    lammps(deck)
+    from lammps_output import read_dump
+    frame = read_dump(tmp_path / "run" / "dump.txt")[1]
+    z, u, phi, fp, nut = last_block(tmp_path / "run" / "prof.txt").T
+    h = z[1] - z[0]
+    cell = np.floor((frame["y"] - (z[0] - h / 2)) / h).astype(int)
+    u_seen = frame["f_flow[1]"]
+    plain = 0.5 * RHO * 0.4 * math.pi / 4 * D * D * np.abs(u_seen) * u_seen   # grains at rest
+    moving = np.abs(u_seen) > 1e-6
+    np.testing.assert_allclose(frame["f_flow[3]"][moving] / plain[moving],
+                               (1.0 - phi[cell[moving]]) ** -xi, rtol=1e-9)
+    assert np.all((1.0 - phi[cell[moving]]) ** -xi > 1.5)    # the bed's cells: a real factor
