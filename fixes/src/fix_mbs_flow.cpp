@@ -735,6 +735,7 @@ void FixMbsFlow::make_grid()
   ushear_face.assign(n + 1, 0.0);
   lm_face.assign(n + 1, 0.0);
   tau_face.assign(n + 1, 0.0);
+  moment_cell.assign(3 * (n + 1), 0.0);
   cell_local.assign(3 * n, 0.0);
   cell_sum.assign(3 * n, 0.0);
   tri_c.assign(n, 0.0);
@@ -751,30 +752,46 @@ int FixMbsFlow::cell_of(double y) const
 
 /* ----------------------------------------------------------------------
    the fluid velocity a grain of radius r centred at y sees: U averaged over
-   the grain's volume, cell by cell with the sphere's slice weights (a few
-   flops per cell, no transcendental function). U is 0 below the bottom and
-   the top cell's above the free surface. Averaging, rather than sampling U
-   at the centre, makes every cell's U act on the drag of the solid in it:
-   sampled at centres, the cells between two rows of centres decouple from
-   the grains and the profile oscillates cell to cell inside the bed.
+   the grain's volume with the sphere's slice weights (3/4)(1 - u^2) du. U is
+   0 below the bottom and the top cell's above the free surface. Averaging,
+   rather than sampling U at the centre, makes every cell's U act on the
+   drag of the solid in it: sampled at centres, the cells between two rows of
+   centres decouple from the grains and the profile oscillates cell to cell
+   inside the bed. The weight is a quadratic in height and U is constant per
+   cell, so the average is a combination of the first three moments of U
+   over the grain, read from prefix sums in O(1) (a big grain spans tens of
+   cells of the smallest grain's grid).
 ------------------------------------------------------------------------- */
 
 double FixMbsFlow::grain_velocity(double y, double r) const
 {
-  const double inv_r = 1.0 / r;
+  const double inv_h = 1.0 / grid.h;
+  const double c = (y - grid.bottom) * inv_h, rho = r * inv_h;    // in cell heights
+  double hi[3], lo[3];
+  velocity_moments(c + rho, hi);
+  velocity_moments(c - rho, lo);
+  const double m0 = hi[0] - lo[0], m1 = hi[1] - lo[1], m2 = hi[2] - lo[2];
+  const double a2 = 1.0 / (rho * rho);
+  // (3 / 4 rho) int U (1 - (s - c)^2 / rho^2) ds over [c - rho, c + rho]
+  return 0.75 / rho * ((1.0 - c * c * a2) * m0 + 2.0 * c * a2 * m1 - a2 * m2);
+}
+
+/* int_0^t U(s) s^p ds, p = 0, 1, 2, in cell heights s from the bottom */
+
+void FixMbsFlow::velocity_moments(double t, double *moment) const
+{
   const int n = grid.n;
-  int k = strip_of((y - r - grid.bottom) / grid.h);
-  const int k_last = strip_of((y + r - grid.bottom) / grid.h);
-  if (k < 0) k = 0;
-  double below = sphere_below((grid.bottom + k * grid.h - y) * inv_r);
-  double sum = 0.0;
-  for (; k <= k_last && k < n; k++) {
-    const double above = sphere_below((grid.bottom + (k + 1) * grid.h - y) * inv_r);
-    sum += (above - below) * u_cell[k];
-    below = above;
+  if (t <= 0.0) {
+    moment[0] = moment[1] = moment[2] = 0.0;
+    return;
   }
-  if (k_last >= n) sum += (1.0 - below) * u_cell[n - 1];
-  return sum;
+  int k = static_cast<int>(t);
+  if (k > n) k = n;
+  const double u = u_cell[(k < n) ? k : n - 1];
+  const double t2 = t * t, k1 = k, k2 = k1 * k1;
+  moment[0] = moment_cell[3 * k] + u * (t - k1);
+  moment[1] = moment_cell[3 * k + 1] + u * (t2 - k2) * 0.5;
+  moment[2] = moment_cell[3 * k + 2] + u * (t2 * t - k2 * k1) * (1.0 / 3.0);
 }
 
 /* local shear velocity sqrt(nu_t |dU/dz|) = l_m |dU/dz|, linear between faces */
@@ -888,6 +905,14 @@ void FixMbsFlow::update_closure()
     lm_face[k + 1] = lm_face[k] + (mixing_length ? kappa * (phi_max - phi) / phi_max * h : 0.0);
     const double eps = 1.0 - phi_cell[k];
     hinder_cell[k] = (hindrance > 0.0 && eps > 0.0) ? pow(eps, -hindrance) : 1.0;
+  }
+  // prefix moments of U for grain_velocity: int_0^k U s^p ds, s in cell heights
+  moment_cell[0] = moment_cell[1] = moment_cell[2] = 0.0;
+  for (int k = 0; k < n; k++) {
+    const double k1 = k, k2 = k1 * k1, j1 = k + 1.0, j2 = j1 * j1;
+    moment_cell[3 * k + 3] = moment_cell[3 * k] + u_cell[k];
+    moment_cell[3 * k + 4] = moment_cell[3 * k + 1] + u_cell[k] * (j2 - k2) * 0.5;
+    moment_cell[3 * k + 5] = moment_cell[3 * k + 2] + u_cell[k] * (j2 * j1 - k2 * k1) * (1.0 / 3.0);
   }
   nut_face[0] = nut_face[n] = ushear_face[0] = ushear_face[n] = tau_face[n] = 0.0;
   tau_face[0] = rho * (1.0 - phi_cell[0]) * nu * u_cell[0] / (0.5 * h);

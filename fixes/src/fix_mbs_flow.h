@@ -101,6 +101,7 @@ class FixMbsFlow : public Fix {
   std::vector<double> hinder_cell;                              // per cell: (1 - phi)^-xi
   std::vector<double> nut_face, ushear_face;    // per face: nu_t, sqrt(nu_t |dU/dz|)
   std::vector<double> lm_face, tau_face;        // per face: l_m, fluid shear stress
+  std::vector<double> moment_cell;              // prefix moments of U, 3 per face (grain_velocity)
   std::vector<double> cell_local, cell_sum;     // reduction buffers (3 per cell)
   std::vector<double> tri_c, tri_d;             // Thomas algorithm scratch
   double bed_stress_fluid, bed_stress_total;    // at the initial bed level, Pa
@@ -149,6 +150,7 @@ class FixMbsFlow : public Fix {
   void bed_stresses();
   double driving_acceleration() const;
   double grain_velocity(double y, double r) const;
+  void velocity_moments(double t, double *moment) const;
   double shear_velocity_at(double y) const;
   int cell_of(double y) const;
   void grow_per_atom();
