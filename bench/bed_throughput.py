@@ -14,7 +14,8 @@ The measurements, all from the deck `mbs run` renders:
   moving share  the same from the same restart with the integrator on (the bed goes on moving
                 under the fix, coasts under gravity): the Modify difference per step over the
                 step time of the moving run with the fix; and once more with the fix's
-                `surface highest` (no strip profile of the packed bed), to price that option.
+                `surface highest` (no strip profile of the packed bed), to price that option,
+                and with `fluid rans` (the 1-D fluid solved from the grains).
 """
 
 from __future__ import annotations
@@ -73,6 +74,11 @@ def surface_highest(deck: str) -> str:
     return FIX_LINE.sub(lambda m: m.group(0) + " surface highest", deck)
 
 
+def fluid_rans(deck: str) -> str:
+    """The deck with fix mbs_flow's mean flow solved from the grains (fluid rans)."""
+    return FIX_LINE.sub(lambda m: m.group(0) + " fluid rans", deck)
+
+
 def held_still(deck: str, restart: Path, steps: int) -> str:
     """Force evaluations only: read the moving bed's restart, no integrator, no output."""
     return bare_deck(deck, f"read_restart    {restart}", steps, integrate=False)
@@ -104,7 +110,8 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
             "held_gravity": held_still(without_fix(deck, config), moving, held_steps),
             "moving_fix": bare_deck(deck, read, held_steps),
             "moving_gravity": bare_deck(without_fix(deck, config), read, held_steps),
-            "moving_highest": bare_deck(surface_highest(deck), read, held_steps)}
+            "moving_highest": bare_deck(surface_highest(deck), read, held_steps),
+            "moving_rans": bare_deck(fluid_rans(deck), read, held_steps)}
     for _ in range(repeats):
         for name, text in held.items():
             timing = run_deck(text, workdir / name)
@@ -129,7 +136,8 @@ def modify_time(timing: Timing) -> float:
 def fix_share(results: dict[str, Timing], kind: str = "held", variant: str = "fix") -> float:
     """Fix cost per step on the moving bed / step time of the run with the fix. kind "held":
     held-bed difference over the transport run's step; "moving": moving-bed difference over the
-    moving run's own step; variant "highest": the fix with `surface highest`."""
+    moving run's own step; variant "highest": the fix with `surface highest`, "rans": with
+    `fluid rans`."""
     fix, gravity = results[f"{kind}_{variant}"], results[f"{kind}_gravity"]
     per_step = modify_time(fix) / fix.steps - modify_time(gravity) / gravity.steps
     base = results["with_fix"] if kind == "held" else fix

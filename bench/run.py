@@ -216,7 +216,8 @@ def main(argv: list[str] | None = None) -> int:
                                  repeats=sizes["repeats"])
     shares = {"Table-1 bed, held (force evaluations only)": bed_throughput.fix_share(bed),
               "Table-1 bed, moving": bed_throughput.fix_share(bed, "moving"),
-              "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest")}
+              "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest"),
+              "Table-1 bed, moving, fix option fluid rans": bed_throughput.fix_share(bed, "moving", "rans")}
 
     tiles_2d = sizes["tiles_2d"]
     say(f"2-D bed: the moving Table-1 bed replicated {tiles_2d[0]} x, {sizes['steps_2d']} steps "
