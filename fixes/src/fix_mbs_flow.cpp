@@ -725,6 +725,7 @@ void FixMbsFlow::lay_grid()
 void FixMbsFlow::make_grid()
 {
   const size_t n = static_cast<size_t>(grid.n);
+  grid.inv_h = 1.0 / grid.h;
   grid.cell_size = grid.h * domain->prd[0] * ((vertical == 2) ? domain->prd[1] : 1.0);
   u_cell.assign(n, 0.0);
   phi_cell.assign(n, 0.0);
@@ -746,7 +747,7 @@ void FixMbsFlow::make_grid()
 
 int FixMbsFlow::cell_of(double y) const
 {
-  int k = strip_of((y - grid.bottom) / grid.h);
+  int k = strip_of((y - grid.bottom) * grid.inv_h);
   return (k < 0) ? 0 : ((k >= grid.n) ? grid.n - 1 : k);
 }
 
@@ -765,7 +766,7 @@ int FixMbsFlow::cell_of(double y) const
 
 double FixMbsFlow::grain_velocity(double y, double r) const
 {
-  const double inv_h = 1.0 / grid.h;
+  const double inv_h = grid.inv_h;
   const double c = (y - grid.bottom) * inv_h, rho = r * inv_h;    // in cell heights
   double hi[3], lo[3];
   velocity_moments(c + rho, hi);
@@ -798,7 +799,7 @@ void FixMbsFlow::velocity_moments(double t, double *moment) const
 
 double FixMbsFlow::shear_velocity_at(double y) const
 {
-  const double t = (y - grid.bottom) / grid.h;
+  const double t = (y - grid.bottom) * grid.inv_h;
   if (t <= 0.0 || t >= grid.n) return 0.0;
   const int f = static_cast<int>(t);
   return ushear_face[f] + (t - f) * (ushear_face[f + 1] - ushear_face[f]);
@@ -1113,7 +1114,7 @@ void FixMbsFlow::post_force_rans()
       u_fluid += NEZU_U * u_shear * xi[i][0];
       v_fluid = NEZU_V * u_shear * xi[i][1];
     }
-    apply_fluid_force(i, u_fluid, v_fluid, hinder_cell[cell_of(y)]);
+    apply_fluid_force(i, u_fluid, v_fluid, (hindrance > 0.0) ? hinder_cell[cell_of(y)] : 1.0);
   }
 }
 

@@ -90,6 +90,7 @@ class FixMbsFlow : public Fix {
   struct FluidGrid {
     int n;               // cells
     double h;            // cell height, m
+    double inv_h;        // 1 / h
     double bottom;       // grid bottom (U = 0), m
     double bed;          // initial bed level y_b (paper's rule on the bed at rest), m
     double surface;      // free surface bed + depth (dU/dz = 0), m
