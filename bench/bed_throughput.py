@@ -42,7 +42,8 @@ def without_fix(deck: str, config: dict) -> str:
     """The deck with fix mbs_flow swapped for fix gravity and its outputs dropped."""
     if not FIX_LINE.search(deck):
         raise RuntimeError("rendered deck has no 'fix flow mobile mbs_flow' line")
-    deck = FIX_LINE.sub(f"fix             flow mobile gravity {gravity_equivalent(config):.9g} vector 0 -1 0", deck)
+    down = "0 -1 0" if config["domain"]["dimension"] == 2 else "0 0 -1"     # the vertical axis
+    deck = FIX_LINE.sub(f"fix             flow mobile gravity {gravity_equivalent(config):.9g} vector {down}", deck)
     deck = re.sub(r" f_flow\[\d\]", "", deck)
     deck = re.sub(r" colname (u_fluid|v_fluid|drag_u|drag_v|y_b|k_s|y_top|ustar|n_surf)", "", deck)
     return re.sub(r"colname f_flow\[\d\] ", "", deck)
