@@ -558,9 +558,9 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             f"| the exchange layer thickens as tau* grows | **{ex_mark}** | {ex_why} |", "",
             "## Schedule", "", schedule_table(SCHEDULES[record.get("schedule", "full")]),
             "## Cost", "", *cost(record, graded), "",
-            "Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = 1.5e-8 s "
-            "with the 0.35 mm class (stability bound of a packed grain), 267 times the steps of "
-            "`hooke_history` at 4e-6 s: about 4 h of wall time per simulated second here, so the "
+            "Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = 2e-8 s "
+            "with the 0.35 mm class (stability bound of a packed grain), 200 times the steps of "
+            "`hooke_history` at 4e-6 s: about 3 h of wall time per simulated second here, so the "
             "graded bed does not run it; the quick bed (1.5-3 mm) does, in the contact-mode "
             "comparison below.", "",
             "## Calibration on uniform sediment (Fig. 1)", "", *cal_lines, "",

@@ -55,8 +55,8 @@ class Schedule:
 _UNIFORM_RUN = ("run.spinup_time=1.0", "run.run_time=6.0", "run.dump_time=0.02")
 _GRADED_RUN = ("run.spinup_time=0.5", "run.run_time=2.5", "run.dump_time=0.01")
 _CHOICE_RUN = ("run.spinup_time=0.5", "run.run_time=2.0", "run.dump_time=0.01")
-# mode scaled needs dt 6.9e-7 s (5.8 times the steps of hooke_history): a shorter window.
-# Mode paper needs 1.5e-8 s (267 times): 0.5 s of flow would take ~2 h here, so the full
+# mode scaled needs dt 9.2e-7 s (4.3 times the steps of hooke_history): a shorter window.
+# Mode paper needs 2e-8 s (200 times): 0.5 s of flow would take ~1.5 h here, so the full
 # schedule leaves it out and REPRODUCTION.md gives its cost instead.
 _SCALED_RUN = ("run.spinup_time=0.2", "run.run_time=0.6", "run.dump_time=0.01")
 _QUICK_BED_RUN = ("run.spinup_time=0.3", "run.run_time=3.0", "run.dump_time=0.01")

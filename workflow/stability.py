@@ -1,18 +1,26 @@
 """Explicit-integration stability of every contact pair, checked before a run (model.md s4).
 
-Velocity Verlet integrates a contact of reduced mass m, spring k and dashpot eta stably only if
-  spring:   dt < 2 sqrt(m / k)      (omega dt < 2)
-  dashpot:  dt < 2 m / eta          (the velocity is multiplied by 1 - dt eta/m each step)
-and both in the normal direction (m = m_eff) and the tangential one, where the force also spins
-both spheres, so the mass is m_eff / 3.5 (I = 0.4 m r^2). These are two-body bounds. In a packed
-bed a grain holds z contacts at once, and the fastest mode of the contact network (neighbours
-moving in antiphase) is z times as damped and sqrt(z) times as stiff as one pair, so the bounds
-are divided by z (dashpots) and sqrt(z) (springs), with z = COORDINATION[dimension], the
-typical contact number of a random packing. (Measured: the uniform 5 mm bed in mode paper passes
-the two-body bound at 1e-4 s but never settles, its grains jittering at 2-5 cm/s; at 5e-5 s it
-settles in 0.42 s.) A run uses at most `contacts.stability_margin` of the smallest bound.
-The paper's absolute dashpot sized for the
-largest grain makes the dashpot bound of the smallest pair tiny; this module finds it.
+LAMMPS's velocity Verlet evaluates a contact's dashpot on the half-step velocity, so a contact
+of mass m, spring k and dashpot eta is a leapfrog map of (x, v) with trace 2 - a - w^2 and
+determinant 1 - a (w = omega dt, omega^2 = k/m, a = eta dt / m): it is stable exactly when
+    (k/m) dt^2 + 2 (eta/m) dt < 4,
+i.e. dt < (2/omega) (sqrt(1 + zeta^2) - zeta), zeta = eta / (2 sqrt(m k)). Its two limits are
+the spring bound 2 sqrt(m/k) and the dashpot bound 2 m / eta; at the paper's damping ratios
+(1.8 normal, 3.4-4.9 tangential) the joint bound is 2-7 % below the dashpot one. This holds in the
+normal direction (m = m_eff) and the tangential one, where the force also spins both spheres, so
+the mass is m_eff / 3.5 (I = 0.4 m r^2). A real contact pair blows up within +-2 % of this bound
+(tests/workflow/test_stability_bounds.py).
+
+In a packed bed a grain holds several contacts at once and the fastest mode of the contact
+network (neighbours moving or spinning in antiphase) is lambda times as stiff and as damped as
+one pair: lambda (k/m dt^2 + 2 eta/m dt) < 4. Bounding lambda by the contact number z (every
+contact aligned with the mode) is conservative: packed beds at rest stay bounded up to 1.3-1.9x
+that bound and blow up just above it (bench/timestep.py: quick bed 1.32x in hooke_history, 1.64x
+in paper and scaled; uniform 6 mm 3-D bed 1.77x), i.e. an effective lambda of 2.3-3.0 (2-D,
+z = 4) and 3.3 (3-D, z = 6). NETWORK_FACTOR takes the largest measured lambda of each dimension,
+rounded up. A run uses at most `contacts.stability_margin` of the smallest bound.
+The paper's absolute dashpot sized for the largest grain makes the dashpot bound of the
+smallest pair tiny; this module finds it.
 """
 
 from __future__ import annotations
@@ -33,28 +41,35 @@ class Bound:
     mechanism: str     # e.g. "tangential dashpot"
 
 
-COORDINATION = {2: 4, 3: 6}     # contacts per grain in a random packing of discs / spheres
+# effective network factor lambda of a packed bed, measured (module docstring, bench/timestep.py)
+NETWORK_FACTOR = {2: 3.0, 3: 3.5}
 
 
-def pair_bounds(pair: PairContact, contacts_per_grain: int = 1) -> list[Bound]:
-    """The pair's bounds, for a grain holding `contacts_per_grain` such contacts at once."""
-    m_n, m_t = pair.m_eff, pair.m_eff_tangential
-    z = contacts_per_grain
-    note = f", {z} contacts per grain" if z > 1 else ""
-    spring, dashpot = 1.0 / math.sqrt(z), 1.0 / z
-    bounds = [Bound(pair, spring * 2.0 * math.sqrt(m_n / pair.k_n), "normal spring" + note),
-              Bound(pair, spring * 2.0 * math.sqrt(m_t / pair.k_s), "tangential spring" + note)]
-    if pair.eta_n > 0:
-        bounds.append(Bound(pair, dashpot * 2.0 * m_n / pair.eta_n, "normal dashpot" + note))
-    if pair.eta_s > 0:
-        bounds.append(Bound(pair, dashpot * 2.0 * m_t / pair.eta_s, "tangential dashpot" + note))
+def joint_bound(mass: float, k: float, eta: float, network: float = 1.0) -> float:
+    """Largest dt with network (k/m dt^2 + 2 eta/m dt) < 4, the root of that quadratic."""
+    w2, g = k / mass, eta / mass
+    # written as 4 / (network (g + sqrt(g^2 + 4 w2 / network))): no cancellation when g >> omega
+    return 4.0 / (network * (g + math.sqrt(g * g + 4.0 * w2 / network)))
+
+
+def pair_bounds(pair: PairContact, network: float = 1.0) -> list[Bound]:
+    """The pair's normal and tangential bounds, in a contact network of factor `network`
+    (1: two bodies). Each bound's mechanism names the term that dominates it."""
+    note = f", network factor {network:g}" if network != 1.0 else ""
+    bounds = []
+    for direction, m, k, eta in (("normal", pair.m_eff, pair.k_n, pair.eta_n),
+                                 ("tangential", pair.m_eff_tangential, pair.k_s, pair.eta_s)):
+        dt = joint_bound(m, k, eta, network)
+        # at the bound k/m dt^2 + 2 eta/m dt = 4/network: which term is the larger
+        mechanism = "dashpot" if 2.0 * eta * dt > k * dt * dt else "spring"
+        bounds.append(Bound(pair, dt, f"{direction} {mechanism}{note}"))
     return bounds
 
 
 def critical_bound(config: dict) -> Bound:
     """The smallest bound over all pairs and mechanisms, in a packed bed."""
-    z = COORDINATION[config["domain"]["dimension"]]
-    return min((b for pair in pair_table(config) for b in pair_bounds(pair, z)),
+    network = NETWORK_FACTOR[config["domain"]["dimension"]]
+    return min((b for pair in pair_table(config) for b in pair_bounds(pair, network)),
                key=lambda b: b.dt_max)
 
 

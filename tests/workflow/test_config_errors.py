@@ -66,8 +66,8 @@ def test_the_command_refuses_an_unstable_step_before_packing(tmp_path):
                    "--tau-star", "0.1", "-o", out, check=False)
     assert proc.returncode == 2
     assert "class 1 (0.35 mm) - class 1 (0.35 mm)" in proc.stderr
-    # two-body tangential dashpot bound 7.66e-8 s, / 4 contacts per grain, x 0.8 margin
-    assert "largest stable dt is 1.5e-08 s" in proc.stderr
+    # two-body tangential dashpot bound 7.66e-8 s, / network factor 3 (2-D), x 0.8 margin
+    assert "largest stable dt is 2e-08 s" in proc.stderr
     assert not out.exists()
 
 

@@ -27,24 +27,27 @@ def test_paper_mode_at_the_papers_graded_step_is_refused_naming_the_smallest_pai
 
 
 def test_bound_is_the_explicit_dashpot_limit_of_the_smallest_pair():
-    """Tangential dashpot: dt < 2 m_t / (z eta_s) with m_t = m_eff / 3.5 (rotation included)
-    and z = 4 contacts per grain in a 2-D packing."""
+    """Tangential direction, m_t = m_eff / 3.5 (rotation included), in a 2-D packing of network
+    factor lambda: lambda (k_s/m_t dt^2 + 2 eta_s/m_t dt) = 4, dashpot-dominated and within
+    0.5 % of the dashpot limit 2 m_t / (lambda eta_s) for the heavily damped smallest pair."""
     cfg = config.load(TABLE1, ['contacts.mode="paper"'])
     ref = contacts.reference_constants(cfg)
-    m = contacts.physics.inertial_mass(0.35e-3)
-    expected = 2.0 * (0.5 * m / 3.5) / ref.eta_s / 4
+    m_t = 0.5 * contacts.physics.inertial_mass(0.35e-3) / 3.5
+    lam = stability.NETWORK_FACTOR[2]
     bound = stability.critical_bound(cfg)
-    assert bound.mechanism == "tangential dashpot, 4 contacts per grain"
-    assert bound.dt_max == pytest.approx(expected, rel=1e-12)
+    assert bound.mechanism == f"tangential dashpot, network factor {lam:g}"
+    dt = bound.dt_max
+    assert lam * (ref.k_s / m_t * dt ** 2 + 2 * ref.eta_s / m_t * dt) == pytest.approx(4, rel=1e-12)
+    assert dt == pytest.approx(2.0 * m_t / ref.eta_s / lam, rel=5e-3)
 
 
-def test_a_packed_grain_divides_the_two_body_bounds_by_z_and_sqrt_z():
+def test_a_packed_grain_divides_the_limits_by_lambda_and_sqrt_lambda():
     pair = contacts.pair_table(config.load(TABLE1, ['contacts.mode="paper"']))[0]
-    single = {b.mechanism: b.dt_max for b in stability.pair_bounds(pair)}
-    packed = {b.mechanism.split(",")[0]: b.dt_max for b in stability.pair_bounds(pair, 9)}
-    for mechanism, dt_max in single.items():
-        factor = 9 if "dashpot" in mechanism else 3
-        assert packed[mechanism] == pytest.approx(dt_max / factor, rel=1e-12)
+    for m, k, eta in ((pair.m_eff, pair.k_n, pair.eta_n), (pair.m_eff_tangential, pair.k_s, pair.eta_s)):
+        assert stability.joint_bound(m, k, 0.0, 9) == pytest.approx(
+            stability.joint_bound(m, k, 0.0) / 3, rel=1e-12)
+        assert stability.joint_bound(m, k * 1e-12, eta, 9) == pytest.approx(
+            stability.joint_bound(m, k * 1e-12, eta) / 9, rel=1e-6)
 
 
 def test_shorten_policy_runs_below_the_bound_and_keeps_the_constants():
@@ -67,8 +70,8 @@ def test_hooke_history_is_stable_at_4e6_and_each_mode_costs_what_its_bound_says(
 
 
 def test_uniform_bed_at_the_papers_uniform_step_is_refused_by_the_tangential_dashpot():
-    """With rotating spheres and 4 contacts a grain, the paper's 2e-4 s exceeds
-    2 m_t / (4 eta_s), and so does 1e-4 s (at which the packed bed jitters and never settles)."""
+    """With rotating spheres in a packed 2-D bed, the paper's 2e-4 s exceeds the tangential
+    dashpot bound, and so does 1e-4 s (at which the packed bed jitters and never settles)."""
     path = INPUTS_DIR / "uniform_5mm.toml"
     for dt in (2e-4, 1e-4):
         with pytest.raises(stability.UnstableTimestep, match="tangential dashpot"):
