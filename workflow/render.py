@@ -31,6 +31,9 @@ DUMP_FILE = "dump.lammpstrj"
 LOG_FILE = "log.lammps"
 ENGINES = engine.ENGINES
 LOG_FILES = {"lammps": LOG_FILE, "liggghts": "log.liggghts"}
+# neighbour skin of a one-class bed, in diameters: a whole diameter (the graded beds' rule, the
+# smallest one) gives a 6 mm grain 17 neighbours for its ~5 contacts; 0.2-0.5 d is 27-41 % faster
+UNIFORM_SKIN = 0.3
 RESTART_PATTERN = "run.*.restart"
 
 SETTLE_SPEED_NOTE = "every grain's KE below ke_tolerance x its own W(d) d"
@@ -139,7 +142,9 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
                                              c_m=material["c_m"], rho=material["rho"]),
         "type_pairs": type_pair_matrices(config),
         "top": geometry["top"],
-        "skin": d_min, "skin_note": "the smallest diameter (bench/PERFORMANCE.md)",
+        "skin": d_min if len(classes) > 1 else UNIFORM_SKIN * d_min,
+        "skin_note": ("the smallest diameter" if len(classes) > 1
+                      else f"{UNIFORM_SKIN:g} of the diameter") + " (bench/PERFORMANCE.md)",
         "neighbor_style": "multi" if polydisperse else "bin",
         "contacts": contacts, "mu": material["mu"], "pairs": pair_table(config),
         "hh": hooke_history_coefficients(config), "stability": report.summary(),
