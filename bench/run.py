@@ -6,7 +6,8 @@ ratios, which are measured in the same run.
 
 Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute (chute, the
 870-grain Table-1 bed at tau* = 0.3 with and without fix mbs_flow, a 50 460-grain 2-D bed and a
-32 000-grain 3-D bed with and without the fix; LIGGGHTS rows when `make liggghts` built it);
+32 000-grain 3-D bed with and without the fix; LIGGGHTS rows when `make liggghts` built it;
+YADE side by side on the uniform 6 mm 3-D beds, bench/yade_compare.py, YADE installed by apt);
 strong scaling of the large beds on 1 and 2 MPI ranks and on 1 rank x 2 OpenMP threads; the
 fix's share of the step; peak resident memory per grain; a 4-run sweep of inputs/quick.toml on
 2 ranks against 1; post-processing frames/s. Each target is reported met or missed; a full run
@@ -41,6 +42,7 @@ import large_beds  # noqa: E402
 import liggghts_bench  # noqa: E402
 import post_read  # noqa: E402
 import profile as perf_profile  # noqa: E402
+import yade_compare  # noqa: E402
 from chute import run_chute  # noqa: E402
 
 FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
@@ -57,12 +59,14 @@ FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000,
         "tiles_2d": (58, 1), "steps_2d": 2000, "tiles_3d": (4, 4), "steps_3d": 1000,
         "scaling_repeats": 2, "sweep_repeats": 2, "frames": 300,
         # the shipped quick runs (0.2 s of flow), 1 s, and the demo's 3 s
-        "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]]}
+        "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]],
+        "yade_tiles": (1, 2), "yade_repeats": 3, "yade_steps": yade_compare.STEPS}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
                "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
                "steps_3d": 100, "scaling_repeats": 1,
                "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "sweep_repeats": 1,
-               "frames": 20}
+               "frames": 20, "yade_tiles": (1,), "yade_repeats": 1,
+               "yade_steps": {"project": {1: 500}, "yade": {1: 50}}}
 
 
 def machine() -> dict:
@@ -265,6 +269,9 @@ def main(argv: list[str] | None = None) -> int:
     liggghts = liggghts_bench.measure(workdir / "liggghts", sizes["chute_steps"], TABLE1, 0.3,
                                       sizes["spinup"], sizes["window"])
 
+    yade = yade_compare.compare(workdir / "yade", sizes["yade_tiles"], sizes["yade_repeats"], say=say,
+                                steps=sizes["yade_steps"])
+
     profiles = {}
     if profiling:
         say("perf profiles: Table-1 bed moving, large beds on 1 and 2 ranks ...")
@@ -356,6 +363,8 @@ def main(argv: list[str] | None = None) -> int:
 
     print()
     print_table(rows, extra)
+    print("\nside by side with YADE (uniform 6 mm 3-D beds, tau* 0.3, 1 core each, alternating):")
+    print("\n".join("  " + line for line in yade_compare.table(yade)))
     if profiles:
         print("\nperf profiles (share of all samples):")
         for name, prof in profiles.items():
@@ -368,6 +377,7 @@ def main(argv: list[str] | None = None) -> int:
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
               "efficiency_2_ranks_horizontal_split": horizontal,
               "ensemble": sweeps, "memory": memory, "post": post, "profiles": profiles,
+              "yade": yade if isinstance(yade, list) else [], "yade_skipped": None if isinstance(yade, list) else yade,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
     out.parent.mkdir(parents=True, exist_ok=True)
