@@ -106,6 +106,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "dt_policy": Key(str, "refuse", _one_of(DT_POLICIES),
                          "if dt is unstable: refuse (stop with the bound) or shorten"),
         "stability_margin": Key(float, 0.8, _fraction, "use at most this fraction of the bound"),
+        "tangential_damping": Key(float, 1.0, _non_negative,
+                                  "tangential dashpot as a multiple of the paper's eta_s (1: the "
+                                  "paper; 0: none); it alone caps dt in most beds"),
     },
     "packing": {
         "seed": Key(int, 1, _positive, "random placement seed"),

@@ -133,6 +133,7 @@ def pair_table(config: dict) -> list[PairContact]:
             else:  # hooke_history: force = -m_eff gamma v
                 eta_n, eta_s = gamma_n * m_eff, gamma_s * m_eff
             label = f"{names[i]} - {'frozen bottom' if frozen else names[j]}"
+            eta_s *= config["contacts"]["tangential_damping"]
             pairs.append(PairContact(i + 1, j + 1, label, m_eff, ref.k_n, ref.k_s, eta_n, eta_s))
     return pairs
 
@@ -142,7 +143,7 @@ def hooke_history_coefficients(config: dict) -> dict:
     ref = reference_constants(config)
     m_ref_eff = reduced_mass(ref.mass, ref.mass)
     return {"k_n": ref.k_n, "k_t": ref.k_s, "gamma_n": ref.eta_n / m_ref_eff,
-            "gamma_t": ref.eta_s / m_ref_eff}
+            "gamma_t": config["contacts"]["tangential_damping"] * ref.eta_s / m_ref_eff}
 
 
 def type_pair_matrices(config: dict) -> dict[str, list[list[float]]]:

@@ -128,3 +128,17 @@ def test_tangential_dashpot_with_both_spins_is_stable_below_its_bound_and_blows_
     args = (hh["gamma_n"], hh["gamma_t"], 100.0)
     assert growth(lammps, cfg, 0.9 * tangential.dt_max, "tangential", *args) < 0.1
     assert growth(lammps, cfg, 1.1 * tangential.dt_max, "tangential", *args) > 100
+
+
+def test_tangential_damping_option_scales_eta_s_and_lifts_the_tangential_cap():
+    base = config.load(QUICK)
+    half = config.load(QUICK, ["contacts.tangential_damping=0.5"])
+    none = config.load(QUICK, ["contacts.tangential_damping=0"])
+    for p, q in zip(contacts.pair_table(base), contacts.pair_table(half)):
+        assert q.eta_s == pytest.approx(0.5 * p.eta_s, rel=1e-12) and q.eta_n == p.eta_n
+    assert contacts.hooke_history_coefficients(half)["gamma_t"] == pytest.approx(
+        0.5 * contacts.hooke_history_coefficients(base)["gamma_t"], rel=1e-12)
+    assert stability.critical_bound(base).mechanism.startswith("tangential dashpot")
+    assert stability.critical_bound(none).mechanism.startswith("normal dashpot")
+    # the tangential dashpot alone caps the quick bed: halving it nearly doubles dt
+    assert stability.largest_stable_dt(half) / stability.largest_stable_dt(base) > 1.7
