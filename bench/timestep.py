@@ -112,9 +112,9 @@ def largest_bounded_factor(config: dict, data: Path, workdir: Path, bound: float
     return {"stable_factor": low, "unstable_factor": high, "trials": trials}
 
 
-def measure(bed: str, mode: str, workdir: Path, say=print) -> dict:
+def measure(bed: str, mode: str, workdir: Path, say=print, sets: tuple[str, ...] = ()) -> dict:
     path = BEDS[bed]
-    config = cfg.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"'])
+    config = cfg.load(path, [f'contacts.mode="{mode}"', 'contacts.dt_policy="shorten"', *sets])
     config = stability.with_stable_dt(config, str(path))[0]
     pack_dir = cached_pack(cfg.load(path), str(path), say=lambda text: None)
     critical = stability.critical_bound(config)
@@ -122,8 +122,8 @@ def measure(bed: str, mode: str, workdir: Path, say=print) -> dict:
     two_body = min(b.dt_max for b in stability.pair_bounds(pair))
     say(f"{bed} / {mode}: critical {critical.pair.label}: {critical.mechanism} {critical.dt_max:.3g} s")
     found = largest_bounded_factor(config, (pack_dir / "bed.data").resolve(),
-                                   workdir / f"{bed}_{mode}", critical.dt_max)
-    found.update({"bed": bed, "mode": mode, "critical_pair": pair.label,
+                                   workdir / "_".join((bed, mode, *sets)), critical.dt_max)
+    found.update({"bed": bed, "mode": mode, "set": list(sets), "critical_pair": pair.label,
                   "mechanism": critical.mechanism, "bound_s": critical.dt_max,
                   "two_body_bound_s": two_body,
                   "steps_per_contact": steps_per_contact(config)})
@@ -150,11 +150,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--beds", nargs="+", default=list(BEDS))
     parser.add_argument("--modes", nargs="+", default=list(cfg.CONTACT_MODES))
+    parser.add_argument("--set", action="append", default=[], help="config override, e.g. "
+                        "contacts.tangential_damping=0.5")
     parser.add_argument("--workdir", type=Path, default=None)
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="mbs-timestep-"))
-    rows = [measure(bed, mode, workdir) for bed in args.beds for mode in args.modes]
+    rows = [measure(bed, mode, workdir, sets=tuple(args.set)) for bed in args.beds for mode in args.modes]
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1) + "\n")
     return 0
