@@ -14,11 +14,12 @@ the mass is m_eff / 3.5 (I = 0.4 m r^2). A real contact pair blows up within +-2
 In a packed bed a grain holds several contacts at once and the fastest mode of the contact
 network (neighbours moving or spinning in antiphase) is lambda times as stiff and as damped as
 one pair: lambda (k/m dt^2 + 2 eta/m dt) < 4. Bounding lambda by the contact number z (every
-contact aligned with the mode) is conservative: packed beds at rest stay bounded up to 1.3-1.9x
+contact aligned with the mode) is conservative: packed beds at rest stay bounded up to 1.3-2.0x
 that bound and blow up just above it (bench/timestep.py: quick bed 1.32x in hooke_history, 1.64x
-in paper and scaled; uniform 6 mm 3-D bed 1.77x), i.e. an effective lambda of 2.3-3.0 (2-D,
-z = 4) and 3.3 (3-D, z = 6). NETWORK_FACTOR takes the largest measured lambda of each dimension,
-rounded up. A run uses at most `contacts.stability_margin` of the smallest bound.
+in paper and scaled; Table-1 bed 1.42x and 2.04x; uniform 6 mm 3-D bed 1.77x), i.e. an
+effective lambda of 1.4-2.9 (2-D, z = 4) and 3.1-3.4 (3-D, z = 6); with the tangential dashpot
+off the normal one caps at lambda 2.3-2.4 and 2.9-3.1. NETWORK_FACTOR takes the largest measured
+lambda of each dimension, rounded up. A run uses at most `contacts.stability_margin` of the smallest bound.
 The paper's absolute dashpot sized for the largest grain makes the dashpot bound of the
 smallest pair tiny; this module finds it.
 """
