@@ -37,9 +37,9 @@ HERE = Path(__file__).resolve().parent
 CONFIG = HERE / "configs" / "uniform_6mm_3d.toml"
 YADE_SCRIPT = HERE / "yade" / "bed.py"
 TAU_STAR = 0.3
-SPINUP_TIME = 0.05        # s of transport before the timed window, both engines
-# timed steps per run: a few wall seconds each on one core
-STEPS = {"project": {1: 20000, 2: 5000}, "yade": {1: 4000, 2: 1000}}
+SPINUP_TIME = 0.02        # s of transport before the timed window, both engines
+# timed steps per run: 10-20 wall seconds each on one core of a loaded machine
+STEPS = {"project": {1: 8000, 2: 2000}, "yade": {1: 1000, 2: 300}}
 
 
 def yade_executable() -> str | None:
@@ -123,7 +123,7 @@ def compare(workdir: Path, tiles_list=(1, 2), repeats: int = 3, say=print,
         return "skipped: YADE not installed and no apt-get as root"
     steps = steps or STEPS
     rows = []
-    for tiles in tiles_list:
+    for tiles in sorted(tiles_list):      # the 1-tile YADE bed first: larger ones copy it
         say(f"YADE side by side: {10 * tiles} d x {10 * tiles} d bed, {repeats} x (project, YADE) ...")
         bed = project_bed(tiles, workdir / f"project_{tiles}", say=say)
         project, other = [], []

@@ -63,10 +63,36 @@ def build():
     cloud.toSimulation(material="grain")
 
 
-cached = os.path.join(spec["cache"], f"yade-uniform6mm-{CELLS}x{CELLS}.yade.gz")
-mobile_ids = []
+def replicate(tile_file):
+    """The bed as tiles x tiles copies of the deposited 10 d x 10 d bed (as the project builds
+    its large beds): depositing 4 660 spheres would take longer than the whole comparison."""
+    O.load(tile_file)
+    tile = [(b.state.pos, b.state.vel, b.dynamic) for b in O.bodies]
+    O.resetThisScene()
+    O.periodic = True
+    O.cell.setBox(length, width, height)
+    O.materials.append(ViscElMat(en=0.5, et=0.0, young=k_n / D, poisson=0.5, density=S * RHO,
+                                 frictionAngle=math.atan(MU), label="grain"))
+    for i in range(tiles):
+        for j in range(tiles):
+            for pos, vel, dynamic in tile:
+                b = sphere(pos + Vector3(i * length / tiles, j * width / tiles, 0), D / 2,
+                           fixed=not dynamic, material="grain")
+                b.state.vel = vel
+                O.bodies.append(b)
+
+
+def cache_file(cells):
+    return os.path.join(spec["cache"], f"yade-uniform6mm-{cells}x{cells}.yade.gz")
+
+
+cached = cache_file(CELLS)
 if os.path.exists(cached):
     O.load(cached)
+elif tiles > 1 and os.path.exists(cache_file(10)):
+    replicate(cache_file(10))
+    os.makedirs(spec["cache"], exist_ok=True)
+    O.save(cached)
 else:
     build()
 mobile_ids = [b.id for b in O.bodies if b.dynamic]
