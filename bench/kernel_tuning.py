@@ -68,7 +68,7 @@ def measure(bed, workdir: Path, steps: int, repeats: int, variants=VARIANTS, say
     rows = []
     for name, change in variants.items():
         ratios, builds = [], []
-        for k in range(repeats):
+        for _ in range(repeats):
             a = run_deck(base, workdir / "base")
             b = run_deck(change(base), workdir / re.sub(r"\W+", "_", name))
             ratios.append(b.atom_steps_per_second / a.atom_steps_per_second)
