@@ -8,3 +8,8 @@ repos:
         entry: .venv/bin/ruff check --force-exclude
         language: system
         types: [python]
+      - id: clang-format
+        name: clang-format (LAMMPS's style, fixes/.clang-format)
+        entry: .venv/bin/clang-format --dry-run --Werror --style=file:fixes/.clang-format
+        language: system
+        files: ^fixes/.*\.(h|cpp)$

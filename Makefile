@@ -18,6 +18,12 @@ LAMMPS_WHEEL := $(shell grep -o '"lammps\[mpi\]==[^"]*"' pyproject.toml | head -
 SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post inputs fixes -type f \
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
+# C++ sources checked against LAMMPS's own style (fixes/.clang-format, from the LAMMPS source)
+CXX_SOURCES  := $(wildcard fixes/src/*.h fixes/src/*.cpp fixes/plugin/*.cpp)
+CLANG_FORMAT := 23.1.5
+# root and apt-get: this machine can build LIGGGHTS and the in-tree LAMMPS, so a failure is real
+CAN_APT := [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null
+
 .PHONY: install demo test lint bench clean liggghts lammps-in-tree
 
 install: $(STAMP)
@@ -26,7 +32,7 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 
 $(VENV)/.build-deps: | $(PY)
-	$(PIP) install -q "scikit-build-core>=0.10" "pytest>=7" "ruff>=0.5" $(LAMMPS_WHEEL)
+	$(PIP) install -q "scikit-build-core>=0.10" "pytest>=7" "ruff>=0.5" "clang-format==$(CLANG_FORMAT)" $(LAMMPS_WHEEL)
 	touch $@
 
 $(STAMP): $(VENV)/.build-deps $(SOURCES)
@@ -39,20 +45,25 @@ demo: $(STAMP)
 
 # LIGGGHTS is built first when the machine allows it (apt-get, a compiler, Open MPI; ~4 min the
 # first time, a no-op once cached in $MBS_CACHE); if it cannot be built, tests/liggghts skip
-# with the reason. MBS_NO_LIGGGHTS=1 skips the attempt. Then the LAMMPS of Debian's source
+# with the reason only where the machine cannot build it (no root or no apt-get): where it can, a
+# failed build fails make test. MBS_NO_LIGGGHTS=1 skips the attempt. Then the LAMMPS of Debian's source
 # package with fix mbs_flow in-tree, on the venv's MPICH (tools/build_lammps.py; ~10 min on 2
 # quiet cores the first time, cached in $MBS_CACHE) for tests/cluster, which also start a
 # single-node Slurm (apt-get install slurm-wlm munge as root). MBS_NO_LAMMPS_BUILD=1 skips it.
 test: $(STAMP) lint
 	@if [ -z "$(MBS_NO_LIGGGHTS)" ]; then \
-	  $(PYTHON) tools/build_liggghts.py > $(VENV)/liggghts-build.log 2>&1 \
-	    && echo "LIGGGHTS with fix mbs_flow: $$($(PYTHON) tools/build_liggghts.py --print-path)" \
-	    || echo "LIGGGHTS not built (see $(VENV)/liggghts-build.log): tests/liggghts will skip"; \
+	  if $(PYTHON) tools/build_liggghts.py > $(VENV)/liggghts-build.log 2>&1; then \
+	    echo "LIGGGHTS with fix mbs_flow: $$($(PYTHON) tools/build_liggghts.py --print-path)"; \
+	  elif $(CAN_APT); then \
+	    echo "LIGGGHTS build failed on a machine that can build it:"; tail -20 $(VENV)/liggghts-build.log; exit 1; \
+	  else echo "LIGGGHTS not built (no root or apt; see $(VENV)/liggghts-build.log): tests/liggghts will skip"; fi; \
 	fi
 	@if [ -z "$(MBS_NO_LAMMPS_BUILD)" ]; then \
-	  MBS_VENV=$(VENV) $(PYTHON) tools/build_lammps.py > $(VENV)/lammps-build.log 2>&1 \
-	    && echo "LAMMPS with fix mbs_flow in-tree: $$($(PYTHON) tools/build_lammps.py --print-path)" \
-	    || echo "in-tree LAMMPS not built (see $(VENV)/lammps-build.log): tests/cluster build it or skip"; \
+	  if MBS_VENV=$(VENV) $(PYTHON) tools/build_lammps.py > $(VENV)/lammps-build.log 2>&1; then \
+	    echo "LAMMPS with fix mbs_flow in-tree: $$($(PYTHON) tools/build_lammps.py --print-path)"; \
+	  elif $(CAN_APT); then \
+	    echo "in-tree LAMMPS build failed on a machine that can build it:"; tail -20 $(VENV)/lammps-build.log; exit 1; \
+	  else echo "in-tree LAMMPS not built (no root or apt; see $(VENV)/lammps-build.log): tests/cluster skip"; fi; \
 	fi
 	$(VENV)/bin/pytest -ra tests
 
@@ -60,7 +71,9 @@ test: $(STAMP) lint
 # was a build dependency gets it here
 lint: $(VENV)/.build-deps
 	@test -x $(VENV)/bin/ruff || $(PIP) install -q "ruff>=0.5"
+	@test -x $(VENV)/bin/clang-format || $(PIP) install -q "clang-format==$(CLANG_FORMAT)"
 	$(VENV)/bin/ruff check
+	$(VENV)/bin/clang-format --dry-run --Werror --style=file:fixes/.clang-format $(CXX_SOURCES)
 
 # LIGGGHTS 3.8.0 with fix mbs_flow compiled in, cached in $MBS_CACHE (default ~/.cache/mbs, outside
 # the clone; a no-op when the fix and patches are unchanged). LIGGGHTS_SOURCE=<tarball or dir>
