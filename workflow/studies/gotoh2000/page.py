@@ -588,7 +588,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             f"Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = "
             f"{_sci(paper_dt)} s with the {d_min * 1e3:g} mm class (stability bound of a packed "
             f"grain), {round(graded_dt / paper_dt)} times the steps of `{graded_mode}` at "
-            f"{_sci(graded_dt)} s: about 4 h of wall time per simulated second here, so the "
+            f"{_sci(graded_dt)} s: as many times the wall time per simulated second, so the "
             "graded bed does not run it; the quick bed (1.5-3 mm) does, in the contact-mode "
             "comparison below.", "",
             "## Calibration on uniform sediment (Fig. 1)", "", *cal_lines, "",
