@@ -235,13 +235,13 @@ def in_tree_lmp() -> Path:
     """The LAMMPS with fix mbs_flow compiled in (tools/build_lammps.py; cached, built here if
     missing: needs apt-get as root for the source package and compilers)."""
     tool = Path(__file__).resolve().parents[2] / "tools" / "build_lammps.py"
-    found = subprocess.run([sys.executable, str(tool), "--print-path"], capture_output=True,
-                           text=True)
-    if found.returncode != 0:
+    current = subprocess.run([sys.executable, str(tool), "--check"], capture_output=True,
+                             text=True)
+    if current.returncode != 0:           # not built, or built from other fix sources
         if os.geteuid() != 0 or not shutil.which("apt-get"):
             pytest.skip("no in-tree LAMMPS built, and building one needs apt-get as root")
         build = subprocess.run([sys.executable, str(tool)], capture_output=True, text=True)
         assert build.returncode == 0, build.stdout[-3000:] + build.stderr[-3000:]
-        found = subprocess.run([sys.executable, str(tool), "--print-path"], capture_output=True,
-                               text=True, check=True)
+    found = subprocess.run([sys.executable, str(tool), "--print-path"], capture_output=True,
+                           text=True, check=True)
     return Path(found.stdout.strip())
