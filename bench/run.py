@@ -1,4 +1,4 @@
-"""`make bench`: the benchmark suite (issue 7), measured in one run on this machine, printed as
+"""`make bench`: the benchmark suite, measured in one run on this machine, printed as
 one table and written as JSON (bench/results/latest.json). Machines are noisy: compare the
 ratios, which are measured in the same run.
 
@@ -29,8 +29,6 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
-# the installed package (plugin, mbs.workflow), never the source folder of the checkout
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != REPO]
 sys.path.insert(0, str(HERE))
 
 from mbs import engine  # noqa: E402
