@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -18,8 +19,14 @@ def _quick_config() -> Path:
 
 
 def _load(args):
-    from . import config, stability
+    from . import config, render, stability
     cfg = config.load(args.config, args.set or ())
+    # strings that would reach a deck are refused before anything is written
+    try:
+        render.deck_text(str(args.config), "config path")
+        render.check_deck_strings(cfg, "")
+    except render.DeckTextError as exc:
+        raise ConfigError(repr(str(args.config)), exc.where, exc.reason) from None
     stability.check(cfg, str(args.config))     # refuse an unstable dt before anything runs
     return cfg
 
@@ -58,8 +65,8 @@ def cmd_pack(args) -> int:
 def cmd_run(args) -> int:
     from .sweep import run_dir_name, single_run
     cfg = _load(args)
-    if args.tau_star < 0:
-        raise ValueError(f"--tau-star must be >= 0, got {args.tau_star}")
+    if not math.isfinite(args.tau_star) or args.tau_star < 0:
+        raise ValueError(f"--tau-star must be a finite number >= 0, got {args.tau_star}")
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))

@@ -9,6 +9,7 @@ into inputs/templates/liggghts/, a plain LIGGGHTS 3.8 input (docs/liggghts.md).
 from __future__ import annotations
 
 import functools
+import unicodedata
 from pathlib import Path
 
 import jinja2
@@ -37,6 +38,61 @@ RESTART_PATTERN = "run.*.restart"
 SETTLE_SPEED_NOTE = "every grain's KE below ke_tolerance x its own W(d) d"
 
 
+class DeckTextError(ValueError):
+    """A string cannot go into a deck: it could end a comment or a quoted word there."""
+
+    def __init__(self, where: str, reason: str):
+        self.where, self.reason = where, reason
+        super().__init__(f"{where}: {reason}")
+
+
+# LAMMPS reads a line ending in '&' together with the next one, keeps reading lines inside
+# triple quotes, ends quoted words at ' or ", substitutes $ and cuts a command at #: any of
+# these in a config string would let the text after it run as commands.
+_DECK_UNSAFE = {'"': "a double quote", "'": "a single quote", "$": "a '$'", "#": "a '#'"}
+
+
+def deck_text(value: str, where: str) -> str:
+    """`value` as it may appear in a deck, or DeckTextError naming `where` (a config key, the
+    config path). Every string of every deck goes through here."""
+    for char in value:
+        if unicodedata.category(char) in ("Cc", "Cf", "Zl", "Zp"):
+            reason = f"a control character {char!r}"
+        else:
+            reason = _DECK_UNSAFE.get(char)
+        if reason:
+            raise DeckTextError(where, f"{value!r} holds {reason}, which a LAMMPS deck would "
+                                "read as input syntax; remove it")
+    if value.rstrip().endswith("&"):
+        raise DeckTextError(where, f"{value!r} ends in '&', which a LAMMPS deck reads as "
+                            "'continued on the next line'; remove it")
+    return value
+
+
+def check_deck_strings(value, where: str) -> None:
+    """Every string inside `value` (dicts and lists walked, keys dotted onto `where`)."""
+    if isinstance(value, str):
+        deck_text(value, where)
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            check_deck_strings(item, f"{where}.{key}" if where else str(key))
+    elif isinstance(value, (list, tuple)):
+        for index, item in enumerate(value):
+            check_deck_strings(item, f"{where}[{index}]")
+
+
+def _finalize(value):
+    """Jinja's last step for every {{ ... }}: strings pass deck_text (the context was already
+    checked key by key; this catches what templates compute)."""
+    return deck_text(value, "deck value") if isinstance(value, str) else value
+
+
+def _render(context: dict) -> str:
+    check_deck_strings({k: v for k, v in context.items() if k != "config_file"}, "")
+    deck_text(context["config_file"], "config path")
+    return _environment().get_template(context["template"]).render(context)
+
+
 def _num(value) -> str:
     """A number as LAMMPS will read it: integers plain, floats to 8 significant digits."""
     if isinstance(value, bool):
@@ -58,7 +114,8 @@ def _environment() -> jinja2.Environment:
     (compiling them for each deck was 0.3 s of a sweep's start-up)."""
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES_DIR)),
                              undefined=jinja2.StrictUndefined, trim_blocks=True,
-                             lstrip_blocks=True, keep_trailing_newline=True)
+                             lstrip_blocks=True, keep_trailing_newline=True,
+                             finalize=_finalize)
     env.filters["num"] = _num
     return env
 
@@ -167,7 +224,7 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
         "max_checks": max(1, int(round(packing["max_time"] / (check_steps * dt)))),
     })
     context["thermo_steps"] = check_steps
-    return _environment().get_template(context["template"]).render(context)
+    return _render(context)
 
 
 def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: float,
@@ -182,4 +239,4 @@ def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: 
         "ustar": deck_ustar(config, tau_star),
         "turbulence": "yes" if config["flow"]["turbulence"] else "no",
     })
-    return _environment().get_template(context["template"]).render(context)
+    return _render(context)

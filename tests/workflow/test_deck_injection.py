@@ -1,0 +1,124 @@
+"""No string reaches a deck that could end its comment or quoted word there: every string field
+of the config, the config's path and every command-line argument that reaches a deck is either
+refused before anything is written, or spelled as a number. A `shell touch FILE` payload never
+creates FILE."""
+
+import pytest
+
+from mbs import cli
+from mbs.workflow import config, packing, render, stability
+
+from mbs_cli import QUICK, run_mbs
+
+# what each payload would do in a LAMMPS deck if it got through
+PAYLOADS = {
+    "newline": "x\nshell touch {marker}\nprint hi",
+    "carriage return": "x\rshell touch {marker}",
+    "line separator": "x\u2028shell touch {marker}",
+    "continuation": "x &",
+    "triple quote": 'x """',
+    "single quote": "x' shell touch {marker} '",
+    "variable": "x ${{marker}}",
+    "comment": "x # y",
+}
+
+STRING_KEYS = [f"{section}.{name}" for section, keys in config.SCHEMA.items()
+               for name, key in keys.items() if key.kind is str]
+
+
+def test_every_string_key_is_covered():
+    # the config's string fields, so a new one is tried here automatically
+    assert set(STRING_KEYS) >= {"bed.name", "bed.description", "contacts.mode", "flow.shelter"}
+
+
+def _cli(capsys, *args) -> tuple[int, str]:
+    """The mbs command in this process (many cases, each refused in milliseconds)."""
+    try:
+        code = cli.main([str(a) for a in args])
+    except SystemExit as exc:          # argparse's usage errors
+        code = exc.code
+    return code, capsys.readouterr().err
+
+
+def _toml_string(text: str) -> str:
+    return '"' + text.encode("unicode_escape").decode().replace('"', '\\"') + '"'
+
+
+@pytest.mark.parametrize("key", STRING_KEYS)
+@pytest.mark.parametrize("payload", list(PAYLOADS))
+def test_config_string_refused_before_anything_runs(tmp_path, capsys, key, payload):
+    marker = tmp_path / "INJECTED"
+    value = PAYLOADS[payload].format(marker=marker)
+    out = tmp_path / "pack"
+    code, err = _cli(capsys, "pack", QUICK, "--set", f"{key}={_toml_string(value)}", "-o", out)
+    assert code == 2, err
+    assert key in err
+    assert not marker.exists()
+    assert not (out / "in.pack").exists()
+
+
+@pytest.mark.parametrize("payload", ["newline", "carriage return", "triple quote", "variable"])
+def test_config_path_refused(tmp_path, capsys, payload):
+    marker = tmp_path / "INJECTED"
+    folder = tmp_path / PAYLOADS[payload].format(marker=marker).replace("/", "_")
+    folder.mkdir()
+    cfg = folder / "quick.toml"
+    cfg.write_text(QUICK.read_text())
+    for command in (["pack", cfg, "-o", tmp_path / "p"],
+                    ["run", cfg, "--tau-star", "0.1", "-o", tmp_path / "r"],
+                    ["sweep", cfg, "--tau-star", "0.1,0.2", "-o", tmp_path / "s"]):
+        code, err = _cli(capsys, *command)
+        assert code == 2, err
+        assert "config path" in err
+    assert not marker.exists()
+    assert not any((tmp_path / d).exists() for d in ("p", "r", "s"))
+
+
+def test_installed_command_refuses_a_newline_path(tmp_path):
+    """End to end: the `mbs` program, a folder whose name holds a LAMMPS command."""
+    marker = tmp_path / "INJECTED"
+    folder = tmp_path / f"cfg\nshell touch {marker.name}\n#"
+    folder.mkdir()
+    (folder / "quick.toml").write_text(QUICK.read_text())
+    proc = run_mbs("run", folder / "quick.toml", "--tau-star", "0.1", "-o", "r", cwd=tmp_path,
+                   check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert "config path" in proc.stderr
+    assert not list(tmp_path.rglob(marker.name)) and not (tmp_path / "r").exists()
+
+
+def test_the_renderer_itself_refuses(tmp_path):
+    """A config changed after validation (library use) still cannot inject: the one rendering
+    function checks every string of the context, the config path included."""
+    cfg = config.load(QUICK)
+    stable, report = stability.with_stable_dt(cfg)
+    geom = packing.geometry(stable)
+    for engine_name in ("lammps", "liggghts"):
+        bad = dict(stable, bed=dict(stable["bed"], description="x\nshell touch F"))
+        with pytest.raises(render.DeckTextError, match="bed.description"):
+            render.render_pack(bad, report, geom, "", engine_name)
+        with pytest.raises(render.DeckTextError, match="bed.description"):
+            render.render_run(bad, report, geom, 0.1, "", engine_name)
+        with pytest.raises(render.DeckTextError, match="config path"):
+            render.render_run(stable, report, geom, 0.1, "a\nshell touch F", engine_name)
+        with pytest.raises(render.DeckTextError, match="flow.shelter"):
+            render.render_run(dict(stable, flow=dict(stable["flow"], shelter="none\nshell x")),
+                              report, geom, 0.1, "", engine_name)
+
+
+def test_shipped_text_passes():
+    # the rule refuses syntax, not prose: '&' inside a description is fine
+    assert render.deck_text("Gotoh, Harada & Sakai (2000): 5 classes", "k")
+    for path in QUICK.parent.glob("*.toml"):
+        render.check_deck_strings(config.load(path), "")
+
+
+@pytest.mark.parametrize("tau", ["nan", "inf", "-inf", "1e400", "0.1\nshell"])
+def test_tau_star_argument_is_a_finite_number(tmp_path, capsys, tau):
+    """--tau-star reaches the deck only as a number; non-finite ones are refused up front."""
+    marker = tmp_path / "INJECTED"
+    code, err = _cli(capsys, "run", QUICK, "--tau-star", tau.replace("shell", f"shell touch {marker}"),
+                     "-o", tmp_path / "r")
+    assert code == 2, err
+    assert "--tau-star" in err
+    assert not (tmp_path / "r").exists() and not marker.exists()
