@@ -96,22 +96,25 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     error = None
     final = None
     for step, restart in restarts + [(0, None)]:
+        has_frame = 0
         if rank == 0:
             record.update(status=STATUS_RUNNING, error=None, started=True,
                           resumed_from=restart.name if restart else None)
             if restart is not None:
-                truncate_dump(run_dir / DUMP_FILE, step)
+                has_frame = int(truncate_dump(run_dir / DUMP_FILE, step) == step)
                 truncate_log(run_dir / record.get("log_file", LOG_FILE), step)
             else:
                 for stale in (run_dir / DUMP_FILE,):
                     stale.unlink(missing_ok=True)
             write_json_atomic(run_dir / RUN_JSON, record)
         if comm is not None:
-            comm.Barrier()
+            has_frame = comm.bcast(has_frame, root=0)
         try:
-            final = run_engine_deck(record, run_dir, comm=comm, ranks=ranks,
-                                    variables={"resume": 1, "restart_file": restart.name}
-                                    if restart else {"resume": 0},
+            # dump_has_step: the kept dump already holds the restart step's frame (the resumed
+            # deck then skips its setup frame); not so when the kill came at the spin-up's end
+            variables = ({"resume": 1, "restart_file": restart.name, "dump_has_step": has_frame}
+                         if restart else {"resume": 0})
+            final = run_engine_deck(record, run_dir, comm=comm, ranks=ranks, variables=variables,
                                     append_log=restart is not None)
             error = None
             break

@@ -153,13 +153,15 @@ def read_columns(path: str | os.PathLike) -> dict[int, dict[str, np.ndarray]]:
     return frames
 
 
-def truncate_dump(path: Path, before_step: int) -> int:
+def truncate_dump(path: Path, before_step: int) -> int | None:
     """Keep the dump frames with timestep <= before_step (the resumed run writes the later ones;
     the frame of the restart step itself stays the killed run's, written at the end of its
-    segment, as in an uninterrupted run); return the number of frames kept."""
+    segment, as in an uninterrupted run); return the timestep of the last frame kept (None: no
+    frame). A run killed at the end of its spin-up has no frame of the restart step yet: the
+    resumed run must write that one."""
     if not path.exists():
-        return 0
-    kept, frames = [], 0
+        return None
+    kept, last = [], None
     with open(path) as handle:
         lines = handle.readlines()
     i = 0
@@ -173,14 +175,14 @@ def truncate_dump(path: Path, before_step: int) -> int:
             if frame_end > len(lines):      # a frame cut off by the kill
                 break
             kept.extend(lines[i:frame_end])
-            frames += 1
+            last = step
             i = frame_end
         else:
             i += 1
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text("".join(kept))
     os.replace(tmp, path)
-    return frames
+    return last
 
 
 def rename_columns(path: Path, names: dict[str, str]) -> bool:
