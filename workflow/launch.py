@@ -2,7 +2,9 @@
 
 Debian's Open MPI `mpirun` on PATH cannot start the wheel's MPICH programs, so the mpirun is
 always engine.mpirun_path(). The worker stays in our process group: a Ctrl-C or a kill of the
-group reaches it too, and on our own exit we stop it.
+group reaches it too, and on our own exit we stop it. A kill of this process alone reaches it
+as well: the direct child (worker or mpirun) has a parent-death signal, and every worker rank
+watches our pid (PARENT_PID_VARIABLE) and ends itself when we are gone.
 
 LIGGGHTS runs need no worker: run_pool keeps up to `workers` LIGGGHTS subprocesses going
 (each under Debian's Open MPI mpirun when it has several ranks), one per run directory.
@@ -10,6 +12,7 @@ LIGGGHTS runs need no worker: run_pool keeps up to `workers` LIGGGHTS subprocess
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -19,6 +22,7 @@ from typing import Callable
 from mbs import engine
 
 WORKER_MODULE = "mbs.workflow.worker"
+PARENT_PID_VARIABLE = "MBS_PARENT_PID"
 
 
 def worker_command(job_args: list[str], ranks: int) -> list[str]:
@@ -38,9 +42,11 @@ def run_worker(job_args: list[str], ranks: int = 1, poll: Callable[[], None] | N
     env = engine.run_env()
     env.pop("LAMMPS_PLUGIN_PATH", None)       # the decks load the plugin by absolute path
     env["PYTHONUNBUFFERED"] = "1"
+    env[PARENT_PID_VARIABLE] = str(os.getpid())
     out = open(log_path, "ab") if log_path else None
     proc = subprocess.Popen(worker_command(job_args, ranks), env=env, stdout=out,
-                            stderr=subprocess.STDOUT if out else None)
+                            stderr=subprocess.STDOUT if out else None,
+                            preexec_fn=engine.die_with_parent)
     try:
         while True:
             try:

@@ -66,12 +66,29 @@ def run_dir_name(tau_star: float) -> str:
 
 
 @contextlib.contextmanager
-def directory_lock(directory: Path):
-    """Only one mbs command at a time works in a directory."""
-    directory.mkdir(parents=True, exist_ok=True)
-    with open(directory / ".mbs.lock", "w") as handle:
+def directory_lock(directory: Path, shared: bool = False):
+    """Only one mbs command at a time works in a directory; `shared`: a directory read, not
+    written (a --bed), that several commands may read while none writes it."""
+    directory = Path(directory)
+    if not shared:
         try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            directory.mkdir(parents=True, exist_ok=True)
+        except (FileExistsError, NotADirectoryError):
+            raise WorkflowError(f"{directory}: a file is in the way (not a directory)") from None
+        except PermissionError:
+            raise WorkflowError(f"{directory}: cannot create it (permission denied)") from None
+    try:
+        handle = open(directory / ".mbs.lock", "a")
+    except PermissionError:
+        if shared:          # a read-only bed: nobody writes there either
+            yield
+            return
+        raise WorkflowError(f"{directory}: not writable (permission denied)") from None
+    except (FileNotFoundError, NotADirectoryError):
+        raise WorkflowError(f"{directory}: not a directory") from None
+    with handle:
+        try:
+            fcntl.flock(handle, (fcntl.LOCK_SH if shared else fcntl.LOCK_EX) | fcntl.LOCK_NB)
         except BlockingIOError:
             raise WorkflowError(f"{directory} is in use by another mbs command") from None
         yield
@@ -164,7 +181,13 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
-    with directory_lock(out_dir):
+    with directory_lock(out_dir), contextlib.ExitStack() as locks:
+        # the bed and every run directory too: a command started on one of them alone
+        # (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X) is refused while the sweep runs
+        locks.enter_context(directory_lock(Path(bed_dir) if bed_dir is not None else
+                                           out_dir / "pack", shared=bed_dir is not None))
+        for tau in tau_stars:
+            locks.enter_context(directory_lock(out_dir / run_dir_name(tau)))
         sweep_json = out_dir / SWEEP_JSON
         existing = read_json(sweep_json)
         if existing is not None and existing.get("config") != config:
@@ -215,7 +238,8 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
                say=_say, engine_name: str = "lammps") -> int:
     """One transport run in out_dir (domain-decomposed over `ranks` MPI ranks); 0 when finished."""
     out_dir = Path(out_dir)
-    with directory_lock(out_dir):
+    with directory_lock(out_dir), directory_lock(Path(bed_dir) if bed_dir is not None else
+                                                 out_dir / "pack", shared=bed_dir is not None):
         if bed_dir is None:
             bed_dir = out_dir / "pack"
             ensure_pack(config, bed_dir, config_file, say=say, engine_name=engine_name)

@@ -12,10 +12,16 @@ prepared (packing.prepare_pack, runner.prepare_run); the parent process watches 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
+import threading
+import time
 from pathlib import Path
 
 from mpi4py import MPI  # noqa: E402  (first: the wheel's MPICH before lammps)
+
+from .launch import PARENT_PID_VARIABLE
 
 
 def split_world(ranks_per_run: int):
@@ -29,7 +35,28 @@ def split_world(ranks_per_run: int):
     return world.Split(color, rank), color, groups
 
 
+def exit_with_parent(variable: str = PARENT_PID_VARIABLE, every: float = 1.0) -> None:
+    """End this rank when the mbs process named by $variable is gone. Under mpirun the rank's
+    parent is an MPI proxy, not mbs, so a parent-death signal cannot reach it; LAMMPS runs with
+    the GIL released (ctypes), so this thread gets its turn."""
+    pid = int(os.environ.get(variable) or 0)
+    if pid <= 0:
+        return
+
+    def watch():
+        while True:
+            time.sleep(every)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                os.kill(os.getpid(), signal.SIGKILL)
+            except PermissionError:
+                pass
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 def main(argv: list[str] | None = None) -> int:
+    exit_with_parent()
     parser = argparse.ArgumentParser(prog="python -m mbs.workflow.worker")
     sub = parser.add_subparsers(dest="job", required=True)
     p = sub.add_parser("pack")

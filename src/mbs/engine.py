@@ -16,6 +16,18 @@ PLUGIN_NAME = "mbsflowplugin.so"   # ends in plugin.so: LAMMPS auto-loads it fro
 FIX_STYLE = "mbs_flow"
 
 
+def die_with_parent() -> None:
+    """In an engine's or worker's child before exec: SIGKILL when the process that started it
+    dies (Linux PR_SET_PDEATHSIG), so a killed mbs leaves nothing writing into a run directory
+    whose lock it no longer holds."""
+    import ctypes
+    import signal
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass
+
+
 def venv_bin() -> Path:
     """The bin/ of the Python environment running us (the venv's mpirun lives there)."""
     return Path(sys.prefix) / "bin"

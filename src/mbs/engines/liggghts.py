@@ -67,18 +67,6 @@ def command(deck: str, ranks: int = 1, variables: dict | None = None,
     return cmd
 
 
-def _die_with_parent() -> None:
-    """In the child before exec: SIGKILL when the process that started it dies (Linux
-    PR_SET_PDEATHSIG), so a killed mbs leaves no LIGGGHTS writing into the run directory
-    that the resumed run is about to use."""
-    import ctypes
-    import signal
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
-    except (OSError, AttributeError):
-        pass
-
-
 def environment() -> dict:
     env = dict(os.environ, OMP_NUM_THREADS="1")
     # Open MPI refuses root unless told (CI containers run as root) and more ranks than cores
@@ -122,7 +110,7 @@ def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = 
             if _stopping.is_set():
                 raise LiggghtsInterrupted("stopped before LIGGGHTS started")
             proc = subprocess.Popen(cmd, cwd=workdir, env=environment(), stdout=screen,
-                                    stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
+                                    stderr=subprocess.STDOUT, preexec_fn=engine.die_with_parent)
             _live.add(proc)
         try:
             code = proc.wait()
