@@ -71,6 +71,62 @@ def bottom_positions(geom: dict) -> np.ndarray:
     return np.column_stack([gx.ravel(), gy.ravel(), np.full(gx.size, 0.5 * d)])
 
 
+class BedMismatchError(ValueError):
+    """A packed bed given to a run does not hold the config's grains."""
+
+
+def _data_box(path: Path) -> dict[str, float]:
+    """Box extents (x, y, z) of a data file's header."""
+    box = {}
+    with open(path) as handle:
+        for line in handle:
+            words = line.split()
+            if len(words) == 4 and words[2][1:] == "lo" and words[2][0] in "xyz":
+                box[words[2][0]] = float(words[1]) - float(words[0])
+            if line.startswith("Atoms"):
+                break
+    return box
+
+
+def check_bed(config: dict, bed_dir: Path, where: str = "--bed") -> None:
+    """The bed in bed_dir holds the config's classes (counts and diameters), its bottom layer
+    and its box (dimension, length, width); BedMismatchError naming the difference."""
+    from .render import BED_DATA
+    path = Path(bed_dir) / BED_DATA
+    try:
+        atoms = read_data_atoms(path)
+        box = _data_box(path)
+    except (OSError, ValueError, IndexError) as exc:
+        raise BedMismatchError(f"{where} {bed_dir}: {BED_DATA} unreadable ({exc})") from None
+    geom = geometry(config)
+    want = [(c["n"], c["d"]) for c in config["bed"]["classes"]]
+    want.append((geom["bottom"]["n"], geom["bottom"]["d"]))
+    problems = []
+    types = set(int(t) for t in atoms["type"])
+    if types - set(range(1, len(want) + 1)):
+        problems.append(f"atom types {sorted(types)}, the config has {len(want) - 1} classes "
+                        "and the bottom")
+    for index, (n, d) in enumerate(want):
+        of_type = atoms["diameter"][atoms["type"] == index + 1]
+        label = f"class {index + 1}" if index < len(want) - 1 else "the bottom layer"
+        if len(of_type) != n:
+            problems.append(f"{label}: {len(of_type)} grains, the config has {n}")
+        elif n and not np.allclose(of_type, d, rtol=1e-6, atol=0.0):
+            problems.append(f"{label}: d = {of_type.min():.6g}..{of_type.max():.6g} m, "
+                            f"the config has {d:.6g} m")
+    domain = config["domain"]
+    dim = domain["dimension"]
+    flat = bool(len(atoms)) and bool(np.all(atoms["z"] == 0.0))
+    if (dim == 2) != flat:
+        problems.append(f"a {2 if flat else 3}-D bed, the config is {dim}-D")
+    if not math.isclose(box.get("x", 0.0), domain["length"], rel_tol=1e-9):
+        problems.append(f"length {box.get('x')} m, the config has {domain['length']} m")
+    if dim == 3 and not math.isclose(box.get("y", 0.0), domain["width"], rel_tol=1e-9):
+        problems.append(f"width {box.get('y')} m, the config has {domain['width']} m")
+    if problems:
+        raise BedMismatchError(f"{where} {bed_dir}: not a bed of this config: " + "; ".join(problems))
+
+
 def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
     """(types, positions) of the mobile grains: random, non-overlapping, largest first."""
     rng = np.random.default_rng(config["packing"]["seed"])

@@ -94,6 +94,13 @@ def directory_lock(directory: Path, shared: bool = False):
         yield
 
 
+def _check_bed_dir(config: dict, bed_dir: Path) -> None:
+    """A --bed holds a packed bed of this config (before anything is written)."""
+    if not (Path(bed_dir) / render.BED_DATA).is_file():
+        raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+    packing.check_bed(config, bed_dir)
+
+
 def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
                 engine_name: str = "lammps") -> dict:
     """The packed bed in pack_dir, packing it first (settling with engine_name) unless a
@@ -181,6 +188,8 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
+    if bed_dir is not None:
+        _check_bed_dir(config, bed_dir)
     with directory_lock(out_dir), contextlib.ExitStack() as locks:
         # the bed and every run directory too: a command started on one of them alone
         # (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X) is refused while the sweep runs
@@ -195,8 +204,6 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         if existing is not None and existing.get("engine", "lammps") != engine_name:
             raise WorkflowError(f"{out_dir} holds a sweep run with {existing.get('engine', 'lammps')}, "
                                 f"not {engine_name}; use a fresh directory")
-        if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
-            raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
         pack_dir = Path(bed_dir) if bed_dir is not None else out_dir / "pack"
         pack_name = "pack" if bed_dir is None else str(pack_dir.resolve())
         known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
@@ -238,13 +245,13 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
                say=_say, engine_name: str = "lammps") -> int:
     """One transport run in out_dir (domain-decomposed over `ranks` MPI ranks); 0 when finished."""
     out_dir = Path(out_dir)
+    if bed_dir is not None:
+        _check_bed_dir(config, bed_dir)
     with directory_lock(out_dir), directory_lock(Path(bed_dir) if bed_dir is not None else
                                                  out_dir / "pack", shared=bed_dir is not None):
         if bed_dir is None:
             bed_dir = out_dir / "pack"
             ensure_pack(config, bed_dir, config_file, say=say, engine_name=engine_name)
-        elif not (Path(bed_dir) / render.BED_DATA).is_file():
-            raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
         prepare_run(config, out_dir, tau_star, Path(bed_dir), config_file, retry_failed,
                     engine_name)
         statuses = execute_runs([out_dir], ranks, ranks, retry_failed, out_dir, label="run")
