@@ -8,8 +8,15 @@ from pathlib import Path
 
 
 def _post(args: argparse.Namespace) -> int:
+    import math
+
     from .summary import SUMMARY_FILE, post_run
     window = tuple(args.window) if args.window else None
+    if window and not (all(map(math.isfinite, window)) and 0 <= window[0] < window[1]):
+        # refused before anything is read: the run's summary.json stays as it was
+        print(f"mbs post: error: --window T0 T1 needs 0 <= T0 < T1 (finite, seconds), got "
+              f"{window[0]:g} {window[1]:g}", file=sys.stderr)
+        return 2
     data = post_run(Path(args.run_dir), reader=args.reader, window=window)
     out = Path(args.run_dir) / SUMMARY_FILE
     for text in data["messages"]:

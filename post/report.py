@@ -64,10 +64,11 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
     if not sweep_dir.is_dir():
         print(f"mbs report: {sweep_dir} is not a directory", file=sys.stderr)
         return 1
-    runs, notes = load_sweep(sweep_dir, reader=reader, redo=redo)
+    runs, notes, skipped = load_sweep(sweep_dir, reader=reader, redo=redo)
     if not runs:
-        print(f"mbs report: {sweep_dir} holds no run directories (subdirectories with run.json)",
-              file=sys.stderr)
+        found = (f"no finished run (not finished: {', '.join(skipped)})" if skipped else
+                 "no run directories (subdirectories with run.json)")
+        print(f"mbs report: {sweep_dir} holds {found}", file=sys.stderr)
         return 1
     out = sweep_dir / "report"
     out.mkdir(exist_ok=True)
@@ -155,6 +156,11 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
     for text in notes:
         print(f"mbs report: note: {text}", file=sys.stderr)
     print(f"wrote {out / 'report.md'} and {len(made)} figures (PNG + PDF) in {out}")
+    left_out = [r.run_dir.name for r in runs if not r.summary.get("ok")] + skipped
+    if left_out:
+        print(f"mbs report: built from {len(runs) - len(left_out) + len(skipped)} of "
+              f"{len(runs) + len(skipped)} runs; not used: {', '.join(left_out)}", file=sys.stderr)
+        return 1
     return 0
 
 

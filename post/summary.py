@@ -81,6 +81,10 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
     except (DumpError, RunInfoError) as exc:
         data["ok"] = False
         summary.missing("transport rates, profiles, exchange layer, surface composition", str(exc))
+    except (ValueError, IndexError) as exc:    # malformed numbers a reader passed through
+        data["ok"] = False
+        summary.missing("transport rates, profiles, exchange layer, surface composition",
+                        f"{run.dump_path}: unreadable ({type(exc).__name__}: {exc})")
     data["elapsed_s"] = wallclock.perf_counter() - started
     if data.get("n_frames"):
         data["frames_per_second"] = data["n_frames"] / max(data["elapsed_s"], 1e-9)
@@ -97,9 +101,6 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     source = DumpSource(run.dump_path, run.dt, reader=reader)
     first = source.frame(0)
     class_of = assign_classes(first.diameter, run.classes)
-    if source.truncated:
-        summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
-                        f"{source.n_frames} complete frames are used")
     data["n_frames"] = source.n_frames
     data["dump_truncated"] = source.truncated
     data["length"] = first.length
@@ -118,6 +119,9 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     transport, surface = ClassTransport(run), BedSurface(run)
     profiles = ClassProfiles(run, y_b0, window=prior)
     run_together(source, [transport, surface, profiles])
+    if source.truncated:        # said only once every frame read (a changed atom count is not this)
+        summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
+                        f"{source.n_frames} complete frames are used")
     tr = transport.results
 
     steady = find_steady_window(tr.time, tr.q_total, run.spinup_time, window)

@@ -38,9 +38,10 @@ def _is_current(run_dir: Path) -> bool:
 
 
 def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
-               log=print) -> tuple[list[SweepRun], list[str]]:
-    """Runs sorted by tau*, and notes about subdirectories that were skipped."""
-    runs, notes = [], []
+               log=print) -> tuple[list[SweepRun], list[str], list[str]]:
+    """Runs sorted by tau*, notes about subdirectories that were skipped and the names of the
+    run directories left out (not finished)."""
+    runs, notes, skipped = [], [], []
     for sub in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
         if not (sub / RUN_JSON).is_file():
             continue
@@ -52,12 +53,19 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
         if summary.get("tau_star") is None:
             notes.append(f"{sub.name}: no tau_star in run.json (not a flow run), skipped")
             continue
+        if summary.get("status") != "finished":
+            # a killed or failed run's window is partial: never a result
+            detail = "; ".join(m["reason"] for m in summary.get("missing", []))
+            notes.append(f"{sub.name}: not finished (status {summary.get('status')!r}"
+                         + (f", {detail}" if detail else "") + "), not used")
+            skipped.append(sub.name)
+            continue
         if not summary.get("ok"):
             reasons = "; ".join(m["reason"] for m in summary.get("missing", []))
             notes.append(f"{sub.name}: not analysed ({reasons})")
         runs.append(SweepRun(sub, summary))
     runs.sort(key=lambda r: r.tau_star)
-    return runs, notes
+    return runs, notes, skipped
 
 
 def class_points(runs: list[SweepRun], i: int) -> dict[str, np.ndarray]:

@@ -91,6 +91,10 @@ def fitted_law_threshold(tau_star, q_star, min_points: int = defaults.MIN_FIT_PO
         return Threshold(None, None, "fit", n,
                          f"needs at least {min_points} runs with q* > 0 to fit q* = A (tau* - "
                          f"tau*_c)^1.5, got {n}")
+    if len(np.unique(t)) < 2:
+        return Threshold(None, None, "fit", n,
+                         f"the {n} runs with q* > 0 are all at tau* = {t[0]:.4g}: a line needs "
+                         "two shear stresses")
     y = q ** (2.0 / 3.0)
     design = np.vstack([t, np.ones(n)]).T
     coef, *_ = np.linalg.lstsq(design, y, rcond=None)

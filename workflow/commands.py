@@ -61,12 +61,23 @@ def cmd_pack(args) -> int:
     return 0
 
 
+def _check_ranks(args) -> None:
+    """Rank counts are usage errors, refused before anything is packed."""
+    for name in ("np", "ranks_per_run"):
+        value = getattr(args, name, 1)
+        if value < 1:
+            raise ValueError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
+    if args.np % getattr(args, "ranks_per_run", 1):
+        raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {args.ranks_per_run}")
+
+
 @_errors
 def cmd_run(args) -> int:
     from .sweep import run_dir_name, single_run
-    cfg = _load(args)
+    _check_ranks(args)
     if not math.isfinite(args.tau_star) or args.tau_star < 0:
         raise ValueError(f"--tau-star must be a finite number >= 0, got {args.tau_star}")
+    cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
@@ -77,13 +88,11 @@ def cmd_run(args) -> int:
 @_errors
 def cmd_sweep(args) -> int:
     from .sweep import parse_tau_stars, sweep
-    cfg = _load(args)
+    _check_ranks(args)
     taus = parse_tau_stars(args.tau_star)
+    cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{cfg['bed']['name']}-sweep")
-    ranks = args.ranks_per_run
-    if args.np % ranks:
-        raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {ranks}")
-    code = sweep(cfg, out, taus, str(args.config), ranks=args.np, ranks_per_run=ranks,
+    code = sweep(cfg, out, taus, str(args.config), ranks=args.np, ranks_per_run=args.ranks_per_run,
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
     print(f"[mbs] sweep directory: {out}")
     return code

@@ -55,6 +55,14 @@ def _one_of(choices) -> Callable[[Any], str | None]:
     return check
 
 
+# LAMMPS reads a seed as a C int; a larger one stops the deck after the bed is packed
+SEED_MAX = 2**31 - 1
+
+
+def _seed(value) -> str | None:
+    return None if 0 < value <= SEED_MAX else f"must be in 1..{SEED_MAX}, got {value}"
+
+
 def _fraction(value) -> str | None:
     return None if 0 < value <= 1 else f"must be in (0, 1], got {value}"
 
@@ -108,7 +116,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "stability_margin": Key(float, 0.8, _fraction, "use at most this fraction of the bound"),
     },
     "packing": {
-        "seed": Key(int, 1, _positive, "random placement seed"),
+        "seed": Key(int, 1, _seed, "random placement seed"),
         "loose_fraction": Key(float, 0.25, _fraction, "solid fraction of the random placement"),
         "ke_tolerance": Key(float, 1.0e-4, _positive,
                             "settled when every grain's KE < this x its own W(d) d"),
@@ -127,7 +135,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "packed_fraction": Key(float, 0.2, _open_fraction,
                                "solid fraction that counts as packed bed (surface = packed)"),
         "surface_every": Key(int, 10, _positive, "steps between packed-bed profiles"),
-        "seed": Key(int, 1, _positive, "turbulence seed"),
+        "seed": Key(int, 1, _seed, "turbulence seed"),
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
         "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),
         "ar": Key(float, physics.LOG_LAW_AR, _non_negative, "rough-wall log-law constant A_r"),

@@ -38,27 +38,41 @@ class WorkflowError(RuntimeError):
 
 
 def parse_tau_stars(text: str) -> list[float]:
-    """'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b) -> list of tau*."""
+    """'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b) -> list of tau*; both forms
+    pass the same checks (finite, >= 0, no repeats)."""
     text = text.strip()
+    usage = f"--tau-star expects 'x,y,...' or 'a:b:n' (a, b > 0, n >= 1), got {text!r}"
     try:
         if ":" in text:
             parts = text.split(":")
             if len(parts) != 3:
                 raise ValueError
             a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if a <= 0 or b <= 0 or n < 1:
+            if not (math.isfinite(a) and math.isfinite(b)) or a <= 0 or b <= 0 or n < 1:
                 raise ValueError
-            if n == 1:
-                return [a]
-            return [float(f"{a * (b / a) ** (i / (n - 1)):.6g}") for i in range(n)]
-        values = [float(v) for v in text.split(",") if v.strip()]
+            values = [a] if n == 1 else [float(f"{a * (b / a) ** (i / (n - 1)):.6g}")
+                                         for i in range(n)]
+        else:
+            values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise ValueError(f"--tau-star expects 'x,y,...' or 'a:b:n' (a, b > 0), got {text!r}") from None
+        raise ValueError(usage) from None
     if not values or any(not math.isfinite(v) or v < 0 for v in values):
-        raise ValueError(f"--tau-star values must be >= 0, got {text!r}")
+        raise ValueError(f"--tau-star values must be finite and >= 0, got {text!r}")
     if len(set(values)) != len(values):
-        raise ValueError(f"--tau-star has repeated values: {text!r}")
+        raise ValueError(f"--tau-star has repeated values: {text!r} gives {values}")
+    check_run_dir_names(values)
     return values
+
+
+def check_run_dir_names(tau_stars: list[float]) -> None:
+    """Distinct tau* must get distinct run directories (their names round tau*)."""
+    seen: dict[str, float] = {}
+    for tau in tau_stars:
+        name = run_dir_name(tau)
+        if name in seen and seen[name] != tau:
+            raise ValueError(f"--tau-star {seen[name]:g} and {tau:g} would share the run "
+                             f"directory {name}; choose values that differ in that name")
+        seen[name] = tau
 
 
 def run_dir_name(tau_star: float) -> str:
@@ -208,6 +222,10 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         pack_name = "pack" if bed_dir is None else str(pack_dir.resolve())
         known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
         all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
+        try:
+            check_run_dir_names(all_taus)           # with the runs already in the sweep
+        except ValueError as exc:
+            raise WorkflowError(f"{out_dir}: {exc}") from None
         write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
                                                     engine_name, pack_name))
 

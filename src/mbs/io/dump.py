@@ -105,24 +105,50 @@ def iter_numpy_frames(layout: DumpLayout, start: int = 0, stop: int | None = Non
     n, ncol = layout.n_atoms, len(layout.columns)
     with open(layout.path, "rb") as f:
         for index in range(stop):
+            line = index * layout.lines_per_frame + 1           # of the frame's first line
+            where = f"{layout.path}: frame {index} (line {line})"
             head = [f.readline() for _ in range(HEADER_LINES)]
             if not head[0].startswith(b"ITEM: TIMESTEP"):
-                raise DumpError(f"{layout.path}: frame {index} does not start with ITEM: TIMESTEP")
-            if int(head[3]) != n:
-                raise DumpError(f"{layout.path}: atom count changes from {n} to {int(head[3])} "
-                                f"at frame {index}; a dump must keep a constant atom count")
+                raise DumpError(f"{where} does not start with ITEM: TIMESTEP (a line missing or "
+                                "added before it?)")
+            try:
+                count, timestep = int(head[3]), int(head[1])
+                lo, hi = parse_box(head[5:8])
+            except (ValueError, IndexError):
+                raise DumpError(f"{where}: malformed frame header") from None
+            if count != n:
+                raise DumpError(f"{layout.path}: atom count changes from {n} to {count} "
+                                f"at frame {index} (line {line + 3}); a dump must keep a "
+                                "constant atom count")
             wanted = index >= start and (index - start) % step == 0
             if not wanted:
                 for _ in range(n):
                     f.readline()
                 continue
-            block = b"".join([f.readline() for _ in range(n)])
-            values = np.array(block.split(), dtype=float)
+            rows = [f.readline() for _ in range(n)]
+            try:
+                values = np.array(b"".join(rows).split(), dtype=float)
+            except ValueError:
+                bad = next(k for k, row in enumerate(rows) if not _numeric(row))
+                if rows[bad].startswith(b"ITEM:"):
+                    raise DumpError(f"{where} has {bad} atom rows, not {n}: line "
+                                    f"{line + HEADER_LINES + bad} starts the next frame (an "
+                                    "atom line missing?)") from None
+                raise DumpError(f"{layout.path}: line {line + HEADER_LINES + bad}: not a row of "
+                                f"numbers: {rows[bad][:60]!r}") from None
             if values.size != n * ncol:
-                raise DumpError(f"{layout.path}: frame {index} has a malformed atom table")
-            lo, hi = parse_box(head[5:8])
-            yield index, _frame_from_table(int(head[1]), lo, hi, layout.columns,
+                raise DumpError(f"{where} has a malformed atom table ({values.size} numbers "
+                                f"for {n} atoms x {ncol} columns)")
+            yield index, _frame_from_table(timestep, lo, hi, layout.columns,
                                            values.reshape(n, ncol))
+
+
+def _numeric(row: bytes) -> bool:
+    try:
+        np.array(row.split(), dtype=float)
+    except ValueError:
+        return False
+    return True
 
 
 def read_frame_header(layout: DumpLayout, offset: int) -> tuple[int, np.ndarray, np.ndarray]:
