@@ -11,6 +11,7 @@ import numpy as np
 
 from . import defaults
 from .base import run_together
+from mbs.io import validity
 from mbs.io.dump import DumpError
 from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
 from mbs.io.thermo import LogError, read_thermo
@@ -119,6 +120,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     transport, surface = ClassTransport(run), BedSurface(run)
     profiles = ClassProfiles(run, y_b0, window=prior)
     run_together(source, [transport, surface, profiles])
+    _check_validity(run, source, summary)
     if source.truncated:        # said only once every frame read (a changed atom count is not this)
         summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
                         f"{source.n_frames} complete frames are used")
@@ -199,6 +201,24 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
         _write_class_table(run_dir, class_rows)
         data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
                          "profiles.csv"] + (["thermo.csv"] if thermo is not None else [])
+
+
+def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> None:
+    """A run outside the model (mbs.io.validity) is never a result: ok false, with the reason.
+    The bed's problems come from run.json (the runner checked the bed it ran); the box top is
+    checked here on the first, middle and last frames."""
+    reasons = list(run.raw.get("validity_reasons") or [])
+    for index in sorted({0, source.n_frames // 2, source.n_frames - 1}):
+        problem = validity.top_problem(source.frame(index))
+        if problem:
+            reasons.append(problem)
+            break
+    summary.data["validity"] = {"status": validity.SUSPECT if reasons else validity.VALID,
+                                "reasons": reasons}
+    if reasons:
+        summary.data["ok"] = False
+        for reason in reasons:
+            summary.missing("a valid run", reason)
 
 
 def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, steady, y_b0: float,

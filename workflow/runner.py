@@ -18,7 +18,8 @@ from pathlib import Path
 import mbs
 from mbs import engine, engines
 from mbs.engines import EngineError, RunResult
-from mbs.io.dump import truncate_dump
+from mbs.io import validity
+from mbs.io.dump import DumpError, iter_numpy_frames, scan_dump, truncate_dump
 from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progress reads it here)
 
 from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
@@ -141,6 +142,10 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
         record[engines.get(record.get("engine")).version_key] = final.version
     if error is None and final is not None and final.step >= total_steps:
         record.update(status=STATUS_FINISHED, error=None, final_step=final.step)
+        if rank == 0:
+            reasons = validity_problems(record, run_dir)
+            record.update(validity=validity.SUSPECT if reasons else validity.VALID,
+                          validity_reasons=reasons)
         # the newest restart file is enough to extend the run later
         for _, stale in restart_files(run_dir)[1:]:
             if rank == 0:
@@ -149,6 +154,23 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
         if error is None:
             error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
         record.update(status=STATUS_FAILED, error=error)
+
+
+def validity_problems(record: dict, run_dir: Path) -> list[str]:
+    """Why a finished run is outside the model (mbs.io.validity): its bed from run.json, the
+    box top from its last dump frame."""
+    domain = record.get("domain") or {}
+    reasons = validity.bed_problems(record["classes"], domain.get("dimension", 2),
+                                    domain.get("length", 1.0), domain.get("width", 0.0))
+    try:
+        layout = scan_dump(run_dir / record["dump_file"])
+        for _, frame in iter_numpy_frames(layout, start=layout.n_frames - 1):
+            problem = validity.top_problem(frame)
+            if problem:
+                reasons.append(problem)
+    except DumpError as exc:
+        reasons.append(f"the dump cannot be checked: {exc}")
+    return reasons
 
 
 # ---------------------------------------------------------------- preparing a run

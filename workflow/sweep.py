@@ -251,11 +251,20 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         statuses = execute_runs(run_dirs, ranks, ranks_per_run, retry_failed, out_dir,
                                 label="sweep", on_poll=record_statuses)
         record_statuses()
+    valid = True
     for d, status in statuses.items():
         record = read_json(d / RUN_JSON) or {}
-        detail = f": {record.get('error')}" if status == STATUS_FAILED else ""
+        detail = f": {record.get('error')}" if status == STATUS_FAILED else _suspect(record)
+        valid = valid and not _suspect(record)
         say(f"[mbs]   {d.name}: {status}{detail}")
-    return 0 if all(s == STATUS_FINISHED for s in statuses.values()) else 1
+    return 0 if valid and all(s == STATUS_FINISHED for s in statuses.values()) else 1
+
+
+def _suspect(record: dict) -> str:
+    """', suspect: REASONS' for a finished run outside the model's validity, else ''."""
+    if record.get("validity") != "suspect":
+        return ""
+    return ", suspect: " + "; ".join(record.get("validity_reasons") or [])
 
 
 def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = "",
@@ -276,5 +285,5 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
     status = statuses[out_dir]
     record = read_json(out_dir / RUN_JSON) or {}
     say(f"[mbs] run tau* = {tau_star:g}: {status}"
-        + (f": {record.get('error')}" if status == STATUS_FAILED else ""))
-    return 0 if status == STATUS_FINISHED else 1
+        + (f": {record.get('error')}" if status == STATUS_FAILED else _suspect(record)))
+    return 0 if status == STATUS_FINISHED and not _suspect(record) else 1

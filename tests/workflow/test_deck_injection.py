@@ -122,3 +122,19 @@ def test_tau_star_argument_is_a_finite_number(tmp_path, capsys, tau):
     assert code == 2, err
     assert "--tau-star" in err
     assert not (tmp_path / "r").exists() and not marker.exists()
+
+
+def test_every_template_branch_passes_the_rule():
+    """The templates' own text passes the same rule in every branch (contact mode, surface and
+    shelter rules, both engines), so the check never stops a good config after packing."""
+    import itertools
+    for mode, surface, shelter in itertools.product(config.CONTACT_MODES, config.SURFACE_RULES,
+                                                    config.SHELTER_RULES):
+        cfg = config.load(QUICK, [f'contacts.mode="{mode}"', f'flow.surface="{surface}"',
+                                  f'flow.shelter="{shelter}"', 'contacts.dt_policy="shorten"'])
+        stable, report = stability.with_stable_dt(cfg)
+        geom = packing.geometry(stable)
+        for engine_name in ("lammps", "liggghts"):
+            assert "mbs_flow" in render.render_run(stable, report, geom, 0.1, str(QUICK),
+                                                   engine_name)
+            assert render.render_pack(stable, report, geom, str(QUICK), engine_name)

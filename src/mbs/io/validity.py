@@ -1,0 +1,50 @@
+"""Whether a run stayed inside the model's validity: a bed thick enough to be a bed, enough
+grains to fill the surface band the fluid forces are scaled in, and no grain held at the box
+top (a reflecting wall below the flow surface: a grain there is pinned, not transported)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .frame import GrainFrame
+
+# a bed at least this many largest diameters thick (solid-equivalent: grain area over the
+# period length); thinner, the bed level and the exchange layer are the grains themselves
+MIN_BED_LAYERS = 2.0
+# a grain whose top is within this fraction of its diameter of the box top touches the wall
+TOP_CONTACT = 0.05
+
+VALID, SUSPECT = "ok", "suspect"
+
+
+def bed_problems(classes: list[dict], dimension: int, length: float, width: float = 0.0) -> list[str]:
+    """Reasons a bed of these classes ({d, n}) is outside the model, from the counts alone."""
+    d_max = max(c["d"] for c in classes)
+    n = sum(c["n"] for c in classes)
+    if dimension == 2:
+        solid = sum(math.pi / 4.0 * c["d"] ** 2 * c["n"] for c in classes) / length
+        band = length / d_max                       # one row of the largest grains
+    else:
+        solid = sum(math.pi / 6.0 * c["d"] ** 3 * c["n"] for c in classes) / (length * width)
+        band = (length / d_max) * (width / d_max)
+    problems = []
+    if solid < MIN_BED_LAYERS * d_max:
+        problems.append(f"the bed is {solid / d_max:.2g} largest diameters thick (solid "
+                        f"equivalent), thinner than {MIN_BED_LAYERS:g}")
+    if n < band:
+        problems.append(f"{n} grains cannot fill the surface band (one layer of the largest "
+                        f"grains needs {math.ceil(band)})")
+    return problems
+
+
+def top_problem(frame: GrainFrame, top: float | None = None) -> str | None:
+    """A reason if grains of this frame touch the box top (frame.y is the vertical)."""
+    top = float(frame.box_hi[1]) if top is None else top
+    reach = frame.y + 0.5 * frame.diameter * (1.0 + 2.0 * TOP_CONTACT)
+    at_top = int(np.count_nonzero(reach >= top))
+    if at_top:
+        return (f"{at_top} grains reach the box top (y = {top:.4g} m, a reflecting wall below "
+                f"the flow surface) at step {frame.step}: they are pinned, not transported")
+    return None
