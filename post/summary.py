@@ -209,10 +209,11 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
 
 def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> None:
     """A run outside the model (mbs.io.validity) is never a result: ok false, with the reason.
-    The bed's problems come from run.json (the runner checked the bed it ran); the box top is
-    checked here on the first, middle and last frames."""
+    The runner checked the bed and every frame (run.json validity); a run without that record
+    has its first, middle and last frames checked here."""
     reasons = list(run.raw.get("validity_reasons") or [])
-    for index in sorted({0, source.n_frames // 2, source.n_frames - 1}):
+    checked = "validity" in run.raw
+    for index in [] if checked else sorted({0, source.n_frames // 2, source.n_frames - 1}):
         problem = validity.top_problem(source.frame(index))
         if problem:
             reasons.append(problem)

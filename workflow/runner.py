@@ -158,16 +158,17 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
 
 def validity_problems(record: dict, run_dir: Path) -> list[str]:
     """Why a finished run is outside the model (mbs.io.validity): its bed from run.json, the
-    box top from its last dump frame."""
+    box top from every dump frame (up to the first that touches it)."""
     domain = record.get("domain") or {}
     reasons = validity.bed_problems(record["classes"], domain.get("dimension", 2),
                                     domain.get("length", 1.0), domain.get("width", 0.0))
     try:
         layout = scan_dump(run_dir / record["dump_file"])
-        for _, frame in iter_numpy_frames(layout, start=layout.n_frames - 1):
+        for _, frame in iter_numpy_frames(layout):     # grains bounce off the lid: every frame
             problem = validity.top_problem(frame)
             if problem:
                 reasons.append(problem)
+                break
     except DumpError as exc:
         reasons.append(f"the dump cannot be checked: {exc}")
     return reasons

@@ -236,6 +236,8 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
+    if bed_dir is not None:
+        _check_bed_dir(config, bed_dir)         # before the locks create any directory
     with directory_lock(out_dir), contextlib.ExitStack() as held:
         # the bed and every run directory too, before anything is written there: a command
         # started on one of them alone (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X, a Slurm
