@@ -12,6 +12,7 @@ import numpy as np
 
 from . import defaults
 from .base import run_together
+from mbs.io import validity
 from mbs.io.dump import DumpError
 from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
 from mbs.io.thermo import LogError, read_thermo
@@ -84,6 +85,10 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
     except (DumpError, RunInfoError) as exc:
         data["ok"] = False
         summary.missing("transport rates, profiles, exchange layer, surface composition", str(exc))
+    except (ValueError, IndexError) as exc:    # malformed numbers a reader passed through
+        data["ok"] = False
+        summary.missing("transport rates, profiles, exchange layer, surface composition",
+                        f"{run.dump_path}: unreadable ({type(exc).__name__}: {exc})")
     # the analysis time is logged, not stored: summary.json holds only what the run determines,
     # so the same run analysed anywhere gives the same file
     log.info("post %s: %s frames in %.2f s", run_dir, data.get("n_frames", 0),
@@ -101,9 +106,6 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     source = DumpSource(run.dump_path, run.dt, reader=reader)
     first = source.frame(0)
     class_of = assign_classes(first.diameter, run.classes)
-    if source.truncated:
-        summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
-                        f"{source.n_frames} complete frames are used")
     data["n_frames"] = source.n_frames
     data["dump_truncated"] = source.truncated
     data["length"] = first.length
@@ -122,6 +124,10 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     transport, surface = ClassTransport(run), BedSurface(run)
     profiles = ClassProfiles(run, y_b0, window=prior)
     run_together(source, [transport, surface, profiles])
+    _check_validity(run, source, summary)
+    if source.truncated:        # said only once every frame read (a changed atom count is not this)
+        summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
+                        f"{source.n_frames} complete frames are used")
     tr = transport.results
 
     steady = find_steady_window(tr.time, tr.q_total, run.spinup_time, window)
@@ -199,6 +205,25 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
         _write_class_table(run_dir, class_rows)
         data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
                          "profiles.csv"] + (["thermo.csv"] if thermo is not None else [])
+
+
+def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> None:
+    """A run outside the model (mbs.io.validity) is never a result: ok false, with the reason.
+    The runner checked the bed and every frame (run.json validity); a run without that record
+    has its first, middle and last frames checked here."""
+    reasons = list(run.raw.get("validity_reasons") or [])
+    checked = "validity" in run.raw
+    for index in [] if checked else sorted({0, source.n_frames // 2, source.n_frames - 1}):
+        problem = validity.top_problem(source.frame(index))
+        if problem:
+            reasons.append(problem)
+            break
+    summary.data["validity"] = {"status": validity.SUSPECT if reasons else validity.VALID,
+                                "reasons": reasons}
+    if reasons:
+        summary.data["ok"] = False
+        for reason in reasons:
+            summary.missing("a valid run", reason)
 
 
 def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, steady, y_b0: float,

@@ -18,7 +18,8 @@ from pathlib import Path
 import mbs
 from mbs import engine, engines
 from mbs.engines import EngineError, RunResult
-from mbs.io.dump import truncate_dump
+from mbs.io import validity
+from mbs.io.dump import DumpError, iter_numpy_frames, scan_dump, truncate_dump
 from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progress reads it here)
 
 from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
@@ -96,22 +97,25 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     error = None
     final = None
     for step, restart in restarts + [(0, None)]:
+        has_frame = 0
         if rank == 0:
             record.update(status=STATUS_RUNNING, error=None, started=True,
                           resumed_from=restart.name if restart else None)
             if restart is not None:
-                truncate_dump(run_dir / DUMP_FILE, step)
+                has_frame = int(truncate_dump(run_dir / DUMP_FILE, step) == step)
                 truncate_log(run_dir / record.get("log_file", LOG_FILE), step)
             else:
                 for stale in (run_dir / DUMP_FILE,):
                     stale.unlink(missing_ok=True)
             write_json_atomic(run_dir / RUN_JSON, record)
         if comm is not None:
-            comm.Barrier()
+            has_frame = comm.bcast(has_frame, root=0)
         try:
-            final = run_engine_deck(record, run_dir, comm=comm, ranks=ranks,
-                                    variables={"resume": 1, "restart_file": restart.name}
-                                    if restart else {"resume": 0},
+            # dump_has_step: the kept dump already holds the restart step's frame (the resumed
+            # deck then skips its setup frame); not so when the kill came at the spin-up's end
+            variables = ({"resume": 1, "restart_file": restart.name, "dump_has_step": has_frame}
+                         if restart else {"resume": 0})
+            final = run_engine_deck(record, run_dir, comm=comm, ranks=ranks, variables=variables,
                                     append_log=restart is not None)
             error = None
             break
@@ -138,6 +142,10 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
         record[engines.get(record.get("engine")).version_key] = final.version
     if error is None and final is not None and final.step >= total_steps:
         record.update(status=STATUS_FINISHED, error=None, final_step=final.step)
+        if rank == 0:
+            reasons = validity_problems(record, run_dir)
+            record.update(validity=validity.SUSPECT if reasons else validity.VALID,
+                          validity_reasons=reasons)
         # the newest restart file is enough to extend the run later
         for _, stale in restart_files(run_dir)[1:]:
             if rank == 0:
@@ -146,6 +154,24 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
         if error is None:
             error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
         record.update(status=STATUS_FAILED, error=error)
+
+
+def validity_problems(record: dict, run_dir: Path) -> list[str]:
+    """Why a finished run is outside the model (mbs.io.validity): its bed from run.json, the
+    box top from every dump frame (up to the first that touches it)."""
+    domain = record.get("domain") or {}
+    reasons = validity.bed_problems(record["classes"], domain.get("dimension", 2),
+                                    domain.get("length", 1.0), domain.get("width", 0.0))
+    try:
+        layout = scan_dump(run_dir / record["dump_file"])
+        for _, frame in iter_numpy_frames(layout):     # grains bounce off the lid: every frame
+            problem = validity.top_problem(frame)
+            if problem:
+                reasons.append(problem)
+                break
+    except DumpError as exc:
+        reasons.append(f"the dump cannot be checked: {exc}")
+    return reasons
 
 
 # ---------------------------------------------------------------- preparing a run

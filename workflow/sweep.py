@@ -38,27 +38,41 @@ class WorkflowError(RuntimeError):
 
 
 def parse_tau_stars(text: str) -> list[float]:
-    """'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b) -> list of tau*."""
+    """'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b) -> list of tau*; both forms
+    pass the same checks (finite, >= 0, no repeats)."""
     text = text.strip()
+    usage = f"--tau-star expects 'x,y,...' or 'a:b:n' (a, b > 0, n >= 1), got {text!r}"
     try:
         if ":" in text:
             parts = text.split(":")
             if len(parts) != 3:
                 raise ValueError
             a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if a <= 0 or b <= 0 or n < 1:
+            if not (math.isfinite(a) and math.isfinite(b)) or a <= 0 or b <= 0 or n < 1:
                 raise ValueError
-            if n == 1:
-                return [a]
-            return [float(f"{a * (b / a) ** (i / (n - 1)):.6g}") for i in range(n)]
-        values = [float(v) for v in text.split(",") if v.strip()]
+            values = [a] if n == 1 else [float(f"{a * (b / a) ** (i / (n - 1)):.6g}")
+                                         for i in range(n)]
+        else:
+            values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise ValueError(f"--tau-star expects 'x,y,...' or 'a:b:n' (a, b > 0), got {text!r}") from None
+        raise ValueError(usage) from None
     if not values or any(not math.isfinite(v) or v < 0 for v in values):
-        raise ValueError(f"--tau-star values must be >= 0, got {text!r}")
+        raise ValueError(f"--tau-star values must be finite and >= 0, got {text!r}")
     if len(set(values)) != len(values):
-        raise ValueError(f"--tau-star has repeated values: {text!r}")
+        raise ValueError(f"--tau-star has repeated values: {text!r} gives {values}")
+    check_run_dir_names(values)
     return values
+
+
+def check_run_dir_names(tau_stars: list[float]) -> None:
+    """Distinct tau* must get distinct run directories (their names round tau*)."""
+    seen: dict[str, float] = {}
+    for tau in tau_stars:
+        name = run_dir_name(tau)
+        if name in seen and seen[name] != tau:
+            raise ValueError(f"--tau-star {seen[name]:g} and {tau:g} would share the run "
+                             f"directory {name}; choose values that differ in that name")
+        seen[name] = tau
 
 
 def run_dir_name(tau_star: float) -> str:
@@ -66,15 +80,39 @@ def run_dir_name(tau_star: float) -> str:
 
 
 @contextlib.contextmanager
-def directory_lock(directory: Path):
-    """Only one mbs command at a time works in a directory."""
-    directory.mkdir(parents=True, exist_ok=True)
-    with open(directory / ".mbs.lock", "w") as handle:
+def directory_lock(directory: Path, shared: bool = False):
+    """Only one mbs command at a time works in a directory; `shared`: a directory read, not
+    written (a --bed), that several commands may read while none writes it."""
+    directory = Path(directory)
+    if not shared:
         try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            directory.mkdir(parents=True, exist_ok=True)
+        except (FileExistsError, NotADirectoryError):
+            raise WorkflowError(f"{directory}: a file is in the way (not a directory)") from None
+        except PermissionError:
+            raise WorkflowError(f"{directory}: cannot create it (permission denied)") from None
+    try:
+        handle = open(directory / ".mbs.lock", "a")
+    except PermissionError:
+        if shared:          # a read-only bed: nobody writes there either
+            yield
+            return
+        raise WorkflowError(f"{directory}: not writable (permission denied)") from None
+    except (FileNotFoundError, NotADirectoryError):
+        raise WorkflowError(f"{directory}: not a directory") from None
+    with handle:
+        try:
+            fcntl.flock(handle, (fcntl.LOCK_SH if shared else fcntl.LOCK_EX) | fcntl.LOCK_NB)
         except BlockingIOError:
             raise WorkflowError(f"{directory} is in use by another mbs command") from None
         yield
+
+
+def _check_bed_dir(config: dict, bed_dir: Path) -> None:
+    """A --bed holds a packed bed of this config (before anything is written)."""
+    if not (Path(bed_dir) / render.BED_DATA).is_file():
+        raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+    packing.check_bed(config, bed_dir)
 
 
 def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
@@ -170,12 +208,16 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     if existing is not None and existing.get("engine", "lammps") != engine_name:
         raise WorkflowError(f"{out_dir} holds a sweep run with {existing.get('engine', 'lammps')}, "
                             f"not {engine_name}; use a fresh directory")
-    if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
-        raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+    if bed_dir is not None:
+        _check_bed_dir(config, bed_dir)
     pack_dir = Path(bed_dir) if bed_dir is not None else out_dir / "pack"
     pack_name = "pack" if bed_dir is None else str(pack_dir.resolve())
     known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
     all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
+    try:
+        check_run_dir_names(all_taus)           # with the runs already in the sweep
+    except ValueError as exc:
+        raise WorkflowError(f"{out_dir}: {exc}") from None
     write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
                                                 engine_name, pack_name))
     if bed_dir is None:
@@ -194,11 +236,18 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
+    if bed_dir is not None:
+        _check_bed_dir(config, bed_dir)         # before the locks create any directory
     with directory_lock(out_dir), contextlib.ExitStack() as held:
+        # the bed and every run directory too, before anything is written there: a command
+        # started on one of them alone (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X, a Slurm
+        # array task) is refused while the sweep runs
+        held.enter_context(directory_lock(Path(bed_dir) if bed_dir is not None else
+                                          out_dir / "pack", shared=bed_dir is not None))
+        for tau in tau_stars:
+            held.enter_context(directory_lock(out_dir / run_dir_name(tau)))
         run_dirs, rec = prepare_sweep(config, out_dir, tau_stars, config_file, retry_failed, say,
                                       engine_name, bed_dir)
-        for run_dir in run_dirs:      # a run held by a Slurm array task is not run twice
-            held.enter_context(directory_lock(run_dir))
         sweep_json = out_dir / SWEEP_JSON
 
         def record_statuses():
@@ -215,11 +264,20 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         statuses = execute_runs(run_dirs, ranks, ranks_per_run, retry_failed, out_dir,
                                 label="sweep", on_poll=record_statuses)
         record_statuses()
+    valid = True
     for d, status in statuses.items():
         record = read_json(d / RUN_JSON) or {}
-        detail = f": {record.get('error')}" if status == STATUS_FAILED else ""
+        detail = f": {record.get('error')}" if status == STATUS_FAILED else _suspect(record)
+        valid = valid and not _suspect(record)
         say(f"[mbs]   {d.name}: {status}{detail}")
-    return 0 if all(s == STATUS_FINISHED for s in statuses.values()) else 1
+    return 0 if valid and all(s == STATUS_FINISHED for s in statuses.values()) else 1
+
+
+def _suspect(record: dict) -> str:
+    """', suspect: REASONS' for a finished run outside the model's validity, else ''."""
+    if record.get("validity") != "suspect":
+        return ""
+    return ", suspect: " + "; ".join(record.get("validity_reasons") or [])
 
 
 def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = "",
@@ -227,17 +285,18 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
                say=_say, engine_name: str = "lammps") -> int:
     """One transport run in out_dir (domain-decomposed over `ranks` MPI ranks); 0 when finished."""
     out_dir = Path(out_dir)
-    with directory_lock(out_dir):
+    if bed_dir is not None:
+        _check_bed_dir(config, bed_dir)
+    with directory_lock(out_dir), directory_lock(Path(bed_dir) if bed_dir is not None else
+                                                 out_dir / "pack", shared=bed_dir is not None):
         if bed_dir is None:
             bed_dir = out_dir / "pack"
             ensure_pack(config, bed_dir, config_file, say=say, engine_name=engine_name)
-        elif not (Path(bed_dir) / render.BED_DATA).is_file():
-            raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
         prepare_run(config, out_dir, tau_star, Path(bed_dir), config_file, retry_failed,
                     engine_name)
         statuses = execute_runs([out_dir], ranks, ranks, retry_failed, out_dir, label="run")
     status = statuses[out_dir]
     record = read_json(out_dir / RUN_JSON) or {}
     say(f"[mbs] run tau* = {tau_star:g}: {status}"
-        + (f": {record.get('error')}" if status == STATUS_FAILED else ""))
-    return 0 if status == STATUS_FINISHED else 1
+        + (f": {record.get('error')}" if status == STATUS_FAILED else _suspect(record)))
+    return 0 if status == STATUS_FINISHED and not _suspect(record) else 1

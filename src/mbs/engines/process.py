@@ -9,6 +9,8 @@ import subprocess
 import threading
 from pathlib import Path
 
+from mbs import engine
+
 # processes started by run() and still alive; stop_all() ends them (a pool interrupted by
 # Ctrl-C must not leave an engine running behind it)
 _live: set[subprocess.Popen] = set()
@@ -20,18 +22,6 @@ MESSAGE = re.compile(r"^mbs: (.*)$")     # a deck's `print "mbs: ..."` line in t
 def messages(text: str) -> tuple[str, ...]:
     """The text of the deck's `print "mbs: ..."` lines in a log text."""
     return tuple(m.group(1) for line in text.splitlines() if (m := MESSAGE.match(line)))
-
-
-def _die_with_parent() -> None:
-    """In the child before exec: SIGKILL when the process that started it dies (Linux
-    PR_SET_PDEATHSIG), so a killed mbs leaves no engine writing into the run directory
-    that the resumed run is about to use."""
-    import ctypes
-    import signal
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
-    except (OSError, AttributeError):
-        pass
 
 
 def error_line(texts: list[str]) -> str | None:
@@ -63,7 +53,7 @@ def run(cmd: list[str], workdir: Path, log_path: Path, append_log: bool, env: di
             if _stopping.is_set():
                 raise interrupted(f"stopped before {name} started")
             proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=screen,
-                                    stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
+                                    stderr=subprocess.STDOUT, preexec_fn=engine.die_with_parent)
             _live.add(proc)
         try:
             code = proc.wait()

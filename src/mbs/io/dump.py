@@ -105,24 +105,50 @@ def iter_numpy_frames(layout: DumpLayout, start: int = 0, stop: int | None = Non
     n, ncol = layout.n_atoms, len(layout.columns)
     with open(layout.path, "rb") as f:
         for index in range(stop):
+            line = index * layout.lines_per_frame + 1           # of the frame's first line
+            where = f"{layout.path}: frame {index} (line {line})"
             head = [f.readline() for _ in range(HEADER_LINES)]
             if not head[0].startswith(b"ITEM: TIMESTEP"):
-                raise DumpError(f"{layout.path}: frame {index} does not start with ITEM: TIMESTEP")
-            if int(head[3]) != n:
-                raise DumpError(f"{layout.path}: atom count changes from {n} to {int(head[3])} "
-                                f"at frame {index}; a dump must keep a constant atom count")
+                raise DumpError(f"{where} does not start with ITEM: TIMESTEP (a line missing or "
+                                "added before it?)")
+            try:
+                count, timestep = int(head[3]), int(head[1])
+                lo, hi = parse_box(head[5:8])
+            except (ValueError, IndexError):
+                raise DumpError(f"{where}: malformed frame header") from None
+            if count != n:
+                raise DumpError(f"{layout.path}: atom count changes from {n} to {count} "
+                                f"at frame {index} (line {line + 3}); a dump must keep a "
+                                "constant atom count")
             wanted = index >= start and (index - start) % step == 0
             if not wanted:
                 for _ in range(n):
                     f.readline()
                 continue
-            block = b"".join([f.readline() for _ in range(n)])
-            values = np.array(block.split(), dtype=float)
+            rows = [f.readline() for _ in range(n)]
+            try:
+                values = np.array(b"".join(rows).split(), dtype=float)
+            except ValueError:
+                bad = next(k for k, row in enumerate(rows) if not _numeric(row))
+                if rows[bad].startswith(b"ITEM:"):
+                    raise DumpError(f"{where} has {bad} atom rows, not {n}: line "
+                                    f"{line + HEADER_LINES + bad} starts the next frame (an "
+                                    "atom line missing?)") from None
+                raise DumpError(f"{layout.path}: line {line + HEADER_LINES + bad}: not a row of "
+                                f"numbers: {rows[bad][:60]!r}") from None
             if values.size != n * ncol:
-                raise DumpError(f"{layout.path}: frame {index} has a malformed atom table")
-            lo, hi = parse_box(head[5:8])
-            yield index, _frame_from_table(int(head[1]), lo, hi, layout.columns,
+                raise DumpError(f"{where} has a malformed atom table ({values.size} numbers "
+                                f"for {n} atoms x {ncol} columns)")
+            yield index, _frame_from_table(timestep, lo, hi, layout.columns,
                                            values.reshape(n, ncol))
+
+
+def _numeric(row: bytes) -> bool:
+    try:
+        np.array(row.split(), dtype=float)
+    except ValueError:
+        return False
+    return True
 
 
 def read_frame_header(layout: DumpLayout, offset: int) -> tuple[int, np.ndarray, np.ndarray]:
@@ -153,13 +179,15 @@ def read_columns(path: str | os.PathLike) -> dict[int, dict[str, np.ndarray]]:
     return frames
 
 
-def truncate_dump(path: Path, before_step: int) -> int:
+def truncate_dump(path: Path, before_step: int) -> int | None:
     """Keep the dump frames with timestep <= before_step (the resumed run writes the later ones;
     the frame of the restart step itself stays the killed run's, written at the end of its
-    segment, as in an uninterrupted run); return the number of frames kept."""
+    segment, as in an uninterrupted run); return the timestep of the last frame kept (None: no
+    frame). A run killed at the end of its spin-up has no frame of the restart step yet: the
+    resumed run must write that one."""
     if not path.exists():
-        return 0
-    kept, frames = [], 0
+        return None
+    kept, last = [], None
     with open(path) as handle:
         lines = handle.readlines()
     i = 0
@@ -173,14 +201,14 @@ def truncate_dump(path: Path, before_step: int) -> int:
             if frame_end > len(lines):      # a frame cut off by the kill
                 break
             kept.extend(lines[i:frame_end])
-            frames += 1
+            last = step
             i = frame_end
         else:
             i += 1
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text("".join(kept))
     os.replace(tmp, path)
-    return frames
+    return last
 
 
 # the fix's per-atom outputs under the names the LAMMPS decks give them (dump_modify colname);
