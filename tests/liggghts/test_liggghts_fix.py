@@ -99,9 +99,10 @@ def test_drag_on_held_grain_follows_log_law(liggghts, tmp_path, np_ranks):
     vector = read_thermo(tmp_path / "run" / "log.liggghts")[0]
     frame = read_dump(tmp_path / "run" / "dump.txt")[0]
 
-    # surface band = one largest diameter below the top: every grain here
+    # surface band = one largest diameter below the top: every grain here; y_b is their number
+    # mean height, k_s their size-fraction-weighted diameter (2-D: sum d^3 / sum d^2)
     y_b = (N_BED * Y_BED + Y_BED + height) / (N_BED + 1)
-    k_s = (N_BED * D_BED + d) / (N_BED + 1)
+    k_s = (N_BED * D_BED ** 3 + d ** 3) / (N_BED * D_BED ** 2 + d ** 2)
     assert vector["f_flow[1]"] == pytest.approx(y_b, rel=1e-12)
     assert vector["f_flow[2]"] == pytest.approx(k_s, rel=1e-12)
     assert vector["f_flow[3]"] == pytest.approx(Y_BED + height, rel=1e-12)
