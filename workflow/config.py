@@ -22,6 +22,9 @@ CONTACT_MODES = ("paper", "scaled", "hooke_history")
 DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
 SURFACE_RULES = ("packed", "highest")
+SETTLE_METHODS = ("alike", "drag")
+SORTED_SHARES = ("band", "top")
+SORTED_ACTIONS = ("warn", "refuse")
 
 
 class ConfigError(ValueError):
@@ -65,6 +68,10 @@ def _open_fraction(value) -> str | None:
 
 def _greater_than_one(value) -> str | None:
     return None if value > 1 else f"must be > 1 (grains denser than water), got {value}"
+
+
+def _factor(value) -> str | None:
+    return None if value > 1 else f"must be a factor > 1, got {value}"
 
 
 def _dimension(value) -> str | None:
@@ -114,6 +121,21 @@ SCHEMA: dict[str, dict[str, Key]] = {
                             "settled when every grain's KE < this x its own W(d) d"),
         "check_time": Key(float, 0.02, _positive, "simulated time between KE checks, s"),
         "max_time": Key(float, 3.0, _positive, "give up settling after this simulated time, s"),
+        "settle": Key(str, "alike", _one_of(SETTLE_METHODS),
+                      "alike: the fix's drag off, every grain falls at one terminal speed (linear "
+                      "damping proportional to its mass), so the bed does not sort; drag: the "
+                      "fix's quadratic drag (fall speed grows as sqrt(d): fines arrive last)"),
+        "settle_speed": Key(float, 0.0, _non_negative,
+                            "terminal speed of every grain with settle = alike, m/s (0: the "
+                            "smallest class's own quadratic-drag settling velocity)"),
+        "sorted_share": Key(str, "band", _one_of(SORTED_SHARES),
+                            "surface share the sorting check compares with the bulk share: band "
+                            "(solid share in the surface band) or top (seen from above)"),
+        "sorted_factor": Key(float, 2.0, _factor,
+                             "a class is sorted if its surface share is off its bulk share by "
+                             "more than this factor"),
+        "on_sorted": Key(str, "warn", _one_of(SORTED_ACTIONS),
+                         "a sorted bed before a run: warn (log) or refuse"),
     },
     "flow": {
         "turbulence": Key(bool, True, None, "Nezu turbulence on/off"),

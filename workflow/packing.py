@@ -23,6 +23,7 @@ from mbs.engines import EngineError, RunResult
 from mbs.io.datafile import read_data_atoms
 
 from . import config as cfg
+from . import sorting
 
 TOP_CLEARANCE = 20          # box top this many largest diameters above the loose column
 PLACEMENT_ATTEMPTS = 20000  # random tries per grain before giving up
@@ -149,8 +150,10 @@ def bed_statistics(config: dict, atoms: np.ndarray) -> dict:
             "bottom_top": floor, "bed_thickness": float(surface.mean()) - floor}
 
 
-def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "") -> None:
-    """Side view of the bed, grains coloured by class (the paper's Fig. 2)."""
+def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "",
+             shares: list[dict] | None = None) -> None:
+    """Side view of the bed, grains coloured by class (the paper's Fig. 2); with `shares` the
+    legend gives each class's share of the surface seen from above, of the band and of the bed."""
     import matplotlib
     from matplotlib.collections import PatchCollection
     from matplotlib.figure import Figure
@@ -177,6 +180,9 @@ def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "") -> No
                     circles.append(Circle((x * 1e3, a[vert] * 1e3), 0.5e3 * a["diameter"]))
         ax.add_collection(PatchCollection(circles, facecolor=colour, edgecolor="k", linewidth=0.2))
         label = "frozen bottom" if t == n + 1 else f"class {t}: {classes[t - 1]['d'] * 1e3:.3g} mm"
+        if shares and t <= n:
+            s = shares[t - 1]
+            label += f"\ntop {s['top']:.2f}, band {s['band']:.2f}, bulk {s['bulk']:.2f}"
         ax.plot([], [], "o", color=colour, label=label)
     ax.set_xlim(0.0, length * 1e3)
     ax.set_ylim(0.0, top * 1e3 * 1.05)
@@ -262,9 +268,12 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
         config = record["config"]
         atoms = read_data_atoms(pack_dir / render.BED_DATA)
         record["bed"] = bed_statistics(config, atoms)
+        record["surface_shares"] = sorting.bed_shares(config, atoms)
         plot_bed(config, atoms, pack_dir / BED_PNG,
                  f"bed '{config['bed']['name']}' packed (seed {record['seed']}, "
-                 f"settled in {settle_time:.3g} s)")
+                 f"settle {config['packing']['settle']}, settled in {settle_time:.3g} s)",
+                 record["surface_shares"])
+        sorting.check_sorting(config, record["surface_shares"], str(pack_dir))
         if values["settled"] == "yes":
             record.update(status=STATUS_FINISHED, error=None)
         else:

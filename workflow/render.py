@@ -101,6 +101,28 @@ def settle_criterion(config: dict) -> dict:
             "v_min": (2.0 * tol * g_sub * d_min) ** 0.5, "v_max": (2.0 * tol * g_sub * d_max) ** 0.5}
 
 
+def settle_alike(config: dict) -> dict | None:
+    """Settling with every grain falling alike (packing.settle = alike), or None (drag).
+
+    The fix's drag is off and each grain gets a linear damping force -gamma_i v with gamma_i
+    proportional to its inertial mass m_i: the terminal speed g' m_i / gamma_i is then one speed
+    for every class, so no class arrives after another and the bed does not sort by size. The
+    default speed is the smallest class's own quadratic-drag settling velocity (no grain falls
+    faster than the slowest did under drag).
+    """
+    packing, m = config["packing"], config["material"]
+    if packing["settle"] != "alike":
+        return None
+    g_sub = physics.GRAVITY * (m["s"] - 1.0) / (m["s"] + m["c_m"])
+    speed = packing["settle_speed"] or physics.settling_velocity(
+        config["bed"]["classes"][0]["d"], s=m["s"], cd=m["c_d"] or physics.DRAG_COEFF)
+    rate = g_sub / speed                    # gamma_i / m_i, 1/s
+    masses = [physics.inertial_mass(c["d"], s=m["s"], c_m=m["c_m"], rho=m["rho"])
+              for c in config["bed"]["classes"]]
+    return {"speed": speed, "rate": rate, "gamma": rate * masses[0],
+            "scales": [mass / masses[0] for mass in masses]}
+
+
 def template_name(engine_name: str, name: str) -> str:
     """The template of deck `name` (pack.lmp.j2, run.lmp.j2) for an engine."""
     return engines.get(engine_name).template(name)
@@ -145,6 +167,7 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "dt": config["contacts"]["dt"], "dt_note": dt_note,
         "material": material, "flow": config["flow"], "g": physics.GRAVITY,
         "density": physics.inertial_density(material["s"], material["c_m"], material["rho"]),
+        "c_d": material["c_d"], "alike": None,
         "band": d_max, "turbulence_interval": turbulence_interval(config),
         "thermo_steps": run_schedule(config)["thermo_steps"], "settle": None,
         "log_file": LOG_FILES[engine_name],
@@ -163,10 +186,12 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
         "data_file": INIT_DATA, "output_file": BED_DATA,
         "ustar": 0.0, "tau_star": 0.0, "turbulence": "no",
         "ke_tolerance": packing["ke_tolerance"], "settle": settle_criterion(config),
-        "check_steps": check_steps,
+        "check_steps": check_steps, "alike": settle_alike(config),
         "max_checks": max(1, int(round(packing["max_time"] / (check_steps * dt)))),
     })
     context["thermo_steps"] = check_steps
+    if context["alike"]:
+        context["c_d"] = 0.0
     return _environment().get_template(context["template"]).render(context)
 
 

@@ -150,6 +150,18 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
 
 # ---------------------------------------------------------------- preparing a run
 
+def bed_surface_shares(config: dict, bed_dir: Path) -> list[dict]:
+    """The packed bed's surface shares: from its pack.json, else measured on its bed.data."""
+    from . import render, sorting
+    from .packing import PACK_JSON
+    from mbs.io.datafile import read_data_atoms
+
+    record = read_json(bed_dir / PACK_JSON) or {}
+    if record.get("surface_shares"):
+        return record["surface_shares"]
+    return sorting.bed_shares(config, read_data_atoms(bed_dir / render.BED_DATA))
+
+
 def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
                 config_file: str = "", retry_failed: bool = False,
                 engine_name: str = "lammps") -> dict:
@@ -162,7 +174,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
     import shutil
 
     from . import config as cfg
-    from . import render, stability
+    from . import render, sorting, stability
     from .packing import geometry
 
     run_dir = Path(run_dir)
@@ -181,6 +193,8 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
     stable, report = stability.with_stable_dt(config, config_file or "<config>")
     geom = geometry(stable)
     shutil.copyfile(Path(bed_dir) / render.BED_DATA, run_dir / render.BED_DATA)
+    shares = bed_surface_shares(stable, Path(bed_dir))
+    sorting.check_sorting(stable, shares, f"bed {bed_dir}")
     (run_dir / RUN_DECK).write_text(render.render_run(stable, report, geom, tau_star, config_file,
                                                       engine_name))
     for _, stale in restart_files(run_dir):       # a retried run starts from scratch
@@ -203,6 +217,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         "turbulence_interval": render.turbulence_interval(stable),
         "material": stable["material"], "contact_mode": stable["contacts"]["mode"],
         "stability": report.summary(),
+        "bed_surface_shares": shares,
         "deck": RUN_DECK, "bed_file": render.BED_DATA, "bed_source": str(Path(bed_dir).resolve()),
         "dump_file": DUMP_FILE, "log_file": engines.get(engine_name).log_file,
         "engine": engine_name,

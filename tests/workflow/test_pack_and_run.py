@@ -25,7 +25,8 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
     record = json.loads((quick_bed / packing.PACK_JSON).read_text())
     assert record["status"] == "finished"
     assert record["ke_ratio_max"] < record["ke_tolerance"]      # every grain, not the mean
-    # at rest, the fix's packed-bed surface rule finds the paper's y_top (the highest centre)
+    # at rest, the fix's packed-bed surface lies within the surface band below the paper's
+    # y_top (the highest centre): a mixed surface may hold a grain perched above the packed strips
     bed = packing.read_data_atoms(quick_bed / render.BED_DATA)
     mobile = bed[bed["type"] <= len(quick_config["bed"]["classes"])]
     frame = SimpleNamespace(box_lo=np.zeros(3),
@@ -34,7 +35,8 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
                             diameter=mobile["diameter"].astype(float),
                             length=record["geometry"]["length"])
     d_max = quick_config["bed"]["classes"][-1]["d"]
-    assert packed_top(frame, d_max, quick_config["flow"]["packed_fraction"]) == frame.y.max()
+    y_packed = packed_top(frame, d_max, quick_config["flow"]["packed_fraction"])
+    assert frame.y.max() - d_max < y_packed <= frame.y.max()
     assert (quick_bed / packing.BED_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     atoms = packing.read_data_atoms(quick_bed / render.BED_DATA)
     n = len(quick_config["bed"]["classes"])
