@@ -28,6 +28,14 @@ STEADY_DRIFT_SIGMAS = 3.0       # ... or by this many of its standard errors
 # --- thresholds (model.md s7, Fig. 3) ---
 REFERENCE_W_STAR = 0.002        # Parker / Wilcock reference transport rate W*_i = q*_i / tau*_i^1.5
 MIN_FIT_POINTS = 3              # transport-law fit needs this many runs with q* > 0
+BOOTSTRAP_DRAWS = 1000          # resamples of the replicates for a threshold's interval
+BOOTSTRAP_LEVEL = 0.95          # central interval of the resampled thresholds
+BOOTSTRAP_SEED = 12345          # fixed: the same sweep gives the same interval
+# detection limit of a run, the smallest q* it tells from zero: the larger of this many block
+# standard errors (the rate's noise) and the rate of one grain of the class stepping one of its own
+# diameters in the window (a smaller mean rate is no grain moving, only the bed's jiggle)
+DETECTION_SIGMAS = 2.0
+DETECTION_STEP_DIAMETERS = 1.0
 
 # --- class assignment ---
 DIAMETER_TOLERANCE = 0.02       # a grain belongs to a class if |d/d_i - 1| < this

@@ -16,7 +16,7 @@ from .reader import DumpSource
 from .runinfo import RunInfoError, assign_classes, load_run_info
 from .sweep import SweepRun, class_points, load_sweep, mixture_points
 from .tables import write_json
-from .thresholds import METHODS, estimate_threshold, threshold_ratio
+from .thresholds import METHODS, bootstrap_interval, estimate_threshold, threshold_ratio
 
 FIG5_TAU_STARS = (0.06, 0.6)      # the paper's Fig. 5 panels
 
@@ -30,6 +30,20 @@ def sweep_thresholds(runs: list[SweepRun]) -> dict:
         return out
     first = graded[0].summary["classes"]
     mix = mixture_points(graded)
+    group = np.array([r.tau_star for r in graded], dtype=float)
+    out["replicates"] = int(np.unique(np.round(group, 10), return_counts=True)[1].max())
+
+    def per_run(i=None):
+        """tau* and q* of every run (not combined): class i, or the mixture (i None)."""
+        def num(row, key):
+            return np.nan if row.get(key) is None else float(row[key])
+        if i is None:
+            rows = [r.summary.get("total") or {} for r in graded]
+            return group, np.array([num(x, "q_star") for x in rows])
+        rows = [r.summary["classes"][i] for r in graded]
+        return (np.array([num(x, "tau_star_i") for x in rows]),
+                np.array([num(x, "q_star") for x in rows]))
+
     for method in METHODS:
         cm = estimate_threshold(method, mix["tau_star"], mix["q_star"], mix["q_star_se"])
         rows = []
@@ -38,9 +52,14 @@ def sweep_thresholds(runs: list[SweepRun]) -> dict:
             ci = estimate_threshold(method, p["tau_star"], p["q_star"], p["q_star_se"])
             ratio, unc, why = threshold_ratio(ci, cm)
             rows.append({"class": c["class"], "d": c["d"], "d_over_dm": c["d_over_dm"],
-                         "tau_star_ci": ci.as_dict(), "ratio": ratio, "ratio_uncertainty": unc,
+                         "tau_star_ci": ci.as_dict(),
+                         "tau_star_ci_interval": bootstrap_interval(method, *per_run(i), group),
+                         "ratio": ratio, "ratio_uncertainty": unc,
                          "ratio_missing_reason": why})
-        out["methods"][method] = {"tau_star_cm": cm.as_dict(), "classes": rows}
+        out["methods"][method] = {"tau_star_cm": cm.as_dict(),
+                                  "tau_star_cm_interval": bootstrap_interval(method, *per_run(),
+                                                                             group),
+                                  "classes": rows}
     out["classes"] = [{"class": c["class"], "d_over_dm": c["d_over_dm"],
                        "egiazaroff": float(formulas.egiazaroff_ratio(c["d_over_dm"]))
                        if c["d_over_dm"] > 1 / 19 else None,
@@ -182,13 +201,20 @@ def _layer_qualifier(ex: dict) -> str:
     return ""
 
 
+def _interval(iv: dict | None) -> str:
+    if not iv or iv.get("low") is None:
+        return ""
+    return f" [{_fmt(iv['low'])}, {_fmt(iv['high'])}]"
+
+
 def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) -> None:
     lines = [f"# Sweep report: {sweep_dir.name}", "",
              f"{len(runs)} runs. q* per class: q*_Bi = q_Bi / (f0_i sqrt((s-1) g d_i^3)), "
              "q_Bi = (1/L) sum A2 d^2 u_p over the steady window (block-averaged standard error).",
              "", "## Runs", "",
-             "| tau* | status | steady | window [s] | q*_m (mixture) | exchange layer / d_m |",
-             "|---|---|---|---|---|---|"]
+             "| run | tau* | status | steady | window [s] | q*_m (mixture) | q*_m detection limit "
+             "| exchange layer / d_m |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in runs:
         s = r.summary
         w = s.get("window") or {}
@@ -196,14 +222,19 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
         ex = s.get("exchange_layer") or {}
         win = f"{w['t_start']:.3g}–{w['t_end']:.3g}" if w.get("t_start") is not None else "—"
         thick = _fmt(ex.get("thickness_over_dm")) + _layer_qualifier(ex)
-        lines.append(f"| {r.tau_star:.4g} | {s.get('status')} | {w.get('steady')} | {win} | "
-                     f"{_fmt(tot.get('q_star'), tot.get('q_star_se'))} | {thick} |")
+        lines.append(f"| {r.run_dir.name} | {r.tau_star:.4g} | {s.get('status')} | "
+                     f"{w.get('steady')} | {win} | {_fmt(tot.get('q_star'), tot.get('q_star_se'))} "
+                     f"| {_fmt(tot.get('q_star_detection'))} | {thick} |")
     lines += ["", "## Critical Shields numbers per class", "",
               f"reference: W*_i = q*_Bi / tau*_i^1.5 reaches {defaults.REFERENCE_W_STAR:g} "
               "(log-log interpolation between the bracketing runs); fit: q* = A (tau* - tau*_c)^1.5 "
               "fitted to the runs with q* > 0 and extrapolated to zero. tau*_cm: the same method "
               "on the mixture's total transport against tau*_m. "
-              f"Reference curves use tau*_cm = {physics.TAU_STAR_CM:g}.", ""]
+              f"Reference curves use tau*_cm = {physics.TAU_STAR_CM:g}. "
+              f"Replicates at one tau* are combined (mean q*; error the larger of their spread and "
+              f"the block errors); [a, b]: the {defaults.BOOTSTRAP_LEVEL:.0%} interval of the "
+              f"threshold over {defaults.BOOTSTRAP_DRAWS} resamples of the replicates "
+              f"({thresholds.get('replicates', 1)} per tau* at most).", ""]
     methods = thresholds.get("methods", {})
     if methods:
         head = "| class | d_i/d_m | " + " | ".join(
@@ -214,7 +245,8 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
             for m in methods.values():
                 row = m["classes"][k]
                 ci = row["tau_star_ci"]
-                cells += [_fmt(ci["value"], ci["uncertainty"]),
+                cells += [_fmt(ci["value"], ci["uncertainty"])
+                          + _interval(row.get("tau_star_ci_interval")),
                           _fmt(row["ratio"], row["ratio_uncertainty"])]
             lines.append(f"| {ref['class']} | {ref['d_over_dm']:.3f} | " + " | ".join(cells)
                          + f" | {_fmt(ref['egiazaroff'])} | {_fmt(ref['ashida_michiue'])} |")
@@ -222,6 +254,7 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
         for name, m in methods.items():
             cm = m["tau_star_cm"]
             lines.append(f"- tau*_cm ({name}): {_fmt(cm['value'], cm['uncertainty'])}"
+                         + _interval(m.get("tau_star_cm_interval"))
                          + (f" — {cm['reason']}" if cm["reason"] else ""))
             for row in m["classes"]:
                 if row["ratio"] is None:

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs import physics
+
 from . import defaults
 from .base import run_together
 from mbs.io.dump import DumpError
@@ -89,6 +91,15 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
     return data
 
 
+def detection_limit(q_se: float, d: float, length: float, duration: float) -> float:
+    """Smallest q_B (m^2/s) a run tells from zero: the larger of DETECTION_SIGMAS block errors
+    and one grain of diameter d stepping DETECTION_STEP_DIAMETERS diameters over the window
+    (A2 d^2 x step / (L T), q_B's own definition for that one step)."""
+    step = (physics.A2 * d ** 2 * defaults.DETECTION_STEP_DIAMETERS * d / (length * duration)
+            if duration > 0 else np.inf)
+    return float(max(defaults.DETECTION_SIGMAS * q_se, step))
+
+
 def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader: str,
                   window: tuple[float, float] | None, write: bool) -> None:
     data = summary.data
@@ -131,9 +142,10 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
         summary.message(f"no steady window: {steady.reason}")
 
     i0, i1 = steady.i_start, steady.i_end
+    duration = steady.t_end - steady.t_start if steady.n_frames else 0.0
     for i, row in enumerate(class_rows):
         row["n_grains"] = int(tr.n_grains[i])
-        keys = ("q", "q_se", "q_star", "q_star_se", "n_blocks")
+        keys = ("q", "q_se", "q_star", "q_star_se", "q_star_detection", "n_blocks")
         row.update({k: None for k in keys})
         name = f"class {i + 1} (d = {row['d'] * 1e3:.3g} mm)"
         if tr.n_grains[i] == 0:
@@ -146,14 +158,19 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
         row.update(q=est.mean, q_se=est.standard_error, n_blocks=est.n_blocks)
         if run.classes[i].f0 > 0:
             scale = run.classes[i].f0 * run.grain_velocity_scale(run.classes[i].d) * run.classes[i].d
-            row.update(q_star=est.mean / scale, q_star_se=est.standard_error / scale)
+            row.update(q_star=est.mean / scale, q_star_se=est.standard_error / scale,
+                       q_star_detection=detection_limit(est.standard_error, row["d"], first.length,
+                                                        duration) / scale)
         else:
             summary.missing(f"q* of {name}", "f0 = 0 in run.json")
     if steady.steady:
         est = block_average(tr.q_total[i0:i1])
         scale = run.grain_velocity_scale(run.d_m) * run.d_m
+        d_min = min(c.d for c in run.classes)
         data["total"] = {"q": est.mean, "q_se": est.standard_error, "q_star": est.mean / scale,
-                         "q_star_se": est.standard_error / scale, "n_blocks": est.n_blocks}
+                         "q_star_se": est.standard_error / scale, "n_blocks": est.n_blocks,
+                         "q_star_detection": detection_limit(est.standard_error, d_min,
+                                                             first.length, duration) / scale}
     else:
         data["total"] = None
         summary.missing("q, q* of the mixture", f"run never reached a steady window: {steady.reason}")
@@ -233,7 +250,7 @@ def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, stea
 
 def _write_class_table(run_dir: Path, rows: list[dict]) -> None:
     keys = ["class", "type", "d", "d_over_dm", "f0", "n_grains", "tau_star_i", "q", "q_se",
-            "q_star", "q_star_se", "n_blocks"]
+            "q_star", "q_star_se", "q_star_detection", "n_blocks"]
     columns = [[np.nan if r.get(k) is None else r.get(k) for r in rows] for k in keys]
     write_csv(run_dir / "classes.csv", keys, columns)
 

@@ -60,21 +60,50 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
     return runs, notes
 
 
+def combine_replicates(tau: np.ndarray, q: np.ndarray, se: np.ndarray,
+                       group: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Runs at one tau* (replicates: independent beds and turbulence) as one point.
+
+    q* is the replicates' mean; its error the larger of the spread between replicates
+    (std / sqrt(N), N >= 2) and the within-run block errors (sqrt(sum se^2) / N): with two or
+    three replicates the spread alone can come out near zero by chance.
+    """
+    key = tau if group is None else group
+    order = sorted(set(np.round(key[np.isfinite(key)], 10)))
+    out = {k: [] for k in ("tau_star", "q_star", "q_star_se", "se_between", "se_within", "n")}
+    for value in order:
+        sel = np.isclose(key, value, rtol=0, atol=1e-10)
+        qs, ses = q[sel & np.isfinite(q)], se[sel & np.isfinite(q)]
+        n = len(qs)
+        between = float(np.std(qs, ddof=1) / np.sqrt(n)) if n >= 2 else np.nan
+        within = float(np.sqrt(np.nansum(ses ** 2)) / n) if n and np.isfinite(ses).any() else np.nan
+        out["tau_star"].append(float(np.nanmean(tau[sel])))
+        out["q_star"].append(float(qs.mean()) if n else np.nan)
+        out["q_star_se"].append(float(np.nanmax([between, within]))
+                                if np.isfinite([between, within]).any() else np.nan)
+        out["se_between"].append(between)
+        out["se_within"].append(within)
+        out["n"].append(n)
+    return {k: np.array(v, dtype=float) for k, v in out.items()}
+
+
 def class_points(runs: list[SweepRun], i: int) -> dict[str, np.ndarray]:
-    """tau*_i, q*_i and its standard error of class i over the runs (NaN where missing)."""
+    """tau*_i, q*_i and its standard error of class i, replicates at one tau* combined (NaN
+    where missing)."""
     def get(row, key):
         v = row.get(key)
         return np.nan if v is None else float(v)
     rows = [r.summary["classes"][i] for r in runs]
-    return {"tau_star": np.array([get(r, "tau_star_i") for r in rows]),
-            "q_star": np.array([get(r, "q_star") for r in rows]),
-            "q_star_se": np.array([get(r, "q_star_se") for r in rows])}
+    return combine_replicates(np.array([get(r, "tau_star_i") for r in rows]),
+                              np.array([get(r, "q_star") for r in rows]),
+                              np.array([get(r, "q_star_se") for r in rows]),
+                              np.array([r.tau_star for r in runs], dtype=float))
 
 
 def mixture_points(runs: list[SweepRun]) -> dict[str, np.ndarray]:
-    """tau*_m and the mixture's q*_m (sum q_Bi over sqrt((s-1) g d_m^3))."""
+    """tau*_m and the mixture's q*_m (sum q_Bi over sqrt((s-1) g d_m^3)), replicates combined."""
     total = [r.summary.get("total") or {} for r in runs]
     val = lambda t, k: np.nan if t.get(k) is None else float(t[k])   # noqa: E731
-    return {"tau_star": np.array([r.tau_star for r in runs], dtype=float),
-            "q_star": np.array([val(t, "q_star") for t in total]),
-            "q_star_se": np.array([val(t, "q_star_se") for t in total])}
+    return combine_replicates(np.array([r.tau_star for r in runs], dtype=float),
+                              np.array([val(t, "q_star") for t in total]),
+                              np.array([val(t, "q_star_se") for t in total]))

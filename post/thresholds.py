@@ -120,6 +120,36 @@ def estimate_threshold(method: str, tau_star, q_star, q_star_se=None) -> Thresho
     raise ValueError(f"unknown threshold method {method!r}; choose from {METHODS}")
 
 
+def bootstrap_interval(method: str, tau_star, q_star, group, draws: int = defaults.BOOTSTRAP_DRAWS,
+                       level: float = defaults.BOOTSTRAP_LEVEL,
+                       seed: int = defaults.BOOTSTRAP_SEED) -> dict:
+    """Interval of the threshold over replicates: at each tau* (runs sharing `group`) the
+    replicates are drawn with replacement, their mean q* taken, the threshold estimated again;
+    the central `level` of the estimates that exist. Needs at least one tau* with 2 replicates."""
+    t, q, g = (np.asarray(a, dtype=float) for a in (tau_star, q_star, group))
+    keys = sorted(set(np.round(g[np.isfinite(g)], 10)))
+    members = [np.nonzero(np.isclose(g, k, rtol=0, atol=1e-10) & np.isfinite(q))[0] for k in keys]
+    members = [m for m in members if len(m)]
+    if not members or max(len(m) for m in members) < 2:
+        return {"low": None, "high": None, "draws": 0, "found": 0,
+                "reason": "fewer than 2 replicates at every tau*"}
+    rng = np.random.default_rng(seed)
+    tau_mean = np.array([t[m].mean() for m in members])
+    found = []
+    for _ in range(draws):
+        q_mean = np.array([q[rng.choice(m, size=len(m))].mean() for m in members])
+        th = estimate_threshold(method, tau_mean, q_mean)
+        if th.value is not None and np.isfinite(th.value):
+            found.append(th.value)
+    if not found:
+        return {"low": None, "high": None, "draws": draws, "found": 0,
+                "reason": "no resample gives a threshold"}
+    lo, hi = np.percentile(found, [50 * (1 - level), 50 * (1 + level)])
+    return {"low": float(lo), "high": float(hi), "draws": draws, "found": len(found),
+            "reason": "" if len(found) == draws else
+            f"{draws - len(found)} of {draws} resamples give no threshold"}
+
+
 def threshold_ratio(ci: Threshold, cm: Threshold) -> tuple[float | None, float | None, str]:
     """(tau*_ci/tau*_cm, uncertainty, reason if missing)."""
     if ci.value is None:

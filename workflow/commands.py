@@ -72,6 +72,10 @@ def cmd_sweep(args) -> int:
     from .sweep import parse_tau_stars, sweep
     cfg = _load(args)
     taus = parse_tau_stars(args.tau_star)
+    if args.replicates is not None:
+        if args.replicates < 1:
+            raise ValueError(f"--replicates must be >= 1, got {args.replicates}")
+        cfg["run"]["replicates"] = args.replicates
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{cfg['bed']['name']}-sweep")
     ranks = args.ranks_per_run
     if args.np % ranks:
@@ -150,6 +154,9 @@ def register(subparsers) -> None:
     p.add_argument("--ranks-per-run", type=int, default=1,
                    help="ranks per LAMMPS instance (1 is best for beds of a few thousand grains)")
     p.add_argument("--retry-failed", action="store_true", help="rerun failed runs")
+    p.add_argument("--replicates", type=int,
+                   help="independent beds and turbulence seeds per tau* (run.replicates; "
+                        "directories tau_X_r1.. and pack_r1.. when > 1)")
     p.add_argument("--bed", type=Path,
                    help="run from this packed bed directory (holds bed.data) instead of packing")
     p.add_argument("-o", "--output", type=Path, help="sweep directory (default runs/NAME-sweep)")

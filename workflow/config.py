@@ -161,6 +161,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "thermo_time": Key(float, 0.0, _non_negative, "time between thermo rows, s (0: dump_time)"),
         "restart_time": Key(float, 0.0, _non_negative,
                             "time between restart files, s (0: run_time / 4)"),
+        "replicates": Key(int, 1, _positive,
+                          "independent beds per tau* in a sweep (packing.seed and flow.seed "
+                          "raised by 0 .. N-1)"),
     },
 }
 

@@ -4,6 +4,9 @@ Layout of a sweep directory:
     SWEEP/sweep.json           config, tau* list, status of every run
     SWEEP/pack/                the packed bed (bed.data, bed.png, in.pack, log.lammps, pack.json)
     SWEEP/tau_0.1000/ ...      one run directory per tau* (see runner.py)
+  with run.replicates = N > 1 (mbs sweep --replicates N), N independent beds and turbulence seeds:
+    SWEEP/pack_r1 .. pack_rN   the beds, packing.seed + 0 .. N-1
+    SWEEP/tau_0.1000_r1 .. rN  the runs on them, flow.seed + 0 .. N-1
 
 Running the same command again skips finished runs, resumes unfinished ones from their newest
 restart file, and (with --retry-failed) reruns failed ones. A single run (`mbs run`) is a run
@@ -13,6 +16,7 @@ directory of its own with the bed in DIR/pack, or a bed given by the user.
 from __future__ import annotations
 
 import contextlib
+import copy
 import fcntl
 import math
 from pathlib import Path
@@ -61,8 +65,24 @@ def parse_tau_stars(text: str) -> list[float]:
     return values
 
 
-def run_dir_name(tau_star: float) -> str:
-    return f"tau_{tau_star:.4f}"
+def run_dir_name(tau_star: float, replicate: int = 1, replicates: int = 1) -> str:
+    """tau_0.1000 for a single bed; tau_0.1000_r1 .. _rN for replicate k of N > 1."""
+    base = f"tau_{tau_star:.4f}"
+    return base if replicates == 1 else f"{base}_r{replicate}"
+
+
+def pack_dir_name(replicate: int = 1, replicates: int = 1) -> str:
+    """pack for a single bed; pack_r1 .. pack_rN for replicate k of N > 1."""
+    return "pack" if replicates == 1 else f"pack_r{replicate}"
+
+
+def replicate_config(config: dict, replicate: int) -> dict:
+    """Replicate k (1..N): an independent bed and turbulence, packing.seed and flow.seed each
+    raised by k - 1 (replicate 1 is the config itself)."""
+    out = copy.deepcopy(config)
+    out["packing"]["seed"] += replicate - 1
+    out["flow"]["seed"] += replicate - 1
+    return out
 
 
 @contextlib.contextmanager
@@ -151,11 +171,14 @@ def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_fai
     return statuses
 
 
-def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_dir) -> dict:
+def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_dirs) -> dict:
+    n = len(pack_dirs)
     return {"config": config, "config_file": config_file, "tau_star": tau_stars,
-            "engine": engine_name, "pack_dir": pack_dir,
-            "runs": [{"tau_star": t, "dir": run_dir_name(t), "status": statuses.get(t, "pending")}
-                     for t in tau_stars]}
+            "engine": engine_name, "pack_dir": pack_dirs[0], "pack_dirs": pack_dirs,
+            "replicates": n,
+            "runs": [{"tau_star": t, "replicate": k, "dir": run_dir_name(t, k, n),
+                      "status": statuses.get((t, k), "pending")}
+                     for t in tau_stars for k in range(1, n + 1)]}
 
 
 def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
@@ -174,29 +197,42 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
                                 f"not {engine_name}; use a fresh directory")
         if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
             raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
-        pack_dir = Path(bed_dir) if bed_dir is not None else out_dir / "pack"
-        pack_name = "pack" if bed_dir is None else str(pack_dir.resolve())
-        known = {r["tau_star"]: r["status"] for r in (existing or {}).get("runs", [])}
+        n = config["run"]["replicates"]
+        if bed_dir is not None and n > 1:
+            raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
+                                f"(run.replicates = {n})")
+        if bed_dir is not None:
+            pack_dirs, pack_names = [Path(bed_dir)], [str(Path(bed_dir).resolve())]
+        else:
+            pack_names = [pack_dir_name(k, n) for k in range(1, n + 1)]
+            pack_dirs = [out_dir / name for name in pack_names]
+        known = {(r["tau_star"], r.get("replicate", 1)): r["status"]
+                 for r in (existing or {}).get("runs", [])}
         all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
         write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
-                                                    engine_name, pack_name))
+                                                    engine_name, pack_names))
 
+        configs = [replicate_config(config, k) for k in range(1, n + 1)]
         if bed_dir is None:
-            ensure_pack(config, pack_dir, config_file, say=say, engine_name=engine_name)
-        run_dirs = []
+            for k, pack_dir in enumerate(pack_dirs):
+                ensure_pack(configs[k], pack_dir, config_file, say=say, engine_name=engine_name)
+        runs = {}
         for tau in tau_stars:
-            run_dir = out_dir / run_dir_name(tau)
-            prepare_run(config, run_dir, tau, pack_dir, config_file, retry_failed, engine_name)
-            run_dirs.append(run_dir)
+            for k in range(1, n + 1):
+                run_dir = out_dir / run_dir_name(tau, k, n)
+                prepare_run(configs[k - 1], run_dir, tau, pack_dirs[k - 1], config_file,
+                            retry_failed, engine_name)
+                runs[(tau, k)] = run_dir
+        run_dirs = list(runs.values())
 
         def record_statuses():
             current = dict(known)
-            for tau, d in zip(tau_stars, run_dirs):
+            for key, d in runs.items():
                 r = read_json(d / RUN_JSON) or {}
-                current[tau] = r.get("status", "pending") if r.get("started") or \
+                current[key] = r.get("status", "pending") if r.get("started") or \
                     r.get("status") != "running" else "pending"
             write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, current,
-                                                        engine_name, pack_name))
+                                                        engine_name, pack_names))
 
         say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {ranks} rank(s), "
             f"{ranks_per_run} per run")
