@@ -6,6 +6,13 @@ from dataclasses import dataclass, field
 
 CALIBRATION_CONFIG = "uniform_5mm.toml"
 GRADED_CONFIG = "paper_table1.toml"
+LONG_GRADED_CONFIG = "paper_table1_long.toml"   # 3x longer, 48 grains of 4.47 mm
+GRADED_REPLICATES = 3                            # independent beds per tau* of the graded sweep
+# Cost of a run: rank-seconds of wall time per grain per step, measured on the full graded sweep
+# of the 50 mm bed in hooke_history (14 runs x 750000 steps x 870 grains in 375 s on 2 ranks,
+# results/paper/REPRODUCTION.md). Smaller beds cost more per grain (the uniform bed 3x), mode
+# scaled about 3x (its pair table), so an estimate from it is a lower bound for those.
+RANK_SECONDS_PER_GRAIN_STEP = 8.2e-8
 QUICK_CONFIG = "quick.toml"
 CONTACT_MODES_DIR = "contact_modes"      # one sweep per mode, compared with each other
 REPRODUCTION_JSON = "reproduction.json"
@@ -48,15 +55,16 @@ FULL = Schedule("full", True, (
     SweepPlan("calibration/alpha_1.3", CALIBRATION_CONFIG,
               (0.05, 0.07, 0.1, 0.15, 0.25, 0.4, 0.6, 1.0),
               ("material.alpha_cn=1.3", *_UNIFORM_RUN), "alpha_cn calibration on uniform 5 mm"),
-    SweepPlan("graded", GRADED_CONFIG,
+    SweepPlan("graded", LONG_GRADED_CONFIG,
               (0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3, 0.45,
                0.6),
-              _GRADED_RUN, "graded Table-1 sweep"),
-    SweepPlan("choices/shelter_none", GRADED_CONFIG, (0.06, 0.3),
+              (f"run.replicates={GRADED_REPLICATES}", *_GRADED_RUN),
+              f"graded Table-1 sweep, 150 mm bed, {GRADED_REPLICATES} replicates"),
+    SweepPlan("choices/shelter_none", LONG_GRADED_CONFIG, (0.06, 0.3),
               ("flow.shelter=none", *_CHOICE_RUN), "sheltering rule: none (vs exposed)"),
-    SweepPlan("choices/shelter_below", GRADED_CONFIG, (0.06, 0.3),
+    SweepPlan("choices/shelter_below", LONG_GRADED_CONFIG, (0.06, 0.3),
               ("flow.shelter=below", *_CHOICE_RUN), "sheltering rule: below (vs exposed)"),
-    SweepPlan("choices/surface_highest", GRADED_CONFIG, (0.06, 0.3),
+    SweepPlan("choices/surface_highest", LONG_GRADED_CONFIG, (0.06, 0.3),
               ("flow.surface=highest", *_CHOICE_RUN),
               "bed level: the paper's literal highest-grain rule (vs packed)"),
     SweepPlan("choices/mode_scaled", GRADED_CONFIG, (0.06, 0.3),
@@ -84,6 +92,11 @@ QUICK = Schedule("quick", False, (
 ))
 
 SCHEDULES = {"full": FULL, "quick": QUICK}
+
+
+def estimated_cost(n_grains: int, total_steps: int, runs: int, ranks: int) -> float:
+    """Wall seconds of `runs` runs of `total_steps` steps on a bed of n_grains, on `ranks` ranks."""
+    return RANK_SECONDS_PER_GRAIN_STEP * n_grains * total_steps * runs / max(1, ranks)
 
 
 def schedule_table(schedule: Schedule) -> str:

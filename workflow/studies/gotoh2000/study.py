@@ -8,7 +8,7 @@ from pathlib import Path
 
 from mbs.workflow.config import ConfigError
 
-from .schedule import REPRODUCTION_JSON, Schedule
+from .schedule import REPRODUCTION_JSON, Schedule, estimated_cost
 
 
 def _inputs_dir() -> Path:
@@ -49,6 +49,19 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         path = _inputs_dir() / plan.config
         configs[plan.name] = cfg.load(path, plan.overrides)
         stability.with_stable_dt(configs[plan.name], str(path))
+    from mbs.workflow import render
+
+    total = 0.0
+    for plan in plans:
+        stable, _ = stability.with_stable_dt(configs[plan.name])
+        runs = len(plan.tau_stars) * stable["run"]["replicates"]
+        steps = render.run_schedule(stable)["total_steps"]
+        grains = sum(c["n"] for c in stable["bed"]["classes"])
+        cost = estimated_cost(grains, steps, runs, ranks)
+        total += cost
+        say(f"[reproduce] cost of {plan.name}: {runs} runs x {steps} steps x {grains} grains "
+            f"~ {cost / 60:.1f} min on {ranks} rank(s)")
+    say(f"[reproduce] estimated total: {total / 60:.1f} min (packing not counted)")
     started = time.time()
     failures = 0
     for k, plan in enumerate(plans, 1):
