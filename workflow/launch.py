@@ -25,7 +25,7 @@ def worker_command(job_args: list[str], ranks: int) -> list[str]:
     # -P: the worker imports installed modules only, whatever directory it is started in
     cmd = [sys.executable, "-P", "-m", WORKER_MODULE, *job_args]
     if ranks > 1:
-        cmd = [str(engine.mpirun_path()), "-np", str(ranks), *cmd]
+        cmd = [*engine.mpi_launcher(ranks), *cmd]
     return cmd
 
 
@@ -79,11 +79,11 @@ def run_pool(run_dirs: list, workers: int, ranks: int = 1, retry_failed: bool = 
     runs stay resumable) and the interrupt goes on."""
     from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
-    from mbs.engines import liggghts
+    from mbs.engines import process
 
     from .runner import execute_run
 
-    liggghts.accept_new()
+    process.accept_new()
     pool = ThreadPoolExecutor(max_workers=max(1, workers))
     futures = {pool.submit(execute_run, d, None, retry_failed, ranks) for d in run_dirs}
     try:
@@ -94,7 +94,7 @@ def run_pool(run_dirs: list, workers: int, ranks: int = 1, retry_failed: bool = 
             if poll is not None:
                 poll()
     except BaseException:
-        liggghts.stop_all()
+        process.stop_all()
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)

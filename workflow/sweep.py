@@ -181,58 +181,70 @@ def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_di
                      for t in tau_stars for k in range(1, n + 1)]}
 
 
+def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
+                  retry_failed: bool = False, say=_say, engine_name: str = "lammps",
+                  bed_dir: Path | None = None) -> tuple[list[Path], dict]:
+    """Under the sweep directory's lock (held by the caller): sweep.json, the packed bed (or
+    bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
+    sweep_json = out_dir / SWEEP_JSON
+    existing = read_json(sweep_json)
+    if existing is not None and existing.get("config") != config:
+        raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
+    if existing is not None and existing.get("engine", "lammps") != engine_name:
+        raise WorkflowError(f"{out_dir} holds a sweep run with {existing.get('engine', 'lammps')}, "
+                            f"not {engine_name}; use a fresh directory")
+    if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
+        raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+    n = config["run"]["replicates"]
+    if bed_dir is not None and n > 1:
+        raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
+                            f"(run.replicates = {n})")
+    if bed_dir is not None:
+        pack_dirs, pack_names = [Path(bed_dir)], [str(Path(bed_dir).resolve())]
+    else:
+        pack_names = [pack_dir_name(k, n) for k in range(1, n + 1)]
+        pack_dirs = [out_dir / name for name in pack_names]
+    known = {(r["tau_star"], r.get("replicate", 1)): r["status"]
+             for r in (existing or {}).get("runs", [])}
+    all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
+    write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
+                                                engine_name, pack_names))
+    configs = [replicate_config(config, k) for k in range(1, n + 1)]
+    if bed_dir is None:
+        for k, pack_dir in enumerate(pack_dirs):
+            ensure_pack(configs[k], pack_dir, config_file, say=say, engine_name=engine_name)
+    runs = {}
+    for tau in tau_stars:
+        for k in range(1, n + 1):
+            run_dir = out_dir / run_dir_name(tau, k, n)
+            prepare_run(configs[k - 1], run_dir, tau, pack_dirs[k - 1], config_file,
+                        retry_failed, engine_name)
+            runs[(tau, k)] = run_dir
+    return list(runs.values()), {"known": known, "all_taus": all_taus, "pack_names": pack_names,
+                                 "runs": runs}
+
+
 def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
           ranks: int = 1, ranks_per_run: int = 1, retry_failed: bool = False, say=_say,
           engine_name: str = "lammps", bed_dir: Path | None = None) -> int:
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
-    with directory_lock(out_dir):
+    with directory_lock(out_dir), contextlib.ExitStack() as held:
+        run_dirs, rec = prepare_sweep(config, out_dir, tau_stars, config_file, retry_failed, say,
+                                      engine_name, bed_dir)
+        for run_dir in run_dirs:      # a run held by a Slurm array task is not run twice
+            held.enter_context(directory_lock(run_dir))
         sweep_json = out_dir / SWEEP_JSON
-        existing = read_json(sweep_json)
-        if existing is not None and existing.get("config") != config:
-            raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
-        if existing is not None and existing.get("engine", "lammps") != engine_name:
-            raise WorkflowError(f"{out_dir} holds a sweep run with {existing.get('engine', 'lammps')}, "
-                                f"not {engine_name}; use a fresh directory")
-        if bed_dir is not None and not (Path(bed_dir) / render.BED_DATA).is_file():
-            raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
-        n = config["run"]["replicates"]
-        if bed_dir is not None and n > 1:
-            raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
-                                f"(run.replicates = {n})")
-        if bed_dir is not None:
-            pack_dirs, pack_names = [Path(bed_dir)], [str(Path(bed_dir).resolve())]
-        else:
-            pack_names = [pack_dir_name(k, n) for k in range(1, n + 1)]
-            pack_dirs = [out_dir / name for name in pack_names]
-        known = {(r["tau_star"], r.get("replicate", 1)): r["status"]
-                 for r in (existing or {}).get("runs", [])}
-        all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
-        write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
-                                                    engine_name, pack_names))
-
-        configs = [replicate_config(config, k) for k in range(1, n + 1)]
-        if bed_dir is None:
-            for k, pack_dir in enumerate(pack_dirs):
-                ensure_pack(configs[k], pack_dir, config_file, say=say, engine_name=engine_name)
-        runs = {}
-        for tau in tau_stars:
-            for k in range(1, n + 1):
-                run_dir = out_dir / run_dir_name(tau, k, n)
-                prepare_run(configs[k - 1], run_dir, tau, pack_dirs[k - 1], config_file,
-                            retry_failed, engine_name)
-                runs[(tau, k)] = run_dir
-        run_dirs = list(runs.values())
 
         def record_statuses():
-            current = dict(known)
-            for key, d in runs.items():
+            current = dict(rec["known"])
+            for key, d in rec["runs"].items():
                 r = read_json(d / RUN_JSON) or {}
                 current[key] = r.get("status", "pending") if r.get("started") or \
                     r.get("status") != "running" else "pending"
-            write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, current,
-                                                        engine_name, pack_names))
+            write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
+                                                        current, engine_name, rec["pack_names"]))
 
         say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {ranks} rank(s), "
             f"{ranks_per_run} per run")
