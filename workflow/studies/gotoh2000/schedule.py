@@ -78,7 +78,8 @@ FULL = Schedule("full", True, (
       for mode in ("hooke_history", "scaled", "paper")),
 ))
 
-_QUICK_UNIFORM = ("run.spinup_time=0.2", "run.run_time=0.6", "run.dump_time=0.01")
+# the uniform bed at tau* 0.8 needs about 0.5 s to bring its transport up to a steady rate
+_QUICK_UNIFORM = ("run.spinup_time=0.5", "run.run_time=1.0", "run.dump_time=0.01")
 _QUICK_GRADED = ("run.spinup_time=0.04", "run.run_time=0.12", "run.dump_time=0.004")
 QUICK = Schedule("quick", False, (
     SweepPlan("calibration/alpha_1.0", CALIBRATION_CONFIG, (0.05, 0.2, 0.8),
