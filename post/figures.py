@@ -96,8 +96,8 @@ def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarr
              diameters, y_b0: float | None) -> Path:
     """frames: (title, GrainFrame); discs drawn to scale in mm, coloured by class. Panels side by
     side for a bed about as deep as long, stacked for a long bed."""
-    y_lo = min(float(np.min(f.y - f.diameter / 2)) for _, f in frames) * 1e3 - 0.5
-    y_hi = max(float(np.max(f.y + f.diameter / 2)) for _, f in frames) * 1e3 + 2.0
+    y_lo = min(float(np.min(f.height - f.diameter / 2)) for _, f in frames) * 1e3 - 0.5
+    y_hi = max(float(np.max(f.height + f.diameter / 2)) for _, f in frames) * 1e3 + 2.0
     length = frames[0][1].length * 1e3
     aspect = length / (y_hi - y_lo)
     side = aspect < 2.5
@@ -108,7 +108,7 @@ def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarr
     colours = np.array([class_colour(i, n_classes) for i in range(n_classes)])
     for ax, (title, frame) in zip(axes.flat, frames):
         x = (frame.x - frame.box_lo[0]) * 1e3
-        y = frame.y * 1e3
+        y = frame.height * 1e3
         d = frame.diameter * 1e3
         ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy",
                                             offsets=np.column_stack([x, y]),
@@ -121,7 +121,7 @@ def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarr
         ax.set_aspect("equal")
         ax.set_title(title, fontsize=8)
         ax.set_xlabel("x (streamwise, periodic) [mm]", fontsize=8)
-        ax.set_ylabel("y [mm]", fontsize=8)
+        ax.set_ylabel(f"{'yz'[frame.dimension - 2]} (vertical) [mm]", fontsize=8)
         ax.tick_params(labelsize=7)
     handles = [Line2D([], [], ls="", marker="o", color=colours[i],
                           label=f"class {i + 1}: d = {diameters[i] * 1e3:.2f} mm")

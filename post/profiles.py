@@ -1,12 +1,14 @@
 """Per-class vertical profiles of streamwise grain velocity and of concentration (model.md s7).
 
-Heights z = (y - y_b0) / d_m, y_b0 the initial mean bed level. Bins of PROFILE_BIN_WIDTH_DM with
-edges on multiples of the width (so z = 0 is an edge). Each disc is split between the bins it
-overlaps by its exact area in each horizontal strip, so a large grain counts in every bin it
-crosses:
-  concentration c_i(z)  = time mean of (area of class-i discs in the bin) / (L * bin height)
-  velocity      u_i(z)  = sum over frames and class-i discs of (area in bin * u_p)
-                          / sum of (area in bin)     (area-weighted mean, m/s)
+Heights z = (h - y_b0) / d_m, h the vertical centre coordinate (y in 2-D, z in 3-D) and y_b0 the
+initial mean bed level. Bins of PROFILE_BIN_WIDTH_DM with edges on multiples of the width (so
+z = 0 is an edge). Each grain is split between the bins it overlaps by its exact solid in each
+horizontal slab (disc area in 2-D, sphere volume in 3-D), so a large grain counts in every bin
+it crosses:
+  concentration c_i(z)  = time mean of (solid of class-i grains in the bin)
+                          / (L * bin height)  in 2-D,  / (L * W * bin height)  in 3-D
+  velocity      u_i(z)  = sum over frames and class-i grains of (solid in bin * u_p)
+                          / sum of (solid in bin)    (solid-weighted mean, m/s)
 Accumulators have a fixed size: memory does not grow with the number of frames.
 """
 
@@ -26,6 +28,17 @@ def disc_area_below(h: np.ndarray, r: np.ndarray) -> np.ndarray:
     """Area of a disc of radius r below the line at height h above its centre."""
     t = np.clip(h / r, -1.0, 1.0)
     return r ** 2 * (t * np.sqrt(1.0 - t ** 2) + np.arcsin(t) + 0.5 * np.pi)
+
+
+def sphere_volume_below(h: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Volume of a sphere of radius r below the plane at height h above its centre."""
+    t = np.clip(h / r, -1.0, 1.0)
+    return np.pi * r ** 3 * (2.0 + 3.0 * t - t ** 3) / 3.0
+
+
+def solid_below(h: np.ndarray, r: np.ndarray, dimension: int) -> np.ndarray:
+    """A grain's solid below height h above its centre: disc area (2-D) or sphere volume (3-D)."""
+    return disc_area_below(h, r) if dimension == 2 else sphere_volume_below(h, r)
 
 
 class ClassProfiles(FrameAnalysis):
@@ -53,7 +66,7 @@ class ClassProfiles(FrameAnalysis):
         w = self.bin_width
         bottom = self.z_bottom
         if bottom is None:   # down to the lowest grain bottom of the first frame
-            bottom = (float(np.min(frame.y - 0.5 * frame.diameter)) - self.y_b0) / self.run_info.d_m
+            bottom = (float(np.min(frame.height - 0.5 * frame.diameter)) - self.y_b0) / self.run_info.d_m
         lo = math.floor(bottom / w - 1e-9) * w
         hi = math.ceil(self.z_top / w - 1e-9) * w
         self._edges = np.arange(round((hi - lo) / w) + 1) * w + lo
@@ -68,9 +81,9 @@ class ClassProfiles(FrameAnalysis):
             self._setup(frame)
         edges_y = self.y_b0 + self._edges * self.run_info.d_m          # m
         r = 0.5 * frame.diameter
-        # the overlap of each disc with each bin is a difference of areas below the edges;
+        # the overlap of each grain with each bin is a difference of areas below the edges;
         # only discs near a bin contribute, but the dense form is small (grains x bins)
-        below = disc_area_below(edges_y[None, :] - frame.y[:, None], r[:, None])
+        below = solid_below(edges_y[None, :] - frame.height[:, None], r[:, None], frame.dimension)
         overlap = np.diff(below, axis=1)                            # (grains, bins), m^2
         n_classes = len(self.run_info.classes)
         self._area_fluid += frame.u_fluid @ overlap
@@ -81,7 +94,7 @@ class ClassProfiles(FrameAnalysis):
             a = overlap[mine]
             self._area[i] += a.sum(axis=0)
             self._area_u[i] += frame.vx[mine] @ a
-            self._area_per_length[i] += a.sum(axis=0) / frame.length
+            self._area_per_length[i] += a.sum(axis=0) / frame.bed_area
         self._frames += 1
 
     def _conclude(self):

@@ -26,12 +26,22 @@ READERS = ("mdanalysis", "numpy")
 
 
 class DumpSource:
-    """A dump and the time step that turns steps into seconds."""
+    """A dump, the time step that turns steps into seconds and the run's dimension (2 or 3,
+    from run.json: the vertical axis is y in 2-D and z in 3-D)."""
 
-    def __init__(self, path: str | os.PathLike, dt: float, reader: str = "numpy"):
+    def __init__(self, path: str | os.PathLike, dt: float, reader: str = "numpy",
+                 dimension: int = 2):
         if reader not in READERS:
             raise ValueError(f"reader must be one of {READERS}, got {reader!r}")
+        if dimension not in (2, 3):
+            raise ValueError(f"dimension must be 2 or 3, got {dimension!r}")
         self.layout: DumpLayout = scan_dump(path)
+        self.dimension = dimension
+        if dimension == 3:
+            missing = [c for c in ("z", "vz") if c not in self.layout.columns]
+            if missing:
+                raise DumpError(f"{self.layout.path}: a 3-D run's dump needs the columns "
+                                f"{missing}; it has {list(self.layout.columns)}")
         self.dt = float(dt)
         self.reader = reader
         self._universe = None
@@ -63,7 +73,7 @@ class DumpSource:
         """Yield (frame index, GrainFrame) over complete frames start:stop:step."""
         stop = self.n_frames if stop is None else min(stop, self.n_frames)
         source = self._mda_frames if self.reader == "mdanalysis" else \
-            lambda a, b, c: iter_numpy_frames(self.layout, a, b, c)
+            lambda a, b, c: iter_numpy_frames(self.layout, a, b, c, self.dimension)
         for index, frame in source(start, stop, step):
             frame.time = frame.step * self.dt
             yield index, frame
@@ -90,7 +100,8 @@ class DumpSource:
                     u_fluid=np.asarray(data.get("u_fluid", zeros), dtype=np.float64),
                     v_fluid=np.asarray(data.get("v_fluid", zeros), dtype=np.float64),
                     drag_u=np.asarray(data.get("drag_u", zeros), dtype=np.float64),
-                    drag_v=np.asarray(data.get("drag_v", zeros), dtype=np.float64))
+                    drag_v=np.asarray(data.get("drag_v", zeros), dtype=np.float64),
+                    dimension=self.dimension, z=pos[:, 2] + lo[2], vz=vel[:, 2])
         except ValueError as exc:
             if "Number of atoms" in str(exc):
                 raise DumpError(f"{self.layout.path}: the atom count changes between frames; "

@@ -97,7 +97,7 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
     if fig2_run is not None:
         try:
             info = load_run_info(fig2_run.run_dir)
-            source = DumpSource(info.dump_path, info.dt, reader=reader)
+            source = DumpSource(info.dump_path, info.dt, reader=reader, dimension=info.dimension)
             first, last = source.frame(0), source.frame(-1)
             class_of = assign_classes(first.diameter, info.classes)
             made["fig2"] = figures.fig2_bed(

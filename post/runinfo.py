@@ -25,7 +25,7 @@ class SizeClass:
     type: int           # LAMMPS atom type
     d: float            # m
     n: int              # grains the run was built with
-    f0: float           # initial area fraction n d^2 / sum n d^2
+    f0: float           # initial fraction: by area n d^2 (2-D) or volume n d^3 (3-D) of the total
 
 
 @dataclass
@@ -40,6 +40,8 @@ class RunInfo:
     length: float | None
     spinup_time: float
     status: str
+    dimension: int = 2          # run.json domain.dimension: 2 (y up) or 3 (z up)
+    width: float | None = None  # spanwise period (3-D)
     s: float = physics.SPECIFIC_GRAVITY
     g: float = physics.GRAVITY
     notes: list[str] = field(default_factory=list)
@@ -84,11 +86,17 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
                          float(c.get("f0", 0.0))) for i, c in enumerate(entries)]
     if not classes:
         raise RunInfoError(f"{path}: the class list is empty")
-    # f0 not recorded: compute the area fractions from n and d
+    domain = raw.get("domain") or {}
+    dimension = domain.get("dimension")
+    if dimension not in (2, 3):
+        raise RunInfoError(f"{path}: domain.dimension is {dimension!r}; it must say 2 or 3 (the "
+                           "vertical axis of the dump depends on it)")
+    # f0 not recorded: the area (2-D) or volume (3-D) fractions from n and d
     if all(c.f0 == 0.0 for c in classes):
-        total = sum(c.n * c.d ** 2 for c in classes)
+        total = sum(c.n * c.d ** dimension for c in classes)
         if total > 0:
-            classes = [SizeClass(c.index, c.type, c.d, c.n, c.n * c.d ** 2 / total) for c in classes]
+            classes = [SizeClass(c.index, c.type, c.d, c.n, c.n * c.d ** dimension / total)
+                       for c in classes]
     d_m = float(raw["d_m"]) if raw.get("d_m") else sum(c.f0 * c.d for c in classes)
     material = raw.get("material") or {}
     s = float(material.get("s", physics.SPECIFIC_GRAVITY))
@@ -96,13 +104,13 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
     tau_star = raw.get("tau_star")
     if ustar is None and tau_star is not None:
         ustar = physics.shear_velocity(float(tau_star), d_m, s)
-    domain = raw.get("domain") or {}
     return RunInfo(run_dir=run_dir, raw=raw, classes=classes, d_m=d_m,
                    tau_star=None if tau_star is None else float(tau_star),
                    ustar=None if ustar is None else float(ustar), dt=float(raw["dt"]),
                    length=float(domain["length"]) if domain.get("length") else None,
                    spinup_time=float(raw.get("spinup_time") or 0.0),
-                   status=str(raw.get("status", "unknown")), s=s)
+                   status=str(raw.get("status", "unknown")), dimension=int(dimension),
+                   width=float(domain["width"]) if domain.get("width") else None, s=s)
 
 
 def assign_classes(diameter: np.ndarray, classes: list[SizeClass]) -> np.ndarray:

@@ -94,7 +94,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     data = summary.data
     class_rows = data["classes"]
     run_dir = run.run_dir
-    source = DumpSource(run.dump_path, run.dt, reader=reader)
+    source = DumpSource(run.dump_path, run.dt, reader=reader, dimension=run.dimension)
     first = source.frame(0)
     class_of = assign_classes(first.diameter, run.classes)
     if source.truncated:
@@ -103,6 +103,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     data["n_frames"] = source.n_frames
     data["dump_truncated"] = source.truncated
     data["length"] = first.length
+    data["dimension"], data["width"] = run.dimension, run.width    # width: None in 2-D
 
     # initial mean bed level: the log's first y_b, else the first frame by the same definition
     d_max = max(c.d for c in run.classes)

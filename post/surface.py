@@ -6,7 +6,8 @@ runs made before the rule existed used), or `packed`, the highest centre in the 
 solid area fraction is profiled in horizontal strips of height d_max/4 from the box floor, each
 disc spread over its strips with the sphere's cumulative volume (2 + 3u - u^3)/4 exactly as
 fix mbs_flow does, and a grain counts if its centre's strip holds at least `packed_fraction`.
-The surface composition (armouring) is the area fraction of each class among the surface grains."""
+The surface composition (armouring) is the area (2-D) or volume (3-D) fraction of each class
+among the surface grains. Heights are along the run's vertical axis (y in 2-D, z in 3-D)."""
 
 from __future__ import annotations
 
@@ -26,10 +27,13 @@ def surface_rule(run: RunInfo) -> tuple[str, float]:
 
 
 def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float | None:
-    """Highest centre in the packed bed (2-D discs), or None if no strip is packed."""
-    lo, h = float(frame.box_lo[1]), band / STRIPS_PER_BAND
-    n = int(np.ceil((frame.box_hi[1] - lo) / h))
-    r, y = 0.5 * frame.diameter, frame.y
+    """Highest centre in the packed bed, or None if no strip is packed."""
+    vert = frame.vertical
+    lo, h = float(frame.box_lo[vert]), band / STRIPS_PER_BAND
+    n = int(np.ceil((frame.box_hi[vert] - lo) / h))
+    r, y = 0.5 * frame.diameter, frame.height
+    # a grain's solid: disc area in 2-D, sphere volume in 3-D (as the fix)
+    grain_solid = np.pi * r ** 2 if frame.dimension == 2 else 4.0 / 3.0 * np.pi * r ** 3
     solid = np.zeros(n)
     first = np.floor((y - r - lo) / h).astype(int)
     last = np.floor((y + r - lo) / h).astype(int)
@@ -40,11 +44,11 @@ def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float 
         top = np.minimum(lo + (k + 1) * h, y + r)
         u = (top - y) / r
         cumulative = 0.25 * (2.0 + 3.0 * u - u ** 3)
-        share = np.where(active, np.pi * r ** 2 * (cumulative - below), 0.0)
+        share = np.where(active, grain_solid * (cumulative - below), 0.0)
         inside = active & (k >= 0) & (k < n)
         np.add.at(solid, k[inside], share[inside])
         below = np.where(active, cumulative, below)
-    packed = solid >= packed_fraction * h * frame.length
+    packed = solid >= packed_fraction * h * frame.bed_area
     strip = np.clip(np.floor((y - lo) / h).astype(int), 0, n - 1)
     candidates = y[packed[strip]]
     return float(candidates.max()) if candidates.size else None
@@ -52,15 +56,16 @@ def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float 
 
 def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: float,
                 rule: str = "highest", packed_fraction: float = 0.2):
-    """(y_top, y_b, k_s, area fraction per class) of one frame."""
-    y_top = float(frame.y.max())
+    """(y_top, y_b, k_s, area (2-D) or volume (3-D) fraction per class) of one frame."""
+    height = frame.height
+    y_top = float(height.max())
     if rule == "packed":
         top = packed_top(frame, d_max, packed_fraction)
         y_top = y_top if top is None else top
-    surface = (frame.y >= y_top - d_max) & (frame.y <= y_top)
+    surface = (height >= y_top - d_max) & (height <= y_top)
     d = frame.diameter[surface]
-    area = np.bincount(class_of[surface], weights=d ** 2, minlength=n_classes)
-    return y_top, float(frame.y[surface].mean()), float(d.mean()), area / area.sum()
+    solid = np.bincount(class_of[surface], weights=d ** frame.dimension, minlength=n_classes)
+    return y_top, float(height[surface].mean()), float(d.mean()), solid / solid.sum()
 
 
 class BedSurface(FrameAnalysis):

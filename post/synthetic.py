@@ -19,15 +19,17 @@ TABLE1_D = (0.35e-3, 0.92e-3, 1.68e-3, 2.44e-3, 4.47e-3)
 TABLE1_N = (493, 154, 126, 81, 16)
 
 
-def class_list(diameters, counts) -> list[dict]:
-    area = sum(n * d ** 2 for d, n in zip(diameters, counts))
-    return [{"type": i + 1, "d": d, "n": n, "f0": n * d ** 2 / area if area else 0.0}
+def class_list(diameters, counts, dimension: int = 2) -> list[dict]:
+    """Classes with f0 by area (2-D) or by volume (3-D)."""
+    total = sum(n * d ** dimension for d, n in zip(diameters, counts))
+    return [{"type": i + 1, "d": d, "n": n, "f0": n * d ** dimension / total if total else 0.0}
             for i, (d, n) in enumerate(zip(diameters, counts))]
 
 
 def write_dump(path: Path, steps, types, radius, positions, velocities, box_lo, box_hi,
                extra=None, precision: int = 10) -> None:
-    """positions/velocities: arrays (n_frames, n_atoms, 2) or callables step -> (n_atoms, 2)."""
+    """positions/velocities: arrays (n_frames, n_atoms, 2 or 3) or callables step -> (n_atoms,
+    2 or 3); with two columns (a 2-D run) z and vz are written as 0."""
     n = len(types)
     extra = np.zeros((n, 4)) if extra is None else np.asarray(extra)
     ids = np.arange(1, n + 1)
@@ -41,9 +43,14 @@ def write_dump(path: Path, steps, types, radius, positions, velocities, box_lo, 
             for lo, hi in zip(box_lo, box_hi):
                 f.write(f"{lo:.16e} {hi:.16e}\n")
             f.write(f"ITEM: ATOMS {DUMP_HEADER}\n")
-            table = np.column_stack([ids, types, radius, pos[:, 0], pos[:, 1], np.zeros(n),
-                                     vel[:, 0], vel[:, 1], np.zeros(n), extra])
+            pos, vel = _three_columns(pos), _three_columns(vel)
+            table = np.column_stack([ids, types, radius, pos, vel, extra])
             np.savetxt(f, table, fmt=["%d", "%d"] + [fmt] * 11)
+
+
+def _three_columns(a) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    return a if a.shape[1] == 3 else np.column_stack([a, np.zeros(len(a))])
 
 
 def write_log(path: Path, blocks: list[dict[str, np.ndarray]]) -> None:
@@ -59,10 +66,14 @@ def write_log(path: Path, blocks: list[dict[str, np.ndarray]]) -> None:
             f.write(f"Loop time of 1.0 on 1 procs for {len(block[names[0]])} steps\n\n")
 
 
-def write_run_json(path: Path, classes: list[dict], dt: float, length: float, **extra) -> None:
+def write_run_json(path: Path, classes: list[dict], dt: float, length: float, width: float = 0.0,
+                   **extra) -> None:
+    """run.json of a 2-D run, or of a 3-D one when width > 0."""
     d_m = sum(c["f0"] * c["d"] for c in classes)
+    domain = {"length": length, "dimension": 3, "width": width} if width > 0 else \
+        {"length": length, "dimension": 2}
     info = {"status": "finished", "error": None, "tau_star": 0.1, "ustar": None, "seed": 1,
-            "d_m": d_m, "classes": classes, "domain": {"length": length, "dimension": 2},
+            "d_m": d_m, "classes": classes, "domain": domain,
             "dt": dt, "dump_interval": 100, "spinup_time": 0.0, "run_time": 1.0,
             "material": {"rho": 1000.0, "s": 2.65, "c_m": 0.5}, "contact_mode": "hooke",
             "dump_file": DUMP_FILE, "log_file": LOG_FILES["lammps"]}

@@ -1,7 +1,11 @@
 """Per-class transport rate time series (model.md s7).
 
-q_Bi(t) = (1/L) sum_{k in i} A2 d_k^2 u_pk   [m^2/s]  (2-D discs; A2 = pi/4 from mbs.physics)
-q*_Bi   = q_Bi / (f0_i sqrt((s-1) g d_i^3))
+2-D: q_Bi(t) = (1/L)   sum_{k in i} A2 d_k^2 u_pk   [m^2/s]  (disc areas; A2 = pi/4)
+3-D: q_Bi(t) = (1/(L W)) sum_{k in i} A3 d_k^3 u_pk  [m^2/s]  (sphere volumes; A3 = pi/6)
+q*_Bi   = q_Bi / (f0_i sqrt((s-1) g d_i^3)), f0 by area in 2-D and by volume in 3-D
+
+The 2-D rate is a per-unit-width rate of discs that move as spheres: on a monolayer of spheres
+one diameter wide it is A2 d^2 / (A3 d^3 / d) = 1.5 times the spheres' volume rate (model.md s7).
 
 Every grain in the dump counts (the frozen bottom is not in it); resting grains contribute their
 (near-zero) velocity. L is the periodic box length of each frame.
@@ -16,6 +20,11 @@ from mbs import physics
 from .base import FrameAnalysis
 from mbs.io.frame import GrainFrame
 from .runinfo import RunInfo, assign_classes
+
+
+def grain_measure(diameter: np.ndarray, dimension: int) -> np.ndarray:
+    """Solid of each grain: disc area A2 d^2 in 2-D, sphere volume A3 d^3 in 3-D."""
+    return physics.A2 * diameter ** 2 if dimension == 2 else physics.A3 * diameter ** 3
 
 
 class ClassTransport(FrameAnalysis):
@@ -33,9 +42,9 @@ class ClassTransport(FrameAnalysis):
     def _single_frame(self, frame: GrainFrame):
         if self._class_of is None:
             self._class_of = assign_classes(frame.diameter, self.run_info.classes)
-        weight = physics.A2 * frame.diameter ** 2 * frame.vx
+        weight = grain_measure(frame.diameter, frame.dimension) * frame.vx
         q = np.bincount(self._class_of, weights=weight, minlength=len(self.run_info.classes))
-        self._q.append(q / frame.length)
+        self._q.append(q / frame.bed_area)
         self._step.append(frame.step)
 
     def _conclude(self):

@@ -317,10 +317,12 @@ def load(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> dict:
 # ----- derived quantities every consumer needs -----
 
 def class_table(config: dict) -> list[dict]:
-    """Classes with their atom type and area fraction f0 = n d^2 / sum n d^2 [model.md s6]."""
+    """Classes with their atom type and initial fraction f0: by disc area n d^2 / sum n d^2 in
+    2-D, by volume n d^3 / sum n d^3 in 3-D [model.md s6]."""
     classes = config["bed"]["classes"]
-    total = sum(c["n"] * c["d"] ** 2 for c in classes)
-    return [{"type": i + 1, "d": c["d"], "n": c["n"], "f0": c["n"] * c["d"] ** 2 / total}
+    power = config["domain"]["dimension"]
+    total = sum(c["n"] * c["d"] ** power for c in classes)
+    return [{"type": i + 1, "d": c["d"], "n": c["n"], "f0": c["n"] * c["d"] ** power / total}
             for i, c in enumerate(classes)]
 
 

@@ -30,11 +30,11 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
     mobile = bed[bed["type"] <= len(quick_config["bed"]["classes"])]
     frame = SimpleNamespace(box_lo=np.zeros(3),
                             box_hi=np.array([0.0, record["geometry"]["top"], 0.0]),
-                            y=mobile["y"].astype(float),
+                            height=mobile["y"].astype(float),
                             diameter=mobile["diameter"].astype(float),
-                            length=record["geometry"]["length"])
+                            dimension=2, vertical=1, bed_area=record["geometry"]["length"])
     d_max = quick_config["bed"]["classes"][-1]["d"]
-    assert packed_top(frame, d_max, quick_config["flow"]["packed_fraction"]) == frame.y.max()
+    assert packed_top(frame, d_max, quick_config["flow"]["packed_fraction"]) == frame.height.max()
     assert (quick_bed / packing.BED_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     atoms = packing.read_data_atoms(quick_bed / render.BED_DATA)
     n = len(quick_config["bed"]["classes"])

@@ -83,7 +83,7 @@ def parse_box(lines: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _frame_from_table(step: int, lo: np.ndarray, hi: np.ndarray, columns: tuple[str, ...],
-                      table: np.ndarray) -> GrainFrame:
+                      table: np.ndarray, dimension: int = 2) -> GrainFrame:
     col = {name: table[:, i] for i, name in enumerate(columns)}
     ids = col["id"].astype(np.int64)
     if np.any(np.diff(ids) < 0):          # the contract says sorted; sort anyway if not
@@ -95,12 +95,14 @@ def _frame_from_table(step: int, lo: np.ndarray, hi: np.ndarray, columns: tuple[
                       types=col["type"].astype(np.int64), diameter=2.0 * col["radius"],
                       x=col["x"], y=col["y"], vx=col["vx"], vy=col["vy"],
                       u_fluid=col.get("u_fluid", zeros), v_fluid=col.get("v_fluid", zeros),
-                      drag_u=col.get("drag_u", zeros), drag_v=col.get("drag_v", zeros))
+                      drag_u=col.get("drag_u", zeros), drag_v=col.get("drag_v", zeros),
+                      dimension=dimension, z=col.get("z", zeros), vz=col.get("vz", zeros))
 
 
 def iter_numpy_frames(layout: DumpLayout, start: int = 0, stop: int | None = None,
-                      step: int = 1) -> Iterator[tuple[int, GrainFrame]]:
-    """Yield (frame index, GrainFrame) for the selected complete frames, one frame in memory."""
+                      step: int = 1, dimension: int = 2) -> Iterator[tuple[int, GrainFrame]]:
+    """Yield (frame index, GrainFrame) for the selected complete frames, one frame in memory;
+    dimension (the run's, from run.json) says which axis is vertical."""
     stop = layout.n_frames if stop is None else min(stop, layout.n_frames)
     n, ncol = layout.n_atoms, len(layout.columns)
     with open(layout.path, "rb") as f:
@@ -122,7 +124,7 @@ def iter_numpy_frames(layout: DumpLayout, start: int = 0, stop: int | None = Non
                 raise DumpError(f"{layout.path}: frame {index} has a malformed atom table")
             lo, hi = parse_box(head[5:8])
             yield index, _frame_from_table(int(head[1]), lo, hi, layout.columns,
-                                           values.reshape(n, ncol))
+                                           values.reshape(n, ncol), dimension)
 
 
 def read_frame_header(layout: DumpLayout, offset: int) -> tuple[int, np.ndarray, np.ndarray]:
