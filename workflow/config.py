@@ -76,7 +76,23 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "bed": {
         "name": Key(str, "", doc="short name (default: the file's stem)"),
         "description": Key(str, "", doc="free text"),
-        "classes": Key(list, doc="grain classes, diameters ascending: [{d = m, n = count}, ...]"),
+        "classes": Key(list, doc="grain classes, diameters ascending: [{d = m, n = count}, ...] "
+                                 "(or give [grading] instead)"),
+    },
+    # instead of bed.classes: a sieve curve (d + percent_finer) or a lognormal (d16, d50, d84
+    # + n_classes); mbs.workflow.grading turns it into classes
+    "grading": {
+        "d": Key(list, [], None, "sieve sizes, m, ascending (with percent_finer)"),
+        "percent_finer": Key(list, [], None, "percent finer than each sieve of grading.d"),
+        "basis": Key(str, "mass", _one_of(("mass", "number")),
+                     "percent_finer by mass (2-D: taken as area fractions) or by number"),
+        "d16": Key(float, 0.0, _non_negative, "lognormal grading: 16 % finer by mass, m"),
+        "d50": Key(float, 0.0, _non_negative, "lognormal grading: median diameter, m"),
+        "d84": Key(float, 0.0, _non_negative, "lognormal grading: 84 % finer by mass, m"),
+        "n_classes": Key(int, 0, _non_negative, "lognormal grading: number of classes"),
+        "spacing": Key(str, "phi", _one_of(("phi", "linear")),
+                       "lognormal grading: class intervals equal in phi or in d"),
+        "n_grains": Key(int, 0, _non_negative, "grains in the bed (with [grading])"),
     },
     "material": {
         "rho": Key(float, physics.RHO_WATER, _positive, "water density, kg/m^3"),
@@ -222,7 +238,9 @@ def validate(raw: dict, source: str = "<config>") -> dict:
             dotted = f"{section}.{name}"
             if name == "classes":
                 if "classes" not in given:
-                    raise ConfigError(source, dotted, "missing (required)")
+                    if "grading" in raw:
+                        continue        # made from the grading below
+                    raise ConfigError(source, dotted, "missing (required, or give [grading])")
                 if not isinstance(given["classes"], list):
                     raise ConfigError(source, dotted,
                                       f"expected an array of tables, got {given['classes']!r}")
@@ -233,8 +251,39 @@ def validate(raw: dict, source: str = "<config>") -> dict:
                 raise ConfigError(source, dotted, "missing (required)")
             else:
                 config[section][name] = key.default
+    _fill_graded_classes(raw, config, source)
     _check_consistency(config, source)
     return config
+
+
+def _fill_graded_classes(raw: dict, config: dict, source: str) -> None:
+    """bed.classes from [grading] when the config gives a grading instead of classes."""
+    graded = bool(raw.get("grading", {}).get("d") or raw.get("grading", {}).get("d50"))
+    if graded and "classes" in raw.get("bed", {}):
+        raise ConfigError(source, "grading", "give either bed.classes or a grading, not both")
+    if "classes" not in config["bed"]:
+        config["bed"]["classes"] = _check_classes(source, _graded_classes(config, source))
+
+
+def _graded_classes(config: dict, source: str) -> list[dict]:
+    from . import grading
+    spec = config["grading"]
+    curve, lognormal = bool(spec["d"]), bool(spec["d50"])
+    if curve == lognormal:
+        raise ConfigError(source, "grading", "give either d + percent_finer (a sieve curve) or "
+                          "d16, d50, d84 + n_classes (a lognormal)")
+    if spec["n_grains"] <= 0:
+        raise ConfigError(source, "grading.n_grains", "required (> 0): the number of grains")
+    if lognormal and (spec["n_classes"] < 1 or not spec["d16"] or not spec["d84"]):
+        raise ConfigError(source, "grading", "a lognormal grading needs d16, d50, d84 and "
+                          "n_classes >= 1")
+    for name in ("d", "percent_finer"):
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in spec[name]):
+            raise ConfigError(source, f"grading.{name}", "must be an array of numbers")
+    try:
+        return grading.classes_from_grading(spec, config["domain"]["dimension"])
+    except grading.GradingError as exc:
+        raise ConfigError(source, exc.key, exc.reason) from None
 
 
 def _check_consistency(config: dict, source: str) -> None:
