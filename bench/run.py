@@ -39,6 +39,7 @@ import bed_throughput  # noqa: E402
 import ensemble  # noqa: E402
 import large_beds  # noqa: E402
 import liggghts_bench  # noqa: E402
+import placement  # noqa: E402
 import post_read  # noqa: E402
 import profile as perf_profile  # noqa: E402
 from chute import run_chute  # noqa: E402
@@ -57,12 +58,13 @@ FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000,
         "tiles_2d": (58, 1), "steps_2d": 2000, "tiles_3d": (4, 4), "steps_3d": 1000,
         "scaling_repeats": 2, "sweep_repeats": 2, "frames": 300,
         # the shipped quick runs (0.2 s of flow), 1 s, and the demo's 3 s
-        "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]]}
+        "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]],
+        "placement": (5000, 20000, 80000)}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
                "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
                "steps_3d": 100, "scaling_repeats": 1,
                "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "sweep_repeats": 1,
-               "frames": 20}
+               "frames": 20, "placement": (2000,)}
 
 
 def machine() -> dict:
@@ -261,6 +263,9 @@ def main(argv: list[str] | None = None) -> int:
     say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
     post = post_read.measure(sizes["frames"])
 
+    say(f"random placement of {', '.join(map(str, sizes['placement']))} grains (3-D) ...")
+    placed = placement.placement_rows(sizes["placement"])
+
     say("LIGGGHTS rows (if `make liggghts` built it) ...")
     liggghts = liggghts_bench.measure(workdir / "liggghts", sizes["chute_steps"], TABLE1, 0.3,
                                       sizes["spinup"], sizes["window"])
@@ -345,6 +350,9 @@ def main(argv: list[str] | None = None) -> int:
         extra.append((f"post-processing, {reader} reader ({post['grains']} grains)",
                       f"first read {fps['first_read']:.0f} frames/s, read {fps['read']:.0f}, "
                       f"read + analyse {fps['analyse']:.0f}"))
+    for p in placed:
+        extra.append((f"random placement, {p['n_grains']} grains (3-D, cell lists)",
+                      f"{p['us_per_grain']:.0f} us/grain ({p['seconds']:.1f} s)"))
     lig_chute, lig_bed = liggghts.values()
     if not isinstance(lig_chute, str) and not isinstance(lig_bed, str):
         extra.append(("LIGGGHTS / LAMMPS, grain-steps/s, 1 core",
@@ -367,7 +375,7 @@ def main(argv: list[str] | None = None) -> int:
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
               "efficiency_2_ranks_horizontal_split": horizontal,
-              "ensemble": sweeps, "memory": memory, "post": post, "profiles": profiles,
+              "ensemble": sweeps, "memory": memory, "post": post, "placement": placed, "profiles": profiles,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
     out.parent.mkdir(parents=True, exist_ok=True)

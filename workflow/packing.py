@@ -12,7 +12,9 @@ Geometry (2-D; 3-D adds a periodic spanwise y and uses z as the vertical):
 
 from __future__ import annotations
 
+import logging
 import math
+import os
 import re
 from pathlib import Path
 
@@ -26,6 +28,41 @@ from . import config as cfg
 
 TOP_CLEARANCE = 20          # box top this many largest diameters above the loose column
 PLACEMENT_ATTEMPTS = 20000  # random tries per grain before giving up
+PROGRESS_SECONDS = 10.0     # a long placement logs its progress this often
+
+# What a bed costs, per grain, measured on the development machine (bench/PERFORMANCE.md,
+# bench/placement.py): LAMMPS's peak resident memory on a 3-D bed (2.06 KiB, the larger of 2-D
+# and 3-D) plus the placement's arrays, cell lists and data file lines; random placement time
+# (0.2-1.2 ms a grain on 2 shared cores).
+BYTES_PER_GRAIN = 2.06 * 1024 + 400
+PLACEMENT_SECONDS_PER_GRAIN = 1.0e-3
+LARGE_BED = 50000           # beds from this size log their estimate before placement
+
+log = logging.getLogger(__name__)
+
+
+def resource_estimate(config: dict) -> dict:
+    """Memory (bytes) and placement time (s) a config's bed needs, and this machine's memory."""
+    n = sum(c["n"] for c in config["bed"]["classes"])
+    try:
+        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        memory = None
+    return {"n_grains": n, "bytes": n * BYTES_PER_GRAIN,
+            "placement_seconds": n * PLACEMENT_SECONDS_PER_GRAIN, "machine_bytes": memory}
+
+
+def check_resources(config: dict, source: str = "<config>") -> dict:
+    """Refuse, before any work, a bed whose memory estimate exceeds this machine's memory."""
+    est = resource_estimate(config)
+    text = (f"{est['n_grains']} grains need about {est['bytes'] / 2 ** 30:.2f} GiB and "
+            f"{est['placement_seconds'] / 60:.1f} min of random placement before LAMMPS starts")
+    if est["machine_bytes"] and est["bytes"] > est["machine_bytes"]:
+        raise cfg.ConfigError(source, "bed.classes",
+                              f"{text}; this machine has {est['machine_bytes'] / 2 ** 30:.1f} GiB")
+    if est["n_grains"] >= LARGE_BED:
+        log.info("%s", text)
+    return est
 
 
 def geometry(config: dict) -> dict:
@@ -72,16 +109,24 @@ def bottom_positions(geom: dict) -> np.ndarray:
 
 
 def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
-    """(types, positions) of the mobile grains: random, non-overlapping, largest first."""
+    """(types, positions) of the mobile grains: random, non-overlapping, largest first.
+
+    Each try is checked only against the grains already placed in the neighbouring cells of a
+    grid of cells one largest diameter wide (two grains farther apart than d_max cannot
+    overlap), so a bed of n grains takes O(n) time; the random draws and the accept test are
+    those of a check against every placed grain, so the positions are the same as that check's.
+    """
     rng = np.random.default_rng(config["packing"]["seed"])
     dim = geom["dimension"]
     vert = 1 if dim == 2 else 2
-    period = np.array([geom["length"], geom["width"] if dim == 3 else 0.0, 0.0])
     classes = cfg.class_table(config)
     types = np.concatenate([np.full(c["n"], c["type"]) for c in reversed(classes)])
     diameters = {c["type"]: c["d"] for c in classes}
+    grid = _CellGrid(geom, max(diameters.values()))
     placed = np.zeros((len(types), 3))
     radii = np.zeros(len(types))
+    progress = _Progress(len(types))
+    lo, hi = geom["loose_bottom"], geom["loose_top"]
     for k, t in enumerate(types):
         r = 0.5 * diameters[t]
         for _ in range(PLACEMENT_ATTEMPTS):
@@ -89,18 +134,88 @@ def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
             p[0] = rng.uniform(0.0, geom["length"])
             if dim == 3:
                 p[1] = rng.uniform(0.0, geom["width"])
-            p[vert] = rng.uniform(geom["loose_bottom"] + r, geom["loose_top"] - r)
-            delta = placed[:k] - p
-            for axis in (0, 1) if dim == 3 else (0,):     # minimum image, periodic axes
-                delta[:, axis] -= period[axis] * np.round(delta[:, axis] / period[axis])
-            if k == 0 or np.all(np.einsum("ij,ij->i", delta, delta) >= (radii[:k] + r) ** 2):
+            p[vert] = rng.uniform(lo + r, hi - r)
+            near = grid.neighbours(p)
+            if not near.size or grid.clear(placed[near] - p, radii[near] + r):
                 placed[k], radii[k] = p, r
+                grid.add(k, p)
                 break
         else:
             raise RuntimeError(
                 f"could not place grain {k + 1} of {len(types)} (d = {2 * r} m) in the loose "
                 f"column after {PLACEMENT_ATTEMPTS} tries: lower packing.loose_fraction")
+        progress.tick(k + 1)
     return types, placed
+
+
+class _CellGrid:
+    """Placed grains binned in cells at least d_max wide, periodic along x (and y in 3-D)."""
+
+    def __init__(self, geom: dict, d_max: float):
+        dim = geom["dimension"]
+        vert = 1 if dim == 2 else 2
+        self.period = np.array([geom["length"], geom["width"] if dim == 3 else 0.0, 0.0])
+        self.periodic_axes = (0, 1) if dim == 3 else (0,)
+        extent = np.ones(3)
+        extent[0], extent[vert] = geom["length"], geom["top"]
+        if dim == 3:
+            extent[1] = geom["width"]
+        self.n = np.maximum(1, np.floor(extent / d_max).astype(int))
+        self.n[extent == 1.0] = 1
+        self.inv_size = self.n / extent
+        self.cells: dict[int, list[int]] = {}
+        self._near: dict[int, tuple[int, ...]] = {}   # a cell's neighbour cells, made once
+        self.vert = vert
+
+    def _cell(self, p: np.ndarray) -> int:
+        i, j, k = np.minimum((p * self.inv_size).astype(int), self.n - 1)
+        return (int(i) * int(self.n[1]) + int(j)) * int(self.n[2]) + int(k)
+
+    def _neighbour_cells(self, cell: int) -> tuple[int, ...]:
+        nx, ny, nz = (int(v) for v in self.n)
+        i, rest = divmod(cell, ny * nz)
+        j, k = divmod(rest, nz)
+        steps = [(-1, 0, 1) if (axis in self.periodic_axes or axis == self.vert) else (0,)
+                 for axis in range(3)]
+        keys = {(((i + a) % nx) * ny + (j + b) % ny) * nz + k + c
+                for a in steps[0] for b in steps[1] for c in steps[2] if 0 <= k + c < nz}
+        return tuple(sorted(keys))
+
+    def neighbours(self, p: np.ndarray) -> np.ndarray:
+        cell = self._cell(p)
+        near = self._near.get(cell)
+        if near is None:
+            near = self._near[cell] = self._neighbour_cells(cell)
+        cells = self.cells
+        return np.array([j for key in near if key in cells for j in cells[key]], dtype=int)
+
+    def clear(self, delta: np.ndarray, contact: np.ndarray) -> bool:
+        """No placed grain at separations delta (minimum image) closer than contact."""
+        for axis in self.periodic_axes:
+            delta[:, axis] -= self.period[axis] * np.round(delta[:, axis] / self.period[axis])
+        return bool((np.einsum("ij,ij->i", delta, delta) >= contact * contact).all())
+
+    def add(self, index: int, p: np.ndarray) -> None:
+        self.cells.setdefault(self._cell(p), []).append(index)
+
+
+class _Progress:
+    """Log the placement's progress every PROGRESS_SECONDS on long packings."""
+
+    def __init__(self, total: int):
+        import time
+        self.total, self.clock = total, time.monotonic
+        self.start = self.last = self.clock()
+
+    def tick(self, done: int) -> None:
+        now = self.clock()
+        if now - self.last < PROGRESS_SECONDS and done < self.total:
+            return
+        if now - self.start >= PROGRESS_SECONDS:
+            rate = done / max(now - self.start, 1e-9)
+            log.info("placed %d of %d grains (%.0f %%), %.0f grains/s, %.0f s to go", done,
+                     self.total, 100.0 * done / self.total, rate, (self.total - done) / rate)
+        self.last = now
 
 
 def write_data(path: Path, config: dict, geom: dict, types: np.ndarray,
@@ -211,6 +326,7 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
 
     pack_dir = Path(pack_dir)
     pack_dir.mkdir(parents=True, exist_ok=True)
+    check_resources(config, config_file or "<config>")
     stable, report = stability.with_stable_dt(config, config_file or "<config>")
     geom = geometry(stable)
     types, positions = random_placement(stable, geom)

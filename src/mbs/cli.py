@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import logging
 import sys
 
 # modules that own subcommands; each defines register(subparsers)
@@ -46,6 +47,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    # the package's progress notes (a long placement, a computed grading) on stderr
+    logging.basicConfig(format="[mbs] %(message)s", level=logging.WARNING)
+    logging.getLogger("mbs").setLevel(logging.INFO)
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

@@ -1,0 +1,50 @@
+"""Random placement with cell lists: no two grains overlap (minimum image across the periodic
+sides), every grain lies in the loose column, the same seed gives the same bed, and a bed too
+large for this machine's memory is refused before any work with its estimate."""
+
+import numpy as np
+import pytest
+
+from mbs.workflow import config, packing
+from mbs.workflow.render import INPUTS_DIR
+
+
+def overlaps(pos, radius, period):
+    """Pairs closer than the sum of their radii, by brute force over all pairs."""
+    delta = pos[:, None, :] - pos[None, :, :]
+    for axis, p in enumerate(period):
+        if p > 0:
+            delta[..., axis] -= p * np.round(delta[..., axis] / p)
+    dist2 = np.einsum("ijk,ijk->ij", delta, delta)
+    contact = (radius[:, None] + radius[None, :]) ** 2
+    np.fill_diagonal(dist2, np.inf)
+    return int(np.sum(dist2 < contact * (1 - 1e-12)) // 2)
+
+
+@pytest.mark.parametrize("name", ["quick3d.toml", "paper_table1.toml"])
+def test_placement_has_no_overlaps_and_stays_in_the_column(name):
+    cfg = config.load(INPUTS_DIR / name)
+    geom = packing.geometry(cfg)
+    types, pos = packing.random_placement(cfg, geom)
+    d = {c["type"]: c["d"] for c in config.class_table(cfg)}
+    radius = 0.5 * np.array([d[t] for t in types])
+    dim = cfg["domain"]["dimension"]
+    period = (geom["length"], geom["width"] if dim == 3 else 0.0, 0.0)
+    assert overlaps(pos, radius, period) == 0
+    vert = 1 if dim == 2 else 2
+    assert np.all(pos[:, vert] - radius >= geom["loose_bottom"] - 1e-15)
+    assert np.all(pos[:, vert] + radius <= geom["loose_top"] + 1e-15)
+    again = packing.random_placement(cfg, geom)
+    assert np.array_equal(again[1], pos)
+
+
+def test_a_bed_beyond_the_machine_memory_is_refused_with_its_estimate():
+    cfg = config.load(INPUTS_DIR / "quick3d.toml")
+    est = packing.resource_estimate(cfg)
+    assert est["bytes"] == est["n_grains"] * packing.BYTES_PER_GRAIN
+    huge = dict(cfg, bed=dict(cfg["bed"], classes=[{"d": 1e-3, "n": 10 ** 10}]))
+    with pytest.raises(config.ConfigError, match="GiB") as err:
+        packing.check_resources(huge)
+    assert err.value.key == "bed.classes"
+    million = dict(cfg, bed=dict(cfg["bed"], classes=[{"d": 1e-3, "n": 10 ** 6}]))
+    assert packing.check_resources(million)["bytes"] < est["machine_bytes"]
