@@ -28,6 +28,19 @@ def _post(args: argparse.Namespace) -> int:
     return 0
 
 
+def _movie(args: argparse.Namespace) -> int:
+    from .movie import make_movie
+    from .runinfo import RunInfoError
+    try:
+        out = make_movie(Path(args.run_dir), args.output, colour=args.colour,
+                         max_frames=args.max_frames)
+    except (ValueError, RunInfoError, OSError) as exc:
+        print(f"mbs movie: {exc}", file=sys.stderr)
+        return 1
+    print(f"wrote {out}")
+    return 0
+
+
 def _report(args: argparse.Namespace) -> int:
     from .report import make_report
     return make_report(Path(args.sweep_dir), reader=args.reader, redo=args.redo)
@@ -43,6 +56,18 @@ def register(subparsers) -> None:
     p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="numpy",
                    help="dump reader (default: numpy, the faster; mdanalysis gives the same numbers)")
     p.set_defaults(func=_post)
+
+    p = subparsers.add_parser("movie", help="an animation of a run (GIF, or MP4 with ffmpeg)",
+                              description="Animate RUN_DIR's dump: grains in side view (a "
+                                          "spanwise slice in 3-D) coloured by class or speed, "
+                                          "with the log's bed level y_b and the time.")
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("-o", "--output", type=Path, help="movie file, .gif or .mp4 "
+                                                     "(default RUN_DIR/movie.gif)")
+    p.add_argument("--colour", choices=("class", "speed"), default="class")
+    p.add_argument("--max-frames", type=int, default=80,
+                   help="at most this many dump frames, evenly strided (default 80)")
+    p.set_defaults(func=_movie)
 
     p = subparsers.add_parser("report", help="figures and a markdown report of a sweep",
                               description="Post-process every run under SWEEP_DIR (each subdir "

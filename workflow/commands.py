@@ -86,6 +86,8 @@ def cmd_sweep(args) -> int:
 # up to two ranks, then the report with its figures; ~30 s on two cores.
 DEMO_TAU_STARS = (0.05, 0.1, 0.2, 0.3, 0.5)
 DEMO_OVERRIDES = ("run.spinup_time=0.3", "run.run_time=3.0")
+DEMO_MOVIE_TAU_STAR = 0.3       # the run the demo animates, in a few seconds
+DEMO_MOVIE_FRAMES = 40
 
 
 @_errors
@@ -104,12 +106,17 @@ def cmd_demo(args) -> int:
     if code == 0:
         from mbs.post.report import make_report
         code = make_report(out)
+    if code == 0:
+        from mbs.post.movie import make_movie
+        make_movie(out / f"tau_{DEMO_MOVIE_TAU_STAR:.4f}", out / "movie.gif",
+                   max_frames=DEMO_MOVIE_FRAMES)
     report = out / "report"
     print(f"[mbs] demo output: {out.resolve()}\n"
           f"        packed bed picture   {out / 'pack' / 'bed.png'}\n"
           f"        each run             {out}/tau_*/ (in.run, log.lammps, dump.lammpstrj, "
           f"run.json, summary.json)\n"
-          f"        report and figures   {report / 'report.md'}, {report}/fig*.png")
+          f"        report and figures   {report / 'report.md'}, {report}/fig*.png\n"
+          f"        movie                {out / 'movie.gif'} (tau* = {DEMO_MOVIE_TAU_STAR:g})")
     return code
 
 
