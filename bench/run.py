@@ -6,7 +6,8 @@ ratios, which are measured in the same run.
 
 Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute (chute, the
 870-grain Table-1 bed at tau* = 0.3 with and without fix mbs_flow, a 50 460-grain 2-D bed and a
-32 000-grain 3-D bed with and without the fix; LIGGGHTS rows when `make liggghts` built it);
+32 000-grain 3-D bed with and without the fix; LIGGGHTS rows when `make liggghts` built it;
+YADE side by side on the uniform 6 mm 3-D beds, bench/yade_compare.py, YADE installed by apt);
 strong scaling of the large beds on 1 and 2 MPI ranks and on 1 rank x 2 OpenMP threads; the
 fix's share of the step; peak resident memory per grain; a 4-run sweep of inputs/quick.toml on
 2 ranks against 1; post-processing frames/s. Each target is reported met or missed; a full run
@@ -42,6 +43,8 @@ import liggghts_bench  # noqa: E402
 import placement  # noqa: E402
 import post_read  # noqa: E402
 import profile as perf_profile  # noqa: E402
+import scaling as cluster_scaling  # noqa: E402
+import yade_compare  # noqa: E402
 from chute import run_chute  # noqa: E402
 
 FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
@@ -59,12 +62,14 @@ FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000,
         "scaling_repeats": 2, "sweep_repeats": 2, "frames": 300,
         # the shipped quick runs (0.2 s of flow), 1 s, and the demo's 3 s
         "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]],
+        "yade_tiles": (1, 2), "yade_repeats": 3, "yade_steps": yade_compare.STEPS,
         "placement": (5000, 20000, 80000)}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
                "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
                "steps_3d": 100, "scaling_repeats": 1,
                "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "sweep_repeats": 1,
-               "frames": 20, "placement": (2000,)}
+               "frames": 20, "yade_tiles": (1,), "yade_repeats": 1,
+               "yade_steps": {"project": {1: 500}, "yade": {1: 50}}, "placement": (2000,)}
 
 
 def machine() -> dict:
@@ -218,7 +223,8 @@ def main(argv: list[str] | None = None) -> int:
                                  repeats=sizes["repeats"])
     shares = {"Table-1 bed, held (force evaluations only)": bed_throughput.fix_share(bed),
               "Table-1 bed, moving": bed_throughput.fix_share(bed, "moving"),
-              "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest")}
+              "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest"),
+              "Table-1 bed, moving, fix option fluid rans": bed_throughput.fix_share(bed, "moving", "rans")}
 
     tiles_2d = sizes["tiles_2d"]
     say(f"2-D bed: the moving Table-1 bed replicated {tiles_2d[0]} x, {sizes['steps_2d']} steps "
@@ -260,6 +266,10 @@ def main(argv: list[str] | None = None) -> int:
             say(f"ensemble sweep failed: {exc}")
             sweeps.append({"set": sets, "error": str(exc).splitlines()[0]})
 
+    say("scaling: 3-D bed, strong and weak over 1-2 ranks, interleaved (bench/scaling.py) ...")
+    scale = cluster_scaling.measure(workdir / "scaling", sizes["steps_3d"],
+                                    sizes["scaling_repeats"] + 1, say=say)
+
     say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
     post = post_read.measure(sizes["frames"])
 
@@ -269,6 +279,9 @@ def main(argv: list[str] | None = None) -> int:
     say("LIGGGHTS rows (if `make liggghts` built it) ...")
     liggghts = liggghts_bench.measure(workdir / "liggghts", sizes["chute_steps"], TABLE1, 0.3,
                                       sizes["spinup"], sizes["window"])
+
+    yade = yade_compare.compare(workdir / "yade", sizes["yade_tiles"], sizes["yade_repeats"], say=say,
+                                steps=sizes["yade_steps"])
 
     profiles = {}
     if profiling:
@@ -342,6 +355,10 @@ def main(argv: list[str] | None = None) -> int:
         extra.append((f"ensemble: 4-run sweep of quick.toml{' ' + ' '.join(s['set']) if s['set'] else ''}",
                       f"{s['wall_np1_s']:.1f} s on 1 rank, {s['wall_np2_s']:.1f} s on 2: "
                       f"{s['speedup']:.2f}x (target >= {ENSEMBLE_TARGET}x: {verdict(s['speedup'], ENSEMBLE_TARGET)})"))
+    extra.append(("scaling, 3-D bed x 4 x 2 (bench/scaling.py): strong / weak efficiency, 2 ranks",
+                  f"{scale['strong_efficiency']:.2f} / {scale['weak_efficiency']:.2f}; "
+                  f"{1e9 * scale['cases']['strong_1']['core_s_per_grain_step']:.0f} ns per "
+                  f"grain-step; MPI {scale['mpi_bytes_per_step'] / 1024:.0f} KiB per step"))
     for case, m in memory.items():
         extra.append((f"peak RSS per grain, {case}",
                       f"{m['bytes_per_grain'] / 1024:.2f} KiB ({m['max_rss_mib']:.0f} MiB / {m['grains']}); "
@@ -364,6 +381,8 @@ def main(argv: list[str] | None = None) -> int:
 
     print()
     print_table(rows, extra)
+    print("\nside by side with YADE (uniform 6 mm 3-D beds, tau* 0.3, 1 core each, alternating):")
+    print("\n".join("  " + line for line in yade_compare.table(yade)))
     if profiles:
         print("\nperf profiles (share of all samples):")
         for name, prof in profiles.items():
@@ -375,7 +394,9 @@ def main(argv: list[str] | None = None) -> int:
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
               "efficiency_2_ranks_horizontal_split": horizontal,
-              "ensemble": sweeps, "memory": memory, "post": post, "placement": placed, "profiles": profiles,
+              "ensemble": sweeps, "scaling": scale, "memory": memory, "post": post,
+              "placement": placed, "profiles": profiles,
+              "yade": yade if isinstance(yade, list) else [], "yade_skipped": None if isinstance(yade, list) else yade,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
     out.parent.mkdir(parents=True, exist_ok=True)

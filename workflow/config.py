@@ -22,6 +22,8 @@ CONTACT_MODES = ("paper", "scaled", "hooke_history")
 DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
 SURFACE_RULES = ("packed", "highest")
+FLUID_MODELS = ("loglaw", "rans")
+ROUGHNESS_RULES = ("fraction", "number")
 
 
 class ConfigError(ValueError):
@@ -122,6 +124,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "dt_policy": Key(str, "refuse", _one_of(DT_POLICIES),
                          "if dt is unstable: refuse (stop with the bound) or shorten"),
         "stability_margin": Key(float, 0.8, _fraction, "use at most this fraction of the bound"),
+        "tangential_damping": Key(float, 1.0, _non_negative,
+                                  "tangential dashpot as a multiple of the paper's eta_t (1: the "
+                                  "paper; 0: none); it alone caps dt in most beds"),
     },
     "packing": {
         "seed": Key(int, 1, _positive, "random placement seed"),
@@ -147,6 +152,19 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
         "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),
         "ar": Key(float, physics.LOG_LAW_AR, _non_negative, "rough-wall log-law constant A_r"),
+        "roughness": Key(str, "fraction", _one_of(ROUGHNESS_RULES),
+                         "k_s of fix mbs_flow: fraction (mean diameter weighted by area in 2-D, "
+                         "volume in 3-D, the paper's d_m) or number (number mean)"),
+        "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
+                     "mean flow of fix mbs_flow: loglaw (imposed over y_b, the paper's) or rans "
+                     "(1-D mixing-length fluid solved from the grains, two-way coupled)"),
+        "phi_max": Key(float, 0.0, _non_negative,
+                       "fluid rans: packed solid fraction of the mixing length (0: the fix's "
+                       "default, 0.82 in 2-D, 0.6 in 3-D)"),
+        "grid": Key(float, 0.25, _positive, "fluid rans: cell height / smallest diameter"),
+        "coupling_every": Key(int, 10, _positive, "fluid rans: DEM steps per fluid step"),
+        "hindrance": Key(float, 0.0, _non_negative,
+                         "fluid rans: drag factor (1 - phi)^-hindrance (0: the paper's drag)"),
     },
     "run": {
         "spinup_time": Key(float, None, _non_negative, "flow time before averaging, s"),
