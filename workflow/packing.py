@@ -32,9 +32,10 @@ PROGRESS_SECONDS = 10.0     # a long placement logs its progress this often
 
 # What a bed costs, per grain, measured on the development machine (bench/PERFORMANCE.md,
 # bench/placement.py): LAMMPS's peak resident memory on a 3-D bed (2.06 KiB, the larger of 2-D
-# and 3-D) plus the placement's arrays, cell lists and data file lines; random placement time
-# (0.2-1.2 ms a grain on 2 shared cores).
-BYTES_PER_GRAIN = 2.06 * 1024 + 400
+# and 3-D) plus the placement's (1.7 KiB: arrays, cell lists and their neighbour tables; 612 MB
+# at 367 000 grains of the 10^6-grain bed); random placement time (0.7-2.5 ms a grain on 2
+# shared cores at load 6-8).
+BYTES_PER_GRAIN = (2.06 + 1.7) * 1024
 PLACEMENT_SECONDS_PER_GRAIN = 1.0e-3
 LARGE_BED = 50000           # beds from this size log their estimate before placement
 
