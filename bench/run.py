@@ -38,6 +38,7 @@ import bed_throughput  # noqa: E402
 import ensemble  # noqa: E402
 import large_beds  # noqa: E402
 import liggghts_bench  # noqa: E402
+import placement  # noqa: E402
 import post_read  # noqa: E402
 import profile as perf_profile  # noqa: E402
 import scaling as cluster_scaling  # noqa: E402
@@ -59,13 +60,14 @@ FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000,
         "scaling_repeats": 2, "sweep_repeats": 2, "frames": 300,
         # the shipped quick runs (0.2 s of flow), 1 s, and the demo's 3 s
         "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]],
-        "yade_tiles": (1, 2), "yade_repeats": 3, "yade_steps": yade_compare.STEPS}
+        "yade_tiles": (1, 2), "yade_repeats": 3, "yade_steps": yade_compare.STEPS,
+        "placement": (5000, 20000, 80000)}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
                "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
                "steps_3d": 100, "scaling_repeats": 1,
                "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "sweep_repeats": 1,
                "frames": 20, "yade_tiles": (1,), "yade_repeats": 1,
-               "yade_steps": {"project": {1: 500}, "yade": {1: 50}}}
+               "yade_steps": {"project": {1: 500}, "yade": {1: 50}}, "placement": (2000,)}
 
 
 def machine() -> dict:
@@ -269,6 +271,9 @@ def main(argv: list[str] | None = None) -> int:
     say(f"post-processing: {sizes['frames']} frames of the 870-grain dump ...")
     post = post_read.measure(sizes["frames"])
 
+    say(f"random placement of {', '.join(map(str, sizes['placement']))} grains (3-D) ...")
+    placed = placement.placement_rows(sizes["placement"])
+
     say("LIGGGHTS rows (if `make liggghts` built it) ...")
     liggghts = liggghts_bench.measure(workdir / "liggghts", sizes["chute_steps"], TABLE1, 0.3,
                                       sizes["spinup"], sizes["window"])
@@ -360,6 +365,9 @@ def main(argv: list[str] | None = None) -> int:
         extra.append((f"post-processing, {reader} reader ({post['grains']} grains)",
                       f"first read {fps['first_read']:.0f} frames/s, read {fps['read']:.0f}, "
                       f"read + analyse {fps['analyse']:.0f}"))
+    for p in placed:
+        extra.append((f"random placement, {p['n_grains']} grains (3-D, cell lists)",
+                      f"{p['us_per_grain']:.0f} us/grain ({p['seconds']:.1f} s)"))
     lig_chute, lig_bed = liggghts.values()
     if not isinstance(lig_chute, str) and not isinstance(lig_bed, str):
         extra.append(("LIGGGHTS / LAMMPS, grain-steps/s, 1 core",
@@ -384,7 +392,8 @@ def main(argv: list[str] | None = None) -> int:
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
               "efficiency_2_ranks_horizontal_split": horizontal,
-              "ensemble": sweeps, "scaling": scale, "memory": memory, "post": post, "profiles": profiles,
+              "ensemble": sweeps, "scaling": scale, "memory": memory, "post": post,
+              "placement": placed, "profiles": profiles,
               "yade": yade if isinstance(yade, list) else [], "yade_skipped": None if isinstance(yade, list) else yade,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}

@@ -164,7 +164,7 @@ def validity_problems(record: dict, run_dir: Path) -> list[str]:
                                     domain.get("length", 1.0), domain.get("width", 0.0))
     try:
         layout = scan_dump(run_dir / record["dump_file"])
-        for _, frame in iter_numpy_frames(layout):     # grains bounce off the lid: every frame
+        for _, frame in iter_numpy_frames(layout, dimension=domain.get("dimension", 2)):  # every frame: grains bounce off the lid
             problem = validity.top_problem(frame)
             if problem:
                 reasons.append(problem)

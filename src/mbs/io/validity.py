@@ -40,11 +40,11 @@ def bed_problems(classes: list[dict], dimension: int, length: float, width: floa
 
 
 def top_problem(frame: GrainFrame, top: float | None = None) -> str | None:
-    """A reason if grains of this frame touch the box top (frame.y is the vertical)."""
-    top = float(frame.box_hi[1]) if top is None else top
-    reach = frame.y + 0.5 * frame.diameter * (1.0 + 2.0 * TOP_CONTACT)
+    """A reason if grains of this frame touch the box top (along the run's vertical axis)."""
+    top = float(frame.box_hi[frame.vertical]) if top is None else top
+    reach = frame.height + 0.5 * frame.diameter * (1.0 + 2.0 * TOP_CONTACT)
     at_top = int(np.count_nonzero(reach >= top))
     if at_top:
-        return (f"{at_top} grains reach the box top (y = {top:.4g} m, a reflecting wall below "
+        return (f"{at_top} grains reach the box top ({'yz'[frame.vertical - 1]} = {top:.4g} m, a reflecting wall below "
                 f"the flow surface) at step {frame.step}: they are pinned, not transported")
     return None
