@@ -76,10 +76,7 @@ def test_liggghts_deck_has_the_lammps_contact_law_and_masses(tmp_path, path, mod
 
 @pytest.mark.usefixtures("liggghts_built")
 @pytest.mark.parametrize("mode", MODES)
-# paper_table1_long is paper_table1's mixture three times over (no deck feature of its own); its
-# dumps differ between the engines beyond 2e-6 after 10 steps in mode paper (not yet explained)
-@pytest.mark.parametrize("path", [p for p in SHIPPED if p.stem != "paper_table1_long"],
-                         ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, mode):
     """10 steps from the random placement (no contact yet): the same forcing on the same masses,
     so both engines give the same bed level and the same grain positions, to rounding."""
@@ -105,6 +102,10 @@ def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, 
     frames = {name: read_dump(tmp_path / name / render.DUMP_FILE) for name in ("lig", "lmp")}
     assert sorted(frames["lig"]) == sorted(frames["lmp"]) == [0, 5, 10]
     assert frames["lig"][10]["columns"][-4:] == ["f_flow[1]", "f_flow[2]", "f_flow[3]", "f_flow[4]"]
-    # every column, the fix's fluid velocities and drag included, to the dump's 6 digits
-    assert np.allclose(frames["lig"][10]["data"], frames["lmp"][10]["data"], rtol=2e-6, atol=1e-300)
+    # every column, the fix's fluid velocities and drag included, to the dump's 6 significant
+    # digits: values that agree to rounding may print one unit apart in the last digit (on beds of
+    # thousands of grains some always do), so the bound is one unit of that digit
+    lig10, lmp10 = frames["lig"][10]["data"], frames["lmp"][10]["data"]
+    unit = 10.0 ** (np.floor(np.log10(np.maximum(np.abs(lmp10), 1e-300))) - 5)
+    assert np.all(np.abs(lig10 - lmp10) <= 1.000001 * unit)
     assert sorted(p.name for p in (tmp_path / "lig").glob(render.RESTART_PATTERN)) == ["run.10.restart"]
