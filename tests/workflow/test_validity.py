@@ -41,10 +41,11 @@ def test_grains_at_the_top():
 
 def test_high_shear_run_is_suspect(tmp_path, quick_bed):
     """tau* = 50 on the quick bed: grains are thrown to the reflecting lid (0.138 m) within
-    0.2 s; the run finishes but is suspect, the command says why and fails, post refuses it."""
+    0.4 s; the run finishes but is suspect, the command says why and fails, post refuses it."""
     out = tmp_path / "t50"
     proc = run_mbs("run", QUICK, "--tau-star", "50", "--set", "run.spinup_time=0.1",
-                   "--set", "run.run_time=0.1", "--bed", quick_bed, "-o", out, check=False)
+                   "--set", "run.run_time=0.3", "--set", "run.dump_time=0.002", "--bed", quick_bed,
+                   "-o", out, check=False)
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "suspect" in proc.stdout and "box top" in proc.stdout
     record = json.loads((out / "run.json").read_text())
