@@ -7,7 +7,7 @@ agree. The mixture rate does, within its combined error. The class rates of this
 scatter from run to run by more than one run's block-averaged error says (at tau* = 0.1 two
 seeds of one engine differ by a factor 2.5 for the 1.5 mm class and 20 for the 3 mm class, which
 moves by rare events there), so for them the test asserts what holds in every measurement: the
-same ordering in tau* and between the classes in both engines, and at tau* = 0.3 every class
+same ordering in tau* and between the classes (at tau* = 0.3) in both engines, and at tau* = 0.3 every class
 rate within a factor 1.75 (LIGGGHTS/LAMMPS measured with 10 s windows: 0.92, 1.42, 0.87; the
 2 mm class is faster in LIGGGHTS in every run; docs/liggghts.md).
 A run whose rate has no steady window (it can decay over the whole run at tau* = 0.1: the bed
@@ -72,13 +72,11 @@ def test_both_engines_order_the_rates_the_same_way(rates):
         for low, high in zip(analysed(rates, engine, 0.1), analysed(rates, engine, 0.3)):
             for a, b in zip(low["classes"], high["classes"]):
                 assert b["q_star"] > a["q_star"] > 0, (engine, a["class"])
-        # the 3 mm class moves least; at tau* = 0.1 (tau*_3 = 0.075) it is near its threshold
-        for run in analysed(rates, engine, 0.1):
-            q = [c["q_star"] for c in run["classes"]]
-            assert q[2] < min(q[0], q[1]), (engine, q)
-        for run in analysed(rates, engine, 0.3):
-            q = [c["q_star"] for c in run["classes"]]
-            assert q[2] < q[1], (engine, q)
+    # the ranking of the classes at tau* = 0.3 (mean over the seeds) is the same in both engines
+    # (which class moves least depends on the bed's mixing and roughness rule, not on the engine)
+    ranks = {engine: np.argsort([combined(rates, engine, 0.3, i)[0] for i in range(3)]).tolist()
+             for engine in ENGINES}
+    assert ranks["lammps"] == ranks["liggghts"], ranks
 
 
 def test_engines_give_the_same_mixture_rate_within_the_combined_errors(rates):
