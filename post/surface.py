@@ -1,6 +1,9 @@
 """Bed surface per frame, by the flow model's own definition (model.md s5, fixes/README.md):
 the surface grains are those whose centres lie within one largest-class diameter below y_top
-(and not above it), y_b is their mean centre height and k_s their mean diameter. y_top follows
+(and not above it), y_b is their mean centre height (number mean) and k_s their mean diameter,
+weighted as the run's `flow.roughness` rule says: `fraction` (the default) by each grain's share
+of the bed, d^2 in 2-D and d^3 in 3-D (sum d^3 / sum d^2 or sum d^4 / sum d^3, the paper's
+d_m = sum f_i d_i), `number` the plain mean (what runs made before the rule existed used). y_top follows
 the run's `flow.surface` rule: `highest`, the highest grain centre (the paper's rule, and what
 runs made before the rule existed used), or `packed`, the highest centre in the packed bed: the
 solid area fraction is profiled in horizontal strips of height d_max/4 from the box floor, each
@@ -24,6 +27,11 @@ def surface_rule(run: RunInfo) -> tuple[str, float]:
     """(rule, packed_fraction) the run's fix used."""
     flow = (run.raw.get("config") or {}).get("flow", {})
     return flow.get("surface", "highest"), float(flow.get("packed_fraction", 0.2))
+
+
+def roughness_rule(run: RunInfo) -> str:
+    """The k_s weighting the run's fix used: fraction or number."""
+    return ((run.raw.get("config") or {}).get("flow", {})).get("roughness", "number")
 
 
 def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float | None:
@@ -55,7 +63,7 @@ def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float 
 
 
 def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: float,
-                rule: str = "highest", packed_fraction: float = 0.2):
+                rule: str = "highest", packed_fraction: float = 0.2, roughness: str = "fraction"):
     """(y_top, y_b, k_s, area (2-D) or volume (3-D) fraction per class) of one frame."""
     height = frame.height
     y_top = float(height.max())
@@ -64,8 +72,10 @@ def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: 
         y_top = y_top if top is None else top
     surface = (height >= y_top - d_max) & (height <= y_top)
     d = frame.diameter[surface]
-    solid = np.bincount(class_of[surface], weights=d ** frame.dimension, minlength=n_classes)
-    return y_top, float(height[surface].mean()), float(d.mean()), solid / solid.sum()
+    weight = d ** frame.dimension          # a grain's share of the bed: area in 2-D, volume in 3-D
+    solid = np.bincount(class_of[surface], weights=weight, minlength=n_classes)
+    k_s = float((weight * d).sum() / weight.sum()) if roughness == "fraction" else float(d.mean())
+    return y_top, float(height[surface].mean()), k_s, solid / solid.sum()
 
 
 class BedSurface(FrameAnalysis):
@@ -85,7 +95,8 @@ class BedSurface(FrameAnalysis):
         if self._class_of is None:
             self._class_of = assign_classes(frame.diameter, self.run_info.classes)
         y_top, y_b, k_s, comp = bed_surface(frame, self._class_of, len(self.run_info.classes),
-                                            self._d_max, *surface_rule(self.run_info))
+                                            self._d_max, *surface_rule(self.run_info),
+                                            roughness_rule(self.run_info))
         self._rows.append(np.concatenate([[y_top, y_b, k_s], comp]))
 
     def _conclude(self):
