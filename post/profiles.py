@@ -46,8 +46,9 @@ class ClassProfiles(FrameAnalysis):
     n_bins) in m/s (NaN where a bin held no class-i area), results.concentration (n_classes,
     n_bins), results.area_weight (n_classes, n_bins) total area-frames behind each velocity,
     results.velocity_all (n_bins) the all-class area-weighted mean, results.fluid_all (n_bins) the
-    all-class area-weighted mean fluid velocity u_fluid at the grains (m/s; zero where the grains
-    lie below the log law's zero level)."""
+    all-class area-weighted mean fluid velocity u_fluid at the grains (m/s; in `fluid loglaw`
+    zero where the grains lie below the log law's zero level, in `fluid rans` the solved profile
+    averaged over each grain, which flows into the bed)."""
 
     def __init__(self, run: RunInfo, y_b0: float, window=None, z_bottom: float | None = None,
                  z_top: float = defaults.PROFILE_TOP_DM,

@@ -68,7 +68,7 @@ def test_run_without_turbulence_applies_the_log_law(tmp_path, quick_bed, quick_c
     velocity is the exposed fraction of the rough-wall log law at its height."""
     out = tmp_path / "run"
     run_mbs("run", QUICK, "--tau-star", "0.3", "--bed", quick_bed, "--set", "flow.turbulence=false",
-            "-o", out)
+            "--set", "flow.fluid=loglaw", "-o", out)
     record = json.loads((out / RUN_JSON).read_text())
     assert RUN_KEYS <= set(record)
     assert record["status"] == "finished" and record["error"] is None
