@@ -1,6 +1,7 @@
 """Random placement with cell lists: no two grains overlap (minimum image across the periodic
-sides), every grain lies in the loose column, the same seed gives the same bed, and a bed too
-large for this machine's memory is refused before any work with its estimate."""
+sides), every grain lies in the loose column, the same seed gives the same bed, the tries drawn
+and tested in blocks give exactly the bed of one try at a time against every placed grain, and
+a bed too large for this machine's memory is refused before any work with its estimate."""
 
 import numpy as np
 import pytest
@@ -36,6 +37,42 @@ def test_placement_has_no_overlaps_and_stays_in_the_column(name):
     assert np.all(pos[:, vert] + radius <= geom["loose_top"] + 1e-15)
     again = packing.random_placement(cfg, geom)
     assert np.array_equal(again[1], pos)
+
+
+def one_at_a_time(cfg, geom):
+    """The placement rule itself: for each grain, largest first, draw rng.uniform for x, (y,)
+    the vertical until the try overlaps none of the grains placed so far."""
+    rng = np.random.default_rng(cfg["packing"]["seed"])
+    dim = geom["dimension"]
+    vert = 1 if dim == 2 else 2
+    classes = config.class_table(cfg)
+    diameters = [c["d"] for c in reversed(classes) for _ in range(c["n"])]
+    period = (geom["length"], geom["width"] if dim == 3 else 0.0)
+    lo, hi = geom["loose_bottom"], geom["loose_top"]
+    pos, radius = np.zeros((0, 3)), np.zeros(0)
+    for d in diameters:
+        r = 0.5 * d
+        while True:
+            p = np.zeros(3)
+            p[0] = rng.uniform(0.0, geom["length"])
+            if dim == 3:
+                p[1] = rng.uniform(0.0, geom["width"])
+            p[vert] = rng.uniform(lo + r, hi - r)
+            delta = pos - p
+            for axis in range(dim - 1):
+                delta[:, axis] -= period[axis] * np.round(delta[:, axis] / period[axis])
+            if np.all(np.einsum("ij,ij->i", delta, delta) >= (radius + r) ** 2):
+                break
+        pos, radius = np.vstack([pos, p]), np.append(radius, r)
+    return pos
+
+
+@pytest.mark.parametrize("name", ["quick3d.toml", "quick.toml"])
+def test_blocked_placement_is_the_one_at_a_time_placement(name):
+    cfg = config.load(INPUTS_DIR / name)
+    geom = packing.geometry(cfg)
+    _, pos = packing.random_placement(cfg, geom)
+    assert np.array_equal(pos, one_at_a_time(cfg, geom))
 
 
 def test_a_bed_beyond_the_machine_memory_is_refused_with_its_estimate():
