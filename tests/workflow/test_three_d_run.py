@@ -1,6 +1,8 @@
-"""The shipped 3-D config end to end on real LAMMPS: `mbs run inputs/quick3d.toml` then
-`mbs post`, and the per-class transport per unit width it reports recomputed from the raw dump
-text with numpy alone (no project code): q_i = (1/(L W)) sum pi/6 d^3 u over the window."""
+"""The shipped 3-D config end to end on real LAMMPS: `mbs run inputs/quick3d.toml --tau-star 0.3`
+then `mbs post` with the window it detects, and the per-class transport per unit width it
+reports recomputed from the raw dump text with numpy alone (no project code):
+q_i = (1/(L W)) sum pi/6 d^3 u over the reported window. The run as shipped (4 s of flow, 2 s
+of it spin-up) takes 35 s of one core."""
 
 import json
 import math
@@ -40,9 +42,8 @@ def raw_transport(dump_text: str, diameters: list[float], dt: float, t0: float, 
 @pytest.fixture(scope="module")
 def run3d(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("quick3d") / "run"
-    run_mbs("run", QUICK3D, "--tau-star", "0.3", "-o", run_dir, timeout=600)
-    # the short run may still trend (no steady window found): give the window after the spin-up
-    run_mbs("post", run_dir, "--window", "0.05", "0.2")
+    run_mbs("run", QUICK3D, "--tau-star", "0.3", "-o", run_dir, timeout=900)
+    run_mbs("post", run_dir)
     return run_dir
 
 
@@ -64,19 +65,22 @@ def test_three_d_transport_matches_a_plain_reading_of_the_dump(run3d):
     info = json.loads((run3d / "run.json").read_text())
     summary = json.loads((run3d / "summary.json").read_text())
     window = summary["window"]
-    assert window["method"] == "given"
+    # the shipped run reaches a steady window after its spin-up, found by mbs post itself
+    assert summary["ok"] and window["steady"] and window["method"] == "spinup+MSER-5"
+    assert window["t_start"] >= info["spinup_time"] - 1e-9
     diameters = [c["d"] for c in sorted(info["classes"], key=lambda c: c["d"])]
     times, q = raw_transport((run3d / "dump.lammpstrj").read_text(), diameters, info["dt"],
                              window["t_start"], window["t_end"])
-    assert len(times) == window["n_frames"] > 1
+    assert len(times) == window["n_frames"] >= 16
     # the per-frame series mbs post wrote, over the reported window
     series = np.genfromtxt(run3d / "transport.csv", delimiter=",", names=True)
     inside = (series["time"] >= window["t_start"] - 1e-9) & (series["time"] <= window["t_end"] + 1e-9)
     np.testing.assert_allclose(series["time"][inside], times, rtol=1e-12)
     for i in range(len(diameters)):
         np.testing.assert_allclose(series[f"q_{i + 1}"][inside], q[:, i], rtol=1e-6, atol=1e-15)
-    # the window means, where the window is steady enough for mbs post to report them
-    for row, expected in zip(summary["classes"], q.mean(axis=0)):
-        if row["q"] is not None:
-            assert row["q"] == pytest.approx(expected, rel=1e-6, abs=1e-15)
-    assert q.sum() > 0.0     # at tau* = 0.3 the bed moves
+    # every class's window mean, as reported, to rounding
+    rows = sorted(summary["classes"], key=lambda c: c["d"])
+    assert [row["d"] for row in rows] == diameters
+    for row, expected in zip(rows, q.mean(axis=0)):
+        assert row["q"] == pytest.approx(expected, rel=1e-9)
+    assert np.all(q.mean(axis=0) > 0.0)     # at tau* = 0.3 every class moves
