@@ -29,16 +29,18 @@ from . import sorting
 
 TOP_CLEARANCE = 20          # box top this many largest diameters above the loose column
 PLACEMENT_ATTEMPTS = 20000  # random tries per grain before giving up
-GRAINS_PER_BLOCK = 256      # grains placed from one block of tries
+GRAINS_PER_BLOCK = 128      # grains placed from one block of tries
 PROGRESS_SECONDS = 10.0     # a long placement logs its progress this often
 
 # What a bed costs, per grain, measured on the development machine (bench/PERFORMANCE.md,
 # bench/placement.py): LAMMPS's peak resident memory on a 3-D bed (2.06 KiB, the larger of 2-D
 # and 3-D) plus the placement's (1.7 KiB: arrays, cell lists and their neighbour tables; 612 MB
-# at 367 000 grains of the 10^6-grain bed); random placement time (0.7-2.5 ms a grain on 2
-# shared cores at load 6-8).
+# at 367 000 grains of the 10^6-grain bed, before the placement worked in blocks; 0.6 KiB traced
+# at 10^5 grains since); random placement time (0.07-0.11 ms a grain for 10^5 grains of
+# d_max/d_min = 3 on 2 shared cores at load 5; a wider grading costs more, 0.55 ms for the
+# Table-1 grading's 12.8, whose coarse cells hold up to 111 fines).
 BYTES_PER_GRAIN = (2.06 + 1.7) * 1024
-PLACEMENT_SECONDS_PER_GRAIN = 1.0e-3
+PLACEMENT_SECONDS_PER_GRAIN = 1.0e-4
 LARGE_BED = 50000           # beds from this size log their estimate before placement
 
 log = logging.getLogger(__name__)
@@ -325,12 +327,14 @@ class _CellGrid:
             if width == 0:
                 continue
             members = self.members[near, :width].reshape(len(q), -1)
-            delta = self.positions[members] - q[:, None, :]
+            tries, slot = np.nonzero(members >= 0)
+            grains = members[tries, slot]
+            delta = self.positions[grains] - q[tries]
             for axis in self.periodic_axes:
-                delta[..., axis] -= self.period[axis] * np.round(delta[..., axis] / self.period[axis])
-            contact = self.radii[members] + r
-            hit = (members >= 0) & (np.einsum("ijk,ijk->ij", delta, delta) < contact * contact)
-            out[start:start + len(q)] = ~hit.any(axis=1)
+                delta[:, axis] -= self.period[axis] * np.round(delta[:, axis] / self.period[axis])
+            contact = self.radii[grains] + r
+            hit = np.einsum("ij,ij->i", delta, delta) < contact * contact
+            out[start + tries[hit]] = False
         return out
 
     def add(self, index: np.ndarray, p: np.ndarray, r: float) -> None:
