@@ -41,7 +41,8 @@ def test_placement_has_no_overlaps_and_stays_in_the_column(name):
 
 def one_at_a_time(cfg, geom):
     """The placement rule itself: for each grain, largest first, draw rng.uniform for x, (y,)
-    the vertical until the try overlaps none of the grains placed so far."""
+    the vertical until the try overlaps none of the grains placed so far; the positions, or the
+    number of the first grain that PLACEMENT_ATTEMPTS tries could not place."""
     rng = np.random.default_rng(cfg["packing"]["seed"])
     dim = geom["dimension"]
     vert = 1 if dim == 2 else 2
@@ -50,9 +51,9 @@ def one_at_a_time(cfg, geom):
     period = (geom["length"], geom["width"] if dim == 3 else 0.0)
     lo, hi = geom["loose_bottom"], geom["loose_top"]
     pos, radius = np.zeros((0, 3)), np.zeros(0)
-    for d in diameters:
+    for k, d in enumerate(diameters):
         r = 0.5 * d
-        while True:
+        for _ in range(packing.PLACEMENT_ATTEMPTS):
             p = np.zeros(3)
             p[0] = rng.uniform(0.0, geom["length"])
             if dim == 3:
@@ -63,6 +64,8 @@ def one_at_a_time(cfg, geom):
                 delta[:, axis] -= period[axis] * np.round(delta[:, axis] / period[axis])
             if np.all(np.einsum("ij,ij->i", delta, delta) >= (radius + r) ** 2):
                 break
+        else:
+            return k + 1
         pos, radius = np.vstack([pos, p]), np.append(radius, r)
     return pos
 
@@ -73,6 +76,16 @@ def test_blocked_placement_is_the_one_at_a_time_placement(name):
     geom = packing.geometry(cfg)
     _, pos = packing.random_placement(cfg, geom)
     assert np.array_equal(pos, one_at_a_time(cfg, geom))
+
+
+def test_a_column_too_full_fails_at_the_grain_one_at_a_time_placement_fails_at(monkeypatch):
+    monkeypatch.setattr(packing, "PLACEMENT_ATTEMPTS", 300)     # fewer tries: a quicker failure
+    cfg = config.load(INPUTS_DIR / "quick3d.toml", ["packing.loose_fraction=0.45"])
+    geom = packing.geometry(cfg)
+    grain = one_at_a_time(cfg, geom)
+    assert isinstance(grain, int)
+    with pytest.raises(RuntimeError, match=f"could not place grain {grain} of 440 .* after 300 tries"):
+        packing.random_placement(cfg, geom)
 
 
 def test_a_bed_beyond_the_machine_memory_is_refused_with_its_estimate():
