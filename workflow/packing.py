@@ -36,9 +36,8 @@ PROGRESS_SECONDS = 10.0     # a long placement logs its progress this often
 # bench/placement.py): LAMMPS's peak resident memory on a 3-D bed (2.06 KiB, the larger of 2-D
 # and 3-D) plus the placement's (1.7 KiB: arrays, cell lists and their neighbour tables; 612 MB
 # at 367 000 grains of the 10^6-grain bed, before the placement worked in blocks; 0.6 KiB traced
-# at 10^5 grains since); random placement time (0.07-0.11 ms a grain for 10^5 grains of
-# d_max/d_min = 3 on 2 shared cores at load 5; a wider grading costs more, 0.55 ms for the
-# Table-1 grading's 12.8, whose coarse cells hold up to 111 fines).
+# at 10^5 grains since); random placement time (0.06-0.08 ms a grain for 10^5 grains of
+# d_max/d_min = 3 and for the 3-D Table-1 bed's 12.8, on 2 shared cores at load 5-6).
 BYTES_PER_GRAIN = (2.06 + 1.7) * 1024
 PLACEMENT_SECONDS_PER_GRAIN = 1.0e-4
 LARGE_BED = 50000           # beds from this size log their estimate before placement
@@ -179,8 +178,9 @@ def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
     against each other, and a walk along the block in order then accepts a try when it overlaps
     no try accepted before it, which is the one-at-a-time rule; the draws after the block's
     last accepted try are kept for the next block. Tests go only to the grains in the
-    neighbouring cells of a grid of cells one largest diameter wide (two grains farther apart
-    than d_max cannot overlap), so a bed of n grains takes O(n) time.
+    neighbouring cells of a grid of cells r + d_max/2 wide for the grains of radius r (re-binned
+    for each class: no placed grain farther away can overlap the try), so a bed of n grains
+    takes O(n) time.
     """
     rng = np.random.default_rng(config["packing"]["seed"])
     dim = geom["dimension"]
@@ -188,18 +188,22 @@ def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
     classes = cfg.class_table(config)
     types = np.concatenate([np.full(c["n"], c["type"]) for c in reversed(classes)])
     diameters = {c["type"]: c["d"] for c in classes}
-    grid = _CellGrid(geom, max(diameters.values()), len(types))
+    d_max = max(diameters.values())
+    grid = _CellGrid(geom, len(types))
     draws = _Uniforms(rng)
     per_try = 3 if dim == 3 else 2
     scale = [geom["length"], geom["width"]] if dim == 3 else [geom["length"]]
     progress = _Progress(len(types))
     lo, hi = geom["loose_bottom"], geom["loose_top"]
+    run_ends = np.append(np.flatnonzero(np.diff(types)) + 1, len(types))
     tries_per_grain = 2.0           # running estimate, sizes the next block
     k = 0
     while k < len(types):
         t = types[k]
         r = 0.5 * diameters[t]
-        same = int(np.searchsorted(-types[k:], -t, side="right"))   # grains of this class left
+        same = int(run_ends[np.searchsorted(run_ends, k, side="right")]) - k   # of this class
+        if k == 0 or types[k - 1] != t:
+            grid.rebin(r + 0.5 * d_max, k)      # the farthest a placed grain can touch a try
         wanted = min(same, GRAINS_PER_BLOCK)
         n_tries = int(min(PLACEMENT_ATTEMPTS, 8 + 1.5 * wanted * tries_per_grain))
         while True:
@@ -273,31 +277,39 @@ class _Uniforms:
 
 
 class _CellGrid:
-    """Placed grains binned in cells at least d_max wide, periodic along x (and y in 3-D): a
-    table of each cell's members (-1 padded) and of each cell's neighbour cells."""
+    """Placed grains binned in cells at least `cell` wide, periodic along x (and y in 3-D): a
+    table of each cell's members (-1 padded) and of each cell's neighbour cells. A grain farther
+    than one cell from a try is not tested: the cell must be at least the try's radius plus the
+    largest placed radius."""
 
     TRIES_PER_TEST = 2048       # tries tested together (bounds the temporary arrays)
 
-    def __init__(self, geom: dict, d_max: float, capacity: int):
+    def __init__(self, geom: dict, capacity: int):
         dim = geom["dimension"]
-        vert = 1 if dim == 2 else 2
+        self.vert = 1 if dim == 2 else 2
         self.period = np.array([geom["length"], geom["width"] if dim == 3 else 0.0, 0.0])
         self.periodic_axes = (0, 1) if dim == 3 else (0,)
-        extent = np.ones(3)
-        extent[0], extent[vert] = geom["length"], geom["top"]
+        self.extent = np.ones(3)
+        # every try lies in the loose column
+        self.extent[0], self.extent[self.vert] = geom["length"], geom["loose_top"]
         if dim == 3:
-            extent[1] = geom["width"]
-        self.n = np.maximum(1, np.floor(extent / d_max).astype(int))
+            self.extent[1] = geom["width"]
+        self.positions = np.zeros((capacity, 3))
+        self.radii = np.zeros(capacity)
+
+    def rebin(self, cell: float, n_placed: int) -> None:
+        """Cells at least `cell` wide, holding the first n_placed grains."""
+        extent = self.extent
+        self.n = np.maximum(1, np.floor(extent / cell).astype(int))
         self.n[extent == 1.0] = 1
         self.inv_size = self.n / extent
         self.stride = np.array([self.n[1] * self.n[2], self.n[2], 1])
         n_cells = int(np.prod(self.n))
         # row n_cells is an empty cell standing for the neighbours beyond the bottom and top
-        self.near = self._neighbour_table(vert, n_cells)
+        self.near = self._neighbour_table(self.vert, n_cells)
         self.members = np.full((n_cells + 1, 4), -1, dtype=np.int64)
         self.count = np.zeros(n_cells + 1, dtype=np.int64)
-        self.positions = np.zeros((capacity, 3))
-        self.radii = np.zeros(capacity)
+        self._bin(np.arange(n_placed), self.positions[:n_placed])
 
     def _neighbour_table(self, vert: int, n_cells: int) -> np.ndarray:
         nx, ny, nz = (int(v) for v in self.n)
@@ -339,6 +351,9 @@ class _CellGrid:
 
     def add(self, index: np.ndarray, p: np.ndarray, r: float) -> None:
         self.positions[index], self.radii[index] = p, r
+        self._bin(index, p)
+
+    def _bin(self, index: np.ndarray, p: np.ndarray) -> None:
         cells = self._cells(p)
         order = np.argsort(cells, kind="stable")
         sorted_cells = cells[order]
