@@ -127,6 +127,19 @@ inline void gaussian_pair(uint64_t seed, uint64_t id, uint64_t draw, double &n1,
   n2 = r * std::sin(2.0 * PI * u2);
 }
 
+// a new draw into an atom's cache; out of line so that the per-step check inlines
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+void fresh_draw(uint64_t seed, int64_t id, int64_t window, double *normals, int64_t &key,
+                int64_t &key_window)
+{
+  gaussian_pair(seed, static_cast<uint64_t>(id), static_cast<uint64_t>(window), normals[0],
+                normals[1]);
+  key = id;
+  key_window = window;
+}
+
 std::string num(double value)
 {
   char buf[32];
@@ -564,16 +577,16 @@ double FixMbsFlow::highest_centre(const Strips *packed)
 
 /* ----------------------------------------------------------------------
    the draw of atom i in this window, computed once per window: atoms keep
-   their local index between reneighborings, and a moved atom fails the key
+   their local index between reneighborings, and a moved atom fails the key.
+   This and the other per-grain helpers are inline: in the plugin (a shared
+   library) an out-of-line member is called through the PLT, never inlined.
 ------------------------------------------------------------------------- */
 
-void FixMbsFlow::draw_normals(int i, int64_t window)
+inline void FixMbsFlow::draw_normals(int i, int64_t window)
 {
   const int64_t id = static_cast<int64_t>(atom->tag[i]);
-  if (xi_key[i] == id && xi_window[i] == window) return;
-  gaussian_pair(seed, static_cast<uint64_t>(id), static_cast<uint64_t>(window), xi[i][0], xi[i][1]);
-  xi_key[i] = id;
-  xi_window[i] = window;
+  if (xi_key[i] != id || xi_window[i] != window)
+    fresh_draw(seed, id, window, xi[i], xi_key[i], xi_window[i]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -745,7 +758,7 @@ void FixMbsFlow::make_grid()
 
 /* ---------------------------------------------------------------------- */
 
-int FixMbsFlow::cell_of(double y) const
+inline int FixMbsFlow::cell_of(double y) const
 {
   int k = strip_of((y - grid.bottom) * grid.inv_h);
   return (k < 0) ? 0 : ((k >= grid.n) ? grid.n - 1 : k);
@@ -764,7 +777,7 @@ int FixMbsFlow::cell_of(double y) const
    cells of the smallest grain's grid).
 ------------------------------------------------------------------------- */
 
-double FixMbsFlow::grain_velocity(double y, double r) const
+inline double FixMbsFlow::grain_velocity(double y, double r) const
 {
   const double inv_h = grid.inv_h;
   const double c = (y - grid.bottom) * inv_h, rho = r * inv_h;    // in cell heights
@@ -779,7 +792,7 @@ double FixMbsFlow::grain_velocity(double y, double r) const
 
 /* int_0^t U(s) s^p ds, p = 0, 1, 2, in cell heights s from the bottom */
 
-void FixMbsFlow::velocity_moments(double t, double *moment) const
+inline void FixMbsFlow::velocity_moments(double t, double *moment) const
 {
   const int n = grid.n;
   if (t <= 0.0) {
@@ -797,7 +810,7 @@ void FixMbsFlow::velocity_moments(double t, double *moment) const
 
 /* local shear velocity sqrt(nu_t |dU/dz|) = l_m |dU/dz|, linear between faces */
 
-double FixMbsFlow::shear_velocity_at(double y) const
+inline double FixMbsFlow::shear_velocity_at(double y) const
 {
   const double t = (y - grid.bottom) * grid.inv_h;
   if (t <= 0.0 || t >= grid.n) return 0.0;
@@ -805,7 +818,7 @@ double FixMbsFlow::shear_velocity_at(double y) const
   return ushear_face[f] + (t - f) * (ushear_face[f + 1] - ushear_face[f]);
 }
 
-double FixMbsFlow::driving_acceleration() const
+inline double FixMbsFlow::driving_acceleration() const
 {
   return ustar_now * ustar_now / depth;    // shear rho u*^2 at the initial bed level in clear water
 }
@@ -891,29 +904,36 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
    mixing length and hindrance from phi; eddy viscosity, local shear velocity
    and shear stress per face from U. phi counts as phi_max below the highest
    cell that reaches phi_max: turbulence is fully damped in the packed bed.
+   `changed` says what moved since the last call: a coupled step changes phi
+   first (the mixing length, the hindrance), then U (its prefix moments).
 ------------------------------------------------------------------------- */
 
-void FixMbsFlow::update_closure()
+void FixMbsFlow::update_closure(int changed)
 {
   const int n = grid.n;
   const double h = grid.h;
-  int packed_top = -1;
-  for (int k = 0; k < n; k++)
-    if (phi_cell[k] >= phi_max) packed_top = k;
-  lm_face[0] = 0.0;
-  for (int k = 0; k < n; k++) {
-    const double phi = (k <= packed_top) ? phi_max : phi_cell[k];
-    lm_face[k + 1] = lm_face[k] + (mixing_length ? kappa * (phi_max - phi) / phi_max * h : 0.0);
-    const double eps = 1.0 - phi_cell[k];
-    hinder_cell[k] = (hindrance > 0.0 && eps > 0.0) ? pow(eps, -hindrance) : 1.0;
+  if (changed & CHANGED_PHI) {
+    int packed_top = -1;
+    for (int k = 0; k < n; k++)
+      if (phi_cell[k] >= phi_max) packed_top = k;
+    lm_face[0] = 0.0;
+    for (int k = 0; k < n; k++) {
+      const double phi = (k <= packed_top) ? phi_max : phi_cell[k];
+      lm_face[k + 1] = lm_face[k] + (mixing_length ? kappa * (phi_max - phi) / phi_max * h : 0.0);
+      const double eps = 1.0 - phi_cell[k];
+      hinder_cell[k] = (hindrance > 0.0 && eps > 0.0) ? pow(eps, -hindrance) : 1.0;
+    }
   }
   // prefix moments of U for grain_velocity: int_0^k U s^p ds, s in cell heights
-  moment_cell[0] = moment_cell[1] = moment_cell[2] = 0.0;
-  for (int k = 0; k < n; k++) {
-    const double k1 = k, k2 = k1 * k1, j1 = k + 1.0, j2 = j1 * j1;
-    moment_cell[3 * k + 3] = moment_cell[3 * k] + u_cell[k];
-    moment_cell[3 * k + 4] = moment_cell[3 * k + 1] + u_cell[k] * (j2 - k2) * 0.5;
-    moment_cell[3 * k + 5] = moment_cell[3 * k + 2] + u_cell[k] * (j2 * j1 - k2 * k1) * (1.0 / 3.0);
+  if (changed & CHANGED_U) {
+    moment_cell[0] = moment_cell[1] = moment_cell[2] = 0.0;
+    for (int k = 0; k < n; k++) {
+      const double k1 = k, k2 = k1 * k1, j1 = k + 1.0, j2 = j1 * j1;
+      moment_cell[3 * k + 3] = moment_cell[3 * k] + u_cell[k];
+      moment_cell[3 * k + 4] = moment_cell[3 * k + 1] + u_cell[k] * (j2 - k2) * 0.5;
+      moment_cell[3 * k + 5] =
+          moment_cell[3 * k + 2] + u_cell[k] * (j2 * j1 - k2 * k1) * (1.0 / 3.0);
+    }
   }
   nut_face[0] = nut_face[n] = ushear_face[0] = ushear_face[n] = tau_face[n] = 0.0;
   tau_face[0] = rho * (1.0 - phi_cell[0]) * nu * u_cell[0] / (0.5 * h);
@@ -970,10 +990,10 @@ double FixMbsFlow::advance_fluid(double dt_fluid, double G)
     const double u_new = d[k] - ((k < n - 1) ? c[k] * u_cell[k + 1] : 0.0);
     const double du = u_new - u_cell[k];
     drag_cell[k] += jac_cell[k] * du;    // F_p at the new profile, as the solve balanced it
-    change = fmax(change, fabs(du));
+    change = (fabs(du) > change) ? fabs(du) : change;    // fmax, without the libm call
     u_cell[k] = u_new;
   }
-  update_closure();
+  update_closure(CHANGED_U);
   return change;
 }
 
@@ -1089,7 +1109,7 @@ void FixMbsFlow::post_force_rans()
   if (step % coupling_every == 0 && static_cast<double>(step) != coupled_step) {
     detect_bed();    // the bed outputs follow the grains at the coupled steps
     profile_fluid(true);
-    update_closure();
+    update_closure(CHANGED_PHI);    // the prefix moments of U are those of the last fluid step
     advance_fluid(coupling_every * update->dt, driving_acceleration());
     bed_stresses();
     coupled_step = static_cast<double>(step);

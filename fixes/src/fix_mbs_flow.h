@@ -144,7 +144,8 @@ class FixMbsFlow : public Fix {
   void make_grid();
   void measure_phi_max();
   void profile_fluid(bool fluctuate);
-  void update_closure();
+  enum { CHANGED_PHI = 1, CHANGED_U = 2 };
+  void update_closure(int changed = CHANGED_PHI | CHANGED_U);
   double advance_fluid(double dt_fluid, double G);
   double steady_residual(double G);
   void spin_up();
