@@ -46,6 +46,8 @@ import yade_compare  # noqa: E402
 from chute import run_chute  # noqa: E402
 
 FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
+FIX_SHARE_RANS_TARGET = 0.15   # with `fluid rans` (the 1-D fluid solved every coupling_every steps)
+RANS_SHARE = "Table-1 bed, moving, fluid rans"
 BED_VS_CHUTE_TARGET = 0.5      # the 870-grain bed at least half of chute's grain-steps/s
 EFFICIENCY_TARGET = 0.85       # 2-rank parallel efficiency of the large beds
 ENSEMBLE_TARGET = 1.8          # 4-run sweep on 2 ranks at least 1.8x faster than on 1
@@ -222,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
     shares = {"Table-1 bed, held (force evaluations only)": bed_throughput.fix_share(bed),
               "Table-1 bed, moving": bed_throughput.fix_share(bed, "moving"),
               "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest"),
-              "Table-1 bed, moving, fix option fluid rans": bed_throughput.fix_share(bed, "moving", "rans")}
+              RANS_SHARE: bed_throughput.fix_share(bed, "moving", "rans")}
 
     tiles_2d = sizes["tiles_2d"]
     say(f"2-D bed: the moving Table-1 bed replicated {tiles_2d[0]} x, {sizes['steps_2d']} steps "
@@ -327,9 +329,10 @@ def main(argv: list[str] | None = None) -> int:
     horizontal = {r["case"].split(",")[0]: r["efficiency"] for r in rows_3d if r["parallel"] == "2 horiz."}
     extra = []
     for name, share in shares.items():
+        target = FIX_SHARE_RANS_TARGET if name == RANS_SHARE else FIX_SHARE_TARGET
         extra.append((f"fix mbs_flow share of the step, {name}",
-                      f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
-                      f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)})"))
+                      f"{100 * share:.1f} %  (target <= {100 * target:.0f} %: "
+                      f"{verdict(share, target, higher_is_better=False)})"))
     for name, prof in profiles.items():
         if prof["np"] == 1:
             share = prof["fix_mbs_flow_of_engine"] / 100
@@ -387,7 +390,8 @@ def main(argv: list[str] | None = None) -> int:
             print("  " + perf_profile.summary(name, prof))
     result = {"machine": machine(), "quick": args.quick, "load_average_before": list(load_before),
               "rows": rows, "fix_share": {k: round(v, 4) for k, v in shares.items()},
-              "targets": {"fix_share_max": FIX_SHARE_TARGET, "bed_vs_chute_min": BED_VS_CHUTE_TARGET,
+              "targets": {"fix_share_max": FIX_SHARE_TARGET, "fix_share_rans_max": FIX_SHARE_RANS_TARGET,
+                          "bed_vs_chute_min": BED_VS_CHUTE_TARGET,
                           "efficiency_min": EFFICIENCY_TARGET, "ensemble_min": ENSEMBLE_TARGET},
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
