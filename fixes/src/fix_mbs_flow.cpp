@@ -1123,6 +1123,8 @@ void FixMbsFlow::post_force_rans()
   const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
   const bool fluctuate = turbulence && ustar_now > 0.0;
 
+  // two passes, the fluid velocity at each grain, then the forces: shorter loop bodies, whose
+  // grains the processor overlaps better than one long chain per grain
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double r = radius[i];
@@ -1134,7 +1136,13 @@ void FixMbsFlow::post_force_rans()
       u_fluid += NEZU_U * u_shear * xi[i][0];
       v_fluid = NEZU_V * u_shear * xi[i][1];
     }
-    apply_fluid_force(i, u_fluid, v_fluid, (hindrance > 0.0) ? hinder_cell[cell_of(y)] : 1.0);
+    flow[i][0] = u_fluid;
+    flow[i][1] = v_fluid;
+  }
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double factor = (hindrance > 0.0) ? hinder_cell[cell_of(x[i][vert])] : 1.0;
+    apply_fluid_force(i, flow[i][0], flow[i][1], factor);
   }
 }
 
