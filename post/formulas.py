@@ -15,6 +15,8 @@ ASHIDA_MICHIUE_FINE_COEFF = 0.85    # tau*_ci/tau*_cm = 0.85 d_m/d_i there
 ASHIDA_MICHIUE_BEDLOAD_COEFF = 17.0
 MPM_COEFF = 8.0
 MPM_CRITICAL = 0.047
+WONG_PARKER_COEFF = 3.97            # Wong & Parker (2006), J. Hydraul. Eng. 132(11), eq. 23:
+WONG_PARKER_CRITICAL = 0.0495       # MPM's own data refitted without its form drag correction
 
 
 def egiazaroff_ratio(d_ratio):
@@ -55,6 +57,12 @@ def meyer_peter_mueller(tau_star):
     """Meyer-Peter & Mueller (uniform sediment): q* = 8 (tau* - 0.047)^1.5, 0 below 0.047."""
     t = np.asarray(tau_star, dtype=float)
     return MPM_COEFF * np.clip(t - MPM_CRITICAL, 0.0, None) ** 1.5
+
+
+def wong_parker(tau_star):
+    """Wong & Parker (uniform sediment): q* = 3.97 (tau* - 0.0495)^1.5, 0 below 0.0495."""
+    t = np.asarray(tau_star, dtype=float)
+    return WONG_PARKER_COEFF * np.clip(t - WONG_PARKER_CRITICAL, 0.0, None) ** 1.5
 
 
 def ashida_michiue_class_threshold(d_ratio, tau_star_cm: float = physics.TAU_STAR_CM):

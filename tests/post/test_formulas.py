@@ -48,6 +48,14 @@ def test_meyer_peter_mueller_hand_values():
     assert formulas.meyer_peter_mueller(0.03) == 0.0
 
 
+def test_wong_parker_hand_values():
+    # 3.97 (0.1 - 0.0495)^1.5 = 3.97 * 0.0505^1.5 = 3.97 * 0.01134846 = 0.0450534
+    assert formulas.wong_parker(0.1) == pytest.approx(0.0450534, rel=1e-6)
+    assert formulas.wong_parker(0.0495) == 0.0
+    # far above threshold it is half of MPM: (8 / 3.97) at equal excess
+    assert formulas.meyer_peter_mueller(10.0) / formulas.wong_parker(10.0) == pytest.approx(2.0, rel=0.01)
+
+
 def test_class_threshold_uses_the_physics_tau_star_cm():
     assert physics.TAU_STAR_CM == 0.05
     assert formulas.ashida_michiue_class_threshold(0.2) == pytest.approx(0.05 * 4.25)

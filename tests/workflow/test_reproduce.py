@@ -34,24 +34,40 @@ def test_quick_reproduction_writes_every_part_with_a_number_or_a_reason(tmp_path
     # the ordering of the extreme classes is stated, whichever way it came out
     assert "Ordering" in text
 
-    # every class of the graded bed has a threshold or the reason it has none, by each method
-    thresholds = json.loads((out / "graded" / "report" / "thresholds.json").read_text())
-    for method, result in thresholds["methods"].items():
-        assert len(result["classes"]) == 5
-        for row in result["classes"]:
-            value = row["tau_star_ci"]
-            assert value["value"] is not None or value["reason"], (method, row["class"])
+    # the two flow modes side by side: a column each in the findings and the done-when, the
+    # calibration's slope and every graded section once per mode
+    header = next(ln for ln in text.splitlines() if ln.startswith("| finding"))
+    assert "flow rans" in header and "flow loglaw" in header
+    done = text.split("## The river-bed done-when")[1].split("\n## ")[0]
+    criteria = [ln for ln in done.splitlines() if ln.startswith("| ") and "criterion" not in ln]
+    assert len(criteria) == 5
+    for line in criteria:
+        assert sum(line.count(f"**{m}**") for m in ("met", "not met", "no data")) == 2, line
+    for mode in ("rans", "loglaw"):
+        assert f"flow {mode}, alpha_cn = 1.3:" in text and "log-log slope" in text
+        assert text.count(f"### flow {mode}") == 5      # Figs. 3-6 and the discussion
 
-    # the uniform calibration: q* grows with tau* at the two ends of the sweep
-    for alpha in ("1.0", "1.3"):
+    # every class of the graded bed has a threshold or the reason it has none, by each method
+    for mode in ("rans", "loglaw"):
+        thresholds = json.loads((out / "graded" / mode / "report" / "thresholds.json").read_text())
+        for method, result in thresholds["methods"].items():
+            assert len(result["classes"]) == 5
+            for row in result["classes"]:
+                value = row["tau_star_ci"]
+                assert value["value"] is not None or value["reason"], (mode, method, row["class"])
+
+    # the uniform calibration: q* grows with tau* at the two ends of the sweep, in both modes
+    for mode in ("rans", "loglaw"):
         q = []
         for tau in ("0.0500", "0.8000"):
-            summary = json.loads((out / f"calibration/alpha_{alpha}/tau_{tau}/summary.json").read_text())
+            summary = json.loads((out / f"calibration/{mode}/alpha_1.3/tau_{tau}/summary.json")
+                                 .read_text())
             q.append(summary["classes"][0]["q_star"])
-        assert q[1] > q[0]
+        assert q[1] > q[0], mode
     assert (out / "calibration.png").read_bytes()[:4] == b"\x89PNG"
 
     published = tmp_path / "published"
     assert (published / "REPRODUCTION.md").read_text() == text
-    assert (published / "graded" / "report" / "fig4_fractional_transport.png").is_file()
+    for mode in ("rans", "loglaw"):
+        assert (published / "graded" / mode / "report" / "fig4_fractional_transport.png").is_file()
     assert not list(published.rglob("*.lammpstrj")) and not list(published.rglob("*.restart"))

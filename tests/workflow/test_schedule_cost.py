@@ -1,37 +1,59 @@
-"""The full reproduction's schedule: the graded sweep on a bed big enough, with replicates, in an
-estimated wall time that fits 2 hours on 2 ranks."""
+"""The full reproduction's schedule: the calibration and the graded sweep in both flow modes, the
+graded sweeps on a bed big enough with replicates, in an estimated wall time (per-mode cost per
+step, packing included) that fits 110 min on 2 ranks."""
 
-from mbs.workflow import config, render, stability
-from mbs.workflow.studies.gotoh2000.schedule import FULL, LONG_GRADED_CONFIG, estimated_cost
-from mbs.workflow.studies.gotoh2000.study import _inputs_dir
+from mbs.workflow import config
+from mbs.workflow.studies.gotoh2000.schedule import (FLUID_MODES, FULL, LONG_GRADED_CONFIG, QUICK,
+                                                     estimated_cost, schedule_table, step_seconds)
+from mbs.workflow.studies.gotoh2000.study import _inputs_dir, plan_config, schedule_costs
 
-TWO_HOURS = 7200.0
-
-
-def _plan_config(plan):
-    cfg = config.load(_inputs_dir() / plan.config, plan.overrides)
-    return stability.with_stable_dt(cfg)[0]
+BUDGET = 110 * 60.0
 
 
-def test_graded_sweep_runs_replicates_on_a_bed_three_times_longer():
-    graded = next(p for p in FULL.sweeps if p.name == "graded")
-    assert graded.config == LONG_GRADED_CONFIG
-    cfg = _plan_config(graded)
+def test_graded_sweeps_run_replicates_on_a_bed_three_times_longer_in_both_flow_modes():
+    graded = [p for p in FULL.sweeps if p.name.startswith("graded/")]
+    assert sorted(p.fluid for p in graded) == sorted(FLUID_MODES)
     short = config.load(_inputs_dir() / "paper_table1.toml")
-    assert cfg["run"]["replicates"] >= 3
-    assert cfg["domain"]["length"] >= 3 * short["domain"]["length"] * (1 - 1e-12)
-    assert cfg["bed"]["classes"][-1]["n"] >= 48 and cfg["bed"]["classes"][-1]["d"] == 4.47e-3
-    # same mixture: every class three times as many grains
-    assert [c["n"] for c in cfg["bed"]["classes"]] == [3 * c["n"] for c in short["bed"]["classes"]]
+    for plan in graded:
+        assert plan.config == LONG_GRADED_CONFIG
+        cfg = plan_config(plan)
+        assert cfg["flow"]["fluid"] == plan.fluid
+        assert cfg["run"]["replicates"] >= 3
+        assert cfg["domain"]["length"] >= 3 * short["domain"]["length"] * (1 - 1e-12)
+        assert cfg["bed"]["classes"][-1]["n"] >= 48 and cfg["bed"]["classes"][-1]["d"] == 4.47e-3
+        # same mixture: every class three times as many grains
+        assert [c["n"] for c in cfg["bed"]["classes"]] == [3 * c["n"] for c in short["bed"]["classes"]]
 
 
-def test_full_schedule_is_estimated_within_two_hours_on_two_ranks():
-    total = 0.0
+def test_every_sweep_names_its_flow_mode_and_the_log_law_rules_run_in_loglaw():
+    for schedule in (FULL, QUICK):
+        for plan in schedule.sweeps:
+            assert plan.fluid in FLUID_MODES, plan.name
+            assert plan_config(plan)["flow"]["fluid"] == plan.fluid
+            if any(o.startswith(("flow.shelter", "flow.surface")) for o in plan.overrides):
+                assert plan.fluid == "loglaw", plan.name
+        for part in ("calibration/", "graded/"):
+            assert {p.fluid for p in schedule.sweeps if p.name.startswith(part)} == set(FLUID_MODES)
+
+
+def test_full_schedule_is_estimated_within_110_minutes_on_two_ranks():
+    costs = schedule_costs(FULL, 2)
+    assert set(costs) == {p.name for p in FULL.sweeps}
+    assert sum(c.seconds for c in costs.values()) <= BUDGET
     for plan in FULL.sweeps:
-        cfg = _plan_config(plan)
-        runs = len(plan.tau_stars) * cfg["run"]["replicates"]
-        steps = render.run_schedule(cfg)["total_steps"]
-        total += estimated_cost(sum(c["n"] for c in cfg["bed"]["classes"]), steps, runs, 2)
-    assert total < TWO_HOURS
-    # the cost is linear in grains, steps and runs, shared by the ranks
-    assert estimated_cost(200, 1000, 3, 2) == estimated_cost(100, 1000, 3, 1)
+        c = costs[plan.name]
+        assert c.fluid == plan.fluid and c.pack_seconds > 0 and c.run_seconds > 0
+    # the page's table prints each sweep's cost and the total
+    table = schedule_table(FULL, costs, 2)
+    assert all(f"`{p.name}`" in table for p in FULL.sweeps) and "| total |" in table
+
+
+def test_cost_is_per_mode_linear_in_steps_and_shared_by_the_ranks_in_rounds():
+    for mode in FLUID_MODES:
+        one = estimated_cost(2610, 1000, 1, 1, mode)
+        assert one == step_seconds(mode, 2610) * 1000
+        assert estimated_cost(2610, 2000, 4, 2, mode) == 4 * one
+        # an odd run out waits a round of its own
+        assert estimated_cost(2610, 1000, 3, 2, mode) == 2 * one
+    # the fluid solved from the grains costs more than the imposed law on the graded beds
+    assert all(step_seconds("rans", n) > step_seconds("loglaw", n) for n in (870, 2610))

@@ -17,9 +17,10 @@ import numpy as np
 
 from mbs import physics
 from mbs.post import formulas
+from mbs.post.defaults import REFERENCE_W_STAR
 from mbs.post.sweep import SweepRun, load_sweep
 
-from .schedule import GRADED_CONFIG, SCHEDULES, schedule_table
+from .schedule import FLUID_MODES, GRADED_CONFIG, SCHEDULES, PlanCost, schedule_table
 
 # criteria of the marks (stated in the report)
 THRESHOLD_TOLERANCE = 0.25      # |ratio / Ashida-Michiue - 1| within this (or 2 s.e.): agreed
@@ -28,6 +29,7 @@ RATE_FACTOR_PARTLY = 5.0        # ... within 1/5..5: partly
 PROFILE_SPREAD_AGREED = 0.3     # class spread of u_p/u* at the bed surface: agreed below this
 FIG5_TAUS = (0.06, 0.6)
 CALIBRATION_MIN_TAU = 0.1       # alpha_cn is judged where MPM is a fit to data: tau* >= 2 x 0.047
+CALIBRATION_SLOPE_RANGE = (0.2, 1.0)    # tau* of the log-log slope of q* (well above threshold)
 
 
 def _read(path: Path) -> dict:
@@ -65,48 +67,102 @@ def _geometric_mean(ratios: list[float]) -> float | None:
     return float(np.exp(np.mean(np.log(good)))) if good else None
 
 
+# ----------------------------------------------------------------------------- modes
+
+def sweep_modes(record: dict, part: str) -> list[str]:
+    """The flow modes of the sweeps named part/<mode>/..., in FLUID_MODES order."""
+    found = {n.split("/")[1] for n in record.get("sweeps", {})
+             if n.startswith(part + "/") and n.count("/") >= 1}
+    return [m for m in FLUID_MODES if m in found]
+
+
+def variant_mode(name: str) -> str | None:
+    """The flow mode in a sweep name part/<mode>/variant (None if it names none)."""
+    parts = name.split("/")
+    return parts[1] if len(parts) > 2 and parts[1] in FLUID_MODES else None
+
+
 # ----------------------------------------------------------------------------- calibration
 
+def loglog_slope(points, low: float = CALIBRATION_SLOPE_RANGE[0],
+                 high: float = CALIBRATION_SLOPE_RANGE[1]) -> tuple[float | None, int]:
+    """Least-squares slope of log q* against log tau* over the (tau*, q*) with low <= tau* <=
+    high and q* > 0, and how many points it used (None below 2)."""
+    pts = [(t, q) for t, q in points if q is not None and q > 0 and low <= t <= high + 1e-12]
+    if len(pts) < 2:
+        return None, len(pts)
+    return float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0]), len(pts)
+
+
 def calibration(out_dir: Path, record: dict) -> tuple[list[str], dict]:
-    lines, result = [], {"alphas": {}}
-    names = sorted(n for n in record.get("sweeps", {}) if n.startswith("calibration/"))
+    """q* of the uniform bed against Meyer-Peter-Mueller and Wong-Parker, every flow mode and
+    alpha_cn side by side; per curve the geometric-mean ratio to MPM and the log-log slope."""
+    result = {"modes": {}}
+    names = [n for n in record.get("sweeps", {}) if n.startswith("calibration/")]
     if not names:
         return ["No calibration sweep in this output."], result
     curves = {}
-    lines += ["| alpha_cn | tau* | q* (sim) | q* MPM | sim / MPM |", "|---|---|---|---|---|"]
     for name in names:
+        mode = variant_mode(name) or "—"
         alpha = float(name.split("_")[-1])
-        runs = analysed(load_runs(out_dir / name))
-        pts, ratios = [], []
-        for r in runs:
-            c = r.summary["classes"][0]
-            q, se = c.get("q_star"), c.get("q_star_se")
-            mpm = float(formulas.meyer_peter_mueller(r.tau_star))
-            ratio = q / mpm if (q is not None and mpm > 0) else None
-            if ratio is not None and q > 0 and r.tau_star >= CALIBRATION_MIN_TAU:
-                ratios.append(ratio)
-            pts.append((r.tau_star, q, se))
-            lines.append(f"| {alpha:g} | {r.tau_star:g} | {_pm(q, se)} | {_f(mpm)} | {_f(ratio)} |")
-        gm = _geometric_mean(ratios)
-        curves[alpha] = pts
-        result["alphas"][alpha] = {"geometric_mean_ratio_to_mpm": gm, "n_points": len(ratios)}
-    chosen = min((a for a in result["alphas"] if result["alphas"][a]["geometric_mean_ratio_to_mpm"]),
-                 key=lambda a: abs(math.log(result["alphas"][a]["geometric_mean_ratio_to_mpm"])),
-                 default=None)
-    result["chosen"] = chosen
+        curves[(mode, alpha)] = [(r.tau_star, r.summary["classes"][0].get("q_star"),
+                                  r.summary["classes"][0].get("q_star_se"))
+                                 for r in analysed(load_runs(out_dir / name))]
+    order = {m: k for k, m in enumerate(FLUID_MODES)}
+    keys = sorted(curves, key=lambda k: (order.get(k[0], len(order)), k[1]))
+    taus = sorted({p[0] for pts in curves.values() for p in pts})
+    lines = ["q* per flow mode and alpha_cn, (q*/q*_MPM) in brackets.", "",
+             "| tau* | q* MPM | q* Wong–Parker | "
+             + " | ".join(f"{m}, alpha_cn {a:g}" for m, a in keys) + " |",
+             "|---|---|---|" + "---|" * len(keys)]
+    for tau in taus:
+        mpm = float(formulas.meyer_peter_mueller(tau))
+        cells = []
+        for key in keys:
+            point = next((p for p in curves[key] if abs(p[0] - tau) < 1e-9), None)
+            if point is None:
+                cells.append("")
+                continue
+            ratio = point[1] / mpm if (point[1] is not None and mpm > 0) else None
+            cells.append(f"{_pm(point[1], point[2])} ({_f(ratio)})")
+        lines.append(f"| {tau:g} | {_f(mpm)} | {_f(float(formulas.wong_parker(tau)))} | "
+                     + " | ".join(cells) + " |")
     lines.append("")
-    for alpha, info in result["alphas"].items():
-        lines.append(f"- alpha_cn = {alpha:g}: geometric mean of q*/q*_MPM over the "
-                     f"{info['n_points']} points with tau* >= {CALIBRATION_MIN_TAU:g} and q* > 0: "
-                     f"**{_f(info['geometric_mean_ratio_to_mpm'])}**")
-    if chosen is not None:
-        graded_alpha = graded_alpha_cn(out_dir)
-        lines.append(f"- chosen: **alpha_cn = {chosen:g}** (geometric-mean ratio closest to 1); "
-                     + (f"the graded sweep uses the config's alpha_cn = {graded_alpha:g}."
-                        if graded_alpha is not None else "the graded sweep has not run."))
-    result["figure"] = _calibration_figure(out_dir, curves)
+    for mode, alpha in keys:
+        pts = curves[(mode, alpha)]
+        ratios = [q / float(formulas.meyer_peter_mueller(t)) for t, q, _ in pts
+                  if q is not None and q > 0 and t >= CALIBRATION_MIN_TAU]
+        slope, n_slope = loglog_slope([(t, q) for t, q, _ in pts])
+        info = result["modes"].setdefault(mode, {"alphas": {}})
+        info["alphas"][alpha] = {"geometric_mean_ratio_to_mpm": _geometric_mean(ratios),
+                                 "n_points": len(ratios), "slope": slope, "n_slope": n_slope}
+        lo, hi = CALIBRATION_SLOPE_RANGE
+        lines.append(f"- flow {mode}, alpha_cn = {alpha:g}: geometric mean of q*/q*_MPM over the "
+                     f"{len(ratios)} points with tau* >= {CALIBRATION_MIN_TAU:g} and q* > 0: "
+                     f"**{_f(info['alphas'][alpha]['geometric_mean_ratio_to_mpm'])}**; log-log "
+                     f"slope of q* over tau* {lo:g}-{hi:g}: **{_f(slope)}** ({n_slope} points; "
+                     f"MPM {_f(_reference_slope(formulas.meyer_peter_mueller))}, Wong–Parker "
+                     f"{_f(_reference_slope(formulas.wong_parker))} over the same range)")
+    for mode, info in result["modes"].items():
+        good = [a for a, v in info["alphas"].items() if v["geometric_mean_ratio_to_mpm"]]
+        chosen = min(good, key=lambda a: abs(math.log(info["alphas"][a]["geometric_mean_ratio_to_mpm"])),
+                     default=None)
+        info["chosen"] = chosen
+        if chosen is not None:
+            graded_alpha = graded_alpha_cn(out_dir, mode)
+            lines.append(f"- flow {mode}: chosen **alpha_cn = {chosen:g}** (geometric-mean ratio "
+                         "closest to 1); " + (f"the graded sweep uses the config's alpha_cn = "
+                                              f"{graded_alpha:g}." if graded_alpha is not None
+                                              else "no graded sweep in this flow mode has run."))
+    result["figure"] = _calibration_figure(out_dir, {k: curves[k] for k in keys})
     lines += ["", f"![calibration]({result['figure'].name})"]
     return lines, result
+
+
+def _reference_slope(law) -> float:
+    """The log-log slope of a formula over CALIBRATION_SLOPE_RANGE (as the sweep's)."""
+    tau = np.array(CALIBRATION_SLOPE_RANGE)
+    return float(np.diff(np.log(law(tau)))[0] / np.diff(np.log(tau))[0])
 
 
 def _calibration_figure(out_dir: Path, curves: dict) -> Path:
@@ -115,22 +171,25 @@ def _calibration_figure(out_dir: Path, curves: dict) -> Path:
     ax = fig.subplots()
     tau = np.logspace(math.log10(0.03), 0.2, 200)
     ax.plot(tau, formulas.meyer_peter_mueller(tau), "k-", lw=1, label="Meyer-Peter & Müller")
+    ax.plot(tau, formulas.wong_parker(tau), "k:", lw=1, label="Wong & Parker")
     ax.plot(tau, formulas.ashida_michiue_bedload(tau, physics.TAU_STAR_CM), "k--", lw=1,
             label=r"Ashida & Michiue ($\tau^*_c$ = 0.05)")
-    for k, (alpha, pts) in enumerate(sorted(curves.items())):
+    colours = {m: f"C{k}" for k, m in enumerate(FLUID_MODES)}
+    for k, ((mode, alpha), pts) in enumerate(curves.items()):
         t = np.array([p[0] for p in pts])
         q = np.array([np.nan if p[1] is None else p[1] for p in pts])
         e = np.array([0.0 if p[2] is None else p[2] for p in pts])
         keep = q > 0
-        ax.errorbar(t[keep], q[keep], yerr=np.minimum(e[keep], 0.999 * q[keep]), fmt="os"[k % 2],
-                    ms=5, capsize=2, label=rf"simulated, $\alpha_{{cn}}$ = {alpha:g}")
+        ax.errorbar(t[keep], q[keep], yerr=np.minimum(e[keep], 0.999 * q[keep]), fmt="os^v"[k % 4],
+                    ms=5, capsize=2, color=colours.get(mode), mfc="none" if alpha < 1.2 else None,
+                    label=rf"{mode}, $\alpha_{{cn}}$ = {alpha:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_ylim(1e-4, 1e2)
     ax.set_xlabel(r"$\tau^*$ [-]")
     ax.set_ylabel(r"$q^*$ [-]")
     ax.set_title("uniform 5 mm sediment: calibration of $\\alpha_{cn}$")
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     path = Path(out_dir) / "calibration.png"
     fig.savefig(path, dpi=150)
@@ -198,8 +257,7 @@ def onset_table(runs: list[SweepRun]) -> tuple[list[str], list[dict]]:
                     "ratio": (r_lo, r_hi), "ashida_michiue": am, "verdict": verdict})
     return lines, out
 
-def thresholds(out_dir: Path, graded: list[SweepRun]) -> tuple[list[str], str, str]:
-    data = _read(out_dir / "graded" / "report" / "thresholds.json")
+def thresholds(data: dict, graded: list[SweepRun]) -> tuple[list[str], str, str]:
     if not data.get("methods"):
         return ["No thresholds: the graded sweep has no report."], "not", "no data"
     refs = {c["class"]: c for c in data.get("classes", [])}
@@ -273,6 +331,122 @@ def ordering_statement(data: dict) -> str:
                 f"(tau*_ci d_i = {uc:.3g} m vs {uf:.3g} m).")
     return ("Ordering: not available: no method gave a threshold for both the finest and the "
             "coarsest class (reasons in the table above).")
+
+
+def _class_threshold(data: dict, k: int) -> tuple[str | None, dict, dict]:
+    """(method, class row, its threshold) of class k: the reference method where it gives a
+    number, else the fitted law (the rule of the marks)."""
+    for method in ("reference", "fit"):
+        row = next((r for r in data.get("methods", {}).get(method, {}).get("classes", [])
+                    if r["class"] == k), {})
+        if row.get("tau_star_ci", {}).get("value") is not None:
+            return method, row, data["methods"][method]
+    return None, {}, {}
+
+
+def bracketing_runs(runs: list[SweepRun], i: int, w_ref: float = REFERENCE_W_STAR) -> dict:
+    """Class i's reference point in the sweep: the two shears tau*_m between which W*_i (the
+    replicates' mean q*_Bi / tau*_i^1.5) first rises through w_ref, as the reference method
+    finds it, and the largest detection limit in W* of the runs at each (post/summary.py)."""
+    by_tau = {}
+    for r in runs:
+        by_tau.setdefault(round(r.tau_star, 6), []).append(r.summary["classes"][i])
+    taus = sorted(by_tau)
+    w, det = [], []
+    for t in taus:
+        rows = by_tau[t]
+        scale = rows[0]["tau_star_i"] ** 1.5
+        qs = [c["q_star"] for c in rows if c.get("q_star") is not None]
+        ds = [c["q_star_detection"] for c in rows if c.get("q_star_detection") is not None]
+        w.append(float(np.mean(qs)) / scale if qs else math.nan)
+        det.append(max(ds) / scale if ds else math.nan)
+    for j in range(len(taus) - 1):
+        if w[j] < w_ref <= w[j + 1]:
+            return {"taus": (taus[j], taus[j + 1]), "w_detection": (det[j], det[j + 1]),
+                    "resolved": all(d < w_ref for d in (det[j], det[j + 1]))}
+    finite = [x for x in w if math.isfinite(x)]
+    where = ("above" if finite and min(finite) >= w_ref else "below") if finite else "unknown"
+    return {"taus": None, "w_detection": None, "resolved": False,
+            "reason": f"W* {where} {w_ref:g} over the sweep" if finite else "no rates",
+            "lowest_w_detection": min((d for d in det if math.isfinite(d)), default=None)}
+
+
+# the river-bed issue's done-when (criteria of the marks)
+DONE_COARSE_LIMIT = 0.4              # d_i/d_m at and above which tau*_ci/tau*_cm is judged ...
+DONE_RATIO_TOLERANCE = 0.30          # ... within this of Ashida-Michiue
+DONE_FINE_DIMENSIONAL = (0.5, 1.5)   # the finer classes: tau_ci/tau_cm (A-M 0.85) within this
+DONE_TAU_CM = (0.02, 0.08)           # tau*_cm of the mixture within this
+DONE_COARSE_SHEAR = 0.1              # the coarsest class moves at tau*_m >= this ...
+DONE_COARSE_FACTOR = 2.0             # ... at a rate within this factor of Ashida-Michiue
+
+
+def done_when(data: dict, runs: list[SweepRun]) -> list[tuple[str, str, str]]:
+    """The river-bed done-when of one graded sweep: (criterion, met / not met / no data, the
+    numbers behind it) a row."""
+    rows = []
+    classes = data.get("classes", [])
+    found = [(c, *_class_threshold(data, c["class"])) for c in classes]
+    with_interval = [c["class"] for c, m, row, _ in found
+                     if m and (row.get("tau_star_ci_interval") or {}).get("low") is not None
+                     and (row.get("tau_star_ci_interval") or {}).get("high") is not None]
+    rows.append(("per-class thresholds with intervals",
+                 "no data" if not classes else ("met" if len(with_interval) == len(classes)
+                                                 else "not met"),
+                 f"{len(with_interval)} of {len(classes)} classes have tau*_ci with a bootstrap "
+                 "interval" + (f" (classes {', '.join(map(str, with_interval))})" if with_interval
+                               else "")))
+
+    def judged(select, value, ok, what):
+        cells, verdicts = [], []
+        for c, m, row, _ in found:
+            if not select(c):
+                continue
+            v = value(c, row) if m and row.get("ratio") is not None else None
+            verdicts.append(v is not None and ok(c, v))
+            cells.append(f"class {c['class']} {_f(v)}" + (f" ({m})" if m else ""))
+        mark = "no data" if not cells else ("met" if all(verdicts) else "not met")
+        return mark, f"{what}: " + ", ".join(cells)
+
+    coarse = judged(lambda c: c["d_over_dm"] >= DONE_COARSE_LIMIT, lambda c, row: row["ratio"],
+                    lambda c, v: abs(v / c["ashida_michiue"] - 1) <= DONE_RATIO_TOLERANCE,
+                    "tau*_ci/tau*_cm vs A–M " + ", ".join(
+                        _f(c["ashida_michiue"]) for c in classes
+                        if c["d_over_dm"] >= DONE_COARSE_LIMIT))
+    rows.append((f"d_i/d_m >= {DONE_COARSE_LIMIT:g}: tau*_ci/tau*_cm within "
+                 f"{DONE_RATIO_TOLERANCE:.0%} of Ashida–Michiue", *coarse))
+    lo, hi = DONE_FINE_DIMENSIONAL
+    fine = judged(lambda c: c["d_over_dm"] < DONE_COARSE_LIMIT,
+                  lambda c, row: row["ratio"] * c["d_over_dm"], lambda c, v: lo <= v <= hi,
+                  f"tau_ci/tau_cm = (tau*_ci/tau*_cm) d_i/d_m (A–M {formulas.ASHIDA_MICHIUE_FINE_COEFF:g})")
+    rows.append((f"finer classes: tau_ci/tau_cm within {lo:g}-{hi:g}", *fine))
+    cm = {m: data["methods"][m]["tau_star_cm"].get("value") for m in data.get("methods", {})}
+    method = next((m for m in ("reference", "fit") if cm.get(m) is not None), None)
+    value = cm.get(method)
+    lo, hi = DONE_TAU_CM
+    rows.append((f"tau*_cm between {lo:g} and {hi:g}",
+                 "no data" if value is None else ("met" if lo <= value <= hi else "not met"),
+                 "tau*_cm " + "; ".join(f"{m} {_f(v)}" for m, v in cm.items())))
+    high = [r for r in runs if r.tau_star >= DONE_COARSE_SHEAR - 1e-9]
+    ratios, moving = [], 0
+    for r in high:
+        c = r.summary["classes"][-1]
+        tci = float(formulas.ashida_michiue_class_threshold(c["d_over_dm"]))
+        am = float(formulas.ashida_michiue_bedload(c["tau_star_i"], tci))
+        q, det = c.get("q_star"), c.get("q_star_detection")
+        if q is not None and det is not None and q > det:
+            moving += 1
+            if am > 0:
+                ratios.append(q / am)
+    gm = _geometric_mean(ratios)
+    ok = bool(high) and moving == len(high) and gm is not None and \
+        1 / DONE_COARSE_FACTOR <= gm <= DONE_COARSE_FACTOR
+    d_max = classes[-1]["d_over_dm"] if classes else None
+    rows.append((f"the coarsest class moves at tau*_m >= {DONE_COARSE_SHEAR:g} within a factor "
+                 f"{DONE_COARSE_FACTOR:g} of Ashida–Michiue",
+                 "no data" if not high else ("met" if ok else "not met"),
+                 f"d_i/d_m {_f(d_max)}: above its detection limit in {moving} of {len(high)} runs "
+                 f"at tau*_m >= {DONE_COARSE_SHEAR:g}; geometric-mean q*_Bi / A–M {_f(gm)}"))
+    return rows
 
 
 # ----------------------------------------------------------------------------- transport
@@ -387,18 +561,24 @@ def exchange_layer(runs: list[SweepRun]) -> tuple[list[str], str, str]:
 
 # ----------------------------------------------------------------------------- open choices
 
-def open_choices(out_dir: Path, record: dict, graded: list[SweepRun]) -> list[str]:
-    base = {round(r.tau_star, 6): r for r in graded}
+def open_choices(out_dir: Path, record: dict, graded: dict[str, list[SweepRun]]) -> list[str]:
+    """Each variant against the graded sweep of its own flow mode at the same tau* (its first
+    replicate there)."""
     names = sorted(n for n in record.get("sweeps", {}) if n.startswith("choices/"))
     if not names:
         return ["No open-choice sweeps in this output."]
-    lines = ["| variant | tau* | q*_m variant | q*_m baseline | variant / baseline | "
-             "exchange layer / d_m (variant, baseline) |", "|---|---|---|---|---|---|"]
+    lines = ["| variant | flow | tau* | q*_m variant | q*_m baseline | variant / baseline | "
+             "exchange layer / d_m (variant, baseline) |", "|---|---|---|---|---|---|---|"]
     for name in names:
+        mode = variant_mode(name)
+        base = {}
+        for r in graded.get(mode, []):
+            base.setdefault(round(r.tau_star, 6), r)
         for r in load_runs(out_dir / name):
             b = base.get(round(r.tau_star, 6))
             if not r.summary.get("ok"):
-                lines.append(f"| {name.split('/')[-1]} | {r.tau_star:g} | not analysed | | | |")
+                lines.append(f"| {name.split('/')[-1]} | {mode} | {r.tau_star:g} | not analysed "
+                             "| | | |")
                 continue
             tv, tb = r.summary.get("total") or {}, ((b.summary.get("total") or {}) if b else {})
             q, qb = tv.get("q_star"), tb.get("q_star")
@@ -414,7 +594,7 @@ def open_choices(out_dir: Path, record: dict, graded: list[SweepRun]) -> list[st
                 q_text = _pm(q, tv.get("q_star_se"))
             ev = (r.summary.get("exchange_layer") or {}).get("thickness_over_dm")
             eb = (b.summary.get("exchange_layer") or {}).get("thickness_over_dm") if b else None
-            lines.append(f"| {name.split('/')[-1]} | {r.tau_star:g} | {q_text} | "
+            lines.append(f"| {name.split('/')[-1]} | {mode} | {r.tau_star:g} | {q_text} | "
                          f"{_pm(qb, tb.get('q_star_se'))} | {_pm(ratio, err)} | {_f(ev)}, {_f(eb)} |")
     return lines
 
@@ -449,7 +629,7 @@ def contact_modes(out_dir: Path, record: dict) -> list[str]:
 
 # ----------------------------------------------------------------------------- cost
 
-def cost(record: dict, graded: list[SweepRun]) -> list[str]:
+def cost(record: dict, graded: dict[str, list[SweepRun]]) -> list[str]:
     lines = ["| sweep | runs | simulated time per run [s] | steps per run | wall time [s] |",
              "|---|---|---|---|---|"]
     total = 0.0
@@ -462,14 +642,14 @@ def cost(record: dict, graded: list[SweepRun]) -> list[str]:
                      f"{', '.join(str(s) for s in steps)} | {entry.get('wall_time', 0.0):.0f} |")
     lines += ["", f"Total wall time: **{total / 60:.1f} min** on {record.get('np', 1)} MPI rank(s) "
               "(sum over the sweeps, including their reports)."]
-    totals = [(r, r.summary.get("total") or {}) for r in graded]
-    rel = [t["q_star_se"] / t["q_star"] for r, t in totals
-           if t.get("q_star") and t.get("q_star_se") is not None and r.tau_star >= 0.1]
-    if rel:
-        lines.append(f"Relative standard error of the mixture rate q*_m at tau* >= 0.1: median "
-                     f"{np.median(rel):.1%}, largest {max(rel):.1%} (block averaging over the "
-                     "steady window): the windows are long enough for the comparison below where "
-                     "this is well under the differences being judged.")
+    for mode, runs in graded.items():
+        totals = [(r, r.summary.get("total") or {}) for r in runs]
+        rel = [t["q_star_se"] / t["q_star"] for r, t in totals
+               if t.get("q_star") and t.get("q_star_se") is not None and r.tau_star >= 0.1]
+        if rel:
+            lines.append(f"- flow {mode}: relative standard error of the mixture rate q*_m at "
+                         f"tau* >= 0.1: median {np.median(rel):.1%}, largest {max(rel):.1%} (block "
+                         "averaging over the steady window of each run).")
     return lines
 
 
@@ -478,7 +658,7 @@ def cost(record: dict, graded: list[SweepRun]) -> list[str]:
 HIGH_SHEAR = 0.3                # "high shear" for the comparison of rates with Ashida-Michiue
 
 
-def discussion(out_dir: Path, graded: list[SweepRun]) -> list[str]:
+def discussion(graded: list[SweepRun]) -> list[str]:
     """Computed observations that explain where the simulation departs from the formulas."""
     lines = []
     if graded:
@@ -518,14 +698,6 @@ def discussion(out_dir: Path, graded: list[SweepRun]) -> list[str]:
                              if v) + "; the large ratios of the table come from low shear, where "
                          "the formula is near its threshold and the simulation's fines already "
                          "move.")
-    uniform = analysed(load_runs(out_dir / "calibration" / "alpha_1.3"))
-    pts = [(r.tau_star, r.summary["classes"][0]["q_star"]) for r in uniform
-           if r.tau_star >= 0.15 and (r.summary["classes"][0].get("q_star") or 0) > 0]
-    if len(pts) >= 3:
-        slope = np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0]
-        lines.append(f"- **Uniform sediment above tau* = 0.15** grows as q* ~ tau*^{slope:.2f} "
-                     "(Meyer-Peter–Müller: ~tau*^1.5 far above threshold): the simulated "
-                     "transport falls behind the formula as the shear grows.")
     return lines or ["No analysed runs."]
 
 
@@ -551,39 +723,124 @@ def _sci(x: float) -> str:
     return re.sub(r"e([+-])0*(\d)", r"e\1\2", f"{x:.2g}")
 
 
-def graded_alpha_cn(out_dir: Path) -> float | None:
-    """alpha_cn of the graded sweep's config, as the sweep recorded it."""
-    record = _read(Path(out_dir) / "graded" / "sweep.json")
+def graded_alpha_cn(out_dir: Path, mode: str) -> float | None:
+    """alpha_cn of the graded sweep of a flow mode's config, as the sweep recorded it."""
+    record = _read(Path(out_dir) / "graded" / mode / "sweep.json")
     return (record.get("config") or {}).get("material", {}).get("alpha_cn")
+
+
+def _interval_text(iv: dict | None) -> str:
+    if not iv or iv.get("low") is None or iv.get("high") is None:
+        return "no interval" + (f" ({iv['reason']})" if iv and iv.get("reason") else "")
+    return f"[{iv['low']:.3g}, {iv['high']:.3g}]"
+
+
+def thresholds_side_by_side(data: dict[str, dict], graded: dict[str, list[SweepRun]]) -> list[str]:
+    """Per class and flow mode: tau*_ci with its bootstrap interval, tau*_ci/tau*_cm against
+    Ashida-Michiue, and the detection limits of the runs that bracket the reference point."""
+    modes = [m for m in data if data[m].get("classes")]
+    if not modes:
+        return ["No thresholds: no graded sweep has a report."]
+    classes = data[modes[0]]["classes"]
+    lines = ["tau*_ci (in tau*_i; reference method where it gives a number, else the fitted law; "
+             "95 % bootstrap interval over the replicates), tau*_ci/tau*_cm, and the two runs "
+             f"(tau*_m) between which W*_i rises through {REFERENCE_W_STAR:g} with their "
+             "detection limits in W* (the larger of the replicates'): a reference point is "
+             f"resolved where {REFERENCE_W_STAR:g} lies above both.", "",
+             "| class | d_i/d_m | A–M ratio | " + " | ".join(
+                 f"{m}: tau*_ci [interval] | {m}: ratio | {m}: bracketing runs, W* detection"
+                 for m in modes) + " |", "|---|---|---|" + "---|---|---|" * len(modes)]
+    for i, c in enumerate(classes):
+        cells = []
+        for m in modes:
+            method, row, _ = _class_threshold(data[m], c["class"])
+            th = row.get("tau_star_ci", {})
+            cells.append(f"{_pm(th.get('value'), th.get('uncertainty'))} "
+                         f"{_interval_text(row.get('tau_star_ci_interval'))}"
+                         + (f" ({method})" if method else ""))
+            cells.append(_pm(row.get("ratio"), row.get("ratio_uncertainty")))
+            b = bracketing_runs(graded.get(m, []), i) if graded.get(m) else None
+            if b is None:
+                cells.append("—")
+            elif b["taus"] is None:
+                cells.append(f"none: {b['reason']} (lowest detection {_f(b['lowest_w_detection'])})")
+            else:
+                (t0, t1), (d0, d1) = b["taus"], b["w_detection"]
+                cells.append(f"{t0:g}–{t1:g}: {_f(d0)}, {_f(d1)} "
+                             f"({'resolved' if b['resolved'] else 'NOT resolved'})")
+        lines.append(f"| {c['class']} | {c['d_over_dm']:.3f} | {_f(c['ashida_michiue'])} | "
+                     + " | ".join(cells) + " |")
+    cm_cells = []
+    for m in modes:
+        for method in ("reference", "fit"):
+            v = data[m]["methods"].get(method, {})
+            cm = v.get("tau_star_cm", {})
+            if cm.get("value") is not None:
+                cm_cells.append(f"{m}: {_pm(cm['value'], cm.get('uncertainty'))} "
+                                f"{_interval_text(v.get('tau_star_cm_interval'))} ({method})")
+                break
+        else:
+            cm_cells.append(f"{m}: none")
+    return lines + ["", "tau*_cm of the mixture: " + "; ".join(cm_cells) + "."]
+
+
+def done_when_table(data: dict[str, dict], graded: dict[str, list[SweepRun]]) -> list[str]:
+    modes = list(data)
+    if not modes:
+        return ["No graded sweep in this output."]
+    per_mode = {m: done_when(data[m], graded.get(m, [])) for m in modes}
+    lines = ["| criterion | " + " | ".join(f"flow {m}" for m in modes) + " |",
+             "|---|" + "---|" * len(modes)]
+    for k, (criterion, _, _) in enumerate(per_mode[modes[0]]):
+        lines.append(f"| {criterion} | " + " | ".join(
+            f"**{per_mode[m][k][1]}**: {per_mode[m][k][2]}" for m in modes) + " |")
+    return lines
 
 
 def write_reproduction(out_dir: Path, record: dict) -> Path:
     out_dir = Path(out_dir)
     cal_lines, cal = calibration(out_dir, record)
-    graded = analysed(load_runs(out_dir / "graded"))    # read once, used by every section
-    th_lines, th_mark, th_why = thresholds(out_dir, graded)
-    tr_lines, tr_mark, tr_why, _ = fractional_transport(graded)
-    pr_lines, pr_mark, pr_why = profiles(graded)
-    ex_lines, ex_mark, ex_why = exchange_layer(graded)
+    modes = sweep_modes(record, "graded")
+    # read once, used by every section
+    graded = {m: analysed(load_runs(out_dir / "graded" / m)) for m in modes}
+    data = {m: _read(out_dir / "graded" / m / "report" / "thresholds.json") for m in modes}
+    parts = {m: {"thresholds": thresholds(data[m], graded[m]),
+                 "transport": fractional_transport(graded[m])[:3],
+                 "profiles": profiles(graded[m]), "exchange": exchange_layer(graded[m])}
+             for m in modes}
     paper_dt, graded_dt, graded_mode, d_min = paper_mode_cost()
+    schedule = SCHEDULES[record.get("schedule", "full")]
+    ranks = record.get("np", 1)
     doc = []
     if not record.get("converged", False):
         doc.append("**NOT CONVERGED: the `--quick` schedule, a test of the pipeline. Do not cite "
                    "these numbers.**\n")
+    findings = (("thresholds", "tau*_ci/tau*_cm follows Egiazaroff / Ashida–Michiue"),
+                ("transport", "fractional transport rates agree with Ashida–Michiue"),
+                ("profiles", "per-class velocity profiles inflected and nearly the same for all "
+                             "classes"),
+                ("exchange", "the exchange layer thickens as tau* grows"))
     doc += [f"# Reproduction of Gotoh, Harada & Sakai (2000): schedule `{record.get('schedule')}`",
             "",
             f"LAMMPS {record.get('lammps_version')}, git {record.get('git_revision')}, "
-            f"{record.get('np')} MPI rank(s). Produced by `mbs reproduce"
-            f"{' --quick' if record.get('schedule') == 'quick' else ''} --np {record.get('np')}`; "
-            "provenance of every run in its run.json, of the whole in reproduction.json.", "",
+            f"{ranks} MPI rank(s). Produced by `mbs reproduce"
+            f"{' --quick' if record.get('schedule') == 'quick' else ''} --np {ranks}`; "
+            "provenance of every run in its run.json, of the whole in reproduction.json. "
+            "Two flow modes side by side: `rans` (the 1-D fluid solved from the grains) and "
+            "`loglaw` (the paper's imposed log law).", "",
             "## The paper's findings", "",
-            "| finding (model.md §8) | mark | numbers behind it |", "|---|---|---|",
-            f"| tau*_ci/tau*_cm follows Egiazaroff / Ashida–Michiue | **{th_mark}** | {th_why} |",
-            f"| fractional transport rates agree with Ashida–Michiue | **{tr_mark}** | {tr_why} |",
-            f"| per-class velocity profiles inflected and nearly the same for all classes | "
-            f"**{pr_mark}** | {pr_why} |",
-            f"| the exchange layer thickens as tau* grows | **{ex_mark}** | {ex_why} |", "",
-            "## Schedule", "", schedule_table(SCHEDULES[record.get("schedule", "full")]),
+            "| finding (model.md §8) | " + " | ".join(f"flow {m}" for m in modes)
+            + " | numbers behind it |", "|---|" + "---|" * len(modes) + "---|"]
+    for key, text in findings:
+        doc.append(f"| {text} | " + " | ".join(f"**{parts[m][key][1]}**" for m in modes) + " | "
+                   + "; ".join(f"{m}: {parts[m][key][2]}" for m in modes) + " |")
+    doc += ["", "## The river-bed done-when", "", *done_when_table(data, graded), "",
+            "## Thresholds side by side", "", *thresholds_side_by_side(data, graded), "",
+            "## Schedule", "", schedule_table(schedule, {name: PlanCost(**c) for name, c in
+                                                         record.get("estimated_cost", {}).items()},
+                                              ranks),
+            "Estimated from the measured cost per step of each flow mode "
+            "(workflow/studies/gotoh2000/schedule.py, bench/fluid_cost.py).", "",
             "## Cost", "", *cost(record, graded), "",
             f"Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = "
             f"{_sci(paper_dt)} s with the {d_min * 1e3:g} mm class (stability bound of a packed "
@@ -591,27 +848,34 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             f"{_sci(graded_dt)} s: as many times the wall time per simulated second, so the "
             "graded bed does not run it; the quick bed (1.5-3 mm) does, in the contact-mode "
             "comparison below.", "",
-            "## Calibration on uniform sediment (Fig. 1)", "", *cal_lines, "",
-            "## Thresholds per class (Fig. 3)", "", *th_lines, "",
-            "![Fig. 3](graded/report/fig3_thresholds.png)", "",
-            "## Fractional transport rates (Fig. 4)", "",
-            "A–M: Ashida–Michiue's law per class with its hiding correction and tau*_cm = 0.05.", "",
-            *tr_lines, "", "![Fig. 4](graded/report/fig4_fractional_transport.png)", "",
-            "## Velocity profiles (Fig. 5)", "", *pr_lines,
-            "![Fig. 5](graded/report/fig5_velocity_profiles.png)", "",
-            "## Exchange layer (Fig. 6)", "", *ex_lines, "",
-            "![Fig. 6](graded/report/fig6_exchange_layer.png)", "",
-            "## Open choices", "",
-            "Each variant changes one choice of the graded sweep's config at two shear stresses; "
-            "the baseline is the graded sweep's run at the same tau* (same bed config, own "
-            "packing).", "", *open_choices(out_dir, record, graded), "",
+            "## Calibration on uniform sediment (Fig. 1)", "", *cal_lines, ""]
+    sections = (("Thresholds per class (Fig. 3)", "thresholds", "fig3_thresholds.png"),
+                ("Fractional transport rates (Fig. 4)", "transport",
+                 "fig4_fractional_transport.png"),
+                ("Velocity profiles (Fig. 5)", "profiles", "fig5_velocity_profiles.png"),
+                ("Exchange layer (Fig. 6)", "exchange", "fig6_exchange_layer.png"))
+    for title, key, figure in sections:
+        doc += [f"## {title}", ""]
+        if key == "transport":
+            doc += ["A–M: Ashida–Michiue's law per class with its hiding correction and "
+                    "tau*_cm = 0.05.", ""]
+        for m in modes:
+            doc += [f"### flow {m}", "", *parts[m][key][0], "",
+                    f"![{title.split('(')[-1][:-1]}, {m}](graded/{m}/report/{figure})", ""]
+    doc += ["## Open choices", "",
+            "Each variant changes one choice of the graded sweep's config; the baseline is the "
+            "graded sweep of the same flow mode at the same tau* (its first replicate: same bed "
+            "config, own packing). The sheltering and bed-level rules act on the imposed log "
+            "law only, so they run in `loglaw`.", "", *open_choices(out_dir, record, graded), "",
             "### Contact modes on the quick bed", "",
             "The paper's absolute dashpots (`paper`), per-pair dashpots at the paper's damping "
             "ratio (`scaled`) and LAMMPS's `gran/hooke/history` (the graded sweep's mode) on "
             "`inputs/quick.toml` (1.5-3 mm), where mode `paper` is affordable, from the same "
             "config (each mode packs its own bed).", "", *contact_modes(out_dir, record), "",
-            "## Where the simulation departs, and why", "", *discussion(out_dir, graded), "",
-            "## Criteria of the marks", "",
+            "## Where the simulation departs, and why", ""]
+    for m in modes:
+        doc += [f"### flow {m}", "", *discussion(graded[m]), ""]
+    doc += ["## Criteria of the marks", "",
             f"- thresholds: agreed if every class with a number is within {THRESHOLD_TOLERANCE:.0%} "
             "(or 2 standard errors) of Ashida–Michiue; partly if the ratio at least decreases "
             "monotonically with d_i/d_m; else not. The reference-rate method is used where it "
@@ -622,7 +886,10 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             f"{PROFILE_SPREAD_AGREED:.0%} of their mean at the highest tau* and the mixture profile "
             "is concave above and convex below the bed; partly if one of the two holds.",
             "- exchange layer: agreed if a power law in tau* has a positive exponent and the rank "
-            "correlation exceeds 0.8; partly if the exponent is positive."]
+            "correlation exceeds 0.8; partly if the exponent is positive.",
+            "- done-when: met as stated in each row; a class's threshold and ratio are the "
+            "reference method's where it gives one, else the fitted law's; the coarsest class "
+            "moves at a run if its q*_Bi exceeds the run's detection limit."]
     path = out_dir / "REPRODUCTION.md"
     path.write_text("\n".join(doc) + "\n")
     return path

@@ -2,30 +2,54 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 CALIBRATION_CONFIG = "uniform_5mm.toml"
 GRADED_CONFIG = "paper_table1.toml"
 LONG_GRADED_CONFIG = "paper_table1_long.toml"   # 3x longer, 48 grains of 4.47 mm
 GRADED_REPLICATES = 3                            # independent beds per tau* of the graded sweep
-# Cost of a run: rank-seconds of wall time per grain per step, measured on the full graded sweep
-# of the 50 mm bed in hooke_history (14 runs x 750000 steps x 870 grains in 375 s on 2 ranks,
-# results/paper/REPRODUCTION.md). Smaller beds cost more per grain (the uniform bed 3x), mode
-# scaled about 3x (its pair table), so an estimate from it is a lower bound for those.
-RANK_SECONDS_PER_GRAIN_STEP = 8.2e-8
 QUICK_CONFIG = "quick.toml"
 CONTACT_MODES_DIR = "contact_modes"      # one sweep per mode, compared with each other
 REPRODUCTION_JSON = "reproduction.json"
+FLUID_MODES = ("rans", "loglaw")         # flow.fluid: the 1-D fluid solved from the grains, the
+                                         # paper's imposed log law; every sweep names its own
+
+# Cost of a run: CPU-seconds per step = overhead + per grain x grains (the bed's classes), per
+# flow mode, from bench/fluid_cost.py on 1 rank: the two modes alternated, rank-seconds x
+# LAMMPS's CPU use, the largest figure of each (load average 4.4-5.3 on the 2 cores, 44-99 %
+# CPU). Graded 150 mm bed (2610 grains, 10000 steps at tau* 0.1 and 0.3): rans 2.21-2.38e-7,
+# loglaw 1.48-1.59e-7 s per grain-step; uniform bed (200 grains, 20000 steps at tau* 0.3):
+# rans 3.5-4.6e-7, loglaw 2.9-4.5e-7. The straight line through the two beds' largest figures:
+# rans solves its fluid column every 10 steps and costs 1.5x loglaw on the graded bed. A shared
+# machine's load adds to this (at 50-60 % CPU a run takes twice as long).
+STEP_SECONDS = {"rans": (4.8e-5, 2.20e-7), "loglaw": (6.2e-5, 1.35e-7)}   # (overhead, per grain)
+# Packing settles each bed on one rank before the sweep's runs: 60 CPU-s for the 2610-grain bed
+# (0.8 s settled, 73 s wall at load 5), 1 s for the uniform bed: a bound of 25 ms a grain.
+PACK_SECONDS_PER_GRAIN = 0.025
+
+
+def sweep_fluid(overrides: tuple[str, ...]) -> str | None:
+    """The flow.fluid a sweep's overrides name (None if they name none)."""
+    for item in overrides:
+        key, _, value = item.partition("=")
+        if key.strip() == "flow.fluid":
+            return value.strip().strip("'\"")
+    return None
 
 
 @dataclass(frozen=True)
 class SweepPlan:
     """One sweep of the reproduction: a config, its overrides and its tau* values."""
-    name: str                   # directory under the output, e.g. "graded"
+    name: str                   # directory under the output, e.g. "graded/rans"
     config: str                 # file in inputs/
     tau_stars: tuple[float, ...]
     overrides: tuple[str, ...] = ()
     purpose: str = ""
+
+    @property
+    def fluid(self) -> str | None:
+        return sweep_fluid(self.overrides)
 
 
 @dataclass(frozen=True)
@@ -35,75 +59,167 @@ class Schedule:
     sweeps: tuple[SweepPlan, ...] = field(default_factory=tuple)
 
 
-# Run lengths. The uniform bed is cheap (200 grains, dt 1e-4 s): 8 s of flow per point. The
-# graded bed costs ~36 s wall per simulated second (870 grains, dt 4e-6 s): 4 s of flow per
-# point, which gives about 5-10 % block-averaged standard error on the mixture rate above
-# threshold on a 50 mm bed (the sweep's report lists each run's error).
+def _fluid(mode: str) -> str:
+    return f'flow.fluid="{mode}"'
+
+
+# Run lengths, from the budget: 110 min on 2 ranks. What a window buys is the detection limit
+# of each run (post/summary.py): the larger of 2 block errors of q* and one grain stepping one
+# diameter in the window, q*_det = A2 d_i^2 / (f_i L T sqrt((s-1) g d_i)) = C_i / T on the
+# 150 mm bed with C_i = 1.9e-4, 3.8e-4, 3.4e-4, 4.4e-4, 1.6e-3 s (0.35 .. 4.47 mm). A window
+# of T on L costs as much as T/3 on L/3 and tells the same q*: the limit is set by L x T summed
+# over the runs, which the budget fixes; the 150 mm bed keeps 7-10 coarse grains at the
+# surface, the replicates give the bootstrap intervals.
+#
+# W*_i = 0.002 is out of reach of one run at any affordable T. The one-grain term puts it
+# above the limit only from tau*_i = (C_i / (0.002 T))^(2/3) on: with T = 1.8 s from tau*_m =
+# 0.020, 0.082, 0.14, 0.24, 1.07 (classes 1-5); the 4.47 mm class's reference point at
+# Ashida-Michiue's tau*_m 0.063 would need T = 130 s. The block errors are larger still: 0.8 s
+# probes at tau* 0.05 (one bed, 1 rank) gave W* detection limits 0.15-0.44 (rans) and 0.55-4.2
+# (loglaw), 2 orders above 0.002, falling only as T^-1/2. So the windows are as long as the
+# budget allows and the page states, per class and mode, the detection limit of the runs that
+# bracket the reference point; the fitted law, the onset brackets and the bootstrap intervals
+# carry the thresholds.
+#
+# The uniform bed is cheap (200 grains at 3e-5 s): 1 s of spin-up and 6 s of window per point.
 _UNIFORM_RUN = ("run.spinup_time=1.0", "run.run_time=6.0", "run.dump_time=0.02")
-_GRADED_RUN = ("run.spinup_time=0.5", "run.run_time=2.5", "run.dump_time=0.01")
-_CHOICE_RUN = ("run.spinup_time=0.5", "run.run_time=2.0", "run.dump_time=0.01")
-# mode scaled needs dt 9.2e-7 s (4.3 times the steps of hooke_history): a shorter window.
-# Mode paper needs 2e-8 s (200 times): 0.5 s of flow would take ~1.5 h here, so the full
-# schedule leaves it out and REPRODUCTION.md gives its cost instead.
-_SCALED_RUN = ("run.spinup_time=0.2", "run.run_time=0.6", "run.dump_time=0.01")
+# The graded windows: 1.8 s after 0.4 s of spin-up (the probes' steady windows began at
+# 0.3-0.4 s).
+_GRADED_RUN = ("run.spinup_time=0.4", "run.run_time=1.8", "run.dump_time=0.01")
+_CHOICE_RUN = ("run.spinup_time=0.4", "run.run_time=1.5", "run.dump_time=0.01")
+# Contact mode paper needs 2e-8 s on the graded bed (200 times the steps of hooke_history):
+# the full schedule runs it on the quick bed only and REPRODUCTION.md gives its cost.
 _QUICK_BED_RUN = ("run.spinup_time=0.3", "run.run_time=3.0", "run.dump_time=0.01")
 
+# The uniform calibration: 0.05-0.1 where MPM and Wong-Parker start (0.047, 0.0495), 0.2-1 for
+# the log-log slope of q* (MPM and Wong-Parker tend to 1.5 there); 8 points: 4 rounds of 2.
+_UNIFORM_TAUS = (0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
+# The graded sweeps, 6 shears each (18 runs: 9 rounds of 2), placed where each flow mode's
+# classes start to move. Ashida-Michiue put every class's reference point at tau*_m =
+# tau*_cm (tau*_ci/tau*_cm) d_i/d_m = 0.042 (0.35, 0.92 mm), 0.045 (1.68 mm), 0.050 (2.44 mm),
+# 0.063 (4.47 mm). The probes at tau*_m = 0.05 (0.8 s windows) found the two modes on either
+# side of that: under rans no class moved beyond its detection limit (W* 0.01-0.18 against
+# limits 0.15-0.44), under loglaw every class moved (W* 20-26, the 4.47 mm class 0.9).
+# rans: 0.04 and 0.06 bracket Ashida-Michiue's points (and the probe's still bed), 0.08 is the
+# done-when's upper tau*_cm, 0.12 and 0.2 bracket the reference points rans puts above, 0.2
+# and 0.4 the 4.47 mm class's rate at tau*_m >= 0.1.
+_RANS_TAUS = (0.04, 0.06, 0.08, 0.12, 0.2, 0.4)
+# loglaw: its reference points lie below 0.05 (the fines moved at 0.005-0.01 on the 50 mm bed):
+# 0.005-0.04 log-spaced by 2 bracket them, 0.1 and 0.2 the 4.47 mm class's rate.
+_LOGLAW_TAUS = (0.005, 0.01, 0.02, 0.04, 0.1, 0.2)
+GRADED_TAUS = {"rans": _RANS_TAUS, "loglaw": _LOGLAW_TAUS}
+
 FULL = Schedule("full", True, (
-    SweepPlan("calibration/alpha_1.0", CALIBRATION_CONFIG,
-              (0.05, 0.07, 0.1, 0.15, 0.25, 0.4, 0.6, 1.0),
-              ("material.alpha_cn=1.0", *_UNIFORM_RUN), "alpha_cn calibration on uniform 5 mm"),
-    SweepPlan("calibration/alpha_1.3", CALIBRATION_CONFIG,
-              (0.05, 0.07, 0.1, 0.15, 0.25, 0.4, 0.6, 1.0),
-              ("material.alpha_cn=1.3", *_UNIFORM_RUN), "alpha_cn calibration on uniform 5 mm"),
-    SweepPlan("graded", LONG_GRADED_CONFIG,
-              (0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3, 0.45,
-               0.6),
-              (f"run.replicates={GRADED_REPLICATES}", *_GRADED_RUN),
-              f"graded Table-1 sweep, 150 mm bed, {GRADED_REPLICATES} replicates"),
-    SweepPlan("choices/shelter_none", LONG_GRADED_CONFIG, (0.06, 0.3),
-              ("flow.shelter=none", *_CHOICE_RUN), "sheltering rule: none (vs exposed)"),
-    SweepPlan("choices/shelter_below", LONG_GRADED_CONFIG, (0.06, 0.3),
-              ("flow.shelter=below", *_CHOICE_RUN), "sheltering rule: below (vs exposed)"),
-    SweepPlan("choices/surface_highest", LONG_GRADED_CONFIG, (0.06, 0.3),
-              ("flow.surface=highest", *_CHOICE_RUN),
+    *(SweepPlan(f"calibration/{mode}/alpha_{alpha}", CALIBRATION_CONFIG, _UNIFORM_TAUS,
+                (_fluid(mode), f"material.alpha_cn={alpha}", *_UNIFORM_RUN),
+                f"alpha_cn calibration on uniform 5 mm, flow {mode}")
+      for mode in FLUID_MODES for alpha in ("1.0", "1.3")),
+    *(SweepPlan(f"graded/{mode}", LONG_GRADED_CONFIG, GRADED_TAUS[mode],
+                (_fluid(mode), f"run.replicates={GRADED_REPLICATES}", *_GRADED_RUN),
+                f"graded Table-1 sweep, 150 mm bed, {GRADED_REPLICATES} replicates, flow {mode}")
+      for mode in FLUID_MODES),
+    # the sheltering and bed-level rules act only on the imposed log law: loglaw, at 0.04 where
+    # every class moves near its threshold (hiding matters most there), against graded/loglaw.
+    # Left out: shelter = "below" (between "none" and "exposed"; 4.9 min with its packing) and
+    # contact mode scaled on the 50 mm bed (3.9 min): the quick bed's contact-mode sweeps below
+    # compare scaled with hooke_history (and paper) in the same flow mode.
+    SweepPlan("choices/loglaw/shelter_none", LONG_GRADED_CONFIG, (0.04,),
+              (_fluid("loglaw"), "flow.shelter=none", *_CHOICE_RUN),
+              "sheltering rule: none (vs exposed)"),
+    SweepPlan("choices/loglaw/surface_highest", LONG_GRADED_CONFIG, (0.04,),
+              (_fluid("loglaw"), "flow.surface=highest", *_CHOICE_RUN),
               "bed level: the paper's literal highest-grain rule (vs packed)"),
-    SweepPlan("choices/mode_scaled", GRADED_CONFIG, (0.06, 0.3),
-              ("contacts.mode=scaled", "contacts.dt_policy=shorten", *_SCALED_RUN),
-              "contact mode: scaled (vs hooke_history)"),
     # the three contact modes side by side where the paper's own mode is affordable: the quick
     # bed (1.5-3 mm) runs mode paper at 3.9e-6 s
-    *(SweepPlan(f"{CONTACT_MODES_DIR}/{mode}", QUICK_CONFIG, (0.1, 0.3),
-                (f"contacts.mode={mode}", "contacts.dt_policy=shorten", *_QUICK_BED_RUN),
-                f"contact mode {mode} on the quick bed")
+    *(SweepPlan(f"{CONTACT_MODES_DIR}/rans/{mode}", QUICK_CONFIG, (0.1, 0.3),
+                (_fluid("rans"), f"contacts.mode={mode}", "contacts.dt_policy=shorten",
+                 *_QUICK_BED_RUN), f"contact mode {mode} on the quick bed, flow rans")
       for mode in ("hooke_history", "scaled", "paper")),
 ))
 
 # the uniform bed at tau* 0.8 needs about 0.5 s to bring its transport up to a steady rate
 _QUICK_UNIFORM = ("run.spinup_time=0.5", "run.run_time=1.0", "run.dump_time=0.01")
 _QUICK_GRADED = ("run.spinup_time=0.04", "run.run_time=0.12", "run.dump_time=0.004")
+# small but through every part of the page: both flow modes (loglaw at two shears only) and
+# one loglaw choice against its loglaw baseline
 QUICK = Schedule("quick", False, (
-    SweepPlan("calibration/alpha_1.0", CALIBRATION_CONFIG, (0.05, 0.2, 0.8),
-              ("material.alpha_cn=1.0", *_QUICK_UNIFORM), "alpha_cn calibration on uniform 5 mm"),
-    SweepPlan("calibration/alpha_1.3", CALIBRATION_CONFIG, (0.05, 0.2, 0.8),
-              ("material.alpha_cn=1.3", *_QUICK_UNIFORM), "alpha_cn calibration on uniform 5 mm"),
-    SweepPlan("graded", GRADED_CONFIG, (0.03, 0.06, 0.2, 0.6), _QUICK_GRADED,
-              "graded Table-1 sweep"),
-    SweepPlan("choices/shelter_none", GRADED_CONFIG, (0.06, 0.3),
-              ("flow.shelter=none", *_QUICK_GRADED), "sheltering rule: none (vs exposed)"),
+    *(SweepPlan(f"calibration/{mode}/alpha_1.3", CALIBRATION_CONFIG, (0.05, 0.2, 0.8),
+                (_fluid(mode), "material.alpha_cn=1.3", *_QUICK_UNIFORM),
+                f"alpha_cn calibration on uniform 5 mm, flow {mode}") for mode in FLUID_MODES),
+    SweepPlan("graded/rans", GRADED_CONFIG, (0.03, 0.06, 0.2, 0.6),
+              (_fluid("rans"), *_QUICK_GRADED), "graded Table-1 sweep, flow rans"),
+    SweepPlan("graded/loglaw", GRADED_CONFIG, (0.06, 0.3),
+              (_fluid("loglaw"), *_QUICK_GRADED), "graded Table-1 sweep, flow loglaw"),
+    SweepPlan("choices/loglaw/shelter_none", GRADED_CONFIG, (0.06,),
+              (_fluid("loglaw"), "flow.shelter=none", *_QUICK_GRADED),
+              "sheltering rule: none (vs exposed)"),
 ))
 
 SCHEDULES = {"full": FULL, "quick": QUICK}
 
 
-def estimated_cost(n_grains: int, total_steps: int, runs: int, ranks: int) -> float:
-    """Wall seconds of `runs` runs of `total_steps` steps on a bed of n_grains, on `ranks` ranks."""
-    return RANK_SECONDS_PER_GRAIN_STEP * n_grains * total_steps * runs / max(1, ranks)
+def step_seconds(fluid: str, n_grains: int) -> float:
+    """CPU-seconds of one step of a bed of n_grains in flow mode `fluid` (STEP_SECONDS)."""
+    overhead, per_grain = STEP_SECONDS[fluid]
+    return overhead + per_grain * n_grains
 
 
-def schedule_table(schedule: Schedule) -> str:
-    """The schedule as markdown (for REPRODUCTION.md)."""
-    rows = ["| sweep | config | tau* | overrides | purpose |", "|---|---|---|---|---|"]
+def estimated_cost(n_grains: int, total_steps: int, runs: int, ranks: int,
+                   fluid: str = "rans") -> float:
+    """Wall seconds of `runs` runs of `total_steps` steps on a bed of n_grains, one rank a run
+    and `ranks` of them at a time (the sweep's ensemble: equal runs go in ceil(runs/ranks)
+    rounds)."""
+    return step_seconds(fluid, n_grains) * total_steps * math.ceil(runs / max(1, ranks))
+
+
+@dataclass(frozen=True)
+class PlanCost:
+    """Estimated cost of one sweep: its runs on the ranks, then its beds packed one by one."""
+    runs: int
+    steps: int
+    grains: int
+    fluid: str
+    beds: int
+    run_seconds: float
+    pack_seconds: float
+
+    @property
+    def seconds(self) -> float:
+        return self.run_seconds + self.pack_seconds
+
+    def line(self, name: str, ranks: int) -> str:
+        return (f"{name} ({self.fluid}): {self.runs} runs x {self.steps} steps x {self.grains} "
+                f"grains ~ {self.run_seconds / 60:.1f} min on {ranks} rank(s), packing "
+                f"{self.beds} bed(s) ~ {self.pack_seconds / 60:.1f} min")
+
+
+def plan_cost(plan: SweepPlan, config: dict, ranks: int) -> PlanCost:
+    """The cost of a sweep from its config (overrides applied, dt the stability check's)."""
+    from mbs.workflow import render
+    beds = config["run"]["replicates"]
+    runs = len(plan.tau_stars) * beds
+    steps = render.run_schedule(config)["total_steps"]
+    grains = sum(c["n"] for c in config["bed"]["classes"])
+    fluid = config["flow"]["fluid"]
+    return PlanCost(runs, steps, grains, fluid, beds,
+                    estimated_cost(grains, steps, runs, ranks, fluid),
+                    PACK_SECONDS_PER_GRAIN * grains * beds)
+
+
+def schedule_table(schedule: Schedule, costs: dict[str, PlanCost] | None = None,
+                   ranks: int = 1) -> str:
+    """The schedule as markdown (for REPRODUCTION.md), with each sweep's estimated cost."""
+    costs = costs or {}
+    rows = ["| sweep | flow | config | tau* | overrides | purpose | estimated min "
+            f"(runs + packing, {ranks} rank(s)) |", "|---|---|---|---|---|---|---|"]
+    total = 0.0
     for p in schedule.sweeps:
-        rows.append(f"| `{p.name}` | `{p.config}` | {', '.join(f'{t:g}' for t in p.tau_stars)} | "
-                    f"{' '.join(f'`{o}`' for o in p.overrides)} | {p.purpose} |")
+        c = costs.get(p.name)
+        total += c.seconds if c else 0.0
+        cost = f"{c.run_seconds / 60:.1f} + {c.pack_seconds / 60:.1f}" if c else "—"
+        rows.append(f"| `{p.name}` | {p.fluid or '—'} | `{p.config}` | "
+                    f"{', '.join(f'{t:g}' for t in p.tau_stars)} | "
+                    f"{' '.join(f'`{o}`' for o in p.overrides)} | {p.purpose} | {cost} |")
+    if costs:
+        rows.append(f"| total | | | | | | **{total / 60:.1f}** |")
     return "\n".join(rows) + "\n"

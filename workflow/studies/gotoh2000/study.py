@@ -4,16 +4,30 @@ the light results."""
 from __future__ import annotations
 
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 from mbs.workflow.config import ConfigError
 
-from .schedule import REPRODUCTION_JSON, Schedule, estimated_cost
+from .schedule import REPRODUCTION_JSON, PlanCost, Schedule, plan_cost
 
 
 def _inputs_dir() -> Path:
     from mbs.workflow.render import INPUTS_DIR
     return INPUTS_DIR
+
+
+def plan_config(plan) -> dict:
+    """The sweep's config: its file with its overrides, dt the stability check's."""
+    from mbs.workflow import config as cfg
+    from mbs.workflow import stability
+    path = _inputs_dir() / plan.config
+    return stability.with_stable_dt(cfg.load(path, plan.overrides), str(path))[0]
+
+
+def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
+    """The estimated cost of every sweep of the schedule on `ranks` ranks, by sweep name."""
+    return {plan.name: plan_cost(plan, plan_config(plan), ranks) for plan in schedule.sweeps}
 
 
 def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str, ...] = (),
@@ -49,19 +63,15 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         path = _inputs_dir() / plan.config
         configs[plan.name] = cfg.load(path, plan.overrides)
         stability.with_stable_dt(configs[plan.name], str(path))
-    from mbs.workflow import render
-
     total = 0.0
     for plan in plans:
-        stable, _ = stability.with_stable_dt(configs[plan.name])
-        runs = len(plan.tau_stars) * stable["run"]["replicates"]
-        steps = render.run_schedule(stable)["total_steps"]
-        grains = sum(c["n"] for c in stable["bed"]["classes"])
-        cost = estimated_cost(grains, steps, runs, ranks)
-        total += cost
-        say(f"[reproduce] cost of {plan.name}: {runs} runs x {steps} steps x {grains} grains "
-            f"~ {cost / 60:.1f} min on {ranks} rank(s)")
-    say(f"[reproduce] estimated total: {total / 60:.1f} min (packing not counted)")
+        estimate = plan_cost(plan, stability.with_stable_dt(configs[plan.name])[0], ranks)
+        total += estimate.seconds
+        say(f"[reproduce] cost of {estimate.line(plan.name, ranks)}")
+    # the whole schedule's estimate, for the page's schedule table
+    record["estimated_cost"] = {name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()}
+    say(f"[reproduce] estimated total: {total / 60:.1f} min on {ranks} rank(s), packing included "
+        "(on cores of their own: a shared machine's load adds to it)")
     started = time.time()
     failures = 0
     for k, plan in enumerate(plans, 1):
@@ -89,7 +99,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
 
 # what `--publish` copies: the records, summaries and PNG figures (no dumps, restart files,
 # logs, PDFs or time series): a few MB that can live in the repository
-PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/pack/bed.png",
+PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/*/pack*/bed.png",
              "**/report/*.png", "**/report/*.md", "**/report/*.json", "**/sweep.json",
              "**/tau_*/run.json", "**/tau_*/summary.json", "**/tau_*/classes.csv")
 
