@@ -1,11 +1,11 @@
 """`mbs reproduce`: the study of Gotoh, Harada & Sakai (2000) in one command.
 
-  (a) calibration: the uniform 5-mm bed swept over tau* for each alpha_cn of the schedule;
-  (b) the graded Table-1 bed swept from tau* = 0.005 to 0.6, dense near the thresholds (all
-      five fall near tau*_m 0.04-0.08 if the mixture follows Egiazaroff: equal mobility; the
-      low end is for the fines, which move far earlier in the simulation);
-  (c) the open choices: the contact-constant mode and the sheltering rule, each varied alone
-      at two shear stresses of the graded bed;
+  (a) calibration: the uniform 5-mm bed swept over tau* for each alpha_cn of the schedule,
+      in both flow modes (rans: the fluid solved from the grains; loglaw: the paper's law);
+  (b) the graded Table-1 bed (150 mm, 3 replicates) in both flow modes, each at the shears
+      where its classes start to move (schedule.py says why each);
+  (c) the open choices: the sheltering and bed-level rules (loglaw, where they act), each
+      varied alone, and the three contact modes on the quick bed;
   then `mbs report` on every sweep and REPRODUCTION.md, the point-by-point comparison
   (page.py).
 

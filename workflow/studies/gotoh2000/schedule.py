@@ -141,9 +141,10 @@ FULL = Schedule("full", True, (
 _QUICK_UNIFORM = ("run.spinup_time=0.5", "run.run_time=1.0", "run.dump_time=0.01")
 _QUICK_GRADED = ("run.spinup_time=0.04", "run.run_time=0.12", "run.dump_time=0.004")
 # small but through every part of the page: both flow modes (loglaw at two shears only) and
-# one loglaw choice against its loglaw baseline
+# one loglaw choice against its loglaw baseline; estimated 2.0 min on 2 ranks (the one-mode
+# schedule before it: 1.7), the calibration at the two ends of its range (one round of 2 runs)
 QUICK = Schedule("quick", False, (
-    *(SweepPlan(f"calibration/{mode}/alpha_1.3", CALIBRATION_CONFIG, (0.05, 0.2, 0.8),
+    *(SweepPlan(f"calibration/{mode}/alpha_1.3", CALIBRATION_CONFIG, (0.05, 0.8),
                 (_fluid(mode), "material.alpha_cn=1.3", *_QUICK_UNIFORM),
                 f"alpha_cn calibration on uniform 5 mm, flow {mode}") for mode in FLUID_MODES),
     SweepPlan("graded/rans", GRADED_CONFIG, (0.03, 0.06, 0.2, 0.6),
