@@ -57,3 +57,17 @@ def test_cost_is_per_mode_linear_in_steps_and_shared_by_the_ranks_in_rounds():
         assert estimated_cost(2610, 1000, 3, 2, mode) == 2 * one
     # the fluid solved from the grains costs more than the imposed law on the graded beds
     assert all(step_seconds("rans", n) > step_seconds("loglaw", n) for n in (870, 2610))
+
+
+def test_reproduce_estimate_prints_each_sweep_with_its_mode_and_runs_nothing(tmp_path):
+    import re
+
+    from mbs_cli import run_mbs
+
+    out = tmp_path / "repro"
+    proc = run_mbs("reproduce", "--np", "2", "--estimate", "-o", out)
+    for plan in FULL.sweeps:
+        assert f"cost of {plan.name} ({plan.fluid}):" in proc.stdout
+    total = float(re.search(r"estimated total: ([0-9.]+) min on 2 rank", proc.stdout).group(1))
+    assert total <= BUDGET / 60
+    assert not out.exists()

@@ -14,7 +14,10 @@ from .study import publish, reproduce
 def cmd_reproduce(args) -> int:
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
-    code = reproduce(out, schedule, ranks=args.np, only=tuple(args.only or ()))
+    code = reproduce(out, schedule, ranks=args.np, only=tuple(args.only or ()),
+                     estimate_only=args.estimate)
+    if args.estimate:
+        return code
     if args.publish:
         n = publish(out, args.publish)
         print(f"[reproduce] published {n} files to {args.publish}")
@@ -32,6 +35,8 @@ def register(subparsers) -> None:
     p.add_argument("--only", action="append", metavar="SWEEP",
                    help="run only this sweep of the schedule (e.g. graded); repeatable")
     p.add_argument("-o", "--output", type=Path, help="output directory")
+    p.add_argument("--estimate", action="store_true",
+                   help="print each sweep's estimated cost and the total, run nothing")
     p.add_argument("--publish", type=Path, metavar="DIR",
                    help="then copy the tables, figures and records (no dumps) to DIR, "
                         "e.g. results/paper")

@@ -31,8 +31,9 @@ def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
 
 
 def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str, ...] = (),
-              say=print) -> int:
-    """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok."""
+              say=print, estimate_only: bool = False) -> int:
+    """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok.
+    estimate_only: check every config and print each sweep's estimated cost, nothing else."""
     from mbs import engine
     from mbs.post.report import make_report
     from mbs.workflow import config as cfg
@@ -46,16 +47,6 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
     if unknown:
         raise ValueError(f"--only {', '.join(sorted(unknown))}: not a sweep of the "
                          f"'{schedule.label}' schedule ({', '.join(p.name for p in schedule.sweeps)})")
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    record_path = out_dir / REPRODUCTION_JSON
-    record = read_json(record_path) or {}
-    if record.get("schedule") not in (None, schedule.label):
-        raise ConfigError(str(out_dir), "--quick",
-                          f"{out_dir} holds a '{record['schedule']}' reproduction; use another -o")
-    record.update(schedule=schedule.label, converged=schedule.converged, np=ranks,
-                  lammps_version=engine.lammps_version(), git_revision=git_revision(),
-                  sweeps=record.get("sweeps", {}))
     plans = [p for p in schedule.sweeps if not only or p.name in only]
     # every config is checked before the first run starts
     configs = {}
@@ -68,10 +59,22 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         estimate = plan_cost(plan, stability.with_stable_dt(configs[plan.name])[0], ranks)
         total += estimate.seconds
         say(f"[reproduce] cost of {estimate.line(plan.name, ranks)}")
-    # the whole schedule's estimate, for the page's schedule table
-    record["estimated_cost"] = {name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()}
     say(f"[reproduce] estimated total: {total / 60:.1f} min on {ranks} rank(s), packing included "
         "(on cores of their own: a shared machine's load adds to it)")
+    if estimate_only:
+        return 0
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    record_path = out_dir / REPRODUCTION_JSON
+    record = read_json(record_path) or {}
+    if record.get("schedule") not in (None, schedule.label):
+        raise ConfigError(str(out_dir), "--quick",
+                          f"{out_dir} holds a '{record['schedule']}' reproduction; use another -o")
+    record.update(schedule=schedule.label, converged=schedule.converged, np=ranks,
+                  lammps_version=engine.lammps_version(), git_revision=git_revision(),
+                  sweeps=record.get("sweeps", {}))
+    # the whole schedule's estimate, for the page's schedule table
+    record["estimated_cost"] = {name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()}
     started = time.time()
     failures = 0
     for k, plan in enumerate(plans, 1):
