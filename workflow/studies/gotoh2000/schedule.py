@@ -104,8 +104,9 @@ _UNIFORM_TAUS = (0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
 # done-when's upper tau*_cm, 0.12 and 0.2 bracket the reference points rans puts above, 0.2
 # and 0.4 the 4.47 mm class's rate at tau*_m >= 0.1.
 _RANS_TAUS = (0.04, 0.06, 0.08, 0.12, 0.2, 0.4)
-# loglaw: its reference points lie below 0.05 (the fines moved at 0.005-0.01 on the 50 mm bed):
-# 0.005-0.04 log-spaced by 2 bracket them, 0.1 and 0.2 the 4.47 mm class's rate.
+# loglaw: its reference points lie between 0.005 (a probe with a 0.4 s window: no class beyond
+# its detection limit, W* limits 1.5-32) and 0.05: 0.005-0.04 log-spaced by 2 bracket them,
+# 0.1 and 0.2 give the 4.47 mm class's rate.
 _LOGLAW_TAUS = (0.005, 0.01, 0.02, 0.04, 0.1, 0.2)
 GRADED_TAUS = {"rans": _RANS_TAUS, "loglaw": _LOGLAW_TAUS}
 
