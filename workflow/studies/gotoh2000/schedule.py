@@ -63,7 +63,9 @@ def _fluid(mode: str) -> str:
     return f'flow.fluid="{mode}"'
 
 
-# Run lengths, from the budget: 110 min on 2 ranks. What a window buys is the detection limit
+# Run lengths, from the budget: 110 min on 2 ranks. `mbs reproduce --np 2 --estimate`: the
+# calibration 6.2 min, graded/rans 54.6, graded/loglaw 37.5 (with their 3 packs each), the two
+# choices 8.8, the contact modes 1.7 (rounded sums): 108.4 min. What a window buys is the detection limit
 # of each run (post/summary.py): the larger of 2 block errors of q* and one grain stepping one
 # diameter in the window, q*_det = A2 d_i^2 / (f_i L T sqrt((s-1) g d_i)) = C_i / T on the
 # 150 mm bed with C_i = 1.9e-4, 3.8e-4, 3.4e-4, 4.4e-4, 1.6e-3 s (0.35 .. 4.47 mm). A window
@@ -92,14 +94,16 @@ _CHOICE_RUN = ("run.spinup_time=0.4", "run.run_time=1.5", "run.dump_time=0.01")
 _QUICK_BED_RUN = ("run.spinup_time=0.3", "run.run_time=3.0", "run.dump_time=0.01")
 
 # The uniform calibration: 0.05-0.1 where MPM and Wong-Parker start (0.047, 0.0495), 0.2-1 for
-# the log-log slope of q* (MPM and Wong-Parker tend to 1.5 there); 8 points: 4 rounds of 2.
+# the log-log slope of q* (MPM and Wong-Parker 1.7 over 0.2-1, 1.5 far above); 8 points: 4
+# rounds of 2.
 _UNIFORM_TAUS = (0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
 # The graded sweeps, 6 shears each (18 runs: 9 rounds of 2), placed where each flow mode's
 # classes start to move. Ashida-Michiue put every class's reference point at tau*_m =
 # tau*_cm (tau*_ci/tau*_cm) d_i/d_m = 0.042 (0.35, 0.92 mm), 0.045 (1.68 mm), 0.050 (2.44 mm),
 # 0.063 (4.47 mm). The probes at tau*_m = 0.05 (0.8 s windows) found the two modes on either
-# side of that: under rans no class moved beyond its detection limit (W* 0.01-0.18 against
-# limits 0.15-0.44), under loglaw every class moved (W* 20-26, the 4.47 mm class 0.9).
+# side of that: under rans only the 1.68 mm class's W* (0.18) was just above its detection
+# limit (0.17), the others below theirs (0.15-0.44); under loglaw every class moved (W* 20-26,
+# the 4.47 mm class 0.9).
 # rans: 0.04 and 0.06 bracket Ashida-Michiue's points (and the probe's still bed), 0.08 is the
 # done-when's upper tau*_cm, 0.12 and 0.2 bracket the reference points rans puts above, 0.2
 # and 0.4 the 4.47 mm class's rate at tau*_m >= 0.1.
@@ -121,7 +125,7 @@ FULL = Schedule("full", True, (
       for mode in FLUID_MODES),
     # the sheltering and bed-level rules act only on the imposed log law: loglaw, at 0.04 where
     # every class moves near its threshold (hiding matters most there), against graded/loglaw.
-    # Left out: shelter = "below" (between "none" and "exposed"; 4.9 min with its packing) and
+    # Left out: shelter = "below" (between "none" and "exposed"; 4.4 min with its packing) and
     # contact mode scaled on the 50 mm bed (3.9 min): the quick bed's contact-mode sweeps below
     # compare scaled with hooke_history (and paper) in the same flow mode.
     SweepPlan("choices/loglaw/shelter_none", LONG_GRADED_CONFIG, (0.04,),
