@@ -68,8 +68,8 @@ def _fluid(mode: str) -> str:
 # choices 8.8, the contact modes 1.7 (rounded sums): 108.4 min.
 #
 # What a window buys is the detection limit of each run (post/summary.py): the larger of 2
-# block errors of q* and one grain stepping one diameter in the window, q*_det = A2 d_i^2 / (f_i L T sqrt((s-1) g d_i)) = C_i / T on the
-# 150 mm bed with C_i = 1.9e-4, 3.8e-4, 3.4e-4, 4.4e-4, 1.6e-3 s (0.35 .. 4.47 mm). A window
+# block errors of q* and one grain stepping one diameter in the window,
+# q*_det = A2 d_i^2 / (f_i L T sqrt((s-1) g d_i)) = C_i / T, on the 150 mm bed with C_i = 1.9e-4, 3.8e-4, 3.4e-4, 4.4e-4, 1.6e-3 s (0.35 .. 4.47 mm). A window
 # of T on L costs as much as T/3 on L/3 and tells the same q*: the limit is set by L x T summed
 # over the runs, which the budget fixes; the 150 mm bed keeps 7-10 coarse grains at the
 # surface, the replicates give the bootstrap intervals.
