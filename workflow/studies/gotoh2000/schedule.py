@@ -69,10 +69,11 @@ def _fluid(mode: str) -> str:
 #
 # What a window buys is the detection limit of each run (post/summary.py): the larger of 2
 # block errors of q* and one grain stepping one diameter in the window,
-# q*_det = A2 d_i^2 / (f_i L T sqrt((s-1) g d_i)) = C_i / T, on the 150 mm bed with C_i = 1.9e-4, 3.8e-4, 3.4e-4, 4.4e-4, 1.6e-3 s (0.35 .. 4.47 mm). A window
-# of T on L costs as much as T/3 on L/3 and tells the same q*: the limit is set by L x T summed
-# over the runs, which the budget fixes; the 150 mm bed keeps 7-10 coarse grains at the
-# surface, the replicates give the bootstrap intervals.
+# q*_det = A2 d_i^2 / (f_i L T sqrt((s-1) g d_i)) = C_i / T, on the 150 mm bed with
+# C_i = 1.9e-4, 3.8e-4, 3.4e-4, 4.4e-4, 1.6e-3 s (0.35 .. 4.47 mm). A window of T on L costs
+# as much as T/3 on L/3 and tells the same q*: the limit is set by L x T summed over the runs,
+# which the budget fixes; the 150 mm bed keeps 7-10 coarse grains at the surface, the
+# replicates give the bootstrap intervals.
 #
 # W*_i = 0.002 is out of reach of one run at any affordable T. The one-grain term puts it
 # above the limit only from tau*_i = (C_i / (0.002 T))^(2/3) on: with T = 1.8 s from tau*_m =
