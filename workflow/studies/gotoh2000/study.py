@@ -4,11 +4,12 @@ the light results."""
 from __future__ import annotations
 
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 from mbs.workflow.config import ConfigError
 
-from .schedule import REPRODUCTION_JSON, Schedule, estimated_cost
+from .schedule import REPRODUCTION_JSON, PlanCost, Schedule, plan_cost
 
 
 def _inputs_dir() -> Path:
@@ -16,9 +17,23 @@ def _inputs_dir() -> Path:
     return INPUTS_DIR
 
 
+def plan_config(plan) -> dict:
+    """The sweep's config: its file with its overrides, dt the stability check's."""
+    from mbs.workflow import config as cfg
+    from mbs.workflow import stability
+    path = _inputs_dir() / plan.config
+    return stability.with_stable_dt(cfg.load(path, plan.overrides), str(path))[0]
+
+
+def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
+    """The estimated cost of every sweep of the schedule on `ranks` ranks, by sweep name."""
+    return {plan.name: plan_cost(plan, plan_config(plan), ranks) for plan in schedule.sweeps}
+
+
 def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str, ...] = (),
-              say=print) -> int:
-    """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok."""
+              say=print, estimate_only: bool = False) -> int:
+    """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok.
+    estimate_only: check every config and print each sweep's estimated cost, nothing else."""
     from mbs import engine
     from mbs.post.report import make_report
     from mbs.workflow import config as cfg
@@ -32,6 +47,22 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
     if unknown:
         raise ValueError(f"--only {', '.join(sorted(unknown))}: not a sweep of the "
                          f"'{schedule.label}' schedule ({', '.join(p.name for p in schedule.sweeps)})")
+    plans = [p for p in schedule.sweeps if not only or p.name in only]
+    # every config is checked before the first run starts
+    configs = {}
+    for plan in plans:
+        path = _inputs_dir() / plan.config
+        configs[plan.name] = cfg.load(path, plan.overrides)
+        stability.with_stable_dt(configs[plan.name], str(path))
+    total = 0.0
+    for plan in plans:
+        estimate = plan_cost(plan, stability.with_stable_dt(configs[plan.name])[0], ranks)
+        total += estimate.seconds
+        say(f"[reproduce] cost of {estimate.line(plan.name, ranks)}")
+    say(f"[reproduce] estimated total: {total / 60:.1f} min on {ranks} rank(s), packing included "
+        "(on cores of their own: a shared machine's load adds to it)")
+    if estimate_only:
+        return 0
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     record_path = out_dir / REPRODUCTION_JSON
@@ -42,26 +73,8 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
     record.update(schedule=schedule.label, converged=schedule.converged, np=ranks,
                   lammps_version=engine.lammps_version(), git_revision=git_revision(),
                   sweeps=record.get("sweeps", {}))
-    plans = [p for p in schedule.sweeps if not only or p.name in only]
-    # every config is checked before the first run starts
-    configs = {}
-    for plan in plans:
-        path = _inputs_dir() / plan.config
-        configs[plan.name] = cfg.load(path, plan.overrides)
-        stability.with_stable_dt(configs[plan.name], str(path))
-    from mbs.workflow import render
-
-    total = 0.0
-    for plan in plans:
-        stable, _ = stability.with_stable_dt(configs[plan.name])
-        runs = len(plan.tau_stars) * stable["run"]["replicates"]
-        steps = render.run_schedule(stable)["total_steps"]
-        grains = sum(c["n"] for c in stable["bed"]["classes"])
-        cost = estimated_cost(grains, steps, runs, ranks)
-        total += cost
-        say(f"[reproduce] cost of {plan.name}: {runs} runs x {steps} steps x {grains} grains "
-            f"~ {cost / 60:.1f} min on {ranks} rank(s)")
-    say(f"[reproduce] estimated total: {total / 60:.1f} min (packing not counted)")
+    # the whole schedule's estimate, for the page's schedule table
+    record["estimated_cost"] = {name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()}
     started = time.time()
     failures = 0
     for k, plan in enumerate(plans, 1):
@@ -89,7 +102,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
 
 # what `--publish` copies: the records, summaries and PNG figures (no dumps, restart files,
 # logs, PDFs or time series): a few MB that can live in the repository
-PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/pack/bed.png",
+PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/*/pack*/bed.png",
              "**/report/*.png", "**/report/*.md", "**/report/*.json", "**/sweep.json",
              "**/tau_*/run.json", "**/tau_*/summary.json", "**/tau_*/classes.csv")
 
