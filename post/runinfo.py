@@ -58,6 +58,12 @@ class RunInfo:
     def diameters(self) -> np.ndarray:
         return np.array([c.d for c in self.classes])
 
+    @property
+    def fluid(self) -> str:
+        """The fix's mean-flow model: rans or loglaw (the fix's default, and what runs made
+        before the choice existed used)."""
+        return ((self.raw.get("config") or {}).get("flow") or {}).get("fluid", "loglaw")
+
     def tau_star_of(self, d: float) -> float | None:
         """Shields number of diameter d at this run's u*: tau*_i = u*^2 / ((s-1) g d_i)."""
         if self.ustar is None:

@@ -249,8 +249,9 @@ def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, stea
     """How far the flow's bed level sits above the initial bed level over the window (the log's
     y_b, i.e. the fix's own definition, whichever `surface` rule the deck chose; without it the
     fix's default rule recomputed from the dump), with how many surface grains (log's n_surf)
-    and what fluid velocity the grains just above z = 0 see: a surface band held up by a few
-    moving grains leaves the grains of the initial bed surface below the log law's zero level."""
+    and what fluid velocity the grains just above z = 0 see: under `fluid loglaw` a surface band
+    held up by a few moving grains leaves the grains of the initial bed surface below the log
+    law's zero level (the note says so); under `fluid rans` y_b does not enter the forcing."""
     bed = summary.data["bed"]
     source = "dump frames (surface band below the highest centre)"
     n_surf = None
@@ -267,7 +268,7 @@ def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, stea
     above = np.nonzero((pr.z > 0) & np.isfinite(pr.fluid_all))[0]
     fluid = float(pr.fluid_all[above[0]]) if len(above) else None
     bed["fluid_velocity_above_bed"] = fluid
-    if rise > defaults.FLOW_BED_RISE_NOTE_DM:
+    if rise > defaults.FLOW_BED_RISE_NOTE_DM and run.fluid == "loglaw":
         summary.message(
             f"the flow's bed level y_b ({source}) averages {rise:+.2f} d_m above the initial bed "
             "level" + (f", on {n_surf:.1f} surface grains on average" if n_surf is not None else "")
