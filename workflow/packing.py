@@ -435,33 +435,42 @@ def bed_statistics(config: dict, atoms: np.ndarray) -> dict:
 
 def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "",
              shares: list[dict] | None = None) -> None:
-    """Side view of the bed, grains coloured by class (the paper's Fig. 2); with `shares` the
-    legend gives each class's share of the surface seen from above, of the band and of the bed."""
+    """Side view of the bed, grains coloured by class (the paper's Fig. 2); in 3-D the section
+    at mid-width (the spheres that plane cuts, drawn as their sections). With `shares` the
+    legend gives each class's share of the surface seen from above, of the band and of the bed.
+    One collection per class, so a bed of a million grains draws in seconds."""
     import matplotlib
-    from matplotlib.collections import PatchCollection
+    from matplotlib.collections import EllipseCollection
     from matplotlib.figure import Figure
-    from matplotlib.patches import Circle
 
     classes = cfg.class_table(config)
     n = len(classes)
-    vert = "y" if config["domain"]["dimension"] == 2 else "z"
+    three_d = config["domain"]["dimension"] == 3
+    vert = "z" if three_d else "y"
     colours = matplotlib.colormaps["viridis"](np.linspace(0.0, 0.9, n))
     length = config["domain"]["length"]
+    diameter = atoms["diameter"]
+    if three_d:
+        offset = atoms["y"] - 0.5 * config["domain"]["width"]
+        cut = np.abs(offset) < 0.5 * diameter
+        atoms, diameter = atoms[cut], 2.0 * np.sqrt(0.25 * diameter[cut] ** 2 - offset[cut] ** 2)
     top = float((atoms[vert] + 0.5 * atoms["diameter"]).max())
     fig = Figure(figsize=(8.0, max(2.0, 8.0 * top / length * 1.1)))
     ax = fig.subplots()
     for t in range(1, n + 2):
-        sel = atoms[atoms["type"] == t]
-        if not len(sel):
+        sel = atoms["type"] == t
+        if not sel.any():
             continue
         colour = "0.5" if t == n + 1 else colours[t - 1]
-        circles = []
-        for a in sel:    # a grain across the periodic ends is drawn at both ends
-            for shift in (-length, 0.0, length):
-                x = a["x"] + shift
-                if -0.5 * a["diameter"] < x < length + 0.5 * a["diameter"]:
-                    circles.append(Circle((x * 1e3, a[vert] * 1e3), 0.5e3 * a["diameter"]))
-        ax.add_collection(PatchCollection(circles, facecolor=colour, edgecolor="k", linewidth=0.2))
+        x, y, d = atoms["x"][sel], atoms[vert][sel], diameter[sel]
+        # a grain across the periodic ends is drawn at both ends
+        xs = np.concatenate([x - length, x, x + length])
+        ys, ds = np.tile(y, 3), np.tile(d, 3)
+        shown = (xs > -0.5 * ds) & (xs < length + 0.5 * ds)
+        ax.add_collection(EllipseCollection(
+            ds[shown] * 1e3, ds[shown] * 1e3, np.zeros(int(shown.sum())), units="xy",
+            offsets=np.column_stack([xs[shown], ys[shown]]) * 1e3, transOffset=ax.transData,
+            facecolors=colour, edgecolors="k", linewidths=0.2))
         label = "frozen bottom" if t == n + 1 else f"class {t}: {classes[t - 1]['d'] * 1e3:.3g} mm"
         if shares and t <= n:
             s = shares[t - 1]
@@ -471,7 +480,7 @@ def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "",
     ax.set_ylim(0.0, top * 1e3 * 1.05)
     ax.set_aspect("equal")
     ax.set_xlabel("x (mm)")
-    ax.set_ylabel(f"{vert} (mm)")
+    ax.set_ylabel(f"{vert} (mm)" + (", section at y = W/2" if three_d else ""))
     ax.set_title(title or f"packed bed '{config['bed']['name']}'")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.tight_layout()
