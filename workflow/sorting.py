@@ -40,6 +40,9 @@ def top_shares(types: np.ndarray, diameters: np.ndarray, positions: np.ndarray,
     """Fraction of the plan where the topmost grain surface belongs to each class (1..n).
 
     positions are (x, vertical) in 2-D (width 0) or (x, y, vertical) in 3-D; x (and y) periodic.
+    The grains are visited from the highest top down, and the visit stops once the plan is covered
+    and the next grain's top lies below the lowest surface found: no deeper grain can show. A tie
+    goes to the grain listed first, as in a visit in list order.
     """
     dim = 3 if width > 0 else 2
     spacing = float(diameters.min()) / SAMPLES_PER_D_MIN
@@ -47,8 +50,14 @@ def top_shares(types: np.ndarray, diameters: np.ndarray, positions: np.ndarray,
     ys = _sample_axis(width, spacing) if dim == 3 else np.zeros(1)
     best = np.full((len(xs), len(ys)), -np.inf)
     owner = np.zeros((len(xs), len(ys)), dtype=int)
-    for t, d, p in zip(types, diameters, positions):
-        r = 0.5 * d
+    first = np.full((len(xs), len(ys)), len(types))     # list index of the owner
+    radius = 0.5 * diameters
+    order = np.argsort(-(positions[:, -1] + radius), kind="stable")
+    floor = -np.inf
+    for k, i in enumerate(order):
+        r, p = radius[i], positions[i]
+        if p[-1] + r <= floor:
+            break
         dx = (xs - p[0] + 0.5 * length) % length - 0.5 * length     # minimum image
         ix = np.nonzero(np.abs(dx) < r)[0]
         if dim == 3:
@@ -61,9 +70,13 @@ def top_shares(types: np.ndarray, diameters: np.ndarray, positions: np.ndarray,
         height = p[-1] + np.sqrt(np.maximum(r * r - rho2, 0.0))
         height[rho2 >= r * r] = -np.inf
         block = np.ix_(ix, iy)
-        higher = height > best[block]
-        best[block] = np.where(higher, height, best[block])
-        owner[block] = np.where(higher, t, owner[block])
+        here = best[block]
+        higher = (height > here) | ((height == here) & (i < first[block]) & np.isfinite(height))
+        best[block] = np.where(higher, height, here)
+        owner[block] = np.where(higher, types[i], owner[block])
+        first[block] = np.where(higher, i, first[block])
+        if k % 256 == 255 and np.isfinite(best).all():
+            floor = float(best.min())
     counts = np.bincount(owner[np.isfinite(best)], minlength=n_classes + 1)[1:n_classes + 1]
     return counts / max(1, counts.sum())
 
