@@ -185,12 +185,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "roughness": Key(str, "fraction", _one_of(ROUGHNESS_RULES),
                          "k_s of fix mbs_flow: fraction (mean diameter weighted by area in 2-D, "
                          "volume in 3-D, the paper's d_m) or number (number mean)"),
-        # rans by default: it needs no guessed bed level (under the log law q* at tau* 1 moves
-        # sixfold with packed_fraction) and its uniform-bed transport follows the field's
-        # formulas (docs/model.md s9)
-        "fluid": Key(str, "rans", _one_of(FLUID_MODELS),
-                     "mean flow of fix mbs_flow: rans (1-D mixing-length fluid solved from the "
-                     "grains, two-way coupled) or loglaw (imposed over y_b, the paper's)"),
+        # loglaw by default: over a 2-D bed the solved fluid's mixing length starts from zero at
+        # the crests, so the top row sees almost no flow and the flow above is a smooth wall's
+        # (the quick bed does not move at tau*_m 0.2; docs/model.md s9)
+        "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
+                     "mean flow of fix mbs_flow: loglaw (imposed over y_b, the paper's) or rans "
+                     "(1-D mixing-length fluid solved from the grains, two-way coupled)"),
         "phi_max": Key(float, 0.0, _non_negative,
                        "fluid rans: packed solid fraction of the mixing length (0: the fix's "
                        "default, 0.82 in 2-D, 0.6 in 3-D)"),
