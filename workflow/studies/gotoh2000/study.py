@@ -122,6 +122,17 @@ def publish(out_dir: Path, dest: Path) -> int:
     return copied
 
 
+def revisions(out_dir: Path) -> dict[str, int]:
+    """How many runs of the reproduction each recorded git revision made (a resumed
+    reproduction can mix revisions)."""
+    from mbs.workflow.runner import read_json
+    counts: dict[str, int] = {}
+    for run_json in Path(out_dir).glob("**/tau_*/run.json"):
+        revision = str((read_json(run_json) or {}).get("git_revision"))
+        counts[revision] = counts.get(revision, 0) + 1
+    return counts
+
+
 def _run_costs(sweep_dir: Path) -> list[dict]:
     """Per run: tau*, simulated time, steps, wall time (from run.json)."""
     from mbs.workflow.runner import read_json
