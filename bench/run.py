@@ -10,7 +10,8 @@ Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute
 YADE side by side on the uniform 6 mm 3-D beds, bench/yade_compare.py, YADE installed by apt);
 strong scaling of the large beds on 1 and 2 MPI ranks and on 1 rank x 2 OpenMP threads; the
 fix's share of the step; peak resident memory per grain; a 4-run sweep of inputs/quick.toml on
-2 ranks against 1; post-processing frames/s. Each target is reported met or missed; a full run
+2 ranks against 1; post-processing frames/s; random placement per grain and, in a full run, a
+10^6-grain 3-D bed placed, written and started in LAMMPS (bench/placement.py). Each target is reported met or missed; a full run
 also profiles the beds with `perf` (if installed; --no-profile skips it, --profile adds it to
 --quick). --quick runs the same machinery at tiny sizes (under a minute once the beds are
 cached). Figures and method: bench/PERFORMANCE.md.
@@ -63,7 +64,7 @@ FULL = {"chute_steps": 1000, "spinup": 0.1, "window": 0.04, "held_steps": 10000,
         # the shipped quick runs (0.2 s of flow), 1 s, and the demo's 3 s
         "sweep_sets": [[], ["run.run_time=1.0"], ["run.run_time=3.0"]],
         "yade_tiles": (1, 2), "yade_repeats": 3, "yade_steps": yade_compare.STEPS,
-        "placement": (5000, 20000, 80000)}
+        "placement": (5000, 20000, 80000), "million": True}
 QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps": 500,
                "repeats": 1, "tiles_2d": (4, 1), "steps_2d": 200, "tiles_3d": (1, 1),
                "steps_3d": 100, "scaling_repeats": 1,
@@ -275,6 +276,10 @@ def main(argv: list[str] | None = None) -> int:
 
     say(f"random placement of {', '.join(map(str, sizes['placement']))} grains (3-D) ...")
     placed = placement.placement_rows(sizes["placement"])
+    million = None
+    if sizes.get("million"):      # about 2 min and 1 GB: the full run only
+        say("a 10^6-grain 3-D bed: placed, written and started in LAMMPS ...")
+        million = placement.large_bed(placement.MILLION_3D, workdir / "million")
 
     say("LIGGGHTS rows (if `make liggghts` built it) ...")
     liggghts = liggghts_bench.measure(workdir / "liggghts", sizes["chute_steps"], TABLE1, 0.3,
@@ -371,6 +376,11 @@ def main(argv: list[str] | None = None) -> int:
     for p in placed:
         extra.append((f"random placement, {p['n_grains']} grains (3-D, cell lists)",
                       f"{p['us_per_grain']:.0f} us/grain ({p['seconds']:.1f} s)"))
+    if million:
+        extra.append((f"{million['n_grains']}-grain 3-D bed (bench/configs/million_3d.toml)",
+                      f"placed and written in {million['prepare_seconds']:.0f} s, "
+                      f"{million['steps_per_second'] or 0:.1f} steps/s on 1 rank, peak RSS "
+                      f"{million['peak_rss_mb']:.0f} MB"))
     lig_chute, lig_bed = liggghts.values()
     if not isinstance(lig_chute, str) and not isinstance(lig_bed, str):
         extra.append(("LIGGGHTS / LAMMPS, grain-steps/s, 1 core",
@@ -397,7 +407,7 @@ def main(argv: list[str] | None = None) -> int:
               "efficiency_2_threads": omp, "efficiency_2_threads_passive": omp_passive,
               "efficiency_2_ranks_horizontal_split": horizontal,
               "ensemble": sweeps, "scaling": scale, "memory": memory, "post": post,
-              "placement": placed, "profiles": profiles,
+              "placement": placed, "million_grain_bed": million, "profiles": profiles,
               "yade": yade if isinstance(yade, list) else [], "yade_skipped": None if isinstance(yade, list) else yade,
               "summary": [[name, value] for name, value in extra],
               "wall_time_s": round(time.perf_counter() - start, 1), "workdir": str(workdir)}
