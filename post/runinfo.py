@@ -59,10 +59,16 @@ class RunInfo:
         return np.array([c.d for c in self.classes])
 
     @property
+    def flow(self) -> dict:
+        """The run's [flow] config section ({} for runs recorded without one): the fix's rules;
+        a key a run lacks was made before its choice existed."""
+        return (self.raw.get("config") or {}).get("flow") or {}
+
+    @property
     def fluid(self) -> str:
         """The fix's mean-flow model: rans or loglaw (the fix's default, and what runs made
         before the choice existed used)."""
-        return ((self.raw.get("config") or {}).get("flow") or {}).get("fluid", "loglaw")
+        return self.flow.get("fluid", "loglaw")
 
     def tau_star_of(self, d: float) -> float | None:
         """Shields number of diameter d at this run's u*: tau*_i = u*^2 / ((s-1) g d_i)."""

@@ -25,13 +25,12 @@ STRIPS_PER_BAND = 4.0      # as in fix mbs_flow
 
 def surface_rule(run: RunInfo) -> tuple[str, float]:
     """(rule, packed_fraction) the run's fix used."""
-    flow = (run.raw.get("config") or {}).get("flow", {})
-    return flow.get("surface", "highest"), float(flow.get("packed_fraction", 0.2))
+    return run.flow.get("surface", "highest"), float(run.flow.get("packed_fraction", 0.2))
 
 
 def roughness_rule(run: RunInfo) -> str:
     """The k_s weighting the run's fix used: fraction or number."""
-    return ((run.raw.get("config") or {}).get("flow", {})).get("roughness", "number")
+    return run.flow.get("roughness", "number")
 
 
 def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float | None:
