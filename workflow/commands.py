@@ -53,11 +53,18 @@ def _errors(func):
 
 @_errors
 def cmd_pack(args) -> int:
+    from mbs import engines
+
+    from . import sorting
     from .sweep import directory_lock, ensure_pack
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
     with directory_lock(out):
-        ensure_pack(cfg, out, str(args.config), engine_name=_engine(args))
+        record = ensure_pack(cfg, out, str(args.config), engine_name=_engine(args))
+    # a run checks its bed before it starts; a bed packed on its own is checked here, since a
+    # packing worker's warning goes to its log (an engine subprocess packs in this process)
+    if engines.get(_engine(args)).in_process:
+        sorting.check_sorting(cfg, record.get("surface_shares"), str(out))
     return 0
 
 

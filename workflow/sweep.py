@@ -23,7 +23,7 @@ from pathlib import Path
 
 from mbs import engines
 
-from . import packing, render, sorting
+from . import packing, render
 from .launch import run_pool, run_worker
 from .progress import ProgressMonitor, RunProgress
 from .runner import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, prepare_run, read_json,
@@ -160,8 +160,6 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
     say(f"[mbs] packed: settled in {record['settle_time']:.3g} s simulated "
         f"({record['wall_time']:.1f} s wall), bed {record['bed']['bed_thickness'] * 1e3:.3g} mm thick; "
         f"{pack_dir / packing.BED_PNG}")
-    if engines.get(engine_name).in_process:     # the worker's warning went to its log: repeat it
-        sorting.check_sorting(config, record.get("surface_shares"), str(pack_dir))
     return record
 
 
