@@ -7,7 +7,7 @@ from pathlib import Path
 from mbs.workflow.commands import _errors
 
 from .schedule import FULL, QUICK
-from .study import publish, reproduce, revisions
+from .study import from_one_clean_commit, publish, reproduce, revisions
 
 
 @_errors
@@ -22,7 +22,7 @@ def cmd_reproduce(args) -> int:
         n = publish(out, args.publish)
         print(f"[reproduce] published {n} files to {args.publish}")
         made_by = revisions(out)
-        if len(made_by) != 1 or any(r.endswith("-dirty") or r == "None" for r in made_by):
+        if not from_one_clean_commit(made_by):
             print("[reproduce] warning: these runs do not come from one clean commit ("
                   + ", ".join(f"{r}: {k} runs" for r, k in sorted(made_by.items()))
                   + "); rerun from a clean checkout before committing them")

@@ -122,13 +122,21 @@ def publish(out_dir: Path, dest: Path) -> int:
     return copied
 
 
+NO_REVISION = "no git revision"     # a run made outside a git checkout
+
+
+def from_one_clean_commit(made_by: dict[str, int]) -> bool:
+    """Whether the runs counted by revisions() all come from one clean commit."""
+    return len(made_by) == 1 and not any(r == NO_REVISION or r.endswith("-dirty") for r in made_by)
+
+
 def revisions(out_dir: Path) -> dict[str, int]:
     """How many runs of the reproduction each recorded git revision made (a resumed
     reproduction can mix revisions)."""
     from mbs.workflow.runner import read_json
     counts: dict[str, int] = {}
     for run_json in Path(out_dir).glob("**/tau_*/run.json"):
-        revision = str((read_json(run_json) or {}).get("git_revision"))
+        revision = (read_json(run_json) or {}).get("git_revision") or NO_REVISION
         counts[revision] = counts.get(revision, 0) + 1
     return counts
 
