@@ -32,7 +32,6 @@ MPI unless --mpi-prefix names an MPICH prefix).
 
 from __future__ import annotations
 
-import argparse
 import datetime
 import fcntl
 import hashlib
@@ -229,11 +228,7 @@ def record_for(binary: Path, mpi: Path, key: str, identity: str, tree_key: str,
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--force", action="store_true", help="rebuild even if the key is unchanged")
-    ap.add_argument("--print-path", action="store_true", help="print the lmp path and exit")
-    ap.add_argument("--check", action="store_true",
-                    help="exit 0 if the recorded build matches the current fix sources, else 1")
+    ap = ds.build_arguments(__doc__.split("\n\n")[0], "lmp")
     ap.add_argument("--mpi-prefix", type=Path,
                     help="an MPICH prefix (bin/mpicxx, bin/mpichversion) instead of the venv's")
     args = ap.parse_args()
@@ -241,10 +236,7 @@ def main() -> None:
     cache = ds.cache_dir()
     record_path = cache / RECORD
     if args.print_path:
-        path = ds.read_record(record_path).get("path")
-        if not path or not Path(path).is_file():
-            sys.exit(1)
-        print(path)
+        ds.print_built_path(record_path)
         return
 
     identity, user_source = ds.source_identity("LAMMPS_SOURCE", "lammps", VERSION)
@@ -256,13 +248,7 @@ def main() -> None:
     install_dir = cache / f"lammps-{VERSION}-{key}"
     binary = install_dir / "bin" / "lmp"
     if args.check:
-        record = ds.read_record(record_path)
-        if record.get("key") == key and binary.is_file():
-            print(f"up to date: {binary}")
-            return
-        print(f"stale: built {record.get('key')}, current sources {key}: "
-              "run python3 tools/build_lammps.py")
-        sys.exit(1)
+        ds.check_built(record_path, key, binary, "run python3 tools/build_lammps.py")
 
     cache.mkdir(parents=True, exist_ok=True)
     with open(cache / ".lammps.lock", "w") as lock:

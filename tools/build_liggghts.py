@@ -27,7 +27,6 @@ Only the Python standard library is used: this runs before (and without) the pro
 
 from __future__ import annotations
 
-import argparse
 import datetime
 import fcntl
 import hashlib
@@ -123,20 +122,12 @@ def build_key(identity: str) -> tuple[str, str]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--force", action="store_true", help="rebuild even if the key is unchanged")
-    ap.add_argument("--print-path", action="store_true", help="print the binary path and exit")
-    ap.add_argument("--check", action="store_true",
-                    help="exit 0 if the recorded build matches the current fix sources, else 1")
-    args = ap.parse_args()
+    args = ds.build_arguments(__doc__.split("\n\n")[0], "liggghts binary").parse_args()
 
     cache = ds.cache_dir()
     record_path = cache / "liggghts.json"
     if args.print_path:
-        try:
-            print(json.loads(record_path.read_text())["path"])
-        except (OSError, ValueError, KeyError):
-            sys.exit(1)
+        ds.print_built_path(record_path)
         return
 
     for f in FIX_FILES:
@@ -147,16 +138,7 @@ def main() -> None:
     install_dir = cache / f"liggghts-{VERSION}-{key}"
     binary = install_dir / "bin" / "liggghts"
     if args.check:
-        try:
-            record = json.loads(record_path.read_text())
-        except (OSError, ValueError):
-            print("not built")
-            sys.exit(1)
-        if record.get("key") == key and binary.is_file():
-            print(f"up to date: {binary}")
-            return
-        print(f"stale: built {record.get('key')}, current sources {key}: run make liggghts")
-        sys.exit(1)
+        ds.check_built(record_path, key, binary, "run make liggghts")
 
     cache.mkdir(parents=True, exist_ok=True)
     with open(cache / ".liggghts.lock", "w") as lock:

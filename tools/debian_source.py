@@ -6,6 +6,7 @@ Only the Python standard library is used: the builds run before (and without) th
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import json
 import os
@@ -111,6 +112,37 @@ def read_record(path: Path) -> dict:
     except (OSError, ValueError):
         return {}
     return record if isinstance(record, dict) else {}
+
+
+def build_arguments(description: str, binary: str) -> argparse.ArgumentParser:
+    """The options both build scripts take: --force, --print-path, --check."""
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--force", action="store_true", help="rebuild even if the key is unchanged")
+    ap.add_argument("--print-path", action="store_true", help=f"print the {binary} path and exit")
+    ap.add_argument("--check", action="store_true",
+                    help="exit 0 if the recorded build matches the current fix sources, else 1")
+    return ap
+
+
+def print_built_path(record_path: Path) -> None:
+    """--print-path: the recorded binary's path, or exit 1 if there is none."""
+    path = read_record(record_path).get("path")
+    if not path or not Path(path).is_file():
+        sys.exit(1)
+    print(path)
+
+
+def check_built(record_path: Path, key: str, binary: Path, remedy: str) -> None:
+    """--check: exit 0 if the recorded build has this key and its binary exists, else 1."""
+    if not record_path.is_file():
+        print("not built")
+        sys.exit(1)
+    record = read_record(record_path)
+    if record.get("key") == key and binary.is_file():
+        print(f"up to date: {binary}")
+        sys.exit(0)
+    print(f"stale: built {record.get('key')}, current sources {key}: {remedy}")
+    sys.exit(1)
 
 
 # ---------------------------------------------------------------------- apt
