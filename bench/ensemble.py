@@ -15,13 +15,13 @@ import tempfile
 import time
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 
 TAU_STARS = "0.1,0.2,0.3,0.4"
 
 
 def mbs_command(sub: str, config_path: Path, out: Path, sets: list[str]) -> list[str]:
-    cmd = [str(engine.venv_bin() / "mbs"), sub, str(config_path), "-o", str(out)]
+    cmd = [str(installation.venv_bin() / "mbs"), sub, str(config_path), "-o", str(out)]
     for item in sets:
         cmd += ["--set", item]
     return cmd

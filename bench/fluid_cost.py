@@ -17,7 +17,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 from mbs.workflow import config as cfg
 from mbs.workflow import stability
 
@@ -43,7 +43,7 @@ def run_once(config_path: Path, bed: Path, out: Path, mode: str, tau_star: float
     LAMMPS's % CPU use of its last `run` (under 100: the rank waited for a core)."""
     sets = [f'flow.fluid="{mode}"', f"run.spinup_time={seconds / 5:g}",
             f"run.run_time={4 * seconds / 5:g}", f"run.dump_time={seconds / 5:g}"]
-    cmd = [str(engine.venv_bin() / "mbs"), "run", str(config_path), "--tau-star", f"{tau_star:g}",
+    cmd = [str(installation.venv_bin() / "mbs"), "run", str(config_path), "--tau-star", f"{tau_star:g}",
            "--bed", str(bed), "-o", str(out)]
     for item in sets:
         cmd += ["--set", item]

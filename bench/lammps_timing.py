@@ -10,7 +10,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 CPU_USE = re.compile(r"^([0-9.]+)% CPU use with", re.M)
@@ -71,13 +71,13 @@ def launch(deck: str, workdir: Path, np: int = 1, extra_args: tuple[str, ...] = 
     LIGGGHTS); (wall time s, peak RSS KiB). The log is workdir/log.lammps."""
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.bench").write_text(deck)
-    cmd = command or [str(engine.lmp_path()), "-in", "in.bench", "-log", "log.lammps", "-nocite",
+    cmd = command or [str(installation.lmp_path()), "-in", "in.bench", "-log", "log.lammps", "-nocite",
                       *extra_args]
     if np > 1:
-        cmd = [str(engine.mpirun_path()), "-np", str(np)] + cmd
+        cmd = [str(installation.mpirun_path()), "-np", str(np)] + cmd
     start = time.perf_counter()
     with open(workdir / "screen.txt", "w") as screen:
-        proc = subprocess.Popen(cmd, cwd=workdir, env={**(base_env or engine.run_env()), **(env or {})},
+        proc = subprocess.Popen(cmd, cwd=workdir, env={**(base_env or installation.run_env()), **(env or {})},
                                 stdout=screen, stderr=subprocess.STDOUT)
         # wait4, not wait: the rusage of this child alone (ru_maxrss covers its own waited-for
         # children too: the ranks under mpirun), in KiB on Linux

@@ -15,7 +15,7 @@ import re
 import shutil
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 from mbs.workflow import config as cfg
 from mbs.workflow import render, stability
 from mbs.workflow.packing import geometry
@@ -41,7 +41,7 @@ def _environment() -> dict:
 
 def run_liggghts(deck: str, workdir: Path):
     """Run deck (written to workdir/in.bench) with LIGGGHTS on one rank; its Timing."""
-    cmd = [str(engine.liggghts_path()), "-in", "in.bench", "-log", "log.lammps", "-screen", "none"]
+    cmd = [str(installation.liggghts_path()), "-in", "in.bench", "-log", "log.lammps", "-screen", "none"]
     wall, max_rss_kb = launch(deck, workdir, command=cmd, base_env=_environment())
     log = (workdir / "log.lammps").read_text()
     timing = read_last_timing(log)
@@ -86,7 +86,7 @@ def measure(workdir: Path, chute_steps: int, config_path: Path, tau_star: float,
             spinup_time: float, window_time: float) -> dict:
     """{row name: Timing or the reason there is none}."""
     names = ("LIGGGHTS 3.8 in.chute (same system)", "LIGGGHTS 3.8 Table-1 bed, tau* 0.3, fix mbs_flow")
-    if engine.liggghts_path() is None:
+    if installation.liggghts_path() is None:
         return {name: "not built (mbs info: liggghts null)" for name in names}
     results = {}
     for name, job in zip(names, (lambda: run_chute(workdir / "chute", chute_steps),

@@ -19,7 +19,7 @@ import re
 import subprocess
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 from mbs.workflow import config as cfg
 from mbs.workflow import render
 from mbs.workflow.runner import prepare_run
@@ -41,9 +41,9 @@ def _command(engine_name: str) -> tuple[list[str], dict, str]:
     """(command line, environment, log file) of one rank of an engine on in.run."""
     log = render.LOG_FILES[engine_name]
     if engine_name == "lammps":
-        env = engine.run_env()
+        env = installation.run_env()
         env.pop("LAMMPS_PLUGIN_PATH", None)          # the deck loads the plugin by path
-        return ([str(engine.lmp_path()), "-in", render.RUN_DECK, "-var", "resume", "0",
+        return ([str(installation.lmp_path()), "-in", render.RUN_DECK, "-var", "resume", "0",
                  "-log", log, "-screen", "none", "-nocite"], env, log)
     from mbs.engines import liggghts
     return liggghts.command(render.RUN_DECK, 1, {"resume": 0}, log), liggghts.environment(), log
@@ -68,7 +68,7 @@ def run_once(run_dir: Path, engine_name: str) -> dict:
             "loop_time": sum(float(t) for t, _, _ in loops),
             "cpu_time": usage.ru_utime + usage.ru_stime,
             "engine_version": f"LIGGGHTS {version.group(1)}" if version
-            else f"LAMMPS {engine.lammps_version()}"}
+            else f"LAMMPS {installation.lammps_version()}"}
 
 
 def measure_bed(name: str, config_path: Path, overrides, workdir: Path, tau_star: float,
@@ -82,7 +82,7 @@ def measure_bed(name: str, config_path: Path, overrides, workdir: Path, tau_star
         row = {"bed": name, "engine": engine_name, "grains": grains, "tau_star": tau_star,
                "dt": config["contacts"]["dt"], "error": None}
         rows.append(row)
-        if engine_name == "liggghts" and engine.liggghts_path() is None:
+        if engine_name == "liggghts" and installation.liggghts_path() is None:
             row["error"] = "LIGGGHTS not built (make liggghts)"
             continue
         run_dir = workdir / f"{name}_{engine_name}"

@@ -16,7 +16,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 
 LINE = re.compile(r"^\s*([0-9.]+)%\s+(\S+)\s+\[[.k]\]\s+(.+?)(?:\s+-)*\s*$")
 MPI_DSOS = ("libmpi", "libfabric", "libucp", "libucs")
@@ -37,12 +37,12 @@ def profile_deck(deck_dir: Path, np: int = 1, frequency: int = 499, top: int = 1
     fix mbs_flow (the plugin), the pair style, neighbour lists and MPI."""
     deck_dir = Path(deck_dir)
     data = deck_dir / "perf.data"
-    cmd = [str(engine.lmp_path()), "-in", "in.bench", "-log", "log.perf", "-nocite",
+    cmd = [str(installation.lmp_path()), "-in", "in.bench", "-log", "log.perf", "-nocite",
            "-screen", "none", *extra_args]
     if np > 1:
-        cmd = [str(engine.mpirun_path()), "-np", str(np)] + cmd
+        cmd = [str(installation.mpirun_path()), "-np", str(np)] + cmd
     record = subprocess.run(["perf", "record", "-q", "-F", str(frequency), "-o", str(data), "--", *cmd],
-                            cwd=deck_dir, env=engine.run_env(), capture_output=True, text=True)
+                            cwd=deck_dir, env=installation.run_env(), capture_output=True, text=True)
     if record.returncode != 0:
         raise RuntimeError(f"perf record failed in {deck_dir}: {record.stderr[-1000:]}")
     return read_report(data, np, top)

@@ -32,7 +32,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(HERE))
 
-from mbs import engine  # noqa: E402
+from mbs import installation  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
 
 import bed_throughput  # noqa: E402
@@ -76,7 +76,7 @@ QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps"
 def machine() -> dict:
     return {"host": platform.node(), "cpu": _cpu_model(), "cores": os.cpu_count(),
             "memory_gib": _memory_gib(), "python": platform.python_version(),
-            "lammps": engine.lammps_version(), "load_average": list(os.getloadavg())}
+            "lammps": installation.lammps_version(), "load_average": list(os.getloadavg())}
 
 
 def _cpu_model() -> str:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from mbs import engine
+from mbs import installation
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -21,11 +21,11 @@ def run_lammps(deck: str, workdir: Path, np: int = 1, check: bool = True,
     """
     workdir.mkdir(parents=True, exist_ok=True)
     path = workdir / "in.deck"
-    path.write_text(deck.replace("{plugin}", str(engine.plugin_path())))
-    cmd = [str(engine.lmp_path()), "-in", path.name, "-log", "log.lammps", "-nocite"]
+    path.write_text(deck.replace("{plugin}", str(installation.plugin_path())))
+    cmd = [str(installation.lmp_path()), "-in", path.name, "-log", "log.lammps", "-nocite"]
     if np > 1:
-        cmd = [str(engine.mpirun_path()), "-np", str(np)] + cmd
-    proc = subprocess.run(cmd, cwd=workdir, env=engine.run_env(), capture_output=True,
+        cmd = [str(installation.mpirun_path()), "-np", str(np)] + cmd
+    proc = subprocess.run(cmd, cwd=workdir, env=installation.run_env(), capture_output=True,
                           text=True, timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"LAMMPS failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")

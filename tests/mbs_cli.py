@@ -8,7 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 from mbs.io.dump import read_columns
 from mbs.io.thermo import thermo_rows
 from mbs.workflow import config, stability
@@ -31,8 +31,8 @@ def short_config(path, mode):
 
 def lmp_by_hand(deck, cwd):
     """`lmp -in deck` in cwd, as a user runs a rendered deck."""
-    return subprocess.run([str(engine.lmp_path()), "-in", deck, "-log", "log.lammps", "-nocite"],
-                          cwd=cwd, env=engine.run_env(), capture_output=True, text=True,
+    return subprocess.run([str(installation.lmp_path()), "-in", deck, "-log", "log.lammps", "-nocite"],
+                          cwd=cwd, env=installation.run_env(), capture_output=True, text=True,
                           timeout=120)
 
 def run_mbs(*args, cwd: Path | None = None, timeout: float = 300, check: bool = True,

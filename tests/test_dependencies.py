@@ -14,7 +14,7 @@ ROOTS = {REPO / "src" / "mbs": "mbs", REPO / "workflow": "mbs.workflow", REPO / 
 # layer and the layers below, except where FORBIDDEN says otherwise
 LAYERS = [
     ("mbs.physics", 0),
-    ("mbs.engine", 1),            # where the binaries are
+    ("mbs.installation", 1),      # where the binaries are
     ("mbs.io", 1),                # the run directory's files
     ("mbs.engines", 2),           # the engine interface and its two engines
     ("mbs.post", 3),              # reads run directories; never the workflow

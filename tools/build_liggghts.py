@@ -14,7 +14,7 @@ do with their own fixes. This script
      Open MPI), running `apt-get update` once first;
   5. builds the `liggghts` binary with cmake + make -j2 (LIGGGHTS_JOBS to change);
   6. installs the binary into $MBS_CACHE/liggghts-3.8.0-<key>/bin/ and records it in
-     $MBS_CACHE/liggghts.json ({"path", "mpirun", ...}) for mbs.engine.liggghts_path().
+     $MBS_CACHE/liggghts.json ({"path", "mpirun", ...}) for mbs.installation.liggghts_path().
 
 MBS_CACHE defaults to ~/.cache/mbs: the build lives outside the clone, so a fresh clone or CI
 with a cached MBS_CACHE does not rebuild. <key> hashes the fix sources, the patches, the build

@@ -33,8 +33,8 @@ def _load(args):
 
 def _engine(args) -> str:
     """The --engine of a command; a LIGGGHTS that is not built stops it before any work."""
-    from mbs import engine
-    if args.engine == "liggghts" and engine.liggghts_path() is None:
+    from mbs import installation
+    if args.engine == "liggghts" and installation.liggghts_path() is None:
         raise FileNotFoundError("--engine liggghts: LIGGGHTS is not built; run `make liggghts`")
     return args.engine
 

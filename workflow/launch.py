@@ -1,7 +1,7 @@
 """Start worker processes: plain Python for one rank, the wheel's MPICH mpirun for more.
 
 Debian's Open MPI `mpirun` on PATH cannot start the wheel's MPICH programs, so the mpirun is
-always engine.mpirun_path(). The worker stays in our process group: a Ctrl-C or a kill of the
+always installation.mpirun_path(). The worker stays in our process group: a Ctrl-C or a kill of the
 group reaches it too, and on our own exit we stop it. A kill of this process alone reaches it
 as well: the direct child (worker or mpirun) has a parent-death signal, and every worker rank
 watches our pid (PARENT_PID_VARIABLE) and ends itself when we are gone.
@@ -19,7 +19,7 @@ import sys
 import time
 from typing import Callable
 
-from mbs import engine
+from mbs import installation
 
 WORKER_MODULE = "mbs.workflow.worker"
 PARENT_PID_VARIABLE = "MBS_PARENT_PID"
@@ -29,7 +29,7 @@ def worker_command(job_args: list[str], ranks: int) -> list[str]:
     # -P: the worker imports installed modules only, whatever directory it is started in
     cmd = [sys.executable, "-P", "-m", WORKER_MODULE, *job_args]
     if ranks > 1:
-        cmd = [*engine.mpi_launcher(ranks), *cmd]
+        cmd = [*installation.mpi_launcher(ranks), *cmd]
     return cmd
 
 
@@ -39,14 +39,14 @@ def run_worker(job_args: list[str], ranks: int = 1, poll: Callable[[], None] | N
 
     The worker's own stdout/stderr (LAMMPS warnings, Python tracebacks) go to log_path.
     """
-    env = engine.run_env()
+    env = installation.run_env()
     env.pop("LAMMPS_PLUGIN_PATH", None)       # the decks load the plugin by absolute path
     env["PYTHONUNBUFFERED"] = "1"
     env[PARENT_PID_VARIABLE] = str(os.getpid())
     out = open(log_path, "ab") if log_path else None
     proc = subprocess.Popen(worker_command(job_args, ranks), env=env, stdout=out,
                             stderr=subprocess.STDOUT if out else None,
-                            preexec_fn=engine.die_with_parent)
+                            preexec_fn=installation.die_with_parent)
     try:
         while True:
             try:

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 import mbs
-from mbs import engine, engines
+from mbs import installation, engines
 from mbs.engines import EngineError, RunResult
 from mbs.io import validity
 from mbs.io.dump import DumpError, iter_numpy_frames, scan_dump, truncate_dump
@@ -271,7 +271,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         "deck": RUN_DECK, "bed_file": render.BED_DATA, "bed_source": str(Path(bed_dir).resolve()),
         "dump_file": DUMP_FILE, "log_file": engines.get(engine_name).log_file,
         "engine": engine_name,
-        "lammps_version": None, "plugin": str(engine.plugin_path()),
+        "lammps_version": None, "plugin": str(installation.plugin_path()),
         "plugin_version": mbs.__version__,       # the plugin is built and installed with mbs
         "git_revision": git_revision(), "wall_time": 0.0,
         "config": config, "config_file": config_file,

@@ -15,8 +15,8 @@ COMMAND_MODULES = ("mbs.workflow.commands", "mbs.workflow.studies.gotoh2000.comm
 
 
 def _info(args: argparse.Namespace) -> int:
-    from . import engine
-    data = engine.info()
+    from . import installation
+    data = installation.info()
     if args.json:
         print(json.dumps(data, indent=2))
     else:

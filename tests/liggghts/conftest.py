@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from mbs import engine
+from mbs import installation
 
 
 def liggghts_mpirun() -> str:
     """The mpirun recorded by the build (Debian's Open MPI), not the wheel's MPICH."""
-    path = engine.liggghts_path()
+    path = installation.liggghts_path()
     try:
         record = json.loads((path.parents[2] / "liggghts.json").read_text())
         return record["mpirun"]
@@ -28,7 +28,7 @@ def liggghts_mpirun() -> str:
 def run_liggghts(deck: str, workdir: Path, np: int = 1, check: bool = True,
                  timeout: float = 600) -> subprocess.CompletedProcess:
     """Write `deck` to workdir/in.deck and run LIGGGHTS on it (np ranks); return the process."""
-    binary = engine.liggghts_path()
+    binary = installation.liggghts_path()
     if binary is None:
         pytest.skip("LIGGGHTS is not built: run `make liggghts`")
     workdir.mkdir(parents=True, exist_ok=True)
@@ -54,7 +54,7 @@ BUILD_SCRIPT = Path(__file__).resolve().parents[2] / "tools" / "build_liggghts.p
 @functools.lru_cache(maxsize=1)
 def build_status() -> tuple[bool, str]:
     """(usable, reason): built, and from the fix sources now in fixes/src (build_liggghts.py --check)."""
-    if engine.liggghts_path() is None:
+    if installation.liggghts_path() is None:
         return False, "LIGGGHTS is not built: run `make liggghts` (needs apt-get, cmake, g++, Open MPI)"
     r = subprocess.run([sys.executable, str(BUILD_SCRIPT), "--check"], capture_output=True, text=True)
     if r.returncode != 0:

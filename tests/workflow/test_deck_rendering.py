@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from mbs import engine, physics
+from mbs import installation, physics
 from mbs.workflow import config, packing, render, stability
 
 from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
@@ -25,7 +25,7 @@ def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
 
     # every number is spelled out: no template syntax left, the contract's lines are there
     assert "{{" not in deck and "{%" not in deck
-    assert f"plugin          load {engine.plugin_path()}" in deck
+    assert f"plugin          load {installation.plugin_path()}" in deck
     assert "thermo_style    custom step time f_flow[1] f_flow[2] f_flow[3] f_flow[4] f_flow[5] ke" in deck
     assert ("dump            traj mobile custom 5 dump.lammpstrj id type radius x y z vx vy vz "
             "f_flow[1] f_flow[2] f_flow[3] f_flow[4]") in deck

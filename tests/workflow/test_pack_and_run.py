@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from mbs import engine, physics
+from mbs import installation, physics
 from mbs.post.surface import packed_top
 from mbs.workflow import config, packing, render
 from mbs.workflow.runner import RUN_JSON, prepare_run, read_json
@@ -77,7 +77,7 @@ def test_run_without_turbulence_applies_the_log_law(tmp_path, quick_bed, quick_c
     assert record["ustar"] == pytest.approx(physics.shear_velocity(0.3, d_m), rel=5e-8)   # 8 digits in the deck
     assert [c["type"] for c in record["classes"]] == [1, 2, 3]
     assert sum(c["f0"] for c in record["classes"]) == pytest.approx(1.0)
-    assert record["plugin"] == str(engine.plugin_path())
+    assert record["plugin"] == str(installation.plugin_path())
     assert record["lammps_version"] and record["wall_time"] > 0
     for name in ("in.run", "bed.data", "log.lammps", "dump.lammpstrj"):
         assert (out / name).is_file()

@@ -1,7 +1,7 @@
 """LAMMPS: by default the PyPI wheel, driven in this process through its library interface, with
 the fix plugin installed beside the package; with MBS_LMP set, a LAMMPS binary (a site build,
 the in-tree build of tools/build_lammps.py) run as one subprocess per deck, with the plugin
-only if the binary lacks fix mbs_flow (mbs.engine says which)."""
+only if the binary lacks fix mbs_flow (mbs.installation says which)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import contextlib
 import os
 from pathlib import Path
 
-from mbs import engine as where
+from mbs import installation
 from mbs.io.rundir import LOG_FILES
 from mbs.io.dump import FLOW_DUMP_COLUMNS, rename_columns
 from mbs.io.thermo import FLOW_THERMO_COLUMNS, last_thermo, rename_thermo_columns
@@ -136,10 +136,10 @@ def run_binary_deck(binary: Path, deck: str, workdir: Path, ranks: int = 1,
     for name, value in (variables or {}).items():
         cmd += ["-var", name, str(value)]
     if ranks > 1:
-        cmd = [*where.binary_launcher(ranks), *cmd]
-    text = process.run(cmd, workdir, workdir / log, append_log, where.binary_env(), SCREEN_FILE,
-                       LammpsError, LammpsInterrupted, "LAMMPS")
-    version = where.binary_styles(binary)[0]
+        cmd = [*installation.binary_launcher(ranks), *cmd]
+    text = process.run(cmd, workdir, workdir / log, append_log, installation.binary_env(),
+                       SCREEN_FILE, LammpsError, LammpsInterrupted, "LAMMPS")
+    version = installation.binary_styles(binary)[0]
     step, time = last_thermo(text)
     return RunResult(step=step, time=time, version=version, messages=process.messages(text))
 
@@ -152,17 +152,17 @@ class Lammps(Engine):
 
     @property
     def in_process(self) -> bool:
-        return where.site_lmp() is None
+        return installation.site_lmp() is None
 
     def deck_plugin(self) -> str:
-        binary = where.site_lmp()
-        if binary is not None and where.binary_styles(binary)[1]:
+        binary = installation.site_lmp()
+        if binary is not None and installation.binary_styles(binary)[1]:
             return ""                   # fix mbs_flow is compiled into the binary
-        return str(where.plugin_path())
+        return str(installation.plugin_path())
 
     def deck_colname(self) -> bool:
-        binary = where.site_lmp()
-        return binary is None or where.binary_styles(binary)[2]
+        binary = installation.site_lmp()
+        return binary is None or installation.binary_styles(binary)[2]
 
     def after_run(self, run_dir: Path, dump_file: str) -> None:
         if not self.deck_colname():       # an older LAMMPS: name the fix's columns here
@@ -170,15 +170,15 @@ class Lammps(Engine):
             rename_thermo_columns(Path(run_dir) / LOG_FILE, FLOW_THERMO_COLUMNS)
 
     def run_fields(self) -> dict:
-        binary = where.site_lmp()
+        binary = installation.site_lmp()
         if binary is None:
             return {}
         return {"lmp": str(binary), "plugin": self.deck_plugin() or None,
-                "mpirun": " ".join(where.binary_launcher(2)[:-2])}
+                "mpirun": " ".join(installation.binary_launcher(2)[:-2])}
 
     def run(self, deck, workdir, *, comm=None, ranks=1, variables=None, log=None,
             append_log=False, extract=()) -> RunResult:
-        binary = where.site_lmp()
+        binary = installation.site_lmp()
         if binary is not None:
             return run_binary_deck(binary, deck, workdir, ranks=ranks, variables=variables,
                                    log=log or LOG_FILE, append_log=append_log)

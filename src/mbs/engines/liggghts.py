@@ -17,7 +17,7 @@ import os
 import re
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 from mbs.io.dump import FLOW_DUMP_COLUMNS, rename_columns
 from mbs.io.rundir import LOG_FILES
 from mbs.io.thermo import last_thermo
@@ -39,7 +39,7 @@ class LiggghtsInterrupted(EngineInterrupted):
 
 
 def binary() -> Path:
-    path = engine.liggghts_path()
+    path = installation.liggghts_path()
     if path is None:
         raise FileNotFoundError("LIGGGHTS is not built: run `make liggghts` (tools/build_liggghts.py)")
     return path
@@ -52,7 +52,7 @@ def command(deck: str, ranks: int = 1, variables: dict | None = None,
     for name, value in (variables or {}).items():
         cmd += ["-var", name, str(value)]
     if ranks > 1:
-        cmd = [str(engine.liggghts_mpirun()), "-np", str(ranks)] + cmd
+        cmd = [str(installation.liggghts_mpirun()), "-np", str(ranks)] + cmd
     return cmd
 
 
@@ -77,7 +77,7 @@ def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = 
     text = process.run(cmd, workdir, workdir / log, append_log, environment(), SCREEN_FILE,
                        LiggghtsError, LiggghtsInterrupted, "LIGGGHTS")
     version = next((m.group(1) for line in text.splitlines() if (m := VERSION_LINE.match(line))),
-                   engine.liggghts_record().get("version"))
+                   installation.liggghts_record().get("version"))
     step, time = last_thermo(text)
     return RunResult(step=step, time=time, version=f"LIGGGHTS {version}",
                      messages=process.messages(text))
@@ -96,10 +96,10 @@ class Liggghts(Engine):
     in_process = False
 
     def run_fields(self) -> dict:
-        built = engine.liggghts_record()       # the fix is compiled into the binary
-        return dict(lammps_version=None, plugin=None, liggghts=str(engine.liggghts_path()),
+        built = installation.liggghts_record()       # the fix is compiled into the binary
+        return dict(lammps_version=None, plugin=None, liggghts=str(installation.liggghts_path()),
                     liggghts_version=None, liggghts_build_key=built.get("key"),
-                    mpirun=str(engine.liggghts_mpirun()))
+                    mpirun=str(installation.liggghts_mpirun()))
 
     def after_run(self, run_dir: Path, dump_file: str) -> None:
         rename_dump_columns(Path(run_dir) / dump_file)

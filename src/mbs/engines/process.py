@@ -9,7 +9,7 @@ import subprocess
 import threading
 from pathlib import Path
 
-from mbs import engine
+from mbs import installation
 
 # processes started by run() and still alive; stop_all() ends them (a pool interrupted by
 # Ctrl-C must not leave an engine running behind it)
@@ -53,7 +53,7 @@ def run(cmd: list[str], workdir: Path, log_path: Path, append_log: bool, env: di
             if _stopping.is_set():
                 raise interrupted(f"stopped before {name} started")
             proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=screen,
-                                    stderr=subprocess.STDOUT, preexec_fn=engine.die_with_parent)
+                                    stderr=subprocess.STDOUT, preexec_fn=installation.die_with_parent)
             _live.add(proc)
         try:
             code = proc.wait()

@@ -34,7 +34,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
               say=print, estimate_only: bool = False) -> int:
     """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok.
     estimate_only: check every config and print each sweep's estimated cost, nothing else."""
-    from mbs import engine
+    from mbs import installation
     from mbs.post.report import make_report
     from mbs.workflow import config as cfg
     from mbs.workflow import stability
@@ -71,7 +71,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         raise ConfigError(str(out_dir), "--quick",
                           f"{out_dir} holds a '{record['schedule']}' reproduction; use another -o")
     record.update(schedule=schedule.label, converged=schedule.converged, np=ranks,
-                  lammps_version=engine.lammps_version(), git_revision=git_revision(),
+                  lammps_version=installation.lammps_version(), git_revision=git_revision(),
                   sweeps=record.get("sweeps", {}))
     # the whole schedule's estimate, for the page's schedule table
     record["estimated_cost"] = {name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()}
