@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.geometry import plane_section
 from mbs.io.thermo import LogError, read_thermo
 
 from .figures import class_colour
@@ -49,10 +50,7 @@ def _slice(frame) -> tuple[np.ndarray, np.ndarray]:
     at mid-width cuts, drawn as their sections."""
     if frame.dimension == 2:
         return np.ones(len(frame.x), dtype=bool), frame.diameter
-    offset = frame.y - 0.5 * (frame.box_lo[1] + frame.box_hi[1])
-    r = 0.5 * frame.diameter
-    cut = np.abs(offset) < r
-    return cut, 2.0 * np.sqrt(r[cut] ** 2 - offset[cut] ** 2)
+    return plane_section(frame.y - 0.5 * (frame.box_lo[1] + frame.box_hi[1]), frame.diameter)
 
 
 def make_movie(run_dir: str | Path, out: str | Path | None = None, colour: str = "class",

@@ -14,6 +14,7 @@ ROOTS = {REPO / "src" / "mbs": "mbs", REPO / "workflow": "mbs.workflow", REPO / 
 # layer and the layers below, except where FORBIDDEN says otherwise
 LAYERS = [
     ("mbs.physics", 0),
+    ("mbs.geometry", 0),          # plane sections of spheres, for drawing
     ("mbs.installation", 1),      # where the binaries are
     ("mbs.io", 1),                # the run directory's files
     ("mbs.engines", 2),           # the engine interface and its two engines

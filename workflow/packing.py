@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import engines, physics
+from mbs.geometry import plane_section
 from mbs.engines import EngineError, RunResult
 from mbs.io.datafile import read_data_atoms
 
@@ -451,9 +452,8 @@ def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "",
     length = config["domain"]["length"]
     diameter = atoms["diameter"]
     if three_d:
-        offset = atoms["y"] - 0.5 * config["domain"]["width"]
-        cut = np.abs(offset) < 0.5 * diameter
-        atoms, diameter = atoms[cut], 2.0 * np.sqrt(0.25 * diameter[cut] ** 2 - offset[cut] ** 2)
+        cut, diameter = plane_section(atoms["y"] - 0.5 * config["domain"]["width"], diameter)
+        atoms = atoms[cut]
     top = float((atoms[vert] + 0.5 * atoms["diameter"]).max())
     fig = Figure(figsize=(8.0, max(2.0, 8.0 * top / length * 1.1)))
     ax = fig.subplots()
