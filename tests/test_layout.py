@@ -1,5 +1,6 @@
 """The checkout's layout: nothing at the top level shadows the installed package, and the README's
-layout table names folders that exist and every top-level folder of the tree."""
+layout table names folders that exist and every top-level folder of the tree; the provenance
+check watches the files the Makefile installs."""
 
 from __future__ import annotations
 
@@ -38,3 +39,12 @@ def test_one_engine_error_and_no_engine_derives_from_another():
     assert not issubclass(LiggghtsError, LammpsError)
     assert {engines.get(name).name for name in engines.ENGINES} == set(engines.ENGINES)
     assert engines.get(None) is engines.get("lammps")         # a run.json without an engine key
+
+
+def test_provenance_watches_what_the_makefile_installs():
+    # a run is '-dirty' when one of these is newer than the install; make reinstalls on the same
+    text = (REPO / "Makefile").read_text()
+    line = re.search(r"^SOURCES := (.*?)\$\(shell find (.*?) -type f", text, flags=re.M | re.S)
+    makefile = set(line.group(1).split()) | set(line.group(2).split())
+    from mbs.workflow.runner import PACKAGE_SOURCES
+    assert set(PACKAGE_SOURCES) == makefile

@@ -29,7 +29,8 @@ from mbs.io.rundir import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, STATUS_RUNN
 
 
 DISTRIBUTION = "movable-bed-simulator"    # pyproject.toml's project name
-# the checkout's files the installed package is built from
+# the checkout's files the installed package is built from (the Makefile's SOURCES: a test keeps
+# the two equal)
 PACKAGE_SOURCES = ("src", "workflow", "post", "fixes", "inputs", "pyproject.toml", "CMakeLists.txt")
 
 
