@@ -29,3 +29,12 @@ def test_a_clean_checkout_installed_after_its_sources_is_its_revision(monkeypatc
     head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=runner.Path(__file__).parent,
                           capture_output=True, text=True).stdout.strip()
     assert runner.git_revision() == head
+
+
+def test_a_reproduction_is_from_one_clean_commit_only_if_every_run_says_so():
+    from mbs.workflow.studies.gotoh2000.provenance import NO_REVISION, from_one_clean_commit
+    assert from_one_clean_commit({"a1": 30})
+    assert not from_one_clean_commit({"a1": 29, "b2": 1})       # a resumed run on new code
+    assert not from_one_clean_commit({"a1-dirty": 30})
+    assert not from_one_clean_commit({NO_REVISION: 30})
+    assert not from_one_clean_commit({})

@@ -71,3 +71,9 @@ def test_quick_reproduction_writes_every_part_with_a_number_or_a_reason(tmp_path
     for mode in ("rans", "loglaw"):
         assert (published / "graded" / mode / "report" / "fig4_fractional_transport.png").is_file()
     assert not list(published.rglob("*.lammpstrj")) and not list(published.rglob("*.restart"))
+
+    # the page names the code that made its runs; --page-only writes the same page from them
+    assert "runs made by git" in text.split("\n## ")[0]
+    (out / "REPRODUCTION.md").unlink()
+    run_mbs("reproduce", "--quick", "-o", out, "--page-only")
+    assert (out / "REPRODUCTION.md").read_text() == text

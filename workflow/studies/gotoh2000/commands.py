@@ -7,15 +7,19 @@ from pathlib import Path
 from mbs.workflow.commands import _errors
 
 from .schedule import FULL, QUICK
-from .study import from_one_clean_commit, publish, reproduce, revisions
+from .provenance import from_one_clean_commit, provenance_text, revisions
+from .study import publish, reproduce, write_page
 
 
 @_errors
 def cmd_reproduce(args) -> int:
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
-    code = reproduce(out, schedule, ranks=args.np, only=tuple(args.only or ()),
-                     estimate_only=args.estimate)
+    if args.page_only:
+        code = write_page(out)
+    else:
+        code = reproduce(out, schedule, ranks=args.np, only=tuple(args.only or ()),
+                         estimate_only=args.estimate)
     if args.estimate:
         return code
     if args.publish:
@@ -23,9 +27,9 @@ def cmd_reproduce(args) -> int:
         print(f"[reproduce] published {n} files to {args.publish}")
         made_by = revisions(out)
         if not from_one_clean_commit(made_by):
-            print("[reproduce] warning: these runs do not come from one clean commit ("
-                  + ", ".join(f"{r}: {k} runs" for r, k in sorted(made_by.items()))
-                  + "); rerun from a clean checkout before committing them")
+            print(f"[reproduce] warning: these runs do not come from one clean commit "
+                  f"({provenance_text(made_by)}); rerun from a clean checkout before committing "
+                  "them")
     return code
 
 
@@ -42,6 +46,9 @@ def register(subparsers) -> None:
     p.add_argument("-o", "--output", type=Path, help="output directory")
     p.add_argument("--estimate", action="store_true",
                    help="print each sweep's estimated cost and the total, run nothing")
+    p.add_argument("--page-only", action="store_true",
+                   help="write REPRODUCTION.md again from the runs already in the output "
+                        "directory, run nothing (after a change to the page)")
     p.add_argument("--publish", type=Path, metavar="DIR",
                    help="then copy the tables, figures and records (no dumps) to DIR, "
                         "e.g. results/paper")

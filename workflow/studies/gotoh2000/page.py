@@ -19,7 +19,9 @@ from mbs import physics
 from mbs.post import formulas
 from mbs.post.defaults import REFERENCE_W_STAR
 from mbs.post.sweep import SweepRun, load_sweep
+from mbs.workflow.runner import git_revision
 
+from .provenance import provenance_text, revisions
 from .schedule import FLUID_MODES, GRADED_CONFIG, SCHEDULES, PlanCost, schedule_table
 
 # criteria of the marks (stated in the report)
@@ -30,6 +32,18 @@ PROFILE_SPREAD_AGREED = 0.3     # class spread of u_p/u* at the bed surface: agr
 FIG5_TAUS = (0.06, 0.6)
 CALIBRATION_MIN_TAU = 0.1       # alpha_cn is judged where MPM is a fit to data: tau* >= 2 x 0.047
 CALIBRATION_SLOPE_RANGE = (0.2, 1.0)    # tau* of the log-log slope of q* (well above threshold)
+
+# what a flow mode is known to get wrong, measured outside this study (docs/model.md)
+MODE_LIMITS = {
+    "rans": "- **A known limit of the solved flow in 2-D** (docs/model.md §9, \"Open point: the "
+            "top row in 2-D\"). Over a frozen bed of touching 5 mm discs the closure counts the "
+            "top row as packed almost up to its crests, and a grain's drag uses the fluid velocity "
+            "averaged over its volume: at 0.25, 0.5, 1 and 2 d above y_b the solved profile gives "
+            "0.005, 0.21, 20.9 and 27.8 u*, where the rough-wall log law (k_s = d) gives 5.0, 6.8, "
+            "8.5 and 10.2 u*. The grains of the top row see little of the flow, which is the "
+            "likeliest cause of this mode's high thresholds; it is the flow model's, not the "
+            "contacts' (the damping study, docs/model.md §4).",
+}
 
 
 def _read(path: Path) -> dict:
@@ -811,6 +825,10 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
     paper_dt, graded_dt, graded_mode, d_min = paper_mode_cost()
     schedule = SCHEDULES[record.get("schedule", "full")]
     ranks = record.get("np", 1)
+    made_by = provenance_text(revisions(out_dir)) or record.get("git_revision")
+    page_revision = git_revision()
+    written_by = (f", this page written by git {page_revision}"
+                  if page_revision and page_revision not in made_by else "")
     doc = []
     if not record.get("converged", False):
         doc.append("**NOT CONVERGED: the `--quick` schedule, a test of the pipeline. Do not cite "
@@ -822,7 +840,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
                 ("exchange", "the exchange layer thickens as tau* grows"))
     doc += [f"# Reproduction of Gotoh, Harada & Sakai (2000): schedule `{record.get('schedule')}`",
             "",
-            f"LAMMPS {record.get('lammps_version')}, git {record.get('git_revision')}, "
+            f"LAMMPS {record.get('lammps_version')}, runs made by git {made_by}{written_by}, "
             f"{ranks} MPI rank(s). Produced by `mbs reproduce"
             f"{' --quick' if record.get('schedule') == 'quick' else ''} --np {ranks}`; "
             "provenance of every run in its run.json, of the whole in reproduction.json. "
@@ -874,7 +892,8 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             "config (each mode packs its own bed).", "", *contact_modes(out_dir, record), "",
             "## Where the simulation departs, and why", ""]
     for m in modes:
-        doc += [f"### flow {m}", "", *discussion(graded[m]), ""]
+        doc += [f"### flow {m}", "", *discussion(graded[m]),
+                *([MODE_LIMITS[m]] if m in MODE_LIMITS else []), ""]
     doc += ["## Criteria of the marks", "",
             f"- thresholds: agreed if every class with a number is within {THRESHOLD_TOLERANCE:.0%} "
             "(or 2 standard errors) of Ashida–Michiue; partly if the ratio at least decreases "

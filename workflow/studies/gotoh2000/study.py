@@ -30,6 +30,20 @@ def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
     return {plan.name: plan_cost(plan, plan_config(plan), ranks) for plan in schedule.sweeps}
 
 
+def write_page(out_dir: Path, say=print) -> int:
+    """Write REPRODUCTION.md again from the runs and reports already in out_dir (after a change
+    to the page, without running anything); 0 if written."""
+    from mbs.workflow.runner import read_json
+
+    from .page import write_reproduction
+    record = read_json(Path(out_dir) / REPRODUCTION_JSON)
+    if not record:
+        raise ConfigError(str(out_dir), "--page-only", f"{out_dir} holds no {REPRODUCTION_JSON}: "
+                          "run the reproduction first")
+    say(f"[reproduce] wrote {write_reproduction(Path(out_dir), record)}")
+    return 0
+
+
 def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str, ...] = (),
               say=print, estimate_only: bool = False) -> int:
     """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok.
@@ -120,25 +134,6 @@ def publish(out_dir: Path, dest: Path) -> int:
                 shutil.copy2(src, target)
                 copied += 1
     return copied
-
-
-NO_REVISION = "no git revision"     # a run made outside a git checkout
-
-
-def from_one_clean_commit(made_by: dict[str, int]) -> bool:
-    """Whether the runs counted by revisions() all come from one clean commit."""
-    return len(made_by) == 1 and not any(r == NO_REVISION or r.endswith("-dirty") for r in made_by)
-
-
-def revisions(out_dir: Path) -> dict[str, int]:
-    """How many runs of the reproduction each recorded git revision made (a resumed
-    reproduction can mix revisions)."""
-    from mbs.workflow.runner import read_json
-    counts: dict[str, int] = {}
-    for run_json in Path(out_dir).glob("**/tau_*/run.json"):
-        revision = (read_json(run_json) or {}).get("git_revision") or NO_REVISION
-        counts[revision] = counts.get(revision, 0) + 1
-    return counts
 
 
 def _run_costs(sweep_dir: Path) -> list[dict]:

@@ -1,0 +1,30 @@
+"""Which code made a reproduction: the git revisions its runs recorded."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mbs.workflow.runner import read_json
+
+NO_REVISION = "no git revision"     # a run made outside a git checkout
+
+
+def from_one_clean_commit(made_by: dict[str, int]) -> bool:
+    """Whether the runs counted by revisions() all come from one clean commit."""
+    return len(made_by) == 1 and not any(r == NO_REVISION or r.endswith("-dirty") for r in made_by)
+
+
+def revisions(out_dir: Path) -> dict[str, int]:
+    """How many runs of the reproduction each recorded git revision made (a resumed
+    reproduction can mix revisions)."""
+    counts: dict[str, int] = {}
+    for run_json in Path(out_dir).glob("**/tau_*/run.json"):
+        revision = (read_json(run_json) or {}).get("git_revision") or NO_REVISION
+        counts[revision] = counts.get(revision, 0) + 1
+    return counts
+
+
+def provenance_text(made_by: dict[str, int]) -> str:
+    """'<revision> (N runs)' for each revision, most runs first."""
+    return ", ".join(f"{r} ({k} runs)" for r, k in sorted(made_by.items(), key=lambda rk: -rk[1]))
+
