@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import math
 import sys
 from pathlib import Path
@@ -59,13 +60,44 @@ def cmd_pack(args) -> int:
     from .sweep import directory_lock, ensure_pack
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
-    with directory_lock(out):
-        record = ensure_pack(cfg, out, str(args.config), engine_name=_engine(args))
-    # a run checks its bed before it starts; a bed packed on its own is checked here, since a
-    # packing worker's warning goes to its log (an engine subprocess packs in this process)
-    if engines.get(_engine(args)).in_process:
-        sorting.check_sorting(cfg, record.get("surface_shares"), str(out))
+    seeds = parse_seeds(args.seeds) if args.seeds else [None]
+    shares = {}
+    for seed in seeds:
+        bed_cfg, bed_dir = cfg, out
+        if seed is not None:
+            bed_cfg = copy.deepcopy(cfg)
+            bed_cfg["packing"]["seed"] = seed
+            bed_dir = out / f"seed_{seed}"
+        with directory_lock(bed_dir):
+            record = ensure_pack(bed_cfg, bed_dir, str(args.config), engine_name=_engine(args))
+        shares[seed] = record.get("surface_shares")
+        # a run checks its bed before it starts; a bed packed on its own is checked here, since a
+        # packing worker's warning goes to its log (an engine subprocess packs in this process)
+        if engines.get(_engine(args)).in_process:
+            sorting.check_sorting(bed_cfg, shares[seed], str(bed_dir))
+    if args.seeds:
+        table = sorting.seeds_table(shares)
+        (out / SEEDS_TABLE).write_text(table + "\n")
+        print(table)
+        print(f"[mbs] {len(seeds)} beds in {out}/seed_*; this table: {out / SEEDS_TABLE}")
     return 0
+
+
+SEEDS_TABLE = "seeds.md"
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'1-5' or '1,4,9' (or both, '1-3,7') as a list of packing seeds, each once."""
+    seeds: list[int] = []
+    try:
+        for part in text.split(","):
+            lo, dash, hi = part.strip().partition("-")
+            seeds += range(int(lo), int(hi if dash else lo) + 1)
+    except ValueError:
+        raise ValueError(f"--seeds {text!r}: give seeds as 1-5 or 1,4,9") from None
+    if not seeds or min(seeds) < 1:
+        raise ValueError(f"--seeds {text!r}: packing seeds are integers >= 1, as 1-5 or 1,4,9")
+    return list(dict.fromkeys(seeds))
 
 
 def _check_ranks(args) -> None:
@@ -207,6 +239,9 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("pack", help="pack a bed: random placement + settling in still water")
     _config_arguments(p)
     p.add_argument("-o", "--output", type=Path, help="pack directory (default runs/NAME/pack)")
+    p.add_argument("--seeds", metavar="LIST",
+                   help="pack one bed per packing seed (e.g. 1-5) into OUTPUT/seed_N and print "
+                        "each class's surface shares per seed (OUTPUT/seeds.md)")
     p.set_defaults(func=cmd_pack)
 
     p = subparsers.add_parser("run", help="one transport run at a Shields number (packs first if needed)")

@@ -147,3 +147,17 @@ def shares_table(shares: list[dict]) -> str:
              for s in shares]
     return "\n".join(rows)
 
+
+def seeds_table(shares: dict[int, list[dict] | None]) -> str:
+    """Markdown table, one row per packing seed: each class's share of the surface seen from
+    above and of the surface band, with the bulk share in the header."""
+    first = next((s for s in shares.values() if s), None)
+    if first is None:
+        return "No surface shares recorded."
+    head = " | ".join(f"class {s['class']} ({s['d'] * 1e3:.3g} mm, bulk {s['bulk']:.3f}): top, band"
+                      for s in first)
+    rows = [f"| seed | {head} |", "|---|" + "---|" * len(first)]
+    for seed, per_class in shares.items():
+        cells = " | ".join(f"{s['top']:.3f}, {s['band']:.3f}" for s in per_class or [])
+        rows.append(f"| {seed} | {cells} |")
+    return "\n".join(rows)

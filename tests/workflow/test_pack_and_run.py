@@ -123,3 +123,33 @@ def test_a_lammps_error_fails_that_run_only(tmp_path, quick_bed, quick_config):
     assert statuses == {dirs[0]: "failed", dirs[1]: "finished"}
     broken = read_json(dirs[0] / RUN_JSON)
     assert broken["error"].startswith("ERROR: Unrecognized fix style 'wall/nonexistent'")
+
+
+def test_seeds_pack_one_bed_per_seed_and_tabulate_their_surfaces(tmp_path, quick_bed, quick_config):
+    seed = quick_config["packing"]["seed"]
+    proc = run_mbs("pack", QUICK, "--seeds", f"{seed},{seed + 1}", "-o", tmp_path)
+    first = packing.read_data_atoms(quick_bed / render.BED_DATA)
+    same = packing.read_data_atoms(tmp_path / f"seed_{seed}" / render.BED_DATA)
+    other = packing.read_data_atoms(tmp_path / f"seed_{seed + 1}" / render.BED_DATA)
+    assert np.array_equal(first, same) and not np.allclose(first["y"], other["y"])
+    table = (tmp_path / "seeds.md").read_text()
+    assert table.strip() in proc.stdout
+    rows = {int(r.split("|")[1]): r for r in table.splitlines()[2:]}
+    assert set(rows) == {seed, seed + 1}
+    for s in rows:
+        shares = read_json(tmp_path / f"seed_{s}" / packing.PACK_JSON)["surface_shares"]
+        assert math.isclose(sum(c["top"] for c in shares), 1.0, abs_tol=1e-9)
+        assert rows[s].count(f"{shares[0]['top']:.3f}, {shares[0]['band']:.3f}") >= 1
+
+
+@pytest.mark.parametrize("text, seeds", [("1-3,7", [1, 2, 3, 7]), ("5", [5]), ("2,2-3", [2, 3])])
+def test_seed_lists_read_as_ranges_and_single_seeds(text, seeds):
+    from mbs.workflow.commands import parse_seeds
+    assert parse_seeds(text) == seeds
+
+
+@pytest.mark.parametrize("text", ["0-2", "a", "1-", ""])
+def test_bad_seed_lists_are_refused_naming_the_option(text):
+    from mbs.workflow.commands import parse_seeds
+    with pytest.raises(ValueError, match="--seeds"):
+        parse_seeds(text)
