@@ -283,14 +283,12 @@ def thresholds(data: dict, graded: list[SweepRun]) -> tuple[list[str], str, str]
     for k in sorted(refs):
         c, ref, fit = refs[k], ref_rows.get(k, {}), fit_rows.get(k, {})
         am = c.get("ashida_michiue")
-        r, u = ref.get("ratio"), ref.get("ratio_uncertainty")
-        if r is None:
-            r, u = fit.get("ratio"), fit.get("ratio_uncertainty")
+        row = _class_threshold(data, k)[1]
+        r, u = row.get("ratio"), row.get("ratio_uncertainty")
         rel = r / am if (r is not None and am) else None
         if rel is not None:
             ratios.append((c["d_over_dm"], r))
-            ok = abs(rel - 1) <= THRESHOLD_TOLERANCE or (u is not None and abs(r - am) <= 2 * u)
-            verdicts.append(ok)
+            verdicts.append(_agrees(r, u, am))
         lines.append(f"| {k} | {c['d_over_dm']:.3f} | {_pm(ref.get('ratio'), ref.get('ratio_uncertainty'))} "
                      f"| {_pm(fit.get('ratio'), fit.get('ratio_uncertainty'))} | {_f(c.get('egiazaroff'))} "
                      f"| {_f(am)} | {_f(rel)} |")
@@ -312,7 +310,8 @@ def thresholds(data: dict, graded: list[SweepRun]) -> tuple[list[str], str, str]
         mark = "partly"
     else:
         mark = "not"
-    why = (f"{sum(verdicts)} of {len(verdicts)} classes within {THRESHOLD_TOLERANCE:.0%} (or 2 s.e.) "
+    why = (f"{sum(verdicts)} of {len(verdicts)} classes within {THRESHOLD_TOLERANCE:.0%} (or 2 s.e., "
+           f"where the s.e. is under {THRESHOLD_TOLERANCE:.0%}) "
            f"of Ashida–Michiue; ratio {'decreases' if decreasing else 'does not decrease'} "
            f"monotonically with d_i/d_m over the {len(ratios)} classes with a number")
     if onsets:
@@ -336,7 +335,7 @@ def ordering_statement(data: dict) -> str:
             continue
         fine, coarse = rows[0], rows[-1]
         tf, tc = fine["tau_star_ci"].get("value"), coarse["tau_star_ci"].get("value")
-        if tf is None or tc is None:
+        if tf is None or tc is None or tf <= 0 or tc <= 0:   # none, or no threshold at all
             continue
         uf, uc = tf * fine["d"], tc * coarse["d"]      # proportional to the critical u*^2
         order = "above" if uc > uf else "NOT above (reversed)"
@@ -348,14 +347,29 @@ def ordering_statement(data: dict) -> str:
 
 
 def _class_threshold(data: dict, k: int) -> tuple[str | None, dict, dict]:
-    """(method, class row, its threshold) of class k: the reference method where it gives a
-    number, else the fitted law (the rule of the marks)."""
-    for method in ("reference", "fit"):
-        row = next((r for r in data.get("methods", {}).get(method, {}).get("classes", [])
-                    if r["class"] == k), {})
-        if row.get("tau_star_ci", {}).get("value") is not None:
-            return method, row, data["methods"][method]
+    """(method, class row, its method's result) of class k, the rule of the marks: the reference
+    method where it gives a ratio tau*_ci/tau*_cm, else the fitted law where that does, else
+    whichever gives a tau*_ci alone. A tau*_ci at or below zero is not a threshold (the class
+    moved at every shear of the sweep) and counts as none."""
+    methods = data.get("methods", {})
+    rows = {m: next((r for r in methods.get(m, {}).get("classes", []) if r["class"] == k), {})
+            for m in ("reference", "fit")}
+    for need_ratio in (True, False):
+        for method, row in rows.items():
+            value = row.get("tau_star_ci", {}).get("value")
+            if value is not None and value > 0 and (row.get("ratio") is not None or not need_ratio):
+                return method, row, methods[method]
     return None, {}, {}
+
+
+def _agrees(ratio: float, uncertainty: float | None, target: float) -> bool:
+    """Within THRESHOLD_TOLERANCE of the target, or within 2 s.e. of it where the s.e. is small
+    enough to tell (at most THRESHOLD_TOLERANCE of the ratio): a ratio known to +-100 % agrees
+    with anything and is not counted as agreeing."""
+    if abs(ratio / target - 1) <= THRESHOLD_TOLERANCE:
+        return True
+    return (uncertainty is not None and uncertainty <= THRESHOLD_TOLERANCE * abs(ratio)
+            and abs(ratio - target) <= 2 * uncertainty)
 
 
 def bracketing_runs(runs: list[SweepRun], i: int, w_ref: float = REFERENCE_W_STAR) -> dict:
@@ -706,12 +720,16 @@ def discussion(graded: list[SweepRun]) -> list[str]:
                 if c.get("q_star") and c["q_star"] > 0 and am > 0:
                     high[i].append(c["q_star"] / am)
         if any(high.values()):
-            lines.append(f"- **At high shear (tau* >= {HIGH_SHEAR:g})** the rates are close to "
-                         "Ashida–Michiue: geometric-mean ratio per class " + ", ".join(
-                             f"class {i + 1} {_f(_geometric_mean(v))}" for i, v in high.items()
-                             if v) + "; the large ratios of the table come from low shear, where "
-                         "the formula is near its threshold and the simulation's fines already "
-                         "move.")
+            gms = {i + 1: _geometric_mean(v) for i, v in high.items() if v}
+            groups = {"within a factor 2": [k for k, g in gms.items() if 0.5 <= g <= 2],
+                      "below half": [k for k, g in gms.items() if g < 0.5],
+                      "above twice": [k for k, g in gms.items() if g > 2]}
+            lines.append(f"- **At high shear (tau* >= {HIGH_SHEAR:g})**, geometric-mean ratio to "
+                         "Ashida–Michiue per class: " + ", ".join(
+                             f"class {k} {_f(g)}" for k, g in gms.items()) + "; " + "; ".join(
+                             f"{what} of the formula: class{'es' if len(ks) > 1 else ''} "
+                             + ", ".join(map(str, ks)) for what, ks in groups.items() if ks)
+                         + ".")
     return lines or ["No analysed runs."]
 
 
@@ -896,9 +914,10 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
                 *([MODE_LIMITS[m]] if m in MODE_LIMITS else []), ""]
     doc += ["## Criteria of the marks", "",
             f"- thresholds: agreed if every class with a number is within {THRESHOLD_TOLERANCE:.0%} "
-            "(or 2 standard errors) of Ashida–Michiue; partly if the ratio at least decreases "
-            "monotonically with d_i/d_m; else not. The reference-rate method is used where it "
-            "gives a number, else the fitted law.",
+            f"(or 2 standard errors, where the standard error is under {THRESHOLD_TOLERANCE:.0%} of "
+            "the ratio) of Ashida–Michiue; partly if the ratio at least decreases monotonically "
+            "with d_i/d_m; else not. The reference-rate method is used where it gives a ratio "
+            "tau*_ci/tau*_cm, else the fitted law; a threshold at or below zero counts as none.",
             f"- transport rates: agreed if each class's geometric-mean ratio to Ashida–Michiue is "
             f"within a factor {RATE_FACTOR_AGREED:g}, partly within {RATE_FACTOR_PARTLY:g}.",
             f"- profiles: agreed if the classes' u_p/u* at the bed surface differ by less than "
@@ -907,7 +926,8 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
             "- exchange layer: agreed if a power law in tau* has a positive exponent and the rank "
             "correlation exceeds 0.8; partly if the exponent is positive.",
             "- done-when: met as stated in each row; a class's threshold and ratio are the "
-            "reference method's where it gives one, else the fitted law's; the coarsest class "
+            "reference method's where it gives a ratio, else the fitted law's (the same rule as "
+            "the thresholds' mark); the coarsest class "
             "moves at a run if its q*_Bi exceeds the run's detection limit."]
     path = out_dir / "REPRODUCTION.md"
     path.write_text("\n".join(doc) + "\n")
