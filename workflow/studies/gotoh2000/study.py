@@ -30,11 +30,25 @@ def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
     return {plan.name: plan_cost(plan, plan_config(plan), ranks) for plan in schedule.sweeps}
 
 
+def write_page(out_dir: Path, say=print) -> int:
+    """Write REPRODUCTION.md again from the runs and reports already in out_dir (after a change
+    to the page, without running anything); 0 if written."""
+    from mbs.workflow.runner import read_json
+
+    from .page import write_reproduction
+    record = read_json(Path(out_dir) / REPRODUCTION_JSON)
+    if not record:
+        raise ConfigError(str(out_dir), "--page-only", f"{out_dir} holds no {REPRODUCTION_JSON}: "
+                          "run the reproduction first")
+    say(f"[reproduce] wrote {write_reproduction(Path(out_dir), record)}")
+    return 0
+
+
 def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str, ...] = (),
               say=print, estimate_only: bool = False) -> int:
     """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok.
     estimate_only: check every config and print each sweep's estimated cost, nothing else."""
-    from mbs import engine
+    from mbs import installation
     from mbs.post.report import make_report
     from mbs.workflow import config as cfg
     from mbs.workflow import stability
@@ -71,7 +85,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         raise ConfigError(str(out_dir), "--quick",
                           f"{out_dir} holds a '{record['schedule']}' reproduction; use another -o")
     record.update(schedule=schedule.label, converged=schedule.converged, np=ranks,
-                  lammps_version=engine.lammps_version(), git_revision=git_revision(),
+                  lammps_version=installation.lammps_version(), git_revision=git_revision(),
                   sweeps=record.get("sweeps", {}))
     # the whole schedule's estimate, for the page's schedule table
     record["estimated_cost"] = {name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()}
@@ -120,25 +134,6 @@ def publish(out_dir: Path, dest: Path) -> int:
                 shutil.copy2(src, target)
                 copied += 1
     return copied
-
-
-NO_REVISION = "no git revision"     # a run made outside a git checkout
-
-
-def from_one_clean_commit(made_by: dict[str, int]) -> bool:
-    """Whether the runs counted by revisions() all come from one clean commit."""
-    return len(made_by) == 1 and not any(r == NO_REVISION or r.endswith("-dirty") for r in made_by)
-
-
-def revisions(out_dir: Path) -> dict[str, int]:
-    """How many runs of the reproduction each recorded git revision made (a resumed
-    reproduction can mix revisions)."""
-    from mbs.workflow.runner import read_json
-    counts: dict[str, int] = {}
-    for run_json in Path(out_dir).glob("**/tau_*/run.json"):
-        revision = (read_json(run_json) or {}).get("git_revision") or NO_REVISION
-        counts[revision] = counts.get(revision, 0) + 1
-    return counts
 
 
 def _run_costs(sweep_dir: Path) -> list[dict]:
