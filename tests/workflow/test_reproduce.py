@@ -75,5 +75,12 @@ def test_quick_reproduction_writes_every_part_with_a_number_or_a_reason(tmp_path
     # the page names the code that made its runs; --page-only writes the same page from them
     assert "runs made by git" in text.split("\n## ")[0]
     (out / "REPRODUCTION.md").unlink()
-    run_mbs("reproduce", "--quick", "-o", out, "--page-only")
+    # ... and a publish replaces what an older one left (a sweep the schedule no longer has)
+    stale = published / "graded" / "old_sweep" / "report" / "report.md"
+    stale.parent.mkdir(parents=True)
+    stale.write_text("an older schedule's sweep")
+    (published / "notes.txt").write_text("not a published file")
+    run_mbs("reproduce", "--quick", "-o", out, "--page-only", "--publish", published)
     assert (out / "REPRODUCTION.md").read_text() == text
+    assert not (published / "graded" / "old_sweep").exists()
+    assert (published / "notes.txt").is_file() and (published / "REPRODUCTION.md").read_text() == text

@@ -122,9 +122,18 @@ PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/
 
 
 def publish(out_dir: Path, dest: Path) -> int:
-    """Copy the light results (tables, figures, records) of a reproduction to dest."""
+    """Copy the light results (tables, figures, records) of a reproduction to dest, in place of
+    those an earlier publish left there: a published reproduction is one set, and the sweeps of
+    an older schedule must not stay beside it (other files in dest are left alone)."""
     import shutil
     out_dir, dest = Path(out_dir), Path(dest)
+    for pattern in PUBLISHED:
+        for old in dest.glob(pattern):
+            if old.is_file():
+                old.unlink()
+    for folder in sorted((p for p in dest.glob("**/*") if p.is_dir()), reverse=True):
+        if not any(folder.iterdir()):
+            folder.rmdir()
     copied = 0
     for pattern in PUBLISHED:
         for src in out_dir.glob(pattern):
