@@ -40,9 +40,10 @@ MODE_LIMITS = {
             "top row as packed almost up to its crests, and a grain's drag uses the fluid velocity "
             "averaged over its volume: at 0.25, 0.5, 1 and 2 d above y_b the solved profile gives "
             "0.005, 0.21, 20.9 and 27.8 u*, where the rough-wall log law (k_s = d) gives 5.0, 6.8, "
-            "8.5 and 10.2 u*. The grains of the top row see little of the flow, which is the "
-            "likeliest cause of this mode's high thresholds; it is the flow model's, not the "
-            "contacts' (the damping study, docs/model.md §4).",
+            "8.5 and 10.2 u*. The grains of the top row see little of the flow: the likeliest "
+            "cause of this mode's low rates (and, on the quick 1.5-3 mm bed, of a threshold 4-6 "
+            "times the formula's); it is the flow model's, not the contacts' (the damping "
+            "study, docs/model.md §4).",
 }
 
 
