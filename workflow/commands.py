@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import copy
 import math
 import sys
 from pathlib import Path
@@ -19,9 +18,10 @@ def _quick_config() -> Path:
     return INPUTS_DIR / "quick.toml"
 
 
-def _load(args):
+def _load(args, overrides: tuple[str, ...] = ()):
+    """The command's config with its --set overrides (then `overrides`), checked."""
     from . import config, render, stability
-    cfg = config.load(args.config, args.set or ())
+    cfg = config.load(args.config, (*(args.set or ()), *overrides))
     # strings that would reach a deck are refused before anything is written
     try:
         render.deck_text(str(args.config), "config path")
@@ -60,16 +60,14 @@ def cmd_pack(args) -> int:
     from .sweep import directory_lock, ensure_pack
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
-    seeds = parse_seeds(args.seeds) if args.seeds else [None]
+    seeds = parse_seeds(args.seeds) if args.seeds else []
+    # each seed's config passes the config's checks (packing.seed's range) before any bed packs
+    beds = [(_load(args, (f"packing.seed={s}",)), out / f"seed_{s}") for s in seeds] or [(cfg, out)]
     shares = {}
-    for seed in seeds:
-        bed_cfg, bed_dir = cfg, out
-        if seed is not None:
-            bed_cfg = copy.deepcopy(cfg)
-            bed_cfg["packing"]["seed"] = seed
-            bed_dir = out / f"seed_{seed}"
+    for bed_cfg, bed_dir in beds:
         with directory_lock(bed_dir):
             record = ensure_pack(bed_cfg, bed_dir, str(args.config), engine_name=_engine(args))
+        seed = bed_cfg["packing"]["seed"]
         shares[seed] = record.get("surface_shares")
         # a run checks its bed before it starts; a bed packed on its own is checked here, since a
         # packing worker's warning goes to its log (an engine subprocess packs in this process)

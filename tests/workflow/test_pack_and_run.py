@@ -142,6 +142,12 @@ def test_seeds_pack_one_bed_per_seed_and_tabulate_their_surfaces(tmp_path, quick
         assert rows[s].count(f"{shares[0]['top']:.3f}, {shares[0]['band']:.3f}") >= 1
 
 
+def test_a_seed_out_of_range_is_refused_before_any_bed_is_packed(tmp_path):
+    proc = run_mbs("pack", QUICK, "--seeds", "1,3000000000", "-o", tmp_path, check=False)
+    assert proc.returncode == 2 and "packing.seed" in proc.stderr
+    assert not (tmp_path / "seed_1").exists()
+
+
 @pytest.mark.parametrize("text, seeds", [("1-3,7", [1, 2, 3, 7]), ("5", [5]), ("2,2-3", [2, 3])])
 def test_seed_lists_read_as_ranges_and_single_seeds(text, seeds):
     from mbs.workflow.commands import parse_seeds

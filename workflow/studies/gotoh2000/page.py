@@ -844,10 +844,11 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
     paper_dt, graded_dt, graded_mode, d_min = paper_mode_cost()
     schedule = SCHEDULES[record.get("schedule", "full")]
     ranks = record.get("np", 1)
-    made_by = provenance_text(revisions(out_dir)) or record.get("git_revision")
+    runs_by = revisions(out_dir)
+    made_by = provenance_text(runs_by) or record.get("git_revision")
     page_revision = git_revision()
     written_by = (f", this page written by git {page_revision}"
-                  if page_revision and page_revision not in made_by else "")
+                  if page_revision and page_revision not in runs_by else "")
     doc = []
     if not record.get("converged", False):
         doc.append("**NOT CONVERGED: the `--quick` schedule, a test of the pipeline. Do not cite "
