@@ -1,0 +1,334 @@
+# YADE side of the peer comparison (bench/peer/compare.py): the uniform 6 mm 3-D bed in YADE's
+# HydroForceEngine with its own two-way coupled 1-D fluid (fluidResolution, the volume-averaged
+# momentum balance with the Li & Sawamoto mixing length of Maurin et al. 2015), set up as the
+# project's `fluid rans` wherever YADE's attributes allow. YADE runs this file inside its own
+# Python (numpy is all it may import besides yade):
+#
+#     yade -j 1 -n -x bench/peer/yade_rans.py SPEC.json
+#
+# SPEC.json (written by compare.py; every number is the project's own, in SI units):
+#   mode       "deposit": settle a loose cloud in still water, write the bed (JSON) to "bed";
+#              "transport": read "bed", drive the flow at "tau_star", write the q series to "out";
+#              "check": read "bed", take one step in still water, write the contact and fluid
+#              parameters YADE ended up with and each mobile grain's acceleration to "out"
+#   grain      d, n (mobile grains), length, width, d_bottom, n_x, n_y (the frozen lattice)
+#   material   rho, s, c_m, mu, g, nu
+#   contact    k_n, k_t, eta_n, eta_t (one mobile-mobile pair, N/m and N s/m), dt
+#   deposit    seed, loose_fraction, ke_tolerance, check_time, max_time, damping
+#   flow       tau_star, depth, grid (cell height / d), coupling_every (DEM steps per fluid
+#              step), fluid_dt, phi_max, kappa, hindrance, band, packed_fraction
+#   run        spinup_time, run_time, sample_time; progress (file rewritten at every sample)
+#
+# How the project's model is mapped onto YADE's attributes (docs in compare.py and the README it
+# writes):
+# - added mass: YADE has none, so a grain gets the project's inertial density rho (s + C_M) and
+#   the gravity g (s - 1)/(s + C_M - 1): YADE's weight minus its buoyancy rho V g' is then the
+#   project's submerged weight (s - 1) rho V g, and the inertia is the project's.
+# - contacts: ViscElMat with kn, ks, cn, cs given (YADE puts the two materials' values in
+#   series, so each is twice the pair's); the frozen bottom's cn = cs = 0 leaves a mobile-frozen
+#   pair with the mobile material's dashpot, twice a mobile pair's, as LAMMPS's mass-proportional
+#   damping gives with m_eff = m. The time step is the project's (no GlobalStiffnessTimeStepper).
+# - driving: dpdx = -rho u*^2 / depth with gravity[0] = 0, the project's G = u*^2 / depth on the
+#   fluid and no streamwise body force on the grains (the project applies none).
+
+import json
+import math
+import os
+import sys
+import time
+
+import numpy as np
+from yade import pack
+
+spec = json.load(open(sys.argv[-1]))
+mode = spec["mode"]
+grain, material, contact = spec["grain"], spec["material"], spec["contact"]
+D = grain["d"]
+R = 0.5 * D
+LENGTH, WIDTH = grain["length"], grain["width"]
+VOLUME = math.pi / 6.0 * D ** 3
+RHO, S, C_M, G = material["rho"], material["s"], material["c_m"], material["g"]
+DENSITY = RHO * (S + C_M)                          # the project's inertial density
+G_YADE = G * (S - 1.0) / (S + C_M - 1.0)           # weight - buoyancy = (s - 1) rho V g
+G_SUB = G * (S - 1.0) / (S + C_M)                  # the project's settling measure g'
+VISCO_DYN = RHO * material["nu"]
+CELL_HEIGHT = 0.5                                  # m: periodic cell, far above the water
+
+
+def write_json(path, data):
+    """Written whole or not at all: a killed run leaves no half file."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as handle:
+        json.dump(data, handle, indent=1)
+    os.replace(tmp, path)
+
+
+def materials():
+    """(mobile, frozen) material ids: the project's pair constants in YADE's series rule."""
+    friction = math.atan(material["mu"])
+    mobile = O.materials.append(ViscElMat(
+        kn=2.0 * contact["k_n"], ks=2.0 * contact["k_t"], cn=2.0 * contact["eta_n"],
+        cs=2.0 * contact["eta_t"], frictionAngle=friction, density=DENSITY, label="mobile"))
+    frozen = O.materials.append(ViscElMat(
+        kn=2.0 * contact["k_n"], ks=2.0 * contact["k_t"], cn=0.0, cs=0.0,
+        frictionAngle=friction, density=DENSITY, label="frozen"))
+    return mobile, frozen
+
+
+def frozen_lattice():
+    """The project's frozen bottom: n_x x n_y touching grains resting on the floor z = 0."""
+    d_b = grain["d_bottom"]
+    return [((i + 0.5) * d_b, (j + 0.5) * d_b, 0.5 * d_b)
+            for i in range(grain["n_x"]) for j in range(grain["n_y"])]
+
+
+def new_scene(frozen_centres, mobile_centres):
+    O.reset()
+    O.periodic = True
+    O.cell.setBox(LENGTH, WIDTH, CELL_HEIGHT)
+    mobile_mat, frozen_mat = materials()
+    for c in frozen_centres:
+        O.bodies.append(sphere(c, 0.5 * grain["d_bottom"], fixed=True, material=frozen_mat))
+    ids = [O.bodies.append(sphere(c, R, material=mobile_mat)) for c in mobile_centres]
+    O.dt = contact["dt"]
+    return ids
+
+
+def centres(ids):
+    return np.array([tuple(O.bodies[i].state.pos) for i in ids])
+
+
+def velocities(ids):
+    return np.array([tuple(O.bodies[i].state.vel) for i in ids])
+
+
+def engines(hydro, extra=(), damping=0.0):
+    gravity = Vector3(0, 0, -G_YADE)
+    O.engines = [
+        ForceResetter(),
+        InsertionSortCollider([Bo1_Sphere_Aabb()], allowBiggerThanPeriod=True),
+        InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], [Ip2_ViscElMat_ViscElMat_ViscElPhys()],
+                        [Law2_ScGeom_ViscElPhys_Basic()]),
+        hydro,
+        *extra,
+        NewtonIntegrator(damping=damping, gravity=gravity, label="newton"),
+    ]
+
+
+def hydro_engine(ids, z_ref, n_cell, dz, flow):
+    """HydroForceEngine with the project's settings; the fluid at rest until driven."""
+    hydro = HydroForceEngine(
+        densFluid=RHO, viscoDyn=VISCO_DYN, zRef=z_ref, gravity=Vector3(0, 0, -G_YADE),
+        deltaZ=dz, nCell=n_cell, vCell=LENGTH * WIDTH * dz, radiusPart=R, ids=list(ids),
+        expoRZ=flow.get("hindrance", 0.0), lift=False, phiMax=flow.get("phi_max", 0.6),
+        kappa=flow.get("kappa", 0.4), ilm=2, iturbu=1, iusl=1, irheolf=0, viscousSubLayer=0,
+        velFluct=False, steadyFlow=True, dpdx=0.0, label="hydro")
+    return hydro
+
+
+def solid_strips(z, height, strip):
+    """Solid volume of the grains in horizontal strips from the floor (the sphere's cumulative
+    volume (2 + 3u - u^3)/4 across each strip boundary, as the project's fix spreads it)."""
+    n = int(math.ceil(height / strip)) + 1
+    edges = np.arange(n + 1) * strip
+    u = np.clip((edges[None, :] - z[:, None]) / R, -1.0, 1.0)
+    cumulative = (2.0 + 3.0 * u - u ** 3) / 4.0
+    return VOLUME * np.diff(cumulative, axis=1).sum(axis=0)
+
+
+def bed_level(z, flow):
+    """The project's initial bed level (surface packed): y_top the highest centre whose strip
+    (band/4 high) is at least packed_fraction solid; y_b the mean centre within band below it."""
+    band = flow["band"]
+    strip = band / 4.0
+    solid = solid_strips(z, float(z.max() + R), strip)
+    packed = solid >= flow["packed_fraction"] * strip * LENGTH * WIDTH
+    in_packed = packed[np.floor(z / strip).astype(int)]
+    y_top = float(z[in_packed].max()) if in_packed.any() else float(z.max())
+    surface = (z <= y_top) & (z >= y_top - band)
+    return y_top, float(z[surface].mean())
+
+
+def fluid_grid(z, flow):
+    """The project's grid: from the lowest point of the mobile grains to the free surface at
+    y_b + depth, cells of at most grid x d shrunk so that the top face is the surface. YADE's
+    fluid spans nCell - 1 cells (its last cell lies above the surface)."""
+    y_top, y_b = bed_level(z, flow)
+    bottom = float(z.min() - R)
+    surface = y_b + flow["depth"]
+    cells = int(math.ceil((surface - bottom) / (flow["grid"] * D) - 1e-9))
+    return {"z_ref": bottom, "surface": surface, "y_b": y_b, "y_top": y_top,
+            "cells": cells, "dz": (surface - bottom) / cells, "n_cell": cells + 1}
+
+
+def check_packed(hydro, phi_max):
+    """Li & Sawamoto's mixing length in fluidResolution searches down for a cell at phiMax and
+    reads out of bounds if there is none: stop with the reason instead."""
+    phi = np.array(hydro.phiPart)
+    if phi.max() < phi_max:
+        raise SystemExit(f"no fluid cell reaches phi_max {phi_max} (densest {phi.max():.3f}): "
+                         "YADE's mixing length needs a packed cell")
+
+
+def resolve(hydro, duration, dt_fluid):
+    """fluidResolution over `duration` in whole steps of dt_fluid (its loop runs while the
+    elapsed time is below the end, so the end is set half a step short)."""
+    steps = max(1, int(round(duration / dt_fluid)))
+    hydro.fluidResolution((steps - 0.5) * duration / steps, duration / steps)
+
+
+def spin_up_fluid(hydro, flow, max_time=200.0, chunk=0.01, every=1.0, tolerance=1e-5):
+    """The profile over the bed as it is, grains held (the project's fix converges its spin-up
+    the same way, to a steady residual of 1e-6). fluidResolution keeps the drag coefficients
+    of its start, so the drag is refreshed (averageProfile) every `chunk` of fluid time; the
+    profile is steady when it changes by less than `tolerance` of its maximum over `every`."""
+    elapsed, change = 0.0, float("inf")
+    chunks = int(round(every / chunk))
+    while elapsed < max_time and change >= tolerance:
+        before = np.array(hydro.vxFluid)
+        for _ in range(chunks):
+            hydro.averageProfile()
+            check_packed(hydro, flow["phi_max"])
+            resolve(hydro, chunk, flow["spinup_fluid_dt"])
+        elapsed += every
+        after = np.array(hydro.vxFluid)
+        change = float(np.abs(after - before).max() / max(np.abs(after).max(), 1e-12))
+    return {"fluid_time": elapsed, "relative_change_last_s": change,
+            "converged": change < tolerance}
+
+
+def deposit():
+    """YADE's own deposition: a loose periodic cloud over the frozen lattice settles in still
+    water (HydroForceEngine: buoyancy and drag, Newton's numerical damping as in YADE's
+    sediment-transport example) until every grain's v^2 / (2 g' d) is under ke_tolerance."""
+    dep = spec["deposit"]
+    frozen = frozen_lattice()
+    loose_height = grain["n"] * VOLUME / (dep["loose_fraction"] * LENGTH * WIDTH)
+    cloud = pack.SpherePack()
+    bottom = grain["d_bottom"]
+    cloud.makeCloud(minCorner=(0, 0, bottom), maxCorner=(LENGTH, WIDTH, bottom + loose_height),
+                    rMean=R, rRelFuzz=0.0, num=grain["n"], periodic=True, seed=dep["seed"])
+    placed = [tuple(c) for c, _ in cloud]
+    if len(placed) != grain["n"]:
+        raise SystemExit(f"makeCloud placed {len(placed)} of {grain['n']} grains: lower "
+                         "deposit.loose_fraction")
+    ids = new_scene(frozen, placed)
+    z = centres(ids)[:, 2]
+    dz = 0.25 * D
+    n_cell = int(math.ceil((z.max() + D) / dz)) + 1
+    hydro = hydro_engine(ids, 0.0, n_cell, dz, {"hindrance": 0.0})
+    engines(hydro, damping=dep["damping"])
+    hydro.initialization()          # zero fluid velocity, zero phi (no hindrance): still water
+    started = time.perf_counter()
+    check_steps = max(1, int(round(dep["check_time"] / O.dt)))
+    ratio = float("inf")
+    while O.time < dep["max_time"]:
+        O.run(check_steps, True)
+        v = velocities(ids)
+        ratio = float(((v ** 2).sum(axis=1) / (2.0 * G_SUB * D)).max())
+        if ratio < dep["ke_tolerance"]:
+            break
+    if ratio >= dep["ke_tolerance"]:
+        fastest = int(np.argmax((v ** 2).sum(axis=1)))
+        raise SystemExit(f"bed not settled after {O.time:.3g} s: max v^2/(2 g' d) = {ratio:.3g} "
+                         f"(grain at z = {centres(ids)[fastest, 2]:.4g} m, v = {v[fastest]})")
+    bed = {"length": LENGTH, "width": WIDTH, "d": D, "d_bottom": grain["d_bottom"],
+           "frozen": [list(c) for c in frozen], "mobile": centres(ids).tolist(),
+           "settle_time": O.time, "settle_wall_s": time.perf_counter() - started,
+           "ke_ratio_max": ratio, "yade_version": yade.config.version}
+    write_json(spec["bed"], bed)
+
+
+def load_bed():
+    bed = json.load(open(spec["bed"]))
+    if len(bed["mobile"]) != grain["n"]:
+        raise SystemExit(f"{spec['bed']}: {len(bed['mobile'])} mobile grains, the spec says "
+                         f"{grain['n']}")
+    return bed, new_scene([tuple(c) for c in bed["frozen"]], [tuple(c) for c in bed["mobile"]])
+
+
+def transport_rate(ids):
+    """q = sum V v_x / (L W) over the mobile grains, m^2/s (the project's 3-D definition)."""
+    return VOLUME * float(velocities(ids)[:, 0].sum()) / (LENGTH * WIDTH)
+
+
+def transport():
+    flow, run = spec["flow"], spec["run"]
+    bed, ids = load_bed()
+    grid = fluid_grid(centres(ids)[:, 2], flow)
+    hydro = hydro_engine(ids, grid["z_ref"], grid["n_cell"], grid["dz"], flow)
+    ustar = math.sqrt(flow["tau_star"] * (S - 1.0) * G * D)
+    period = flow["coupling_every"] * O.dt
+    sample_steps = max(1, int(round(run["sample_time"] / O.dt)))
+    total_steps = int(round((run["spinup_time"] + run["run_time"]) / O.dt))
+    series = {"step": [], "time": [], "q": [], "z_max": []}
+    mean_profile = {"n": 0, "u": np.zeros(grid["n_cell"] + 1), "phi": np.zeros(grid["n_cell"])}
+    started = [time.perf_counter()]
+
+    def couple():
+        hydro.averageProfile()
+        check_packed(hydro, flow["phi_max"])
+        resolve(hydro, period, flow["fluid_dt"])
+
+    def sample():
+        series["step"].append(O.iter)
+        series["time"].append(O.time)
+        series["q"].append(transport_rate(ids))
+        series["z_max"].append(float(centres(ids)[:, 2].max()))
+        if O.time >= run["spinup_time"] - 0.5 * O.dt:
+            mean_profile["n"] += 1
+            mean_profile["u"] += np.array(hydro.vxFluid)
+            mean_profile["phi"] += np.array(hydro.phiPart)
+        write_json(run["progress"], {"time": O.time, "end": total_steps * O.dt,
+                                     "wall_s": time.perf_counter() - started[0]})
+
+    globals().update(couple=couple, sample=sample)
+    engines(hydro, extra=[PyRunner(iterPeriod=flow["coupling_every"], command="couple()"),
+                          PyRunner(iterPeriod=sample_steps, command="sample()")])
+    hydro.initialization()
+    hydro.dpdx = -RHO * ustar ** 2 / flow["depth"]
+    spun = spin_up_fluid(hydro, flow)
+    hydro.averageProfile()
+    sample()                        # the frame at t = 0, as the project's dump has its first
+    started[0] = time.perf_counter()
+    cpu0 = time.process_time()
+    O.run(total_steps, True)
+    wall, cpu = time.perf_counter() - started[0], time.process_time() - cpu0
+    n = max(mean_profile["n"], 1)
+    write_json(spec["out"], {
+        "engine": "yade", "yade_version": yade.config.version, "tau_star": flow["tau_star"],
+        "ustar": ustar, "dt": O.dt, "steps": total_steps, "sim_s": total_steps * O.dt,
+        "wall_s": wall, "cpu_s": cpu, "sim_s_per_wall_s": total_steps * O.dt / wall,
+        "grid": grid, "fluid_spinup": spun, "fluid_period": period,
+        "series": series, "spinup_time": run["spinup_time"], "run_time": run["run_time"],
+        "window_profile": {"z": (grid["z_ref"] + (np.arange(grid["n_cell"]) + 0.5)
+                                 * grid["dz"]).tolist(),
+                           "u_fluid": (mean_profile["u"][1:] / n).tolist(),
+                           "phi": (mean_profile["phi"] / n).tolist(), "samples": mean_profile["n"]},
+        "bed": {"file": spec["bed"], "settle_time": bed.get("settle_time")}})
+
+
+def check():
+    """One step in still water: what YADE made of the numbers it was given."""
+    flow = spec["flow"]
+    _, ids = load_bed()
+    grid = fluid_grid(centres(ids)[:, 2], flow)
+    hydro = hydro_engine(ids, grid["z_ref"], grid["n_cell"], grid["dz"], flow)
+    engines(hydro)
+    hydro.initialization()
+    O.run(1, True)
+    frozen = {b.id for b in O.bodies if not b.dynamic}
+    pairs = []
+    for i in O.interactions:
+        if i.isReal:
+            pairs.append({"frozen": bool({i.id1, i.id2} & frozen), "kn": i.phys.kn,
+                          "ks": i.phys.ks, "cn": i.phys.cn, "cs": i.phys.cs,
+                          "tan_friction": i.phys.tangensOfFrictionAngle})
+    write_json(spec["out"], {
+        "pairs": pairs, "dt": O.dt, "grid": grid,
+        "mass": [O.bodies[i].state.mass for i in ids],
+        "inertia": [O.bodies[i].state.inertia[0] for i in ids],
+        "acceleration": [list(O.bodies[i].state.vel / O.dt) for i in ids]})
+
+
+{"deposit": deposit, "transport": transport, "check": check}[mode]()
