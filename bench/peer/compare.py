@@ -34,13 +34,18 @@ REPO = HERE.parents[1]
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
+import numpy as np  # noqa: E402
+
+from mbs.io.datafile import read_data_atoms  # noqa: E402
 from mbs.post.steady import block_average, find_steady_window  # noqa: E402
 from mbs.post.summary import post_run  # noqa: E402
 from mbs.post.tables import read_csv  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
 from mbs.workflow.runner import read_json  # noqa: E402
-from mbs.workflow.sweep import run_dir_name  # noqa: E402
+from mbs.workflow.render import BED_DATA  # noqa: E402
+from mbs.workflow.sweep import pack_dir_name, run_dir_name  # noqa: E402
 
+import bed_rule  # noqa: E402
 import publish  # noqa: E402
 import settings  # noqa: E402
 from settings import Schedule  # noqa: E402
@@ -52,11 +57,12 @@ SMOKE = Schedule(spinup=0.05, window=0.15, sample=0.005)
 SMOKE_SHIELDS = (0.4,)
 BUDGET_MIN = 30.0
 
-# wall seconds per simulated second on one core of the 2-core VM, from --smoke (0.2 s per code
-# at Shields 0.4, both processes of a code side by side on the two cores); the fixed costs in
-# wall seconds. YADE's point costs 30x the project's: its Python coupling every 10 steps and its
-# own contact loop (bench/yade_compare.py: 4x the project's step cost with a log law alone)
-COST = {"project": 6.0, "yade": 48.0, "project_pack": 3.0, "yade_deposit": 60.0,
+# wall seconds per simulated second on one core of the 2-core VM, measured by --smoke (0.2 s per
+# code at Shields 0.4) and rounded up for the heavier beds of Shields 0.8 and a shared machine:
+# the project 2.2-2.3 s for its 0.2 s (rans, a dump every 0.005 s), YADE 6.7 s at its 0.7 dt;
+# the fixed costs in wall seconds (YADE's deposition: 45-49 s for 0.76 s simulated, the project's
+# packing 3-5 s, mbs post of one run)
+COST = {"project": 12.0, "yade": 40.0, "project_pack": 6.0, "yade_deposit": 60.0,
         "post_per_run": 3.0}
 
 
@@ -232,6 +238,18 @@ def yade_point(out: Path, schedule: Schedule, scale: float) -> dict:
 
 # ---------------------------------------------------------------- both
 
+def bed_packings(workdir: Path, yade_bed: dict, spec: dict) -> dict:
+    """Both initial beds by the same measure (bed_rule.packing), mobile grains only."""
+    g = spec["grain"]
+    area, r = g["length"] * g["width"], 0.5 * g["d"]
+    atoms = read_data_atoms(workdir / "project" / pack_dir_name() / BED_DATA)
+    project_z = atoms["z"][atoms["type"] == 1]
+    yade_z = np.array(yade_bed["mobile"])[:, 2]
+    return {name: bed_rule.packing(z, r, area, spec["flow"])
+            for name, z in (("project", project_z), ("yade", yade_z))}
+
+
+
 def window_estimate(time_s, q, schedule: Schedule, scale: float) -> dict:
     """q* over the comparison's window (spin-up to end) with its block standard error, and
     whether a linear trend says the window is not steady (mbs.post.steady, for both codes)."""
@@ -309,8 +327,10 @@ def _run(args, shields, schedule, hindrance, workdir, out_dir, est) -> int:
     cost = {"estimate": est, "project_wall_s": project_wall, "yade_wall_s": yade_wall,
             "total_wall_s": time.perf_counter() - started, "cores": args.np,
             "command": " ".join(["bench/peer/compare.py"] + (argv_tail(args)))}
+    yade_bed = json.loads(bed.read_text())
+    yade_bed["packings"] = bed_packings(workdir, yade_bed, spec)
     written = publish.write(out_dir, config, spec, shields, schedule, project, other, cost,
-                            json.loads(bed.read_text()))
+                            yade_bed)
     for line in publish.summary_lines(written["rows"]):
         say(line)
     say(f"[peer] wrote {out_dir} in {cost['total_wall_s'] / 60:.1f} min")

@@ -90,7 +90,8 @@ def _number(v: float, se: float | None = None) -> str:
     return f"{v:.4g}" if se is None or not math.isfinite(se) else f"{v:.4g} ± {se:.2g}"
 
 
-def differences(config: dict, spec: dict, project: list[dict], other: list[dict]) -> list[str]:
+def differences(config: dict, spec: dict, project: list[dict], other: list[dict],
+                beds: dict) -> list[str]:
     """What could not be set alike, each with what it does."""
     re_lo, re_hi = 1000.0, 5000.0
     cd_ratio = [(0.44 + 24.4 / re) / config["material"]["c_d"] for re in (re_hi, re_lo)]
@@ -125,8 +126,13 @@ def differences(config: dict, spec: dict, project: list[dict], other: list[dict]
         "(Law2_ScGeom_ViscElPhys_Basic); LAMMPS's gran/hooke/history as the project uses it "
         "(without limit_damping) lets the dashpot pull a separating pair together: the contacts "
         "are over-damped (damping ratio above 1), so rebounds differ.",
-        "**Beds.** Each code's deposition packs its own bed of the same grains: the beds differ "
-        "grain by grain and in their packing density.",
+        "**Beds.** Each code's deposition packs its own bed of the same grains, so the beds "
+        "differ grain by grain and in packing: " + "; ".join(
+            f"{name} bed {b['thickness_d']:.2f} d from the grid bottom to y_b, solid fraction "
+            f"{b['phi_bulk']:.3f} inside it, the highest cell at phi_max {spec['flow']['phi_max']:g} "
+            f"(where the mixing length starts) {b['packed_top_below_y_b_d']:.2f} d below y_b"
+            for name, b in beds.items()).replace("yade bed", "YADE bed")
+        + " (mobile grains, the same slab measure for both).",
         "**Grains above the water.** YADE applies no buoyancy or drag to a grain whose centre is "
         "above the free surface; the project's submerged weight applies at any height. The "
         f"highest centre in YADE's samples was {z_top * 1e3:.1f} mm, the surface at "
@@ -152,6 +158,7 @@ def write(out_dir: Path, config: dict, spec: dict, shields, schedule, project: l
                          "yade_spec": spec},
             "project_points": project, "yade_points": other,
             "yade_bed": {k: bed.get(k) for k in ("settle_time", "settle_wall_s", "ke_ratio_max")},
+            "beds": bed["packings"],
             "cost": cost}
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / JSON_FILE, data)
@@ -190,6 +197,8 @@ def readme(config: dict, spec: dict, rows: list[dict], data: dict) -> str:
     lines = [
         "# Peer comparison: `fluid rans` against YADE's HydroForceEngine",
         "",
+        *(["**A smoke run (`--smoke`): the pipeline and its cost, not a result.**", ""]
+          if "--smoke" in prov["command"] else []),
         "Written by `bench/peer/compare.py` (settings in `bench/peer/settings.py`, YADE's side in "
         "`bench/peer/yade_rans.py`): the uniform 6 mm 3-D bed of "
         "`bench/configs/uniform_6mm_3d.toml`, the project's `fluid rans` and YADE's "
@@ -221,17 +230,23 @@ def readme(config: dict, spec: dict, rows: list[dict], data: dict) -> str:
         "",
         f"![q* against Shields]({FIGURE}.png)",
         "",
+        "*q* against the Shields number, ±1 block standard error (the two codes' points drawn 3 % "
+        "left and right of their Shields number), with Meyer-Peter & Müller and Wong & Parker "
+        "(mbs.post.formulas); a rate at or below zero is not drawn.*",
+        "",
         "## Settings, side by side",
         "",
         *settings_table,
         "",
         "## What differs",
         "",
-        *[f"- {d}" for d in differences(config, spec, data["project_points"], data["yade_points"])],
+        *[f"- {d}" for d in differences(config, spec, data["project_points"], data["yade_points"],
+                                        data["beds"])],
         "",
         "## Cost",
         "",
-        f"{cost['total_wall_s'] / 60:.1f} min of wall time on {cost['cores']} cores (estimate "
+        f"{cost['total_wall_s'] / 60:.1f} min of wall time on {cost['cores']} cores for the "
+        "invocation that wrote this page (a resumed one counts only what it ran; estimate "
         f"{est['total_s'] / 60:.1f} min): the project's sweep {cost['project_wall_s'] / 60:.1f} min "
         f"(runs of {project_walls} s), YADE "
         f"{cost['yade_wall_s'] / 60:.1f} min (deposition {data['yade_bed']['settle_wall_s'] or 0:.0f} s "

@@ -40,6 +40,9 @@ import time
 import numpy as np
 from yade import pack
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))   # yade -x: argv[0] is this file
+import bed_rule  # noqa: E402
+
 spec = json.load(open(sys.argv[-1]))
 mode = spec["mode"]
 grain, material, contact = spec["grain"], spec["material"], spec["contact"]
@@ -126,39 +129,12 @@ def hydro_engine(ids, z_ref, n_cell, dz, flow):
     return hydro
 
 
-def solid_strips(z, height, strip):
-    """Solid volume of the grains in horizontal strips from the floor (the sphere's cumulative
-    volume (2 + 3u - u^3)/4 across each strip boundary, as the project's fix spreads it)."""
-    n = int(math.ceil(height / strip)) + 1
-    edges = np.arange(n + 1) * strip
-    u = np.clip((edges[None, :] - z[:, None]) / R, -1.0, 1.0)
-    cumulative = (2.0 + 3.0 * u - u ** 3) / 4.0
-    return VOLUME * np.diff(cumulative, axis=1).sum(axis=0)
-
-
-def bed_level(z, flow):
-    """The project's initial bed level (surface packed): y_top the highest centre whose strip
-    (band/4 high) is at least packed_fraction solid; y_b the mean centre within band below it."""
-    band = flow["band"]
-    strip = band / 4.0
-    solid = solid_strips(z, float(z.max() + R), strip)
-    packed = solid >= flow["packed_fraction"] * strip * LENGTH * WIDTH
-    in_packed = packed[np.floor(z / strip).astype(int)]
-    y_top = float(z[in_packed].max()) if in_packed.any() else float(z.max())
-    surface = (z <= y_top) & (z >= y_top - band)
-    return y_top, float(z[surface].mean())
-
-
 def fluid_grid(z, flow):
-    """The project's grid: from the lowest point of the mobile grains to the free surface at
-    y_b + depth, cells of at most grid x d shrunk so that the top face is the surface. YADE's
-    fluid spans nCell - 1 cells (its last cell lies above the surface)."""
-    y_top, y_b = bed_level(z, flow)
-    bottom = float(z.min() - R)
-    surface = y_b + flow["depth"]
-    cells = int(math.ceil((surface - bottom) / (flow["grid"] * D) - 1e-9))
-    return {"z_ref": bottom, "surface": surface, "y_b": y_b, "y_top": y_top,
-            "cells": cells, "dz": (surface - bottom) / cells, "n_cell": cells + 1}
+    """The project's grid on this bed (bed_rule.fluid_grid); YADE's fluid spans nCell - 1
+    cells (its last cell lies above the surface)."""
+    grid = bed_rule.fluid_grid(z, R, LENGTH * WIDTH, flow)
+    grid["n_cell"] = grid["cells"] + 1
+    return grid
 
 
 def check_packed(hydro, phi_max):
@@ -321,7 +297,7 @@ def check():
     pairs = []
     for i in O.interactions:
         if i.isReal:
-            pairs.append({"frozen": bool({i.id1, i.id2} & frozen), "kn": i.phys.kn,
+            pairs.append({"frozen": len({i.id1, i.id2} & frozen), "kn": i.phys.kn,
                           "ks": i.phys.ks, "cn": i.phys.cn, "cs": i.phys.cs,
                           "tan_friction": i.phys.tangensOfFrictionAngle})
     write_json(spec["out"], {

@@ -1,0 +1,72 @@
+"""The peer comparison's YADE side (bench/peer/yade_rans.py) gets the project's model: one step
+of the real YADE on three grains over the frozen bottom, in still water, compared with the
+project's own contact constants and submerged weight. Skips where YADE is not installed."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mbs import physics
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "bench" / "peer"))
+
+import settings  # noqa: E402
+
+YADE = shutil.which("yade")
+pytestmark = pytest.mark.skipif(YADE is None, reason="YADE not installed (apt-get install yade)")
+
+
+def three_grains(spec: dict) -> dict:
+    """Grain 0 in the pocket of four frozen grains, grain 1 on top of it, grain 2 alone in the
+    water far above: each contact overlaps by 1 % of d."""
+    g = spec["grain"]
+    d = g["d"]
+    frozen = [((i + 0.5) * d, (j + 0.5) * d, 0.5 * d) for i in range(g["n_x"]) for j in range(g["n_y"])]
+    x, y = 2 * d, 2 * d                        # the pocket between frozen grains (1, 1) .. (2, 2)
+    z0 = 0.5 * d + math.sqrt((0.99 * d) ** 2 - 2 * (0.5 * d) ** 2)
+    mobile = [(x, y, z0), (x, y, z0 + 0.99 * d), (5 * d, 5 * d, 20 * d)]
+    return {"length": g["length"], "width": g["width"], "d": d, "d_bottom": g["d_bottom"],
+            "frozen": frozen, "mobile": mobile}
+
+
+def test_yade_gets_the_projects_contacts_inertia_and_submerged_weight(tmp_path):
+    schedule = settings.Schedule(spinup=0.0, window=1.0, sample=0.1)
+    config = settings.project_config(settings.default_hindrance(), schedule)
+    spec = settings.yade_spec(config, schedule)
+    (tmp_path / "bed.json").write_text(json.dumps(three_grains(spec)))
+    spec["grain"]["n"] = 3
+    spec.update(mode="check", bed=str(tmp_path / "bed.json"), out=str(tmp_path / "check.json"))
+    (tmp_path / "spec.json").write_text(json.dumps(spec))
+    proc = subprocess.run([YADE, "-j", "1", "-n", "-x", str(settings.YADE_SCRIPT),
+                           str(tmp_path / "spec.json")], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    out = json.loads((tmp_path / "check.json").read_text())
+
+    c, m = spec["contact"], spec["material"]
+    pairs = [p for p in out["pairs"] if p["frozen"] < 2]     # frozen-frozen pairs never act
+    assert sorted(p["frozen"] for p in pairs) == [0, 1, 1, 1, 1]
+    for p in pairs:
+        # LAMMPS's mass-proportional dashpot: a frozen partner has infinite mass, m_eff = m
+        factor = 2.0 if p["frozen"] else 1.0
+        assert p["kn"] == pytest.approx(c["k_n"], rel=1e-12)
+        assert p["ks"] == pytest.approx(c["k_t"], rel=1e-12)
+        assert p["cn"] == pytest.approx(factor * c["eta_n"], rel=1e-12)
+        assert p["cs"] == pytest.approx(factor * c["eta_t"], rel=1e-12)
+        assert p["tan_friction"] == pytest.approx(m["mu"], rel=1e-12)
+    mass = physics.inertial_mass(spec["grain"]["d"], s=m["s"], c_m=m["c_m"], rho=m["rho"])
+    assert out["mass"] == pytest.approx([mass] * 3, rel=1e-12)
+    assert out["inertia"][0] == pytest.approx(0.4 * mass * (spec["grain"]["d"] / 2) ** 2, rel=1e-12)
+    # the lone grain in still water: submerged weight over inertial mass, nothing sideways
+    ax, ay, az = out["acceleration"][2]
+    assert az == pytest.approx(-m["g"] * (m["s"] - 1.0) / (m["s"] + m["c_m"]), rel=1e-9)
+    assert ax == 0.0 and ay == 0.0
+    assert out["dt"] == pytest.approx(c["dt"], rel=1e-12)
