@@ -61,9 +61,9 @@ BUDGET_MIN = 30.0
 # code at Shields 0.4) and rounded up for the heavier beds of Shields 0.8 and a shared machine:
 # the project 2.2-2.3 s for its 0.2 s (rans, a dump every 0.005 s), YADE 6.7 s at its 0.7 dt;
 # the fixed costs in wall seconds (YADE's deposition: 45-49 s for 0.76 s simulated, the project's
-# packing 3-5 s, mbs post of one run)
+# packing 3-5 s, YADE's start and fluid spin-up per point 4-10 s, mbs post of one run)
 COST = {"project": 12.0, "yade": 40.0, "project_pack": 6.0, "yade_deposit": 60.0,
-        "post_per_run": 3.0}
+        "yade_point": 10.0, "post_per_run": 3.0}    # yade_point: start and fluid spin-up
 
 
 def say(text: str) -> None:
@@ -74,7 +74,7 @@ def estimate(shields: tuple[float, ...], schedule: Schedule, ranks: int) -> dict
     """Wall seconds of each phase on `ranks` cores, from COST."""
     waves = -(-len(shields) // ranks)        # the runs go `ranks` at a time
     project = COST["project_pack"] + waves * schedule.total * COST["project"]
-    yade = COST["yade_deposit"] + waves * schedule.total * COST["yade"]
+    yade = COST["yade_deposit"] + waves * (COST["yade_point"] + schedule.total * COST["yade"])
     post = len(shields) * COST["post_per_run"]
     return {"project_s": project, "yade_s": yade, "post_s": post,
             "total_s": project + yade + post, "simulated_s": 2 * len(shields) * schedule.total}

@@ -2,7 +2,8 @@
 # HydroForceEngine with its own two-way coupled 1-D fluid (fluidResolution, the volume-averaged
 # momentum balance with the Li & Sawamoto mixing length of Maurin et al. 2015), set up as the
 # project's `fluid rans` wherever YADE's attributes allow. YADE runs this file inside its own
-# Python (numpy is all it may import besides yade):
+# Python (numpy and bench/peer/bed_rule.py, the project's bed rules, are all it imports besides
+# yade):
 #
 #     yade -j 1 -n -x bench/peer/yade_rans.py SPEC.json
 #
@@ -13,10 +14,11 @@
 #              parameters YADE ended up with and each mobile grain's acceleration to "out"
 #   grain      d, n (mobile grains), length, width, d_bottom, n_x, n_y (the frozen lattice)
 #   material   rho, s, c_m, mu, g, nu
-#   contact    k_n, k_t, eta_n, eta_t (one mobile-mobile pair, N/m and N s/m), dt
+#   contact    k_n, k_t, eta_n, eta_t (one mobile-mobile pair, N/m and N s/m), dt (YADE's step,
+#              settings.YADE_DT_FACTOR of the project's)
 #   deposit    seed, loose_fraction, ke_tolerance, check_time, max_time, damping
 #   flow       tau_star, depth, grid (cell height / d), coupling_every (DEM steps per fluid
-#              step), fluid_dt, phi_max, kappa, hindrance, band, packed_fraction
+#              step), fluid_dt, spinup_fluid_dt, phi_max, kappa, hindrance, band, packed_fraction
 #   run        spinup_time, run_time, sample_time; progress (file rewritten at every sample)
 #
 # How the project's model is mapped onto YADE's attributes (docs in compare.py and the README it
@@ -27,7 +29,7 @@
 # - contacts: ViscElMat with kn, ks, cn, cs given (YADE puts the two materials' values in
 #   series, so each is twice the pair's); the frozen bottom's cn = cs = 0 leaves a mobile-frozen
 #   pair with the mobile material's dashpot, twice a mobile pair's, as LAMMPS's mass-proportional
-#   damping gives with m_eff = m. The time step is the project's (no GlobalStiffnessTimeStepper).
+#   damping gives with m_eff = m. The time step is set (no GlobalStiffnessTimeStepper).
 # - driving: dpdx = -rho u*^2 / depth with gravity[0] = 0, the project's G = u*^2 / depth on the
 #   fluid and no streamwise body force on the grains (the project applies none).
 
