@@ -17,6 +17,8 @@ def _post(args: argparse.Namespace) -> int:
         print(f"mbs post: error: --window T0 T1 needs 0 <= T0 < T1 (finite, seconds), got "
               f"{window[0]:g} {window[1]:g}", file=sys.stderr)
         return 2
+    if args.composition:
+        return _composition(args)
     data = post_run(Path(args.run_dir), reader=args.reader, window=window)
     out = Path(args.run_dir) / SUMMARY_FILE
     for text in data["messages"]:
@@ -32,6 +34,19 @@ def _post(args: argparse.Namespace) -> int:
         qs = f"{q:11.4g} {se:9.2g}" if q is not None else f"{'--':>11} {'':>9}"
         print(f"{row['class']:>5} {row['d'] * 1e3:7.3f} {row['f0']:7.4f} {qs}")
     print(f"wrote {out}")
+    return 0
+
+
+def _composition(args: argparse.Namespace) -> int:
+    from .composition_pass import post_composition
+    from .runinfo import RunInfoError
+    try:
+        block = post_composition(Path(args.run_dir), reader=args.reader)
+    except RunInfoError as exc:
+        print(f"mbs post --composition: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {', '.join(block['files'])} and the composition block of summary.json "
+          f"in {args.run_dir}")
     return 0
 
 
@@ -62,6 +77,10 @@ def register(subparsers) -> None:
                    help="steady window in seconds (default: detected after spinup_time)")
     p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="numpy",
                    help="dump reader (default: numpy, the faster; mdanalysis gives the same numbers)")
+    p.add_argument("--composition", action="store_true",
+                   help="only the composition by depth and over time (needs the run's "
+                        "summary.json; part of every `mbs post` of a run of >= 20 frames over "
+                        ">= 1 s)")
     p.set_defaults(func=_post)
 
     p = subparsers.add_parser("movie", help="an animation of a run (GIF, or MP4 with ffmpeg)",

@@ -39,3 +39,8 @@ DETECTION_STEP_DIAMETERS = 1.0
 
 # --- class assignment ---
 DIAMETER_TOLERANCE = 0.02       # a grain belongs to a class if |d/d_i - 1| < this
+
+# --- composition by depth and over time (post/composition.py) ---
+COMPOSITION_MIN_FRAMES = 20     # a run is analysed for sorting from this many frames ...
+COMPOSITION_MIN_SECONDS = 1.0   # ... over at least this much simulated time
+COMPOSITION_FINAL_FRACTION = 0.1  # "final" values: the mean over this last fraction of frames

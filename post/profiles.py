@@ -41,6 +41,28 @@ def solid_below(h: np.ndarray, r: np.ndarray, dimension: int) -> np.ndarray:
     return disc_area_below(h, r) if dimension == 2 else sphere_volume_below(h, r)
 
 
+def bin_edges(frame: GrainFrame, y_b0: float, d_m: float, width: float, z_top: float,
+              z_bottom: float | None = None) -> np.ndarray:
+    """Bin edges in units of d_m above y_b0, on multiples of `width` (z = 0 is an edge), from
+    z_bottom (default: the lowest grain bottom of `frame`) up to z_top."""
+    if z_bottom is None:
+        z_bottom = (float(np.min(frame.height - 0.5 * frame.diameter)) - y_b0) / d_m
+    lo = math.floor(z_bottom / width - 1e-9) * width
+    hi = math.ceil(z_top / width - 1e-9) * width
+    return np.arange(round((hi - lo) / width) + 1) * width + lo
+
+
+def bin_overlap(frame: GrainFrame, edges_height: np.ndarray) -> np.ndarray:
+    """(grains, bins) solid of each grain between consecutive edges (heights in m): disc area
+    in 2-D, sphere volume in 3-D, so each grain's solid is split over the bins it spans."""
+    # a difference of the solid below the edges; only grains near a bin contribute, but the
+    # dense form is small (grains x bins)
+    r = 0.5 * frame.diameter
+    below = solid_below(edges_height[None, :] - frame.height[:, None], r[:, None],
+                        frame.dimension)
+    return np.diff(below, axis=1)
+
+
 class ClassProfiles(FrameAnalysis):
     """results.z_edges, results.z (bin centres, units of d_m), results.velocity (n_classes,
     n_bins) in m/s (NaN where a bin held no class-i area), results.concentration (n_classes,
@@ -64,13 +86,8 @@ class ClassProfiles(FrameAnalysis):
 
     def _setup(self, frame: GrainFrame):
         self._class_of = assign_classes(frame.diameter, self.run_info.classes)
-        w = self.bin_width
-        bottom = self.z_bottom
-        if bottom is None:   # down to the lowest grain bottom of the first frame
-            bottom = (float(np.min(frame.height - 0.5 * frame.diameter)) - self.y_b0) / self.run_info.d_m
-        lo = math.floor(bottom / w - 1e-9) * w
-        hi = math.ceil(self.z_top / w - 1e-9) * w
-        self._edges = np.arange(round((hi - lo) / w) + 1) * w + lo
+        self._edges = bin_edges(frame, self.y_b0, self.run_info.d_m, self.bin_width, self.z_top,
+                                self.z_bottom)
         n_classes, n_bins = len(self.run_info.classes), len(self._edges) - 1
         self._area = np.zeros((n_classes, n_bins))
         self._area_u = np.zeros((n_classes, n_bins))
@@ -80,12 +97,7 @@ class ClassProfiles(FrameAnalysis):
     def _single_frame(self, frame: GrainFrame):
         if self._edges is None:
             self._setup(frame)
-        edges_y = self.y_b0 + self._edges * self.run_info.d_m          # m
-        r = 0.5 * frame.diameter
-        # the overlap of each grain with each bin is a difference of areas below the edges;
-        # only discs near a bin contribute, but the dense form is small (grains x bins)
-        below = solid_below(edges_y[None, :] - frame.height[:, None], r[:, None], frame.dimension)
-        overlap = np.diff(below, axis=1)                            # (grains, bins), m^2
+        overlap = bin_overlap(frame, self.y_b0 + self._edges * self.run_info.d_m)
         n_classes = len(self.run_info.classes)
         self._area_fluid += frame.u_fluid @ overlap
         for i in range(n_classes):

@@ -135,7 +135,8 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
     prior = window or (run.spinup_time, np.inf)
     transport, surface = ClassTransport(run), BedSurface(run)
     profiles = ClassProfiles(run, y_b0, window=prior)
-    run_together(source, [transport, surface, profiles])
+    composition = _composition_analysis(run, source, y_b0)
+    run_together(source, [transport, surface, profiles] + ([composition] if composition else []))
     _check_validity(run, source, summary)
     if source.truncated:        # said only once every frame read (a changed atom count is not this)
         summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
@@ -201,6 +202,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
                         f"window: {layer.reason}")
     if layer.thickness_dm is None:
         summary.missing("exchange-layer thickness", layer.reason)
+    data["composition"] = _composition_block(run, composition, data["exchange_layer"], write)
     if not steady.steady:
         summary.message("profiles and exchange layer are averaged over a window that is not steady")
     data["profiles"] = {"z_over_dm": pr.z, "bin_width_dm": defaults.PROFILE_BIN_WIDTH_DM,
@@ -222,7 +224,25 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
         _write_tables(run_dir, run, tr, sr, pr, thermo)
         _write_class_table(run_dir, class_rows)
         data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
-                         "profiles.csv"] + (["thermo.csv"] if thermo is not None else [])
+                         "profiles.csv"] + (["thermo.csv"] if thermo is not None else []) \
+            + (data["composition"] or {}).get("files", [])
+
+
+def _composition_analysis(run: RunInfo, source: DumpSource, y_b0: float):
+    """The composition over time (post/composition.py) for a run long enough (its frames times
+    run.json's dump interval, read before any frame is parsed), else None."""
+    from .composition import CompositionInTime, wants_composition
+    duration = (source.n_frames - 1) * float(run.raw.get("dump_interval") or 0) * run.dt
+    return CompositionInTime(run, y_b0) if wants_composition(source.n_frames, duration) else None
+
+
+def _composition_block(run: RunInfo, composition, layer: dict, write: bool) -> dict | None:
+    """summary.json's composition block (None: a run too short for sorting to be measured)."""
+    if composition is None:
+        return None
+    from .composition_pass import finish, run_title
+    return finish(composition.results.series, layer, run.run_dir if write else None,
+                  run_title(run))
 
 
 def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> None:

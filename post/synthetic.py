@@ -123,6 +123,59 @@ def make_run(run_dir: Path, n_per_class=(20, 10, 8, 6, 3), diameters=TABLE1_D,
     return run_dir
 
 
+# the sinking layer (make_sinking_layer): fines of d 1 mm over coarse grains of 2 mm, the depth
+# unit d_m set to 2 mm in run.json so that the profile bins (0.5 d_m) are 1 mm high
+LAYER_D = (1.0e-3, 2.0e-3)
+LAYER_LENGTH = 0.010                # m; 10 fines or 5 coarse grains touching along it
+LAYER_Y_B0 = 0.002                  # m, the coarse grains' tops: bin edges at whole mm
+LAYER_FINE_Y0 = 0.0025              # m, the fines' centres at t = 0
+
+
+def make_sinking_layer(run_dir: Path, dimension: int = 2, n_frames: int = 21,
+                       frame_time: float = 0.05, sink: float = 1.0e-4) -> Path:
+    """A run dir of a layer of fines sinking at `sink` m per frame through a layer of coarse
+    grains that stays put: coarse grains (d 2 mm) touching in a row (2-D) or on a square
+    lattice (3-D) with centres 1 mm above the box floor, fines (d 1 mm) touching in a row or
+    lattice with centres at 2.5 mm - sink x frame. Overlaps are allowed (nothing here is
+    simulated). In 2-D and in 3-D the fines hold half the coarse grains' solid, so the fines are
+    half of the solid in the bin 1-2 mm when their centres are at 1.5 mm."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    d_fine, d_coarse = LAYER_D
+    n_x_fine, n_x_coarse = int(round(LAYER_LENGTH / d_fine)), int(round(LAYER_LENGTH / d_coarse))
+    grids = []
+    for d, n_x in ((d_fine, n_x_fine), (d_coarse, n_x_coarse)):
+        axis = (np.arange(n_x) + 0.5) * d
+        if dimension == 3:
+            gx, gy = np.meshgrid(axis, axis, indexing="ij")
+            grids.append(np.column_stack([gx.ravel(), gy.ravel()]))
+        else:
+            grids.append(axis[:, None])
+    n_fine, n_coarse = len(grids[0]), len(grids[1])
+    types = np.repeat([1, 2], [n_fine, n_coarse])
+    radius = 0.5 * np.repeat(LAYER_D, [n_fine, n_coarse])
+    plan = np.vstack(grids)
+
+    def positions(step):
+        k = step // DUMP_EVERY
+        height = np.concatenate([np.full(n_fine, LAYER_FINE_Y0 - sink * k),
+                                 np.full(n_coarse, 0.5 * d_coarse)])
+        return np.column_stack([plan, height])
+
+    vel = np.zeros((len(types), dimension))
+    steps = np.arange(n_frames) * DUMP_EVERY
+    dt = frame_time / DUMP_EVERY
+    box_hi = (LAYER_LENGTH, 0.02, 1e-3) if dimension == 2 else (LAYER_LENGTH, LAYER_LENGTH, 0.02)
+    box_lo = (0.0, 0.0, -1e-3) if dimension == 2 else (0.0, 0.0, 0.0)
+    write_dump(run_dir / DUMP_FILE, steps, types, radius, positions, lambda s: vel, box_lo, box_hi)
+    write_log(run_dir / LOG_FILES["lammps"], [{"Step": steps, "Time": steps * dt,
+                                               "y_b": np.full(n_frames, LAYER_Y_B0),
+                                               "k_s": np.full(n_frames, d_coarse)}])
+    classes = class_list(LAYER_D, (n_fine, n_coarse), dimension)
+    write_run_json(run_dir / RUN_JSON, classes, dt, LAYER_LENGTH,
+                   LAYER_LENGTH if dimension == 3 else 0.0, d_m=2.0e-3)
+    return run_dir
+
+
 def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6),
                n_per_class=(40, 14, 10, 8, 3), n_frames=40, noise=0.05, seed=0) -> Path:
     """A sweep whose class-i grains move so that q*_Bi follows Ashida-Michiue with

@@ -15,6 +15,7 @@ ROOTS = {REPO / "src" / "mbs": "mbs", REPO / "workflow": "mbs.workflow", REPO / 
 LAYERS = [
     ("mbs.physics", 0),
     ("mbs.geometry", 0),          # plane sections of spheres, for drawing
+    ("mbs.surface_shares", 0),    # each class's share of a bed's surface (packing and post)
     ("mbs.installation", 1),      # where the binaries are
     ("mbs.io", 1),                # the run directory's files
     ("mbs.engines", 2),           # the engine interface and its two engines

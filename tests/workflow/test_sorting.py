@@ -9,8 +9,8 @@ import pytest
 
 from mbs import physics
 from mbs.workflow import config, packing, render, stability
-from mbs.workflow.sorting import (SortedBed, bed_shares, check_sorting, solid_shares,
-                                  sorted_classes, top_shares)
+from mbs.surface_shares import solid_shares, top_shares
+from mbs.workflow.sorting import SortedBed, bed_shares, check_sorting, sorted_classes
 
 from mbs_cli import QUICK
 
