@@ -27,6 +27,7 @@ ROUGHNESS_RULES = ("fraction", "number")
 SETTLE_METHODS = ("alike", "drag")
 SORTED_SHARES = ("band", "top")
 SORTED_ACTIONS = ("warn", "refuse")
+PACKING_LAYOUTS = ("mixed", "layered")
 
 
 class ConfigError(ValueError):
@@ -146,6 +147,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "packing": {
         "seed": Key(int, 1, _seed, "random placement seed"),
         "loose_fraction": Key(float, 0.25, _fraction, "solid fraction of the random placement"),
+        "layout": Key(str, "mixed", _one_of(PACKING_LAYOUTS),
+                      "mixed: every class placed at random in one loose column; layered: each "
+                      "class in a loose column of its own, stacked by size with the finest on "
+                      "top (fines over coarse grains: a segregation test's start)"),
         "ke_tolerance": Key(float, 1.0e-4, _positive,
                             "settled when every grain's KE < this x its own W(d) d"),
         "check_time": Key(float, 0.02, _positive, "simulated time between KE checks, s"),

@@ -7,7 +7,11 @@ Geometry (2-D; 3-D adds a periodic spanwise y and uses z as the vertical):
     domain.bottom_d, resting on the box floor; the gaps between them make the bed rough;
   - the mobile grains are dropped at random, non-overlapping positions in a loose column of
     solid fraction packing.loose_fraction above the bottom, largest first; the same seed
-    gives the same positions, and on one rank the same settled bed.
+    gives the same positions, and on one rank the same settled bed;
+  - packing.layout = layered gives each class a loose column of its own, of the same solid
+    fraction, stacked by size with the largest at the bottom: settled, a layer of fines lies on
+    a bed of coarse grains (their pores are too narrow for fines of less than 6.5 times smaller
+    to fall through under gravity alone).
 """
 
 from __future__ import annotations
@@ -83,15 +87,21 @@ def geometry(config: dict) -> dict:
     if dim == 3:
         d_bottom = min(d_bottom, width / n_y)
     classes = config["bed"]["classes"]
-    if dim == 2:
-        solid = sum(physics.A2 * c["d"] ** 2 * c["n"] for c in classes)   # disc area, m^2
-        loose_height = solid / (length * config["packing"]["loose_fraction"])
-    else:
-        solid = sum(physics.A3 * c["d"] ** 3 * c["n"] for c in classes)   # volume, m^3
-        loose_height = solid / (length * width * config["packing"]["loose_fraction"])
+    # disc area (m^2) or sphere volume (m^3) of each class, and the loose column per unit of it
+    solids = [(physics.A2 * c["d"] ** 2 if dim == 2 else physics.A3 * c["d"] ** 3) * c["n"]
+              for c in classes]
+    solid = sum(solids)
+    loose = (length if dim == 2 else length * width) * config["packing"]["loose_fraction"]
     d_max = classes[-1]["d"]
     loose_bottom = d_bottom
-    loose_top = loose_bottom + loose_height + d_max
+    loose_top = loose_bottom + solid / loose + d_max
+    columns = [(loose_bottom, loose_top)] * len(classes)
+    if config["packing"]["layout"] == "layered":
+        columns, lo = [None] * len(classes), loose_bottom
+        for i in reversed(range(len(classes))):         # the largest at the bottom
+            columns[i] = (lo, lo + solids[i] / loose + classes[i]["d"])
+            lo = columns[i][1]
+        loose_top = lo
     top = domain["height"] or loose_top + TOP_CLEARANCE * d_max
     if top <= loose_top:
         raise cfg.ConfigError("<config>", "domain.height",
@@ -99,7 +109,7 @@ def geometry(config: dict) -> dict:
     return {"dimension": dim, "length": length, "width": width,
             "bottom": {"n": n_x * n_y, "n_x": n_x, "n_y": n_y, "d": d_bottom},
             "loose_bottom": loose_bottom, "loose_top": loose_top, "top": top,
-            "solid": solid}
+            "class_columns": columns, "solid": solid}
 
 
 def bottom_positions(geom: dict) -> np.ndarray:
@@ -195,7 +205,6 @@ def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
     per_try = 3 if dim == 3 else 2
     scale = [geom["length"], geom["width"]] if dim == 3 else [geom["length"]]
     progress = _Progress(len(types))
-    lo, hi = geom["loose_bottom"], geom["loose_top"]
     run_ends = np.append(np.flatnonzero(np.diff(types)) + 1, len(types))
     tries_per_grain = 2.0           # running estimate, sizes the next block
     k = 0
@@ -205,6 +214,11 @@ def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
         same = int(run_ends[np.searchsorted(run_ends, k, side="right")]) - k   # of this class
         if k == 0 or types[k - 1] != t:
             grid.rebin(r + 0.5 * d_max, k)      # the farthest a placed grain can touch a try
+            lo, hi = geom["class_columns"][t - 1]
+            # a new class (in layered beds a new, empty column) starts afresh: the last grains
+            # of the class before needed many tries, and a block that large would be tested
+            # pair by pair
+            tries_per_grain = 2.0
         wanted = min(same, GRAINS_PER_BLOCK)
         n_tries = int(min(PLACEMENT_ATTEMPTS, 8 + 1.5 * wanted * tries_per_grain))
         while True:

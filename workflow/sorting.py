@@ -73,7 +73,10 @@ def check_sorting(config: dict, shares: list[dict] | None, where: str) -> list[d
         return []
     packing = config["packing"]
     found = sorted_classes(shares, packing["sorted_factor"], packing["sorted_share"])
-    if found:
+    if found and packing["layout"] == "layered":
+        log.info("%s: layered bed (packing.layout = layered), sorted by design: %s", where,
+                 describe(found))
+    elif found:
         message = (f"{where}: sorted bed surface ({packing['sorted_share']} share off bulk by more "
                    f"than {packing['sorted_factor']:g}x): {describe(found)}")
         if packing["on_sorted"] == "refuse":

@@ -1,7 +1,11 @@
 """Random placement with cell lists: no two grains overlap (minimum image across the periodic
 sides), every grain lies in the loose column, the same seed gives the same bed, the tries drawn
 and tested in blocks give exactly the bed of one try at a time against every placed grain, and
-a bed too large for this machine's memory is refused before any work with its estimate."""
+a bed too large for this machine's memory is refused before any work with its estimate. A
+layered bed stacks each class in a column of its own, the finest on top, and packs the same
+settled bed from the same seed."""
+
+import json
 
 import numpy as np
 import pytest
@@ -49,10 +53,11 @@ def one_at_a_time(cfg, geom):
     classes = config.class_table(cfg)
     diameters = [c["d"] for c in reversed(classes) for _ in range(c["n"])]
     period = (geom["length"], geom["width"] if dim == 3 else 0.0)
-    lo, hi = geom["loose_bottom"], geom["loose_top"]
+    column = {c["d"]: geom["class_columns"][c["type"] - 1] for c in classes}
     pos, radius = np.zeros((0, 3)), np.zeros(0)
     for k, d in enumerate(diameters):
         r = 0.5 * d
+        lo, hi = column[d]          # the loose column, or the class's own in a layered bed
         for _ in range(packing.PLACEMENT_ATTEMPTS):
             p = np.zeros(3)
             p[0] = rng.uniform(0.0, geom["length"])
@@ -70,9 +75,10 @@ def one_at_a_time(cfg, geom):
     return pos
 
 
-@pytest.mark.parametrize("name", ["quick3d.toml", "quick.toml"])
-def test_blocked_placement_is_the_one_at_a_time_placement(name):
-    cfg = config.load(INPUTS_DIR / name)
+@pytest.mark.parametrize("name, sets", [("quick3d.toml", []), ("quick.toml", []),
+                                        ("quick3d.toml", ['packing.layout="layered"'])])
+def test_blocked_placement_is_the_one_at_a_time_placement(name, sets):
+    cfg = config.load(INPUTS_DIR / name, sets)
     geom = packing.geometry(cfg)
     _, pos = packing.random_placement(cfg, geom)
     assert np.array_equal(pos, one_at_a_time(cfg, geom))
@@ -98,3 +104,47 @@ def test_a_bed_beyond_the_machine_memory_is_refused_with_its_estimate():
     assert err.value.key == "bed.classes"
     million = dict(cfg, bed=dict(cfg["bed"], classes=[{"d": 1e-3, "n": 10 ** 6}]))
     assert packing.check_resources(million)["bytes"] < est["machine_bytes"]
+
+
+LAYERED = INPUTS_DIR / "sorting" / "segregation_r1.5_n1.toml"
+
+
+@pytest.mark.parametrize("name, sets", [("quick3d.toml", ['packing.layout="layered"']),
+                                        ("quick.toml", ['packing.layout="layered"']),
+                                        ("sorting/segregation_r1.5_n1.toml", [])])
+def test_a_layered_placement_stacks_the_classes_finest_on_top(name, sets):
+    cfg = config.load(INPUTS_DIR / name, sets)
+    geom = packing.geometry(cfg)
+    types, pos = packing.random_placement(cfg, geom)
+    d = {c["type"]: c["d"] for c in config.class_table(cfg)}
+    radius = 0.5 * np.array([d[t] for t in types])
+    dim = cfg["domain"]["dimension"]
+    vert = 1 if dim == 2 else 2
+    assert overlaps(pos, radius, (geom["length"], geom["width"] if dim == 3 else 0.0, 0.0)) == 0
+    for t in range(1, len(d)):
+        # every grain of a class lies wholly above every grain of the next coarser class
+        fine, coarse = types == t, types == t + 1
+        assert (pos[fine, vert] - radius[fine]).min() >= (pos[coarse, vert] + radius[coarse]).max()
+    assert geom["class_columns"][0][1] == geom["loose_top"]
+    assert geom["class_columns"][-1][0] == geom["loose_bottom"]
+    # the same seed gives the same bed, another seed another
+    assert np.array_equal(packing.random_placement(cfg, geom)[1], pos)
+    other = config.load(INPUTS_DIR / name, sets + ["packing.seed=2"])
+    assert not np.array_equal(packing.random_placement(other, geom)[1], pos)
+
+
+def test_a_layered_bed_settles_fines_over_coarse_and_the_same_seed_packs_it_again(tmp_path):
+    from mbs.io.datafile import read_data_atoms
+    from mbs_cli import run_mbs
+    beds = {}
+    for name, seed in (("a", 1), ("b", 1), ("c", 2)):
+        run_mbs("pack", LAYERED, "-o", tmp_path / name, "--set", f"packing.seed={seed}")
+        beds[name] = (tmp_path / name / "bed.data").read_text()
+    assert beds["a"] == beds["b"] and beds["a"] != beds["c"]
+    atoms = read_data_atoms(tmp_path / "a" / "bed.data")
+    fine, coarse = atoms[atoms["type"] == 1], atoms[atoms["type"] == 2]
+    # the fines stay on the coarse bed (its pores pass only grains 6.5 times smaller): none
+    # below the coarse grains' median height, and they cover most of the surface seen from above
+    assert fine["z"].min() > np.median(coarse["z"])
+    shares = json.loads((tmp_path / "a" / "pack.json").read_text())["surface_shares"]
+    assert shares[0]["top"] > 0.5 > 0.2 > shares[0]["bulk"]
