@@ -86,6 +86,38 @@ class CompositionSeries:
         return values[-k:].mean(axis=0)
 
 
+def change_depth(series: CompositionSeries, threshold: float = defaults.SORTING_SHARE_CHANGE
+                 ) -> float | None:
+    """How deep the bed sorted: the lower edge (units of d_m above y_b0) of the lowest bin
+    where some class's share at the end (the final mean) differs from its share in the first
+    frame by more than `threshold`; None if no bin changed that much."""
+    shares = series.depth_shares
+    if not len(series.time):
+        return None
+    change = np.abs(series.final(shares) - shares[0])           # (classes, bins)
+    changed = np.nonzero(np.nan_to_num(change, nan=0.0).max(axis=0) > threshold)[0]
+    return float(series.z_edges[changed[0]]) if len(changed) else None
+
+
+def half_time(time: np.ndarray, values: np.ndarray,
+              smooth_frames: int = defaults.SORTING_SMOOTH_FRAMES) -> float | None:
+    """How fast: the first time the running mean (over smooth_frames frames, at the mean time
+    of those frames) of `values` has gone half of the way from its first value to its final
+    one (the mean of the last COMPOSITION_FINAL_FRACTION); None if it does not change."""
+    values = np.asarray(values, dtype=float)
+    k = max(1, min(smooth_frames, len(values)))
+    running = np.convolve(values, np.ones(k) / k, mode="valid")
+    centres = np.convolve(np.asarray(time, dtype=float), np.ones(k) / k, mode="valid")
+    start = float(running[0])
+    end = float(values[-max(1, int(round(defaults.COMPOSITION_FINAL_FRACTION * len(values)))):]
+                .mean())
+    if end == start:
+        return None
+    gone = (running - start) / (end - start)
+    reached = np.nonzero(gone >= 0.5)[0]
+    return float(centres[reached[0]]) if len(reached) else None
+
+
 class CompositionInTime(FrameAnalysis):
     """results.series: a CompositionSeries of every frame seen (MDAnalysis AnalysisBase style:
     _prepare, _single_frame, _conclude)."""
@@ -227,3 +259,21 @@ def write_tables(run_dir: Path, series: CompositionSeries, flux: ExchangeFlux | 
                   + list(flux.flux.T))
         files.append(FLUX_CSV)
     return files
+
+
+def read_series(run_dir: Path, run: RunInfo) -> CompositionSeries:
+    """The CompositionSeries of a post-processed run, back from its two tables (9 digits)."""
+    from .tables import read_csv
+    n = len(run.classes)
+    table, depth = read_csv(run_dir / SERIES_CSV), read_csv(run_dir / DEPTH_CSV)
+    n_frames = len(table["time"])
+    z = depth["z_over_dm"][:len(depth["z_over_dm"]) // max(1, n_frames)]
+    width = float(z[1] - z[0]) if len(z) > 1 else defaults.PROFILE_BIN_WIDTH_DM
+    solid = np.stack([depth[f"solid_{i}"].reshape(n_frames, -1) for i in range(1, n + 1)], axis=1)
+    return CompositionSeries(
+        time=table["time"], diameters=run.diameters, d_bulk=run.d_m,
+        top=np.column_stack([table[f"top_{i}"] for i in range(1, n + 1)]),
+        band=np.column_stack([table[f"band_{i}"] for i in range(1, n + 1)]),
+        z_edges=np.append(z - 0.5 * width, z[-1] + 0.5 * width) if len(z) else np.zeros(0),
+        solid=solid, com_z=np.column_stack([table[f"com_z_over_dm_{i}"]
+                                            for i in range(1, n + 1)]), d_m=run.d_m)

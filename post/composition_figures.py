@@ -1,5 +1,5 @@
-"""Figures of the bed's composition over time (post/composition.py), one run each, PNG and PDF
-in the run directory: (a) the surface's shares against time, stacked, with the surface's mean
+"""Figures of the bed's composition over time (post/composition.py), one run each, PNG in the
+run directory: (a) the surface's shares against time, stacked, with the surface's mean
 diameter over the bulk's; (b) each class's share against depth at chosen times; (c) the depth of
 a chosen class's centre of mass against time; (d) the solid crossing the base of the exchange
 layer against time, beside the active-layer model's zero."""
@@ -12,12 +12,20 @@ import numpy as np
 
 from .composition import CompositionSeries
 from .exchange_flux import ExchangeFlux
-from .figures import _save, _subplots, class_colour
+from .figures import _subplots, class_colour
 
 SURFACE_FIG = "composition_surface"
 DEPTH_FIG = "composition_depth"
 CENTRE_FIG = "composition_centre"
 FLUX_FIG = "exchange_flux"
+
+
+def _save(fig, out_dir: Path, name: str, rect=(0, 0, 1, 1)) -> Path:
+    """PNG only: one run's figures (the sweep report's are PNG and PDF)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout(rect=rect)
+    fig.savefig(out_dir / f"{name}.png", dpi=150)
+    return out_dir / f"{name}.png"
 
 
 def _label(i: int, d: float) -> str:

@@ -44,3 +44,6 @@ DIAMETER_TOLERANCE = 0.02       # a grain belongs to a class if |d/d_i - 1| < th
 COMPOSITION_MIN_FRAMES = 20     # a run is analysed for sorting from this many frames ...
 COMPOSITION_MIN_SECONDS = 1.0   # ... over at least this much simulated time
 COMPOSITION_FINAL_FRACTION = 0.1  # "final" values: the mean over this last fraction of frames
+# the sorting's depth: the lowest bin where a class's share changed by more than this (absolute)
+SORTING_SHARE_CHANGE = 0.05
+SORTING_SMOOTH_FRAMES = 10      # running mean of a surface series before its half time is read

@@ -11,7 +11,8 @@ import logging
 import sys
 
 # modules that own subcommands; each defines register(subparsers)
-COMMAND_MODULES = ("mbs.workflow.commands", "mbs.workflow.studies.gotoh2000.commands", "mbs.post.commands")
+COMMAND_MODULES = ("mbs.workflow.commands", "mbs.workflow.studies.gotoh2000.commands",
+                   "mbs.workflow.studies.sorting.commands", "mbs.post.commands")
 
 
 def _info(args: argparse.Namespace) -> int:

@@ -182,3 +182,26 @@ def test_a_real_short_run(tmp_path):
         solid = c["n"] * math.pi / 4 * c["d"] ** 2 / info["domain"]["length"]
         assert depth[f"solid_{i}"][first].sum() == pytest.approx(solid, rel=1e-7)
     assert 0.5 < block["d_surface_band_initial"] / block["d_bulk"] < 2.0
+
+
+def test_how_deep_and_how_fast(layer):
+    from mbs.post.composition import change_depth, half_time
+    _, _, s = layer
+    # the fines end (frames 19-20, the last tenth) in the bins 0-1 and 1-2 mm: the lowest bin
+    # that changed is 0-1 mm, z = -1 d_m
+    assert change_depth(s) == pytest.approx(-1.0)
+    # the fines' centre (0.5 - 0.1 k) / 2 d_m: its running mean over frames j..j+9 is
+    # (0.05 - 0.1 j) / 2, the last two frames' mean -0.725, so half way (-0.35) is first
+    # reached at j = 8, whose frames 8..17 have the mean time 12.5 x 0.05 s
+    assert half_time(s.time, s.com_z[:, 0]) == pytest.approx(0.625)
+    assert half_time(s.time, s.com_z[:, 1]) is None
+
+
+def test_the_series_read_back_from_the_tables(tmp_path):
+    from mbs.post.composition import read_series
+    run_dir = make_sinking_layer(tmp_path / "run", 3, N_FRAMES)
+    post_run(run_dir)
+    back, s = read_series(run_dir, load_run_info(run_dir)), _series(run_dir)
+    for name in ("time", "top", "band", "z_edges", "com_z"):
+        assert getattr(back, name) == pytest.approx(getattr(s, name), rel=1e-8, abs=1e-12)
+    assert back.solid == pytest.approx(s.solid, rel=1e-8, abs=1e-15)

@@ -1,0 +1,149 @@
+"""Vertical sorting of the Table-1 bed: the 150 mm graded bed of the reproduction
+(inputs/paper_table1_long.toml, as workflow/studies/gotoh2000/schedule.py runs it) for 20 s at
+two mixture Shields numbers, a frame every 0.1 s, and its page from the runs: what sorted, how
+fast and how deep, against the exchange-layer thickness of the same runs.
+
+The box is periodic along the flow: no supply deficit, no degradation, so this is vertical
+sorting under equilibrium transport, not armouring below a dam.
+
+Shields numbers. Ashida-Michiue (tau*_cm 0.05 with its hiding correction) puts the 4.47 mm
+class's threshold at tau*_m = 0.063 (schedule.py): TAU_STARS holds one run near it (0.06) and
+one well above (0.2, three times it). The reproduction measured the model's own thresholds far
+from that in both flow modes (under loglaw every class moves by tau*_m 0.02; under rans the
+4.47 mm class hardly moves at 0.4): once the flow model of the coupling change lands, its
+thresholds decide, and `mbs sorting vertical --tau-star A,B` runs other values.
+
+Cost: 20 s at dt 4e-6 s is 5e6 steps of 2610 grains, 34.5 min each by the reproduction's cost
+model (loglaw), the two side by side on 2 ranks.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .cases import Case, case_config
+
+CONFIG = "paper_table1_long.toml"
+TAU_STARS = (0.06, 0.2)
+RUN = ("run.spinup_time=0.0", "run.run_time=20.0", "run.dump_time=0.1", "run.restart_time=2.0")
+README = "README.md"
+PAGE_FIGURES = ("composition_surface.png", "composition_centre.png", "exchange_flux.png")
+
+
+def cases(tau_stars: tuple[float, ...] = TAU_STARS) -> list[Case]:
+    return [Case(f"tau_{tau:g}", CONFIG, tau, RUN, "Table-1 bed, 150 mm, 20 s", "table1")
+            for tau in tau_stars]
+
+
+def _shares(values) -> str:
+    return ", ".join(f"{v:.3f}" for v in values)
+
+
+def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
+    """The page's section of one run: its figures under dest/<case>, what sorted, how fast
+    and how deep."""
+    import json
+    import shutil
+
+    from mbs.post import composition_figures as figures
+    from mbs.post.composition import change_depth, half_time, read_series
+    from mbs.post.runinfo import load_run_info
+    run = load_run_info(run_dir)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    block = summary.get("composition")
+    if not block:
+        return [f"## tau*_m = {case.tau_star:g}", "", f"No composition in {run_dir} "
+                "(shorter than 20 frames over 1 s?).", ""]
+    series = read_series(run_dir, run)
+    layer = summary.get("exchange_layer") or {}
+    thickness = layer.get("thickness_over_dm")
+    flux = block.get("exchange_flux") or {}
+    out = dest / case.name
+    out.mkdir(parents=True, exist_ok=True)
+    figures.depth_profiles(out, series, [series.time[0], series.time[-1]],
+                           flux.get("level_over_dm"), f"{case.name}: start and end")
+    for name in PAGE_FIGURES:
+        if (run_dir / name).is_file():
+            shutil.copy2(run_dir / name, out / name)
+    ratio = series.d_surface_band / series.d_bulk
+    t_half = half_time(series.time, ratio)
+    depth = change_depth(series)
+    crossed = flux.get("crossed_down_final") or []
+    lines = [
+        f"## tau*_m = {case.tau_star:g}",
+        "",
+        f"- **What sorted**: surface band shares (classes 1-{len(series.diameters)}, "
+        f"{_shares(d * 1e3 for d in series.diameters)} mm) from {_shares(block['surface_band_initial'])} "
+        f"to {_shares(block['surface_band_final'])} (the last 10 % of the run); seen from "
+        f"above from {_shares(block['surface_top_initial'])} to "
+        f"{_shares(block['surface_top_final'])}. The surface's mean diameter over the bulk's "
+        f"d_m: {block['d_surface_band_over_bulk_initial']:.3f} to "
+        f"{block['d_surface_band_over_bulk_final']:.3f}.",
+        "- **How fast**: " + ("d_surface/d_m did not change" if t_half is None else
+                              f"d_surface/d_m went half of its way by t = {t_half:.3g} s")
+        + f" (its running mean over 10 frames) of the {block['duration']:.3g} s.",
+        "- **How deep**: the shares changed by more than 0.05 down to "
+        + ("no depth (nothing changed that much)" if depth is None else f"z = {depth:+.2f} d_m")
+        + "; the exchange layer of the same run (Fig. 6's definition) is "
+        + ("undefined" if thickness is None else f"{thickness:.2f} d_m thick ({layer.get('status')})")
+        + ".",
+        "- **Across the exchange layer's base** (z = "
+        + (f"{flux['level_over_dm']:+.2f} d_m" if flux else "—") + "): solid crossed down by "
+        "the end, per class: " + (", ".join(f"{c * 1e3:+.3g} mm" for c in crossed) or "—")
+        + " (solid per unit of bed area: a thickness of solid). A Hirano-type active layer of that thickness "
+        "predicts 0 for each, and a constant surface composition.",
+        "",
+        f"![surface]({case.name}/composition_surface.png)",
+        f"![depth]({case.name}/composition_depth.png)",
+        f"![flux]({case.name}/exchange_flux.png)",
+        "",
+    ]
+    return lines
+
+
+def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
+    """dest/README.md from the runs in out_dir."""
+    from mbs.workflow.runner import read_json
+
+    from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
+    from .cases import CASES_JSON
+    out_dir, dest = Path(out_dir), Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    record = read_json(out_dir / CASES_JSON) or {}
+    made_by = revisions(out_dir)
+    config = case_config(the_cases[0], tuple(record.get("extra_overrides") or ()))
+    bed, classes = config["bed"], config["bed"]["classes"]
+    grains = sum(c["n"] for c in classes)
+    body = []
+    for case in the_cases:
+        body += case_section(case, case.run_dir(out_dir), dest)
+    lines = [
+        "# Vertical sorting of the Table-1 bed",
+        "",
+        f"Made by `mbs sorting vertical --np {record.get('np', 1)}` (workflow/studies/sorting) "
+        f"from {provenance_text(made_by) or 'no runs'}"
+        + ("" if from_one_clean_commit(made_by) else
+           " — **not one clean commit: rerun from a clean checkout before citing**")
+        + f", LAMMPS {record.get('lammps_version')}. Cost: estimated "
+        f"{record.get('estimated_seconds', 0) / 60:.1f} min, took "
+        f"{record.get('wall_time', 0) / 60:.1f} min on {record.get('np', 1)} rank(s).",
+        "",
+        f"{bed['description']} (`inputs/{the_cases[0].config}`, {grains} grains of "
+        f"{classes[0]['d'] * 1e3:.3g}-{classes[-1]['d'] * 1e3:.3g} mm, "
+        f"{config['domain']['length'] * 1e3:g} mm long), "
+        f"{', '.join(f'tau*_m {c.tau_star:g}' for c in the_cases)}, {config['run']['run_time']:g}"
+        f" s from rest, a frame every {config['run']['dump_time']:g} s; shares by "
+        f"{'area (2-D)' if config['domain']['dimension'] == 2 else 'volume (3-D)'}, flow "
+        f"`{config['flow']['fluid']}`. The box is periodic along the flow: there is no "
+        "supply deficit and the bed neither aggrades nor degrades, so what is shown is "
+        "vertical sorting under equilibrium transport, not armouring by degradation below a "
+        "dam. In such a box a Hirano-type model (one active layer of the measured "
+        "exchange-layer thickness over the initial substrate) predicts a constant surface "
+        "composition for any transport rates (its exchange with the substrate follows the "
+        "bed's aggradation, here none): the dashed lines of each surface figure; what it "
+        "misses is the solid each class moves across the layer's base (the flux figures).",
+        "",
+        *body,
+    ]
+    (dest / README).write_text("\n".join(lines))
+    return dest / README
