@@ -123,6 +123,7 @@ def crossing(out_dir: Path, flux: ExchangeFlux, diameters: np.ndarray, title: st
     ax.axhline(0.0, color="k", ls="--", lw=0.8, label="active-layer model")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("solid crossed down (mm per unit of plan)")
-    ax.set_title(title or f"across z = {flux.level_dm:+.2f} d_m (base of the exchange layer)")
+    ax.set_title((f"{title}\n" if title else "")
+                 + f"across z = {flux.level_dm:+.2f} d_m (base of the exchange layer)", fontsize=10)
     ax.legend(fontsize=8)
     return _save(fig, out_dir, FLUX_FIG)

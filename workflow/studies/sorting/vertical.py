@@ -95,6 +95,7 @@ def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
         "",
         f"![surface]({case.name}/composition_surface.png)",
         f"![depth]({case.name}/composition_depth.png)",
+        f"![centre]({case.name}/composition_centre.png)",
         f"![flux]({case.name}/exchange_flux.png)",
         "",
     ]
