@@ -10,7 +10,9 @@ import json
 import pytest
 
 from mbs.workflow.studies.sorting import segregation, vertical
-from mbs.workflow.studies.sorting.cases import Case, ensemble_seconds, estimate, run_cases
+from mbs.workflow.studies.sorting.cases import (LIGHT_FILES, LIGHT_PACK_FILES, Case,
+                                               ensemble_seconds, estimate, publish_runs,
+                                               run_cases)
 
 from mbs_cli import run_mbs
 
@@ -76,6 +78,10 @@ def test_the_segregation_benchmark_end_to_end(tmp_path):
     assert "Cost: estimated" in readme and (page / segregation.DESCENT_FIG).is_file()
     for run_dir in runs.values():
         assert json.loads((run_dir / "summary.json").read_text())["composition"]["n_frames"] == 21
+    # the page's directory gets each run's records, tables and figures, never its dump
+    assert publish_runs(cases, out, page) == 1 + 3 * (len(LIGHT_FILES) + len(LIGHT_PACK_FILES))
+    assert not list(page.rglob("*.lammpstrj")) and not list(page.rglob("*.restart"))
+    assert (page / "r2_n1" / "tau_0.3091" / "summary.json").is_file()
 
 
 def test_the_vertical_page_from_short_runs_of_the_quick_bed(tmp_path):

@@ -12,6 +12,11 @@ from pathlib import Path
 from ..gotoh2000.schedule import PACK_SECONDS_PER_GRAIN, step_seconds
 
 CASES_JSON = "cases.json"       # the set's record: revision, ranks, estimate, wall time
+# what a page's directory gets of each run (no dumps, restart files or logs): a few hundred kB
+LIGHT_FILES = ("run.json", "summary.json", "classes.csv", "composition.csv", "exchange_flux.csv",
+               "composition_surface.png", "composition_depth.png", "composition_centre.png",
+               "exchange_flux.png")
+LIGHT_PACK_FILES = ("pack.json", "bed.png")
 
 # Cost of a 3-D step per grain, CPU-seconds, from bench/fluid_cost.py on the segregation bed of
 # 716 grains (inputs/sorting/segregation_r1.5_n2.toml, 10 000 steps at tau* 0.2, 1 rank,
@@ -149,3 +154,22 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
         data = post_run(run_dir)
         say(f"[{label}] post {name}: " + ("ok" if data.get("ok") else "not ok, see summary.json"))
     return runs
+
+
+def publish_runs(cases: list[Case], out_dir: Path, dest: Path) -> int:
+    """Copy each case's light files (LIGHT_FILES, its bed's LIGHT_PACK_FILES) and the set's
+    record from out_dir to dest, in the same layout; how many were copied."""
+    import shutil
+    out_dir, dest = Path(out_dir), Path(dest)
+    wanted = [Path(CASES_JSON)]
+    for case in cases:
+        run = case.run_dir(out_dir).relative_to(out_dir)
+        wanted += [run / name for name in LIGHT_FILES]
+        wanted += [Path(case.sweep_dir) / "pack" / name for name in LIGHT_PACK_FILES]
+    copied = 0
+    for rel in dict.fromkeys(wanted):
+        if (out_dir / rel).is_file():
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(out_dir / rel, dest / rel)
+            copied += 1
+    return copied

@@ -7,7 +7,7 @@ from pathlib import Path
 from mbs.workflow.commands import _errors
 
 from . import segregation, vertical
-from .cases import estimate, run_cases
+from .cases import estimate, publish_runs, run_cases
 
 STUDIES = {"segregation": (segregation, Path("runs/segregation"), Path("results/segregation")),
            "vertical": (vertical, Path("runs/sorting"), Path("results/sorting"))}
@@ -30,6 +30,9 @@ def cmd_sorting(args) -> int:
         run_cases(the_cases, out, args.np, extra, label=args.study)
     page = module.write_readme(out, Path(args.publish or out), the_cases)
     print(f"[{args.study}] wrote {page}")
+    if args.publish and Path(args.publish).resolve() != out.resolve():
+        n = publish_runs(the_cases, out, args.publish)
+        print(f"[{args.study}] published {n} files of the runs to {args.publish}")
     return 0
 
 
@@ -49,7 +52,8 @@ def register(subparsers) -> None:
                    help="write the page again from the runs in the output, run nothing")
     p.add_argument("--publish", type=Path, metavar="DIR",
                    help="write the page and its figures to DIR (e.g. results/segregation) "
-                        "instead of the output directory")
+                        "instead of the output directory, with each run's records, tables "
+                        "and figures (no dumps)")
     p.add_argument("--fluid", choices=("loglaw", "rans"),
                    help="flow.fluid of every case (default: the configs', the workflow's default)")
     p.add_argument("--tau-star", metavar="A,B", help="vertical: the mixture Shields numbers "
