@@ -96,7 +96,8 @@ def geometry(config: dict) -> dict:
     loose_bottom = d_bottom
     loose_top = loose_bottom + solid / loose + d_max
     columns = [(loose_bottom, loose_top)] * len(classes)
-    if config["packing"]["layout"] == "layered":
+    # a bed recorded before packing.layout existed was mixed
+    if config["packing"].get("layout", "mixed") == "layered":
         columns, lo = [None] * len(classes), loose_bottom
         for i in reversed(range(len(classes))):         # the largest at the bottom
             columns[i] = (lo, lo + solids[i] / loose + classes[i]["d"])

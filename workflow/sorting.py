@@ -73,7 +73,7 @@ def check_sorting(config: dict, shares: list[dict] | None, where: str) -> list[d
         return []
     packing = config["packing"]
     found = sorted_classes(shares, packing["sorted_factor"], packing["sorted_share"])
-    if found and packing["layout"] == "layered":
+    if found and packing.get("layout", "mixed") == "layered":      # older records: mixed
         log.info("%s: layered bed (packing.layout = layered), sorted by design: %s", where,
                  describe(found))
     elif found:
