@@ -15,7 +15,7 @@ DEMO_DIR ?= runs/demo
 LAMMPS_WHEEL := $(shell grep -o '"lammps\[mpi\]==[^"]*"' pyproject.toml | head -1)
 
 # everything that goes into the installed package: reinstall when any of it changes
-SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post inputs fixes -type f \
+SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post studies inputs fixes -type f \
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
 # C++ sources checked against LAMMPS's own style (fixes/.clang-format, from the LAMMPS source)

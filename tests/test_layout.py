@@ -8,6 +8,7 @@ import re
 from pathlib import Path
 
 import mbs
+from mbs.provenance import PACKAGE_SOURCES
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -15,7 +16,8 @@ REPO = Path(__file__).resolve().parents[1]
 def test_no_top_level_package_shadows_the_installed_one():
     assert not (REPO / "mbs").exists()
     assert Path(mbs.__file__).resolve().parent != REPO / "mbs"
-    assert (Path(mbs.__file__).parent / "workflow").is_dir()      # the installed mapping
+    for folder in ("workflow", "post", "studies", "commands"):    # the installed mapping
+        assert (Path(mbs.__file__).parent / folder).is_dir(), folder
 
 
 def test_the_readme_layout_table_matches_the_tree():
@@ -46,5 +48,4 @@ def test_provenance_watches_what_the_makefile_installs():
     text = (REPO / "Makefile").read_text()
     line = re.search(r"^SOURCES := (.*?)\$\(shell find (.*?) -type f", text, flags=re.M | re.S)
     makefile = set(line.group(1).split()) | set(line.group(2).split())
-    from mbs.workflow.runner import PACKAGE_SOURCES
     assert set(PACKAGE_SOURCES) == makefile

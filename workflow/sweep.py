@@ -22,6 +22,7 @@ import math
 from pathlib import Path
 
 from mbs import engines
+from mbs.errors import Refused
 
 from . import packing, render
 from .launch import run_pool, run_worker
@@ -37,7 +38,7 @@ def _say(text: str) -> None:
     print(text, flush=True)
 
 
-class WorkflowError(RuntimeError):
+class WorkflowError(Refused):
     """A step of the workflow cannot go on (bed not packed, directory in use, ...)."""
 
 

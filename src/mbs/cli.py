@@ -1,6 +1,7 @@
-"""The `mbs` command. Each subpackage adds its own subcommands through a `register` function,
-so this file stays a dispatcher: info here, pack/run/sweep in mbs.workflow, post/report in
-mbs.post."""
+"""The `mbs` command. Each command module adds its own subcommands through a `register`
+function, so this file stays a dispatcher: info here, pack/run/sweep/status/keys/demo in
+mbs.commands.workflow, post/movie/report in mbs.commands.post, reproduce in the paper's study
+(mbs.studies.gotoh2000.commands)."""
 
 from __future__ import annotations
 
@@ -10,12 +11,13 @@ import json
 import logging
 import sys
 
+from . import errors, installation
+
 # modules that own subcommands; each defines register(subparsers)
-COMMAND_MODULES = ("mbs.workflow.commands", "mbs.workflow.studies.gotoh2000.commands", "mbs.post.commands")
+COMMAND_MODULES = ("mbs.commands.workflow", "mbs.studies.gotoh2000.commands", "mbs.commands.post")
 
 
 def _info(args: argparse.Namespace) -> int:
-    from . import installation
     data = installation.info()
     if args.json:
         print(json.dumps(data, indent=2))
@@ -54,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("mbs: interrupted", file=sys.stderr)
-        return 130
+        return errors.INTERRUPTED
 
 
 if __name__ == "__main__":

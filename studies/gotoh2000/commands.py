@@ -1,18 +1,19 @@
-"""`mbs reproduce`: the command line of the study."""
+"""`mbs reproduce`: the command line of the study. The study itself (its page draws with
+matplotlib) is imported when the command runs, not when `mbs` starts."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from mbs.workflow.commands import _errors
+from mbs.errors import reported
 
 from .schedule import FULL, QUICK
 from .provenance import from_one_clean_commit, provenance_text, revisions
-from .study import publish, reproduce, write_page
 
 
-@_errors
+@reported
 def cmd_reproduce(args) -> int:
+    from .study import publish, reproduce, write_page
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
     if args.page_only:

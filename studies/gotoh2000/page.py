@@ -19,7 +19,7 @@ from mbs import physics
 from mbs.post import formulas
 from mbs.post.defaults import REFERENCE_W_STAR
 from mbs.post.sweep import SweepRun, load_sweep
-from mbs.workflow.runner import git_revision
+from mbs.provenance import git_revision
 
 from .provenance import provenance_text, revisions
 from .schedule import FLUID_MODES, GRADED_CONFIG, SCHEDULES, PlanCost, schedule_table
@@ -878,7 +878,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
                                                          record.get("estimated_cost", {}).items()},
                                               ranks),
             "Estimated from the measured cost per step of each flow mode "
-            "(workflow/studies/gotoh2000/schedule.py, bench/fluid_cost.py).", "",
+            "(studies/gotoh2000/schedule.py, bench/fluid_cost.py).", "",
             "## Cost", "", *cost(record, graded), "",
             f"Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = "
             f"{_sci(paper_dt)} s with the {d_min * 1e3:g} mm class (stability bound of a packed "

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mbs.workflow.runner import read_json
+from mbs.io.rundir import read_json
 
 NO_REVISION = "no git revision"     # a run made outside a git checkout
 

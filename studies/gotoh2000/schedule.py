@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from mbs.workflow import render
+
 CALIBRATION_CONFIG = "uniform_5mm.toml"
 GRADED_CONFIG = "paper_table1.toml"
 LONG_GRADED_CONFIG = "paper_table1_long.toml"   # 3x longer, 48 grains of 4.47 mm
@@ -204,7 +206,6 @@ class PlanCost:
 
 def plan_cost(plan: SweepPlan, config: dict, ranks: int) -> PlanCost:
     """The cost of a sweep from its config (overrides applied, dt the stability check's)."""
-    from mbs.workflow import render
     beds = config["run"]["replicates"]
     runs = len(plan.tau_stars) * beds
     steps = render.run_schedule(config)["total_steps"]

@@ -3,24 +3,31 @@ the light results."""
 
 from __future__ import annotations
 
+import shutil
 import time
 from dataclasses import asdict
 from pathlib import Path
 
+from mbs import installation
+from mbs.io.rundir import read_json, write_json_atomic
+from mbs.post.report import make_report
+from mbs.provenance import git_revision
+from mbs.workflow import config as cfg
+from mbs.workflow import stability
 from mbs.workflow.config import ConfigError
+from mbs.workflow.render import INPUTS_DIR
+from mbs.workflow.sweep import sweep
 
+from .page import write_reproduction
 from .schedule import REPRODUCTION_JSON, PlanCost, Schedule, plan_cost
 
 
 def _inputs_dir() -> Path:
-    from mbs.workflow.render import INPUTS_DIR
     return INPUTS_DIR
 
 
 def plan_config(plan) -> dict:
     """The sweep's config: its file with its overrides, dt the stability check's."""
-    from mbs.workflow import config as cfg
-    from mbs.workflow import stability
     path = _inputs_dir() / plan.config
     return stability.with_stable_dt(cfg.load(path, plan.overrides), str(path))[0]
 
@@ -33,9 +40,6 @@ def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
 def write_page(out_dir: Path, say=print) -> int:
     """Write REPRODUCTION.md again from the runs and reports already in out_dir (after a change
     to the page, without running anything); 0 if written."""
-    from mbs.workflow.runner import read_json
-
-    from .page import write_reproduction
     record = read_json(Path(out_dir) / REPRODUCTION_JSON)
     if not record:
         raise ConfigError(str(out_dir), "--page-only", f"{out_dir} holds no {REPRODUCTION_JSON}: "
@@ -48,15 +52,6 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
               say=print, estimate_only: bool = False) -> int:
     """Run every sweep of the schedule, report each, then write REPRODUCTION.md; 0 if all ok.
     estimate_only: check every config and print each sweep's estimated cost, nothing else."""
-    from mbs import installation
-    from mbs.post.report import make_report
-    from mbs.workflow import config as cfg
-    from mbs.workflow import stability
-    from mbs.workflow.runner import git_revision, read_json, write_json_atomic
-    from mbs.workflow.sweep import sweep
-
-    from .page import write_reproduction
-
     unknown = set(only) - {p.name for p in schedule.sweeps}
     if unknown:
         raise ValueError(f"--only {', '.join(sorted(unknown))}: not a sweep of the "
@@ -125,7 +120,6 @@ def publish(out_dir: Path, dest: Path) -> int:
     """Copy the light results (tables, figures, records) of a reproduction to dest, in place of
     those an earlier publish left there: a published reproduction is one set, and the sweeps of
     an older schedule must not stay beside it (other files in dest are left alone)."""
-    import shutil
     out_dir, dest = Path(out_dir), Path(dest)
     for pattern in PUBLISHED:
         for old in dest.glob(pattern):
@@ -147,7 +141,6 @@ def publish(out_dir: Path, dest: Path) -> int:
 
 def _run_costs(sweep_dir: Path) -> list[dict]:
     """Per run: tau*, simulated time, steps, wall time (from run.json)."""
-    from mbs.workflow.runner import read_json
     rows = []
     for run_json in sorted(sweep_dir.glob("tau_*/run.json")):
         r = read_json(run_json) or {}

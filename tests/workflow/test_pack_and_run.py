@@ -150,12 +150,12 @@ def test_a_seed_out_of_range_is_refused_before_any_bed_is_packed(tmp_path):
 
 @pytest.mark.parametrize("text, seeds", [("1-3,7", [1, 2, 3, 7]), ("5", [5]), ("2,2-3", [2, 3])])
 def test_seed_lists_read_as_ranges_and_single_seeds(text, seeds):
-    from mbs.workflow.commands import parse_seeds
+    from mbs.commands.workflow import parse_seeds
     assert parse_seeds(text) == seeds
 
 
 @pytest.mark.parametrize("text", ["0-2", "a", "1-", ""])
 def test_bad_seed_lists_are_refused_naming_the_option(text):
-    from mbs.workflow.commands import parse_seeds
+    from mbs.commands.workflow import parse_seeds
     with pytest.raises(ValueError, match="--seeds"):
         parse_seeds(text)

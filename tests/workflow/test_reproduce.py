@@ -7,7 +7,7 @@ import pytest
 
 from mbs_cli import run_mbs
 
-from mbs.workflow.studies.gotoh2000.schedule import QUICK
+from mbs.studies.gotoh2000.schedule import QUICK
 
 
 @pytest.mark.slow

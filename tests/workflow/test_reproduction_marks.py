@@ -1,6 +1,6 @@
 """The rule REPRODUCTION.md marks thresholds by, on constructed threshold tables."""
 
-from mbs.workflow.studies.gotoh2000.page import _agrees, _class_threshold
+from mbs.studies.gotoh2000.page import _agrees, _class_threshold
 
 
 def _data(reference: dict, fit: dict) -> dict:

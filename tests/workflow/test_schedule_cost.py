@@ -3,9 +3,9 @@ graded sweeps on a bed big enough with replicates, in an estimated wall time (pe
 step, packing included) that fits 110 min on 2 ranks."""
 
 from mbs.workflow import config
-from mbs.workflow.studies.gotoh2000.schedule import (FLUID_MODES, FULL, LONG_GRADED_CONFIG, QUICK,
+from mbs.studies.gotoh2000.schedule import (FLUID_MODES, FULL, LONG_GRADED_CONFIG, QUICK,
                                                      estimated_cost, schedule_table, step_seconds)
-from mbs.workflow.studies.gotoh2000.study import _inputs_dir, plan_config, schedule_costs
+from mbs.studies.gotoh2000.study import _inputs_dir, plan_config, schedule_costs
 
 BUDGET = 110 * 60.0
 

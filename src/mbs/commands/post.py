@@ -1,16 +1,19 @@
-"""Subcommands `mbs post RUN_DIR` and `mbs report SWEEP_DIR` (registered by mbs.cli)."""
+"""Subcommands `mbs post RUN_DIR`, `mbs movie RUN_DIR` and `mbs report SWEEP_DIR` (registered by
+mbs.cli). The movie and the report draw with matplotlib: imported when they run, not when `mbs`
+starts."""
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
+from mbs.post.runinfo import RunInfoError
+from mbs.post.summary import SUMMARY_FILE, post_run
+
 
 def _post(args: argparse.Namespace) -> int:
-    import math
-
-    from .summary import SUMMARY_FILE, post_run
     window = tuple(args.window) if args.window else None
     if window and not (all(map(math.isfinite, window)) and 0 <= window[0] < window[1]):
         # refused before anything is read: the run's summary.json stays as it was
@@ -36,8 +39,7 @@ def _post(args: argparse.Namespace) -> int:
 
 
 def _movie(args: argparse.Namespace) -> int:
-    from .movie import make_movie
-    from .runinfo import RunInfoError
+    from mbs.post.movie import make_movie
     try:
         out = make_movie(Path(args.run_dir), args.output, colour=args.colour,
                          max_frames=args.max_frames)
@@ -49,7 +51,7 @@ def _movie(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from .report import make_report
+    from mbs.post.report import make_report
     return make_report(Path(args.sweep_dir), reader=args.reader, redo=args.redo)
 
 

@@ -1,26 +1,33 @@
-"""Subcommands pack, run, sweep and demo of the `mbs` command (registered by mbs/cli.py)."""
+"""Subcommands pack, run, sweep, status, keys and demo of the `mbs` command (registered by
+mbs/cli.py). The post-processing's report and movie (matplotlib) are imported when the demo runs,
+not when `mbs` starts."""
 
 from __future__ import annotations
 
 import argparse
 import math
-import sys
+import os
 from pathlib import Path
 
-from .config import ConfigError
+from mbs import engines, installation
 from mbs.engines import ENGINES
+from mbs.errors import reported
+from mbs.workflow import config, render, slurm, sorting, stability
+from mbs.workflow.config import ConfigError, keys_markdown
+from mbs.workflow.render import INPUTS_DIR
+from mbs.workflow.slurm import run_states
+from mbs.workflow.sweep import (directory_lock, ensure_pack, parse_tau_stars, prepare_sweep,
+                                run_dir_name, single_run, sweep)
 
 DEFAULT_RUNS_DIR = Path("runs")
 
 
 def _quick_config() -> Path:
-    from .render import INPUTS_DIR
     return INPUTS_DIR / "quick.toml"
 
 
 def _load(args, overrides: tuple[str, ...] = ()):
     """The command's config with its --set overrides (then `overrides`), checked."""
-    from . import config, render, stability
     cfg = config.load(args.config, (*(args.set or ()), *overrides))
     # strings that would reach a deck are refused before anything is written
     try:
@@ -34,30 +41,13 @@ def _load(args, overrides: tuple[str, ...] = ()):
 
 def _engine(args) -> str:
     """The --engine of a command; a LIGGGHTS that is not built stops it before any work."""
-    from mbs import installation
     if args.engine == "liggghts" and installation.liggghts_path() is None:
         raise FileNotFoundError("--engine liggghts: LIGGGHTS is not built; run `make liggghts`")
     return args.engine
 
 
-def _errors(func):
-    """Report the workflow's expected errors as one line and exit status 2."""
-    def wrapped(args) -> int:
-        from .sweep import WorkflowError
-        try:
-            return func(args)
-        except (ConfigError, WorkflowError, ValueError, FileNotFoundError) as exc:
-            print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
-            return 2
-    return wrapped
-
-
-@_errors
+@reported
 def cmd_pack(args) -> int:
-    from mbs import engines
-
-    from . import sorting
-    from .sweep import directory_lock, ensure_pack
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
     seeds = parse_seeds(args.seeds) if args.seeds else []
@@ -108,9 +98,8 @@ def _check_ranks(args) -> None:
         raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {args.ranks_per_run}")
 
 
-@_errors
+@reported
 def cmd_run(args) -> int:
-    from .sweep import run_dir_name, single_run
     _check_ranks(args)
     if not math.isfinite(args.tau_star) or args.tau_star < 0:
         raise ValueError(f"--tau-star must be a finite number >= 0, got {args.tau_star}")
@@ -122,9 +111,8 @@ def cmd_run(args) -> int:
     return code
 
 
-@_errors
+@reported
 def cmd_sweep(args) -> int:
-    from .sweep import parse_tau_stars, sweep
     _check_ranks(args)
     taus = parse_tau_stars(args.tau_star)
     cfg = _load(args)
@@ -145,8 +133,6 @@ def cmd_sweep(args) -> int:
 
 def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
     """--slurm: prepare the sweep here, write the job-array scripts, submit with --submit."""
-    from . import slurm
-    from .sweep import directory_lock, prepare_sweep
     with directory_lock(out):
         run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
                                     engine_name=_engine(args), bed_dir=args.bed)
@@ -168,7 +154,6 @@ def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
 
 
 def cmd_status(args) -> int:
-    from .slurm import run_states
     if not Path(args.sweep_dir).is_dir():
         raise FileNotFoundError(f"{args.sweep_dir} is not a directory")
     rows = run_states(Path(args.sweep_dir))
@@ -189,12 +174,8 @@ DEMO_MOVIE_TAU_STAR = 0.3       # the run the demo animates, in a few seconds
 DEMO_MOVIE_FRAMES = 40
 
 
-@_errors
+@reported
 def cmd_demo(args) -> int:
-    import os
-
-    from . import config
-    from .sweep import sweep
     cfg = config.load(_quick_config(), DEMO_OVERRIDES)
     out = Path(args.output)
     ranks = max(1, min(2, os.cpu_count() or 1, len(DEMO_TAU_STARS)))
@@ -220,7 +201,6 @@ def cmd_demo(args) -> int:
 
 
 def cmd_keys(args) -> int:
-    from .config import keys_markdown
     print(keys_markdown(), end="")
     return 0
 
@@ -278,7 +258,7 @@ def register(subparsers) -> None:
                               description="Read the run directories under SWEEP_DIR (run.json, "
                                           "the log) without taking their locks.")
     p.add_argument("sweep_dir", metavar="SWEEP_DIR")
-    p.set_defaults(func=_errors(cmd_status))
+    p.set_defaults(func=reported(cmd_status))
 
     p = subparsers.add_parser("keys", help="print every config key with its type, default and meaning")
     p.set_defaults(func=cmd_keys)
