@@ -4,6 +4,7 @@ and PDF under out_dir, returning the PNG path. Inputs are plain arrays; NaN poin
 from __future__ import annotations
 
 import textwrap
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -15,7 +16,8 @@ from matplotlib.lines import Line2D
 
 from mbs import physics
 
-from . import formulas
+from . import defaults, formulas
+from .onset import moves
 
 CLASS_COLOURS = matplotlib.colormaps["viridis"]
 
@@ -53,34 +55,63 @@ def _plain_log_ticks(axis) -> None:
     axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
-def _log_points(ax, x, y, se, colour, label, **kw):
-    """q* points on log axes: filled with +-1 s.e. where q* > 2 s.e., open with only the upper
-    bar where q* is within 2 s.e. of 0 (a lower bar would run off the log axis); q* <= 0 left out
-    and counted in the label. Returns the (x, y) drawn."""
+OPEN_LABEL = f"open: q* within {defaults.DETECTION_SIGMAS:g} s.e. of 0"
+
+
+def _log_points(ax, x, y, se, colour, label, marker="o", **kw):
+    """q* points on log axes: filled with +-1 s.e. where the detection rule says the grains move
+    (onset.moves), open with only the upper bar where q* is within DETECTION_SIGMAS s.e. of 0 (a
+    lower bar would run off the log axis); q* <= 0 left out and counted in the label. Returns
+    the (x, y) drawn."""
     xs, ys, es, hidden = _positive(x, y, se)
     es = np.zeros_like(ys) if es is None else es
-    sure = ys > 2 * es
+    sure = moves(ys, es)
     label = label + (f" ({hidden} with q* ≤ 0 omitted)" if hidden else "")
     for mask, lower, face in ((sure, es, colour), (~sure, np.zeros_like(es), "white")):
         if np.any(mask):
-            ax.errorbar(xs[mask], ys[mask], yerr=[lower[mask], es[mask]], fmt="o", color=colour,
+            ax.errorbar(xs[mask], ys[mask], yerr=[lower[mask], es[mask]], fmt=marker, color=colour,
                         mfc=face, capsize=2, label=label, **kw)
             label = None
     if label is not None:                    # nothing to draw: keep the legend entry
-        ax.plot([], [], "o", color=colour, label=label)
+        ax.plot([], [], marker, color=colour, label=label)
     return xs, ys, bool(np.any(~sure))
+
+
+@dataclass(frozen=True)
+class TransportCurve:
+    """One simulated q*(tau*) series of a uniform-sediment figure (arrays; NaN left out)."""
+    tau_star: object
+    q_star: object
+    q_star_se: object
+    label: str
+    colour: str = "C3"
+    marker: str = "o"
 
 
 def fig1_uniform(out_dir: Path, tau, q_star, q_se, label: str,
                  title: str = "Fig. 1  uniform-sediment calibration") -> Path:
+    return uniform_transport(out_dir, [TransportCurve(tau, q_star, q_se, label)], title)
+
+
+def uniform_transport(out_dir: Path, curves: list[TransportCurve], title: str,
+                      name: str = "fig1_uniform_transport", wong_parker: bool = False) -> Path:
+    """Fig. 1: q* of uniform sediment against Meyer-Peter & Müller and Ashida & Michiue (and
+    Wong & Parker), one series per curve."""
     fig, ax = _subplots(figsize=(5.2, 4.2))
     t = np.logspace(np.log10(0.03), np.log10(2.0), 200)
     ax.plot(t, formulas.meyer_peter_mueller(t), "k-", label=r"Meyer-Peter & Müller, 8($\tau^*$-0.047)$^{1.5}$")
+    if wong_parker:
+        ax.plot(t, formulas.wong_parker(t), "k:", label=r"Wong & Parker, 3.97($\tau^*$-0.0495)$^{1.5}$")
     ax.plot(t, formulas.ashida_michiue_bedload(t, physics.TAU_STAR_CM), "k--",
             label=rf"Ashida & Michiue ($\tau^*_c$ = {physics.TAU_STAR_CM:g})")
-    _, ys, unsure = _log_points(ax, tau, q_star, q_se, "C3", label)
+    ys, unsure = [], False
+    for c in curves:
+        _, drawn, u = _log_points(ax, c.tau_star, c.q_star, c.q_star_se, c.colour, c.label, c.marker)
+        ys += list(drawn)
+        unsure |= u
     if unsure:
-        ax.plot([], [], "o", color="C3", mfc="white", label="open: q* within 2 s.e. of 0")
+        ax.plot([], [], "o", color=curves[0].colour if len(curves) == 1 else "0.4", mfc="white",
+                label=OPEN_LABEL)
     ax.set_xscale("log")
     ax.set_yscale("log")
     _plain_log_ticks(ax.xaxis)
@@ -89,7 +120,7 @@ def fig1_uniform(out_dir: Path, tau, q_star, q_se, label: str,
     ax.set_ylim(1e-5, max([20.0] + [3.0 * float(v) for v in ys]))
     ax.legend(fontsize=7, loc="lower right")
     ax.set_title(title, fontsize=9.5)
-    return _save(fig, out_dir, "fig1_uniform_transport")
+    return _save(fig, out_dir, name)
 
 
 def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarray, n_classes: int,
@@ -190,7 +221,7 @@ def fig4_fractional(out_dir: Path, points: list[dict], d_ratio, diameters) -> Pa
     ax.plot([], [], "k-", lw=0.9,
             label=rf"Ashida & Michiue per class ($\tau^*_{{cm}}$ = {physics.TAU_STAR_CM:g})")
     if unsure:
-        ax.plot([], [], "o", color="0.4", mfc="white", label="open: q* within 2 s.e. of 0")
+        ax.plot([], [], "o", color="0.4", mfc="white", label=OPEN_LABEL)
     top = max(qs + [float(formulas.ashida_michiue_bedload(t_hi, min(t_c)))])
     bottom = max(min(qs) / 5, 1e-6) if qs else 1e-5
     ax.set_xscale("log")

@@ -68,3 +68,9 @@ def wong_parker(tau_star):
 def ashida_michiue_class_threshold(d_ratio, tau_star_cm: float = physics.TAU_STAR_CM):
     """tau*_ci of a class from the Ashida-Michiue correction and tau*_cm (mbs.physics)."""
     return tau_star_cm * ashida_michiue_ratio(d_ratio)
+
+
+def ashida_michiue_class_rate(tau_star_i, d_ratio, tau_star_cm: float = physics.TAU_STAR_CM):
+    """q*_Bi of a class by Ashida & Michiue at its own threshold (the hiding correction on
+    tau*_cm): the reference the graded sweep's rates are compared with."""
+    return ashida_michiue_bedload(tau_star_i, ashida_michiue_class_threshold(d_ratio, tau_star_cm))

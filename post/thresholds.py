@@ -38,17 +38,26 @@ class Threshold:
         return asdict(self)
 
 
+def first_rise(w, target: float) -> int | None:
+    """The first j with w[j] < target <= w[j + 1] along the sweep (None if w never rises
+    through target there)."""
+    for j in range(len(w) - 1):
+        if w[j] < target <= w[j + 1]:
+            return j
+    return None
+
+
 def _crossing(log_t: np.ndarray, w: np.ndarray, target: float) -> float | None:
     """log tau* where w first rises through target (linear in log w if both ends > 0)."""
-    for j in range(len(w) - 1):
-        a, b = w[j], w[j + 1]
-        if a < target <= b:
-            if a > 0:
-                fa, fb, ft = math.log(a), math.log(b), math.log(target)
-            else:
-                fa, fb, ft = a, b, target
-            return float(log_t[j] + (ft - fa) / (fb - fa) * (log_t[j + 1] - log_t[j]))
-    return None
+    j = first_rise(w, target)
+    if j is None:
+        return None
+    a, b = w[j], w[j + 1]
+    if a > 0:
+        fa, fb, ft = math.log(a), math.log(b), math.log(target)
+    else:
+        fa, fb, ft = a, b, target
+    return float(log_t[j] + (ft - fa) / (fb - fa) * (log_t[j + 1] - log_t[j]))
 
 
 def reference_threshold(tau_star, q_star, q_star_se=None,

@@ -59,3 +59,11 @@ def test_wong_parker_hand_values():
 def test_class_threshold_uses_the_physics_tau_star_cm():
     assert physics.TAU_STAR_CM == 0.05
     assert formulas.ashida_michiue_class_threshold(0.2) == pytest.approx(0.05 * 4.25)
+
+
+def test_the_class_rate_is_the_law_at_the_class_threshold():
+    # d_i/d_m = 0.2: tau*_ci = 0.05 x 4.25 = 0.2125; at tau*_i = 0.425 = 2 tau*_ci the law gives
+    # 17 x 0.425^1.5 x (1 - 0.5)(1 - sqrt 0.5) = 0.69 x ... computed by the law itself
+    assert formulas.ashida_michiue_class_rate(0.425, 0.2) == pytest.approx(
+        17 * 0.425 ** 1.5 * 0.5 * (1 - 0.5 ** 0.5), rel=1e-12)
+    assert formulas.ashida_michiue_class_rate(0.2, 0.2) == 0.0        # below its threshold
