@@ -34,11 +34,11 @@ def test_quick_reproduction_writes_every_part_with_a_number_or_a_reason(tmp_path
     # the ordering of the extreme classes is stated, whichever way it came out
     assert "Ordering" in text
 
-    # the two flow modes side by side: a column each in the findings and the done-when, the
-    # calibration's slope and every graded section once per mode
+    # the two flow modes side by side: a column each in the findings and the checks against
+    # Ashida–Michiue, the calibration's slope and every graded section once per mode
     header = next(ln for ln in text.splitlines() if ln.startswith("| finding"))
     assert "flow rans" in header and "flow loglaw" in header
-    done = text.split("## The river-bed done-when")[1].split("\n## ")[0]
+    done = text.split("## Thresholds and rates against Ashida–Michiue")[1].split("\n## ")[0]
     criteria = [ln for ln in done.splitlines() if ln.startswith("| ") and "criterion" not in ln]
     assert len(criteria) == 5
     for line in criteria:
