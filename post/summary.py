@@ -24,6 +24,7 @@ from .runinfo import RunInfo, RunInfoError, assign_classes, load_run_info
 from .steady import block_average, find_steady_window
 from .surface import BedSurface, bed_surface, surface_rule
 from .tables import write_csv, write_json
+from .transport import ClassTransport
 
 log = logging.getLogger(__name__)
 
@@ -131,7 +132,6 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
         y_b0_source = "first dump frame"
     data["bed"] = {"y_b0": y_b0, "y_b0_source": y_b0_source}
 
-    from .transport import ClassTransport
     prior = window or (run.spinup_time, np.inf)
     transport, surface = ClassTransport(run), BedSurface(run)
     profiles = ClassProfiles(run, y_b0, window=prior)

@@ -8,7 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs import physics
 from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+
+from . import formulas
 
 from .reader import EXTRA_COLUMNS  # noqa: F401  (documents the columns written below)
 
@@ -79,7 +82,6 @@ def write_run_json(path: Path, classes: list[dict], dt: float, length: float, wi
             "dump_file": DUMP_FILE, "log_file": LOG_FILES["lammps"]}
     info.update(extra)
     if info["ustar"] is None:
-        from mbs import physics
         info["ustar"] = physics.shear_velocity(info["tau_star"], d_m)
     path.write_text(json.dumps(info, indent=2))
 
@@ -129,9 +131,6 @@ def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6
     tau*_ci = tau*_cm * AM ratio (known answer for the thresholds), with `noise` relative jitter
     per frame so block averaging has something to do. Grains sit still in place; velocities
     decay with depth below the bed so the profiles and exchange layer are not trivial."""
-    from mbs import physics
-
-    from . import formulas
     sweep_dir.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(seed)
     classes = class_list(TABLE1_D, n_per_class)

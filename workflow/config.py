@@ -18,6 +18,8 @@ from typing import Any, Callable
 
 from mbs import physics
 
+from . import grading
+
 CONTACT_MODES = ("paper", "scaled", "hooke_history")
 DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
@@ -320,7 +322,6 @@ def _fill_graded_classes(raw: dict, config: dict, source: str) -> None:
 
 
 def _graded_classes(config: dict, source: str) -> list[dict]:
-    from . import grading
     spec = config["grading"]
     curve, lognormal = bool(spec["d"]), bool(spec["d50"])
     if curve == lognormal:

@@ -17,9 +17,13 @@ import signal
 import subprocess
 import sys
 import time
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from typing import Callable
 
 from mbs import installation
+from mbs.engines import process
+
+from .runner import execute_run
 
 WORKER_MODULE = "mbs.workflow.worker"
 PARENT_PID_VARIABLE = "MBS_PARENT_PID"
@@ -83,12 +87,6 @@ def run_pool(run_dirs: list, workers: int, ranks: int = 1, retry_failed: bool = 
     """Run prepared LIGGGHTS run directories, up to `workers` at a time, `ranks` ranks each,
     calling poll() every poll_every s. On an interrupt every LIGGGHTS process is stopped (the
     runs stay resumable) and the interrupt goes on."""
-    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-
-    from mbs.engines import process
-
-    from .runner import execute_run
-
     process.accept_new()
     pool = ThreadPoolExecutor(max_workers=max(1, workers))
     futures = {pool.submit(execute_run, d, None, retry_failed, ranks) for d in run_dirs}

@@ -16,6 +16,7 @@ import logging
 import math
 import os
 import re
+import time
 from pathlib import Path
 
 import numpy as np
@@ -24,9 +25,12 @@ from mbs import engines, physics
 from mbs.geometry import plane_section
 from mbs.engines import EngineError, RunResult
 from mbs.io.datafile import read_data_atoms
+from mbs.io.rundir import (STATUS_FAILED, STATUS_FINISHED, STATUS_RUNNING, read_json,
+                           write_json_atomic)
 
 from . import config as cfg
-from . import sorting
+from . import render, sorting, stability
+from .render import BED_DATA
 
 TOP_CLEARANCE = 20          # box top this many largest diameters above the loose column
 PLACEMENT_ATTEMPTS = 20000  # random tries per grain before giving up
@@ -133,7 +137,6 @@ def _data_box(path: Path) -> dict[str, float]:
 def check_bed(config: dict, bed_dir: Path, where: str = "--bed") -> None:
     """The bed in bed_dir holds the config's classes (counts and diameters), its bottom layer
     and its box (dimension, length, width); BedMismatchError naming the difference."""
-    from .render import BED_DATA
     path = Path(bed_dir) / BED_DATA
     try:
         atoms = read_data_atoms(path)
@@ -373,7 +376,6 @@ class _Progress:
     """Log the placement's progress every PROGRESS_SECONDS on long packings."""
 
     def __init__(self, total: int):
-        import time
         self.total, self.clock = total, time.monotonic
         self.start = self.last = self.clock()
 
@@ -504,9 +506,6 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
 
     Pure Python (no LAMMPS): the settling itself is execute_pack, run by a worker.
     """
-    from . import render, stability
-    from mbs.io.rundir import STATUS_RUNNING, write_json_atomic
-
     pack_dir = Path(pack_dir)
     pack_dir.mkdir(parents=True, exist_ok=True)
     check_resources(config, config_file or "<config>")
@@ -529,11 +528,6 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
 
 def execute_pack(pack_dir: Path, comm=None) -> str:
     """Settle the prepared bed with LAMMPS; write bed.data, bed.png and the final pack.json."""
-    import time
-
-    from . import render
-    from mbs.io.rundir import STATUS_FAILED, STATUS_FINISHED, read_json, write_json_atomic
-
     pack_dir = Path(pack_dir).resolve()
     record = read_json(pack_dir / PACK_JSON)
     if record is None:

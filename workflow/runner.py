@@ -11,6 +11,7 @@ resumed run leaves the same files as an uninterrupted one.
 
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 
@@ -22,6 +23,11 @@ from mbs.io import validity
 from mbs.io.dump import DumpError, iter_numpy_frames, scan_dump, truncate_dump
 from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progress reads it here)
 
+from mbs.io.datafile import read_data_atoms
+
+from . import config as cfg
+from . import render, sorting, stability
+from .packing import PACK_JSON, geometry
 from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
 
 from mbs.io.rundir import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, STATUS_RUNNING,  # noqa: F401
@@ -159,10 +165,6 @@ def validity_problems(record: dict, run_dir: Path) -> list[str]:
 
 def bed_surface_shares(config: dict, bed_dir: Path) -> list[dict]:
     """The packed bed's surface shares: from its pack.json, else measured on its bed.data."""
-    from . import render, sorting
-    from .packing import PACK_JSON
-    from mbs.io.datafile import read_data_atoms
-
     record = read_json(bed_dir / PACK_JSON) or {}
     if record.get("surface_shares"):
         return record["surface_shares"]
@@ -178,12 +180,6 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
     A run that has started (or finished) is left as it is, so a repeated command resumes it
     with the deck it began with.
     """
-    import shutil
-
-    from . import config as cfg
-    from . import render, sorting, stability
-    from .packing import geometry
-
     run_dir = Path(run_dir)
     existing = read_json(run_dir / RUN_JSON)
     if existing is not None:

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .runner import RUN_JSON, read_json, write_json_atomic
+from .progress import RunProgress
+from .sweep import SWEEP_JSON, directory_lock, execute_runs
 
 
 SLURM_DIR = "slurm"
@@ -114,7 +116,6 @@ def submit(paths: dict[str, Path]) -> dict[str, str]:
 def run_task(run_list: Path, index: int, ranks: int) -> int:
     """Array task `index`: run line index + 1 of run_list on `ranks` ranks, holding the run
     directory's lock throughout (a local command or a second task on it stops at once)."""
-    from .sweep import directory_lock, execute_runs
     run_dir = Path(run_list.read_text().splitlines()[index])
     with directory_lock(run_dir):
         statuses = execute_runs([run_dir], ranks, ranks, retry_failed=False, log_dir=run_dir,
@@ -126,7 +127,6 @@ def run_task(run_list: Path, index: int, ranks: int) -> int:
 
 def finish(sweep_dir: Path) -> int:
     """The report job, before `mbs report`: bring sweep.json's statuses up to date."""
-    from .sweep import SWEEP_JSON, directory_lock
     with directory_lock(sweep_dir):
         record = read_json(sweep_dir / SWEEP_JSON) or {}
         for run in record.get("runs", []):
@@ -142,7 +142,6 @@ def finish(sweep_dir: Path) -> int:
 def run_states(sweep_dir: Path) -> list[dict]:
     """Each run directory's state from its files alone (no lock is taken or tested):
     done, failed, running (started, not finished), pending (never started)."""
-    from .progress import RunProgress
     rows = []
     for sub in sorted(p for p in Path(sweep_dir).iterdir() if (p / RUN_JSON).is_file()):
         record = read_json(sub / RUN_JSON) or {}

@@ -22,6 +22,8 @@ from pathlib import Path
 from mpi4py import MPI  # noqa: E402  (first: the wheel's MPICH before lammps)
 
 from .launch import PARENT_PID_VARIABLE
+from .packing import execute_pack
+from .runner import execute_run
 
 
 def split_world(ranks_per_run: int):
@@ -66,9 +68,6 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--retry-failed", action="store_true")
     r.add_argument("run_dirs", type=Path, nargs="+")
     args = parser.parse_args(argv)
-
-    from .packing import execute_pack
-    from .runner import execute_run
 
     if args.job == "pack":
         return 0 if execute_pack(args.pack_dir, comm=MPI.COMM_WORLD) == "finished" else 1

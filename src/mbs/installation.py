@@ -14,11 +14,19 @@ the deck renderer and the tests, so they can never disagree.
 
 from __future__ import annotations
 
+import ctypes
 import functools
+import json
 import os
+import re
 import shlex
+import signal
+import subprocess
 import sys
+import tempfile
 from pathlib import Path
+
+from . import __version__
 
 PLUGIN_NAME = "mbsflowplugin.so"   # ends in plugin.so: LAMMPS auto-loads it from LAMMPS_PLUGIN_PATH
 FIX_STYLE = "mbs_flow"
@@ -28,8 +36,6 @@ def die_with_parent() -> None:
     """In an engine's or worker's child before exec: SIGKILL when the process that started it
     dies (Linux PR_SET_PDEATHSIG), so a killed mbs leaves nothing writing into a run directory
     whose lock it no longer holds."""
-    import ctypes
-    import signal
     try:
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
     except (OSError, AttributeError):
@@ -78,7 +84,6 @@ def cache_dir() -> Path:
 
 def _record(name: str) -> dict:
     """$MBS_CACHE/<name>.json as a tools/build_*.py wrote it ({} if not built)."""
-    import json
     try:
         record = json.loads((cache_dir() / f"{name}.json").read_text())
     except (OSError, ValueError):
@@ -118,9 +123,6 @@ _COLNAME_PROBE = ("units lj\nregion box block 0 1 0 1 0 1\ncreate_box 1 box\n"
 def binary_styles(path: Path) -> tuple[str, bool, bool]:
     """(version, whether fix mbs_flow is compiled in, whether it names columns: colname) of a
     LAMMPS binary, from `lmp -h` and a two-line probe deck."""
-    import re
-    import subprocess
-    import tempfile
     text = subprocess.run([str(path), "-h"], capture_output=True, text=True, errors="replace",
                           env=binary_env(), timeout=120).stdout
     version = re.search(r"Massively Parallel Simulator - (.+)$", text, re.M)
@@ -213,7 +215,6 @@ def lammps_info() -> dict:
 
 def info() -> dict:
     """What `mbs info --json` prints."""
-    from . import __version__
     return {
         "mbs_version": __version__,
         **lammps_info(),

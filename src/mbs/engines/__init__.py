@@ -5,6 +5,8 @@ get(name) for the engine a run directory names instead of branching on the name.
 from __future__ import annotations
 
 from .base import Engine, EngineError, EngineInterrupted, RunResult
+from .lammps import LAMMPS
+from .liggghts import LIGGGHTS
 
 __all__ = ["ENGINES", "Engine", "EngineError", "EngineInterrupted", "RunResult", "get"]
 
@@ -16,9 +18,7 @@ def get(name: str | None) -> Engine:
     LAMMPS)."""
     name = name or "lammps"
     if name == "lammps":
-        from .lammps import LAMMPS
         return LAMMPS
     if name == "liggghts":
-        from .liggghts import LIGGGHTS
         return LIGGGHTS
     raise ValueError(f"unknown engine {name!r} (allowed: {', '.join(ENGINES)})")

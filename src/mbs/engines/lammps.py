@@ -6,6 +6,7 @@ only if the binary lacks fix mbs_flow (mbs.installation says which)."""
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 from pathlib import Path
 
@@ -42,8 +43,6 @@ _PAIR_INSTANCE_COUNTER = "_ZN9LAMMPS_NS4Pair14instance_totalE"   # LAMMPS_NS::Pa
 
 
 def _reset_pair_instance_counter() -> None:
-    import ctypes
-
     import lammps
     library = ctypes.CDLL(os.path.join(os.path.dirname(lammps.__file__), "liblammps.so"),
                           mode=ctypes.RTLD_GLOBAL)      # the already-loaded library, same handle
