@@ -21,8 +21,12 @@ def test_no_top_level_package_shadows_the_installed_one():
 
 
 def test_the_readme_layout_table_matches_the_tree():
+    # the README is short: the two commands and the worked example's figure come first
     text = (REPO / "README.md").read_text()
-    table = text[text.index("## Layout"):text.index("## The fix")]
+    assert len(text.splitlines()) <= 150
+    assert text.index("make demo") < text.index("![") < text.index("## Layout")
+    layout = text[text.index("## Layout"):]
+    table = layout[:layout.index("\n## ")]
     named = re.findall(r"^\| `([^`]+)` \|", table, flags=re.M)
     missing = [p for p in named if not (REPO / p.rstrip("/")).exists()]
     assert not missing, f"README layout names missing paths: {missing}"
@@ -49,3 +53,14 @@ def test_provenance_watches_what_the_makefile_installs():
     line = re.search(r"^SOURCES := (.*?)\$\(shell find (.*?) -type f", text, flags=re.M | re.S)
     makefile = set(line.group(1).split()) | set(line.group(2).split())
     assert set(PACKAGE_SOURCES) == makefile
+
+
+def test_the_licence_and_the_citation_are_the_packages():
+    assert "GNU GENERAL PUBLIC LICENSE\n                       Version 2, June 1991" in (
+        REPO / "LICENSE").read_text()
+    assert 'license = { text = "GPL-2.0-only" }' in (REPO / "pyproject.toml").read_text()
+    citation = (REPO / "CITATION.cff").read_text()
+    assert "license: GPL-2.0-only" in citation
+    assert "Movable-bed simulator for fractional transport of graded sediment" in citation
+    # the README points at the reproduction instead of quoting its numbers
+    assert "results/paper/REPRODUCTION.md" in (REPO / "README.md").read_text()

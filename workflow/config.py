@@ -187,9 +187,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "roughness": Key(str, "fraction", _one_of(ROUGHNESS_RULES),
                          "k_s of fix mbs_flow: fraction (mean diameter weighted by area in 2-D, "
                          "volume in 3-D, the paper's d_m) or number (number mean)"),
-        # loglaw by default: over a 2-D bed the solved fluid's mixing length starts from zero at
-        # the crests, so the top row sees almost no flow and the flow above is a smooth wall's
-        # (the quick bed does not move at tau*_m 0.2; docs/model.md s9)
+        # loglaw by default: under the solved fluid a grain of the top row, its drag from the
+        # velocity averaged over its volume, sees almost no flow (the quick bed does not move at
+        # tau*_m 0.2), though above the crests the flow is a rough wall's (docs/model.md s9)
         "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
                      "mean flow of fix mbs_flow: loglaw (imposed over y_b, the paper's) or rans "
                      "(1-D mixing-length fluid solved from the grains, two-way coupled)"),

@@ -27,15 +27,17 @@ from .schedule import FLUID_MODES, GRADED_CONFIG, SCHEDULES, PlanCost, schedule_
 
 # what a flow mode is known to get wrong, measured outside this study (docs/model.md)
 MODE_LIMITS = {
-    "rans": "- **A known limit of the solved flow in 2-D** (docs/model.md §9, \"Open point: the "
-            "top row in 2-D\"). Over a frozen bed of touching 5 mm discs the closure counts the "
-            "top row as packed almost up to its crests, and a grain's drag uses the fluid velocity "
-            "averaged over its volume: at 0.25, 0.5, 1 and 2 d above y_b the solved profile gives "
-            "0.005, 0.21, 20.9 and 27.8 u*, where the rough-wall log law (k_s = d) gives 5.0, 6.8, "
-            "8.5 and 10.2 u*. The grains of the top row see little of the flow: the likeliest "
-            "cause of this mode's low rates (and, on the quick 1.5-3 mm bed, of a threshold 4-6 "
-            "times the formula's); it is the flow model's, not the contacts' (the damping "
-            "study, docs/model.md §4).",
+    "rans": "- **A known limit of the solved flow** (docs/model.md §9, \"Open point: the top row in "
+            "2-D\"). Above the crests the clear-water profile of the project's packed beds is a "
+            "rough wall's: U/u* 6.9, 9.6 and 12.4 in 2-D and 8.5, 11.0 and 13.7 in 3-D at 1, 3 "
+            "and 10 d above the crest envelope, inside the rough-wall band (the smooth wall "
+            "measured before was a property of a test bed of hexagonal rows of touching discs). "
+            "What holds this mode back is the drag a grain of the top row feels: the closure "
+            "counts the top row as packed almost up to its crests and a grain's drag uses the "
+            "fluid velocity averaged over its volume, so its exposed cap adds little. The "
+            "likeliest cause of this mode's low rates (and, on the quick 1.5-3 mm bed, of a "
+            "threshold 4-6 times the formula's); it is the flow model's, not the contacts' (the "
+            "damping study, docs/model.md §4).",
 }
 
 FINDINGS = (("thresholds", "tau*_ci/tau*_cm follows Egiazaroff / Ashida–Michiue"),
