@@ -7,7 +7,7 @@
   (c) the open choices: the sheltering and bed-level rules (loglaw, where they act), each
       varied alone, and the three contact modes on the quick bed;
   then `mbs report` on every sweep and REPRODUCTION.md, the point-by-point comparison
-  (page.py).
+  (page.py assembles it from outputs.py, criteria.py and sections.py).
 
 Every sweep is resumable (the sweep machinery skips finished runs), so a killed reproduction
 started again with the same command goes on where it stopped. `--quick` runs the same

@@ -1,6 +1,7 @@
 """REPRODUCTION.md: a `mbs reproduce` output compared point by point with the paper and the
 classic formulas (model.md s8), each of the paper's findings marked agreed / partly / not by a
-stated criterion with the numbers behind it (criteria.py judges, sections.py writes the tables).
+stated criterion with the numbers behind it (outputs.py reads the sweeps, criteria.py judges,
+sections.py writes the tables).
 
 Reads only what the sweeps left: each run's summary.json and run.json, each sweep's
 report/thresholds.json; writes REPRODUCTION.md and calibration.png (+ .pdf) in the output folder.
@@ -8,22 +9,20 @@ report/thresholds.json; writes REPRODUCTION.md and calibration.png (+ .pdf) in t
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from mbs.post import figures
-from mbs.post.sweep import SweepRun, load_sweep
+from mbs.post.sweep import SweepRun
 from mbs.provenance import git_revision
-from mbs.workflow import config as cfg
-from mbs.workflow import stability
-from mbs.workflow.render import INPUTS_DIR
 
 from . import criteria as cr
 from . import sections
+from .outputs import (analysed, graded_alpha_cn, json_or_empty, load_runs, paper_mode_cost,
+                      sweep_modes, sweeps_of, variant_mode)
 from .provenance import provenance_text, revisions
-from .schedule import FLUID_MODES, GRADED_CONFIG, SCHEDULES, PlanCost, schedule_table
+from .schedule import FLUID_MODES, SCHEDULES, PlanCost, schedule_table
 
 # what a flow mode is known to get wrong, measured outside this study (docs/model.md)
 MODE_LIMITS = {
@@ -49,60 +48,6 @@ FIGURES = (("Thresholds per class (Fig. 3)", "thresholds", "fig3_thresholds.png"
            ("Fractional transport rates (Fig. 4)", "transport", "fig4_fractional_transport.png"),
            ("Velocity profiles (Fig. 5)", "profiles", "fig5_velocity_profiles.png"),
            ("Exchange layer (Fig. 6)", "exchange", "fig6_exchange_layer.png"))
-
-
-# ----------------------------------------------------------------------------- the outputs
-
-def _read(path: Path) -> dict:
-    try:
-        return json.loads(Path(path).read_text())
-    except (OSError, ValueError):
-        return {}
-
-
-def load_runs(sweep_dir: Path) -> list[SweepRun]:
-    """The sweep's runs by tau* (`mbs report` has already made their summaries current)."""
-    if not Path(sweep_dir).is_dir():
-        return []
-    return load_sweep(Path(sweep_dir), reader="numpy", log=lambda _text: None)[0]
-
-
-def analysed(runs: list[SweepRun]) -> list[SweepRun]:
-    return [r for r in runs if r.summary.get("ok")]
-
-
-def sweep_modes(record: dict, part: str) -> list[str]:
-    """The flow modes of the sweeps named part/<mode>/..., in FLUID_MODES order."""
-    found = {n.split("/")[1] for n in record.get("sweeps", {})
-             if n.startswith(part + "/") and n.count("/") >= 1}
-    return [m for m in FLUID_MODES if m in found]
-
-
-def variant_mode(name: str) -> str | None:
-    """The flow mode in a sweep name part/<mode>/variant (None if it names none)."""
-    parts = name.split("/")
-    return parts[1] if len(parts) > 2 and parts[1] in FLUID_MODES else None
-
-
-def graded_alpha_cn(out_dir: Path, mode: str) -> float | None:
-    """alpha_cn of the graded sweep of a flow mode's config, as the sweep recorded it."""
-    record = _read(Path(out_dir) / "graded" / mode / "sweep.json")
-    return (record.get("config") or {}).get("material", {}).get("alpha_cn")
-
-
-def sweeps_of(record: dict, part: str) -> list[str]:
-    return sorted(n for n in record.get("sweeps", {}) if n.startswith(part + "/"))
-
-
-def paper_mode_cost() -> tuple[float, float, str, float]:
-    """(dt of contact mode paper, dt and mode of the graded config, its smallest diameter): the
-    stability check's answer for the graded bed, which the page quotes."""
-    path = INPUTS_DIR / GRADED_CONFIG
-    graded, _ = stability.with_stable_dt(cfg.load(path), str(path))
-    paper, _ = stability.with_stable_dt(
-        cfg.load(path, ['contacts.mode="paper"', 'contacts.dt_policy="shorten"']), str(path))
-    return (paper["contacts"]["dt"], graded["contacts"]["dt"], graded["contacts"]["mode"],
-            graded["bed"]["classes"][0]["d"])
 
 
 # ----------------------------------------------------------------------------- the parts
@@ -187,7 +132,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
     modes = sweep_modes(record, "graded")
     # read once, used by every section
     graded = {m: analysed(load_runs(out_dir / "graded" / m)) for m in modes}
-    data = {m: _read(out_dir / "graded" / m / "report" / "thresholds.json") for m in modes}
+    data = {m: json_or_empty(out_dir / "graded" / m / "report" / "thresholds.json") for m in modes}
     parts = {m: findings(data[m], graded[m]) for m in modes}
     paper_dt, graded_dt, graded_mode, d_min = paper_mode_cost()
     ranks = record.get("np", 1)
