@@ -3,7 +3,7 @@ CONFIG --tau-star T --set flow.fluid=MODE`) on one packed bed, the modes alterna
 change of the machine's load falls on both. The figure is LAMMPS's loop time (every `run` of
 the deck) over grains x steps, on 1 rank, and the same times LAMMPS's CPU use (the cost on a
 core of its own, what a shared machine's load hides); the load average is printed with each run.
-workflow/studies/gotoh2000/schedule.py estimates the reproduction's cost from these figures.
+studies/gotoh2000/schedule.py estimates the reproduction's cost from these figures.
 
     .venv/bin/python bench/fluid_cost.py [--config inputs/paper_table1_long.toml] [--steps 5000]
 """

@@ -35,7 +35,7 @@ from .exchange_flux import ExchangeFlux
 from .profiles import bin_edges, bin_overlap
 from .runinfo import RunInfo, assign_classes
 from .surface import bed_surface, roughness_rule, surface_rule
-from .tables import write_csv
+from .tables import read_csv, write_csv
 
 SERIES_CSV = "composition.csv"          # per frame: surface shares, d_s, centres of mass
 DEPTH_CSV = "composition_depth.csv"     # per frame and depth bin: solid and share of each class
@@ -263,7 +263,6 @@ def write_tables(run_dir: Path, series: CompositionSeries, flux: ExchangeFlux | 
 
 def read_series(run_dir: Path, run: RunInfo) -> CompositionSeries:
     """The CompositionSeries of a post-processed run, back from its two tables (9 digits)."""
-    from .tables import read_csv
     n = len(run.classes)
     table, depth = read_csv(run_dir / SERIES_CSV), read_csv(run_dir / DEPTH_CSV)
     n_frames = len(table["time"])

@@ -12,7 +12,7 @@ import numpy as np
 
 from .composition import CompositionSeries
 from .exchange_flux import ExchangeFlux
-from .figures import _subplots, class_colour
+from .plotting import class_colour, subplots
 
 SURFACE_FIG = "composition_surface"
 DEPTH_FIG = "composition_depth"
@@ -36,7 +36,7 @@ def surface_shares(out_dir: Path, series: CompositionSeries, title: str = "") ->
     """(a) Stacked band shares against time (top shares as lines), and d_s / d_m below. The
     dashed lines are the active-layer model's constant surface (the initial band shares)."""
     n = len(series.diameters)
-    fig, (ax, bx) = _subplots(2, 1, figsize=(7.5, 6.0), sharex=True,
+    fig, (ax, bx) = subplots(2, 1, figsize=(7.5, 6.0), sharex=True,
                               gridspec_kw={"height_ratios": [2.2, 1.0]})
     t = series.time
     cumulative = np.cumsum(series.band, axis=1)
@@ -76,7 +76,7 @@ def depth_profiles(out_dir: Path, series: CompositionSeries, times: list[float] 
     line per chosen time; the base of the exchange layer dotted."""
     n = len(series.diameters)
     frames = chosen_frames(series.time, times)
-    fig, axes = _subplots(1, n, figsize=(2.2 * n + 1.0, 4.2), sharey=True, squeeze=False)
+    fig, axes = subplots(1, n, figsize=(2.2 * n + 1.0, 4.2), sharey=True, squeeze=False)
     shares = series.depth_shares
     shades = np.linspace(0.75, 0.0, len(frames))
     for i, ax in enumerate(axes[0]):
@@ -101,7 +101,7 @@ def centre_of_mass(out_dir: Path, series: CompositionSeries, chosen: int = 0,
     """(c) Height of the chosen class's centre of mass above y_b0 against time (the other
     classes thin)."""
     n = len(series.diameters)
-    fig, ax = _subplots(figsize=(7.0, 4.0))
+    fig, ax = subplots(figsize=(7.0, 4.0))
     for i in range(n):
         ax.plot(series.time, series.com_z[:, i], color=class_colour(i, n),
                 lw=2.0 if i == chosen else 0.7, label=_label(i, series.diameters[i]))
@@ -116,7 +116,7 @@ def crossing(out_dir: Path, flux: ExchangeFlux, diameters: np.ndarray, title: st
     """(d) Solid crossed down the base of the exchange layer, per class, against time (the
     active-layer model's is 0)."""
     n = len(diameters)
-    fig, ax = _subplots(figsize=(7.0, 4.0))
+    fig, ax = subplots(figsize=(7.0, 4.0))
     for i in range(n):
         ax.plot(flux.time, flux.crossed[:, i] * 1e3, color=class_colour(i, n),
                 label=f"{_label(i, diameters[i])}: {flux.mean_flux[i] * 1e6:+.3g} um/s")

@@ -12,7 +12,7 @@ import numpy as np
 from mbs.geometry import plane_section
 from mbs.io.thermo import LogError, read_thermo
 
-from .figures import class_colour
+from .plotting import class_colour
 from .reader import DumpSource
 from .runinfo import assign_classes, load_run_info
 

@@ -14,6 +14,8 @@ from mbs import physics
 
 from . import defaults
 from .base import run_together
+from .composition import CompositionInTime, wants_composition
+from .composition_pass import finish, run_title
 from mbs.io import validity
 from mbs.io.dump import DumpError
 from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
@@ -24,6 +26,7 @@ from .runinfo import RunInfo, RunInfoError, assign_classes, load_run_info
 from .steady import block_average, find_steady_window
 from .surface import BedSurface, bed_surface, surface_rule
 from .tables import write_csv, write_json
+from .transport import ClassTransport
 
 log = logging.getLogger(__name__)
 
@@ -131,7 +134,6 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
         y_b0_source = "first dump frame"
     data["bed"] = {"y_b0": y_b0, "y_b0_source": y_b0_source}
 
-    from .transport import ClassTransport
     prior = window or (run.spinup_time, np.inf)
     transport, surface = ClassTransport(run), BedSurface(run)
     profiles = ClassProfiles(run, y_b0, window=prior)
@@ -231,7 +233,6 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
 def _composition_analysis(run: RunInfo, source: DumpSource, y_b0: float):
     """The composition over time (post/composition.py) for a run long enough (its frames times
     run.json's dump interval, read before any frame is parsed), else None."""
-    from .composition import CompositionInTime, wants_composition
     duration = (source.n_frames - 1) * float(run.raw.get("dump_interval") or 0) * run.dt
     return CompositionInTime(run, y_b0) if wants_composition(source.n_frames, duration) else None
 
@@ -240,7 +241,6 @@ def _composition_block(run: RunInfo, composition, layer: dict, write: bool) -> d
     """summary.json's composition block (None: a run too short for sorting to be measured)."""
     if composition is None:
         return None
-    from .composition_pass import finish, run_title
     return finish(composition.results.series, layer, run.run_dir if write else None,
                   run_title(run))
 

@@ -9,8 +9,8 @@ import json
 
 import pytest
 
-from mbs.workflow.studies.sorting import segregation, vertical
-from mbs.workflow.studies.sorting.cases import (LIGHT_FILES, LIGHT_PACK_FILES, Case,
+from mbs.studies.sorting import segregation, vertical
+from mbs.studies.sorting.cases import (LIGHT_FILES, LIGHT_PACK_FILES, Case,
                                                ensemble_seconds, estimate, publish_runs,
                                                run_cases)
 
@@ -24,7 +24,7 @@ def _short(cases):
     """The cases for 1 s on a patch of 30 x 18 mm, 4 coarse diameters deep (0.15 of the
     grains): the pipeline, not the physics."""
     from mbs.workflow import config
-    from mbs.workflow.studies.sorting.cases import inputs_dir
+    from mbs.studies.sorting.cases import inputs_dir
     out = []
     for c in cases:
         fine, coarse = config.load(inputs_dir() / c.config)["bed"]["classes"]
@@ -50,7 +50,7 @@ def test_the_estimate_of_the_committed_cases_fits_the_budget():
     assert seconds <= 40 * 60 and [c.pack_seconds > 0 for c in costs] == [True, False]
     # the coarse grains see one Shields number in every segregation case
     for case in segregation.cases():
-        from mbs.workflow.studies.sorting.cases import case_config
+        from mbs.studies.sorting.cases import case_config
         from mbs.workflow import config
         cfg = case_config(case)
         d_coarse = cfg["bed"]["classes"][-1]["d"]
@@ -59,7 +59,7 @@ def test_the_estimate_of_the_committed_cases_fits_the_budget():
 
 
 def test_ensemble_seconds_starts_each_run_on_the_first_free_rank():
-    from mbs.workflow.studies.sorting.cases import CaseCost
+    from mbs.studies.sorting.cases import CaseCost
     costs = [CaseCost(n, 1, 1, 3, "loglaw", s, 1.0) for n, s in (("a", 10.0), ("b", 8.0),
                                                                   ("c", 7.0))]
     assert ensemble_seconds(costs, 2) == 15.0 + 3.0 and ensemble_seconds(costs, 1) == 28.0

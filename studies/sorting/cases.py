@@ -5,9 +5,20 @@ then `mbs post` on each (which adds the composition over time)."""
 from __future__ import annotations
 
 import contextlib
+import shutil
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+
+from mbs import installation
+from mbs.io.rundir import read_json, write_json_atomic
+from mbs.post import post_run
+from mbs.provenance import git_revision
+from mbs.workflow import config as cfg
+from mbs.workflow import render, stability
+from mbs.workflow.render import INPUTS_DIR
+from mbs.workflow.sweep import (WorkflowError, directory_lock, execute_runs, prepare_sweep,
+                                run_dir_name)
 
 from ..gotoh2000.schedule import PACK_SECONDS_PER_GRAIN, step_seconds
 
@@ -42,7 +53,6 @@ class Case:
         return self.directory or self.name
 
     def run_dir(self, out_dir: Path) -> Path:
-        from mbs.workflow.sweep import run_dir_name
         return Path(out_dir) / self.sweep_dir / run_dir_name(self.tau_star)
 
 
@@ -63,21 +73,17 @@ class CaseCost:
 
 
 def inputs_dir() -> Path:
-    from mbs.workflow.render import INPUTS_DIR
     return INPUTS_DIR
 
 
 def case_config(case: Case, extra: tuple[str, ...] = ()) -> dict:
     """The case's config (its overrides, then `extra`), checked, at the stability check's dt."""
-    from mbs.workflow import config as cfg
-    from mbs.workflow import stability
     path = inputs_dir() / case.config
     return stability.with_stable_dt(cfg.load(path, (*case.overrides, *extra)), str(path))[0]
 
 
 def case_cost(case: Case, config: dict, packs: bool = True) -> CaseCost:
     """packs: the case packs its bed (the first case of its directory)."""
-    from mbs.workflow import render
     grains = sum(c["n"] for c in config["bed"]["classes"])
     steps = render.run_schedule(config)["total_steps"]
     dim, fluid = config["domain"]["dimension"], config["flow"]["fluid"]
@@ -115,10 +121,6 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
               say=print, label: str = "sorting") -> dict[str, Path]:
     """Pack and run every case (resumable: finished runs are kept), then post-process each;
     {case name: run directory}. WorkflowError if a run did not finish."""
-    from mbs import installation
-    from mbs.post import post_run
-    from mbs.workflow.runner import git_revision, read_json, write_json_atomic
-    from mbs.workflow.sweep import WorkflowError, directory_lock, execute_runs, prepare_sweep
 
     out_dir = Path(out_dir)
     configs = {c.name: case_config(c, extra) for c in cases}     # every config checked first
@@ -159,7 +161,6 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
 def publish_runs(cases: list[Case], out_dir: Path, dest: Path) -> int:
     """Copy each case's light files (LIGHT_FILES, its bed's LIGHT_PACK_FILES) and the set's
     record from out_dir to dest, in the same layout; how many were copied."""
-    import shutil
     out_dir, dest = Path(out_dir), Path(dest)
     wanted = [Path(CASES_JSON)]
     for case in cases:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mbs.workflow.commands import _errors
+from mbs.errors import reported
 
 from . import segregation, vertical
 from .cases import estimate, publish_runs, run_cases
@@ -13,7 +13,7 @@ STUDIES = {"segregation": (segregation, Path("runs/segregation"), Path("results/
            "vertical": (vertical, Path("runs/sorting"), Path("results/sorting"))}
 
 
-@_errors
+@reported
 def cmd_sorting(args) -> int:
     module, default_out, default_page = STUDIES[args.study]
     if args.tau_star and args.study != "vertical":

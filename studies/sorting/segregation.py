@@ -21,7 +21,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .cases import Case, case_config, inputs_dir
+from mbs.io.rundir import read_json
+from mbs.post.segregation import read_descent, verdicts
+from mbs.workflow import config as cfg
+
+from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
+from .cases import CASES_JSON, Case, case_config, inputs_dir
 
 COARSE_SHIELDS = 0.3
 RUN = ("run.spinup_time=0.0", "run.run_time=90.0", "run.dump_time=0.5",
@@ -35,7 +40,6 @@ README = "README.md"
 
 def cases() -> list[Case]:
     """The three cases, each at the tau*_m that puts COARSE_SHIELDS on its coarse grains."""
-    from mbs.workflow import config as cfg
     out = []
     for name, path in CONFIGS.items():
         config = cfg.load(inputs_dir() / path)
@@ -47,7 +51,6 @@ def cases() -> list[Case]:
 
 def descents(out_dir: Path, the_cases: list[Case]):
     """Each case's Descent (post/segregation.py) from its post-processed run."""
-    from mbs.post.segregation import read_descent
     return [read_descent(c.run_dir(out_dir)) for c in the_cases]
 
 
@@ -83,11 +86,7 @@ def draw_descent(path: Path, found) -> Path:
 def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
     """dest/README.md from the runs in out_dir: how it was made, revision, cost, the runs and
     each target met or missed by how much; the descent figure beside it."""
-    from mbs.post.segregation import verdicts
-    from mbs.workflow.runner import read_json
 
-    from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
-    from .cases import CASES_JSON
     out_dir, dest = Path(out_dir), Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     found = descents(out_dir, the_cases)
@@ -110,7 +109,7 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
         "# Segregation benchmark after Chassagne et al. (2020)",
         "",
         f"**{met} of {len(targets)} targets met.** Made by `mbs sorting segregation --np "
-        f"{record.get('np', 1)}` (workflow/studies/sorting) from "
+        f"{record.get('np', 1)}` (studies/sorting) from "
         f"{provenance_text(made_by) or 'no runs'}"
         + ("" if from_one_clean_commit(made_by) else
            " — **not one clean commit: rerun from a clean checkout before citing**")

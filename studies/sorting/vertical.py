@@ -1,5 +1,5 @@
 """Vertical sorting of the Table-1 bed: the 150 mm graded bed of the reproduction
-(inputs/paper_table1_long.toml, as workflow/studies/gotoh2000/schedule.py runs it) for 20 s at
+(inputs/paper_table1_long.toml, as studies/gotoh2000/schedule.py runs it) for 20 s at
 two mixture Shields numbers, a frame every 0.1 s, and its page from the runs: what sorted, how
 fast and how deep, against the exchange-layer thickness of the same runs.
 
@@ -19,9 +19,17 @@ model (loglaw), the two side by side on 2 ranks.
 
 from __future__ import annotations
 
+import json
+import shutil
 from pathlib import Path
 
-from .cases import Case, case_config
+from mbs.io.rundir import read_json
+from mbs.post import composition_figures as figures
+from mbs.post.composition import change_depth, half_time, read_series
+from mbs.post.runinfo import load_run_info
+
+from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
+from .cases import CASES_JSON, Case, case_config
 
 CONFIG = "paper_table1_long.toml"
 TAU_STARS = (0.06, 0.2)
@@ -42,12 +50,7 @@ def _shares(values) -> str:
 def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
     """The page's section of one run: its figures under dest/<case>, what sorted, how fast
     and how deep."""
-    import json
-    import shutil
 
-    from mbs.post import composition_figures as figures
-    from mbs.post.composition import change_depth, half_time, read_series
-    from mbs.post.runinfo import load_run_info
     run = load_run_info(run_dir)
     summary = json.loads((run_dir / "summary.json").read_text())
     block = summary.get("composition")
@@ -104,10 +107,7 @@ def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
 
 def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
     """dest/README.md from the runs in out_dir."""
-    from mbs.workflow.runner import read_json
 
-    from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
-    from .cases import CASES_JSON
     out_dir, dest = Path(out_dir), Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     record = read_json(out_dir / CASES_JSON) or {}
@@ -121,7 +121,7 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
     lines = [
         "# Vertical sorting of the Table-1 bed",
         "",
-        f"Made by `mbs sorting vertical --np {record.get('np', 1)}` (workflow/studies/sorting) "
+        f"Made by `mbs sorting vertical --np {record.get('np', 1)}` (studies/sorting) "
         f"from {provenance_text(made_by) or 'no runs'}"
         + ("" if from_one_clean_commit(made_by) else
            " — **not one clean commit: rerun from a clean checkout before citing**")
