@@ -236,6 +236,10 @@ def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> No
         if problem:
             reasons.append(problem)
             break
+    shallow = (validity.depth_problem(float(run.flow["depth"]), max(run.diameters))
+               if isinstance(run.flow.get("depth"), (int, float)) else None)
+    if shallow and shallow not in reasons:      # runs checked before the depth was
+        reasons.append(shallow)
     summary.data["validity"] = {"status": validity.SUSPECT if reasons else validity.VALID,
                                 "reasons": reasons}
     if reasons:

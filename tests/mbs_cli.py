@@ -35,6 +35,7 @@ def lmp_by_hand(deck, cwd):
                           cwd=cwd, env=installation.run_env(), capture_output=True, text=True,
                           timeout=120)
 
+
 def run_mbs(*args, cwd: Path | None = None, timeout: float = 300, check: bool = True,
             env: dict | None = None) -> subprocess.CompletedProcess:
     """Run the installed mbs command (in `env`, default ours); fail the test with its output if
@@ -46,6 +47,16 @@ def run_mbs(*args, cwd: Path | None = None, timeout: float = 300, check: bool = 
         raise AssertionError(f"mbs {' '.join(map(str, args))} -> {proc.returncode}\n"
                              f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
     return proc
+
+
+def cli_in_process(capsys, *args) -> tuple[int, str]:
+    """(exit code, stderr) of `mbs ARGS` run in this process (argparse's exits included)."""
+    from mbs import cli
+    try:
+        code = cli.main([str(a) for a in args])
+    except SystemExit as exc:
+        code = exc.code
+    return code, capsys.readouterr().err
 
 
 def read_dump(path: Path) -> dict[int, dict]:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
@@ -18,10 +17,11 @@ def _quick_config() -> Path:
     return INPUTS_DIR / "quick.toml"
 
 
-def _load(args, overrides: tuple[str, ...] = ()):
-    """The command's config with its --set overrides (then `overrides`), checked."""
+def _load(args, overrides: tuple[str, ...] = (), unused: tuple[str, ...] = ()):
+    """The command's config with its --set overrides (then `overrides`), checked; `unused`: the
+    config sections the command does not use (their required keys may be missing)."""
     from . import config, render, stability
-    cfg = config.load(args.config, (*(args.set or ()), *overrides))
+    cfg = config.load(args.config, (*(args.set or ()), *overrides), unused)
     # strings that would reach a deck are refused before anything is written
     try:
         render.deck_text(str(args.config), "config path")
@@ -46,7 +46,11 @@ def _errors(func):
         from .sweep import WorkflowError
         try:
             return func(args)
-        except (ConfigError, WorkflowError, ValueError, FileNotFoundError) as exc:
+        except ConfigError as exc:
+            for error in exc.errors:          # every problem of the config, one line each
+                print(f"mbs {args.command}: error: {error}", file=sys.stderr)
+            return 2
+        except (WorkflowError, ValueError, FileNotFoundError) as exc:
             print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
             return 2
     return wrapped
@@ -58,11 +62,12 @@ def cmd_pack(args) -> int:
 
     from . import sorting
     from .sweep import directory_lock, ensure_pack
-    cfg = _load(args)
+    cfg = _load(args, unused=PACK_UNUSED)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
     seeds = parse_seeds(args.seeds) if args.seeds else []
     # each seed's config passes the config's checks (packing.seed's range) before any bed packs
-    beds = [(_load(args, (f"packing.seed={s}",)), out / f"seed_{s}") for s in seeds] or [(cfg, out)]
+    beds = [(_load(args, (f"packing.seed={s}",), PACK_UNUSED), out / f"seed_{s}")
+            for s in seeds] or [(cfg, out)]
     shares = {}
     for bed_cfg, bed_dir in beds:
         with directory_lock(bed_dir):
@@ -82,6 +87,7 @@ def cmd_pack(args) -> int:
 
 
 SEEDS_TABLE = "seeds.md"
+PACK_UNUSED = ("run",)          # packing needs no run.* keys
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -111,9 +117,9 @@ def _check_ranks(args) -> None:
 @_errors
 def cmd_run(args) -> int:
     from .sweep import run_dir_name, single_run
+    from .config import check_tau_star
     _check_ranks(args)
-    if not math.isfinite(args.tau_star) or args.tau_star < 0:
-        raise ValueError(f"--tau-star must be a finite number >= 0, got {args.tau_star}")
+    check_tau_star(args.tau_star)
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
@@ -125,8 +131,11 @@ def cmd_run(args) -> int:
 @_errors
 def cmd_sweep(args) -> int:
     from .sweep import parse_tau_stars, sweep
+    from .config import check_tau_star
     _check_ranks(args)
     taus = parse_tau_stars(args.tau_star)
+    for tau in taus:
+        check_tau_star(tau)
     cfg = _load(args)
     if args.replicates is not None:
         if args.replicates < 1:

@@ -2,7 +2,8 @@
 
 A config is read, checked key by key against SCHEMA and completed with defaults (the physics
 defaults come from mbs.physics). Every problem is a ConfigError naming the file, the key and
-the reason, raised before any LAMMPS work starts.
+the reason, raised before any LAMMPS work starts; a config with several problems raises one
+ConfigError that lists them all (`errors`), so a new config needs one try, not one per key.
 
 All lengths are in metres and all times in seconds (the decks use `units si`).
 """
@@ -30,11 +31,26 @@ SORTED_ACTIONS = ("warn", "refuse")
 
 
 class ConfigError(ValueError):
-    """A config value is missing, unknown, of the wrong type or out of range."""
+    """A config value is missing, unknown, of the wrong type or out of range.
+
+    source, key and reason are those of the first problem; `errors` holds every problem found
+    in the config (this one alone when there was one), each naming its file, key and reason."""
 
     def __init__(self, source: str, key: str, reason: str):
         self.source, self.key, self.reason = source, key, reason
+        self.errors: tuple[ConfigError, ...] = (self,)
         super().__init__(f"{source}: {key}: {reason}")
+
+    @classmethod
+    def of(cls, errors: list["ConfigError"]) -> "ConfigError":
+        """One error for all of `errors` (their messages one per line)."""
+        if len(errors) == 1:
+            return errors[0]
+        first = errors[0]
+        combined = cls(first.source, first.key, first.reason)
+        combined.errors = tuple(errors)
+        combined.args = ("\n".join(str(e) for e in errors),)
+        return combined
 
 
 @dataclass(frozen=True)
@@ -60,12 +76,34 @@ def _one_of(choices) -> Callable[[Any], str | None]:
     return check
 
 
-# LAMMPS reads a seed as a C int; a larger one stops the deck after the bed is packed
-SEED_MAX = 2**31 - 1
+# LAMMPS reads a seed or a step count as a C int; a larger one stops the deck after the bed is
+# packed
+C_INT_MAX = 2**31 - 1
+SEED_MAX = C_INT_MAX
 
 
 def _seed(value) -> str | None:
     return None if 0 < value <= SEED_MAX else f"must be in 1..{SEED_MAX}, got {value}"
+
+
+def _steps(value) -> str | None:
+    return None if 0 < value <= C_INT_MAX else f"must be in 1..{C_INT_MAX} (steps), got {value}"
+
+
+def _steps_or_zero(value) -> str | None:
+    return None if 0 <= value <= C_INT_MAX else f"must be in 0..{C_INT_MAX} (steps), got {value}"
+
+
+def _within(low: float, high: float, why: str, low_open: bool = False) -> Callable[[Any], str | None]:
+    """A check that the value lies in [low, high] ((low, high] with low_open); `why` says where
+    the bounds come from."""
+    interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+
+    def check(value):
+        inside = (low < value if low_open else low <= value) and value <= high
+        return None if inside else f"must be in {interval} ({why}), got {value}"
+    check.interval = interval           # keys_markdown shows it
+    return check
 
 
 def _fraction(value) -> str | None:
@@ -86,6 +124,31 @@ def _factor(value) -> str | None:
 
 def _dimension(value) -> str | None:
     return None if value in (2, 3) else f"must be 2 or 3, got {value}"
+
+
+def _phi_max(value) -> str | None:
+    return None if 0 <= value < 1 else (f"must be 0 (the fix's default) or a solid fraction "
+                                        f"between 0 and 1, got {value}")
+
+
+# Ranges of the numeric flow keys: values the model was written for, so that no accepted value
+# can drive the fix outside its arithmetic (a hindrance of 1000 overflows (1 - phi)^-n)
+DEPTH_MAX = 100.0               # m
+KAPPA_RANGE = (0.1, 1.0)
+AR_RANGE = (0.0, 30.0)
+GRID_RANGE = (0.01, 0.5)        # cell height / smallest diameter; the fix's own maximum is 0.5
+HINDRANCE_RANGE = (0.0, 5.0)    # 8 throws the quick bed apart (lost atoms) within 0.01 s
+DRAG_COEFF_RANGE = (0.0, 10.0)
+MAX_FLUID_CELLS = 1.0e6         # the fix refuses a grid of more cells
+# tau* of a run: far beyond this the flow throws the bed at the lid (sheet flow starts near 1)
+TAU_STAR_MAX = 100.0
+
+
+def check_tau_star(value: float, flag: str = "--tau-star") -> None:
+    """A run's Shields number: finite, >= 0 and at most TAU_STAR_MAX (ValueError naming flag)."""
+    if not (math.isfinite(value) and 0 <= value <= TAU_STAR_MAX):
+        raise ValueError(f"{flag} must be a finite number in [0, {TAU_STAR_MAX:g}] (far beyond "
+                         f"it the flow throws the bed at the lid), got {value}")
 
 
 # section -> key -> Key. Classes are checked separately (a list of tables).
@@ -115,7 +178,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "rho": Key(float, physics.RHO_WATER, _positive, "water density, kg/m^3"),
         "s": Key(float, physics.SPECIFIC_GRAVITY, _greater_than_one, "specific gravity sigma/rho"),
         "c_m": Key(float, physics.ADDED_MASS_COEFF, _non_negative, "added-mass coefficient C_M"),
-        "c_d": Key(float, physics.DRAG_COEFF, _non_negative, "drag coefficient C_D"),
+        "c_d": Key(float, physics.DRAG_COEFF,
+                   _within(*DRAG_COEFF_RANGE, "a quadratic drag coefficient, 0.4 for a sphere"),
+                   "drag coefficient C_D"),
         "mu": Key(float, physics.FRICTION_COEFF, _non_negative, "Coulomb friction coefficient"),
         "nu": Key(float, physics.POISSON_RATIO, _non_negative, "Poisson ratio (k_s = k_n/(2(1+nu)))"),
         "alpha_cn": Key(float, physics.DAMPING_ALPHA_CN, _positive,
@@ -168,7 +233,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "flow": {
         "turbulence": Key(bool, True, None, "Nezu turbulence on/off"),
-        "turbulence_interval": Key(int, 0, _non_negative,
+        "turbulence_interval": Key(int, 0, _steps_or_zero,
                                    "steps a draw is held (0: 1/(50 Hz dt))"),
         "shelter": Key(str, "exposed", _one_of(SHELTER_RULES),
                        "sheltering rule of fix mbs_flow: none, below or exposed"),
@@ -177,11 +242,18 @@ SCHEMA: dict[str, dict[str, Key]] = {
                        "highest (the paper's literal rule)"),
         "packed_fraction": Key(float, 0.2, _open_fraction,
                                "solid fraction that counts as packed bed (surface = packed)"),
-        "surface_every": Key(int, 10, _positive, "steps between packed-bed profiles"),
+        "surface_every": Key(int, 10, _steps, "steps between packed-bed profiles"),
         "seed": Key(int, 1, _seed, "turbulence seed"),
-        "depth": Key(float, physics.FLOW_DEPTH, _positive, "flow depth h of Nezu's profile, m"),
-        "kappa": Key(float, physics.KARMAN, _positive, "von Karman constant"),
-        "ar": Key(float, physics.LOG_LAW_AR, _non_negative, "rough-wall log-law constant A_r"),
+        "depth": Key(float, physics.FLOW_DEPTH,
+                     _within(0.0, DEPTH_MAX, "a river's depth in m", low_open=True),
+                     "flow depth h of Nezu's profile, m (above k_s; validity wants >= 10 largest "
+                     "diameters)"),
+        "kappa": Key(float, physics.KARMAN,
+                     _within(*KAPPA_RANGE, "von Karman's constant, measured near 0.4"),
+                     "von Karman constant"),
+        "ar": Key(float, physics.LOG_LAW_AR,
+                  _within(*AR_RANGE, "rough-wall log-law constant, 8.5 for sand roughness"),
+                  "rough-wall log-law constant A_r"),
         "roughness": Key(str, "fraction", _one_of(ROUGHNESS_RULES),
                          "k_s of fix mbs_flow: fraction (mean diameter weighted by area in 2-D, "
                          "volume in 3-D, the paper's d_m) or number (number mean)"),
@@ -191,12 +263,18 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
                      "mean flow of fix mbs_flow: loglaw (imposed over y_b, the paper's) or rans "
                      "(1-D mixing-length fluid solved from the grains, two-way coupled)"),
-        "phi_max": Key(float, 0.0, _non_negative,
+        "phi_max": Key(float, 0.0, _phi_max,
                        "fluid rans: packed solid fraction of the mixing length (0: the fix's "
                        "default, 0.82 in 2-D, 0.6 in 3-D)"),
-        "grid": Key(float, 0.25, _positive, "fluid rans: cell height / smallest diameter"),
-        "coupling_every": Key(int, 10, _positive, "fluid rans: DEM steps per fluid step"),
-        "hindrance": Key(float, 0.0, _non_negative,
+        "grid": Key(float, 0.25,
+                    _within(*GRID_RANGE, "finer cells resolve nothing more, coarser ones blur "
+                            "the bed's solid-fraction profile"),
+                    "fluid rans: cell height / smallest diameter"),
+        "coupling_every": Key(int, 10, _steps, "fluid rans: DEM steps per fluid step"),
+        "hindrance": Key(float, 0.0,
+                         _within(*HINDRANCE_RANGE, "Richardson-Zaki exponents are 2.4-4.65; "
+                                 "a larger one makes the packed bed's drag too stiff for the "
+                                 "time step"),
                          "fluid rans: drag factor (1 - phi)^-hindrance (0: the paper's drag)"),
     },
     "run": {
@@ -245,69 +323,121 @@ def _check_value(source: str, dotted: str, key: Key, value):
     return value
 
 
+class _Problems:
+    """Every ConfigError found in one config, raised together at the end (ConfigError.of)."""
+
+    def __init__(self, source: str):
+        self.source = source
+        self.errors: list[ConfigError] = []
+
+    def add(self, key: str, reason: str) -> None:
+        self.errors.append(ConfigError(self.source, key, reason))
+
+    def attempt(self, check: Callable, *args):
+        """check(*args), or BAD with its errors kept."""
+        try:
+            return check(*args)
+        except ConfigError as exc:
+            self.errors.extend(exc.errors)
+            return BAD
+
+    def raise_any(self) -> None:
+        if self.errors:
+            raise ConfigError.of(self.errors)
+
+
+BAD = object()          # a value that failed its check (its error is recorded)
+
+
 def _check_classes(source: str, raw) -> list[dict]:
     if not raw:
         raise ConfigError(source, "bed.classes", "needs at least one class {d = ..., n = ...}")
+    problems = _Problems(source)
     classes = []
     for index, entry in enumerate(raw):
         where = f"bed.classes[{index}]"
         if not isinstance(entry, dict):
-            raise ConfigError(source, where, f"expected a table {{d = ..., n = ...}}, got {entry!r}")
+            problems.add(where, f"expected a table {{d = ..., n = ...}}, got {entry!r}")
+            continue
         for name in entry:
             if name not in CLASS_KEYS:
-                raise ConfigError(source, f"{where}.{name}",
-                                  f"unknown key (allowed: {', '.join(CLASS_KEYS)})")
+                problems.add(f"{where}.{name}", f"unknown key (allowed: {', '.join(CLASS_KEYS)})")
         grain = {}
         for name, key in CLASS_KEYS.items():
             if name not in entry:
-                raise ConfigError(source, f"{where}.{name}", "missing (required)")
-            grain[name] = _check_value(source, f"{where}.{name}", key, entry[name])
+                problems.add(f"{where}.{name}", "missing (required)")
+                continue
+            value = problems.attempt(_check_value, source, f"{where}.{name}", key, entry[name])
+            if value is not BAD:
+                grain[name] = value
         classes.append(grain)
     for index in range(1, len(classes)):
-        if classes[index]["d"] <= classes[index - 1]["d"]:
-            raise ConfigError(source, f"bed.classes[{index}].d",
-                              "diameters must be strictly ascending (class i is atom type i), "
-                              f"got {classes[index]['d']} after {classes[index - 1]['d']}")
+        d, before = classes[index].get("d"), classes[index - 1].get("d")
+        if d is not None and before is not None and d <= before:
+            problems.add(f"bed.classes[{index}].d",
+                         "diameters must be strictly ascending (class i is atom type i), "
+                         f"got {d} after {before}")
+    problems.raise_any()
     return classes
 
 
-def validate(raw: dict, source: str = "<config>") -> dict:
-    """A complete config dict (defaults filled in) from a parsed TOML dict; ConfigError if bad."""
+def validate(raw: dict, source: str = "<config>", unused: tuple[str, ...] = ()) -> dict:
+    """A complete config dict (defaults filled in) from a parsed TOML dict; ConfigError (listing
+    every problem) if bad. Sections in `unused` are not used by the command: their required keys
+    may be missing (the keys given are still checked)."""
     raw = copy.deepcopy(raw)
+    problems = _Problems(source)
     for section in raw:
         if section not in SCHEMA:
-            raise ConfigError(source, section,
-                              f"unknown section (allowed: {', '.join(SCHEMA)})")
-        if not isinstance(raw[section], dict):
-            raise ConfigError(source, section, f"expected a table [{section}], got {raw[section]!r}")
+            problems.add(section, f"unknown section (allowed: {', '.join(SCHEMA)})")
+        elif not isinstance(raw[section], dict):
+            problems.add(section, f"expected a table [{section}], got {raw[section]!r}")
     config: dict[str, dict] = {}
-    for section, keys in SCHEMA.items():
+    for section in SCHEMA:
         given = raw.get(section, {})
-        for name in given:
-            if name not in keys:
-                raise ConfigError(source, f"{section}.{name}",
-                                  f"unknown key (allowed in [{section}]: {', '.join(keys)})")
-        config[section] = {}
-        for name, key in keys.items():
-            dotted = f"{section}.{name}"
-            if name == "classes":
-                if "classes" not in given:
-                    if "grading" in raw:
-                        continue        # made from the grading below
-                    raise ConfigError(source, dotted, "missing (required, or give [grading])")
-                if not isinstance(given["classes"], list):
-                    raise ConfigError(source, dotted,
-                                      f"expected an array of tables, got {given['classes']!r}")
-                config[section][name] = _check_classes(source, given["classes"])
-            elif name in given:
-                config[section][name] = _check_value(source, dotted, key, given[name])
-            elif key.default is None:
-                raise ConfigError(source, dotted, "missing (required)")
-            else:
-                config[section][name] = key.default
-    _fill_graded_classes(raw, config, source)
-    _check_consistency(config, source)
+        config[section] = (_check_section(section, given, "grading" in raw,
+                                          section not in unused, problems)
+                           if isinstance(given, dict) else {})
+    if "grading" in raw:
+        problems.attempt(_fill_graded_classes, raw, config, source)
+    for key, reason in _consistency_problems(config):
+        problems.add(key, reason)
+    problems.raise_any()
     return config
+
+
+def _check_section(section: str, given: dict, graded: bool, required: bool,
+                   problems: _Problems) -> dict:
+    """The checked keys of one section with defaults filled in; a bad or missing key is left
+    out and its problem recorded (a required key only if `required`)."""
+    keys = SCHEMA[section]
+    for name in given:
+        if name not in keys:
+            problems.add(f"{section}.{name}",
+                         f"unknown key (allowed in [{section}]: {', '.join(keys)})")
+    checked = {}
+    for name, key in keys.items():
+        dotted = f"{section}.{name}"
+        if name == "classes":
+            if "classes" not in given:
+                if not graded:
+                    problems.add(dotted, "missing (required, or give [grading])")
+                continue
+            if not isinstance(given["classes"], list):
+                problems.add(dotted, f"expected an array of tables, got {given['classes']!r}")
+                continue
+            value = problems.attempt(_check_classes, problems.source, given["classes"])
+        elif name in given:
+            value = problems.attempt(_check_value, problems.source, dotted, key, given[name])
+        elif key.default is not None:
+            value = key.default
+        else:
+            if required:
+                problems.add(dotted, "missing (required)")
+            continue
+        if value is not BAD:
+            checked[name] = value
+    return checked
 
 
 def _fill_graded_classes(raw: dict, config: dict, source: str) -> None:
@@ -322,6 +452,8 @@ def _fill_graded_classes(raw: dict, config: dict, source: str) -> None:
 def _graded_classes(config: dict, source: str) -> list[dict]:
     from . import grading
     spec = config["grading"]
+    if len(spec) < len(SCHEMA["grading"]):
+        raise ConfigError(source, "grading", "has bad keys (above); no classes made from it")
     curve, lognormal = bool(spec["d"]), bool(spec["d50"])
     if curve == lognormal:
         raise ConfigError(source, "grading", "give either d + percent_finer (a sieve curve) or "
@@ -335,24 +467,54 @@ def _graded_classes(config: dict, source: str) -> list[dict]:
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in spec[name]):
             raise ConfigError(source, f"grading.{name}", "must be an array of numbers")
     try:
-        return grading.classes_from_grading(spec, config["domain"]["dimension"])
+        return grading.classes_from_grading(spec, config["domain"].get("dimension", 2))
     except grading.GradingError as exc:
         raise ConfigError(source, exc.key, exc.reason) from None
 
 
-def _check_consistency(config: dict, source: str) -> None:
-    domain, run = config["domain"], config["run"]
-    if domain["dimension"] == 3 and domain["width"] <= 0:
-        raise ConfigError(source, "domain.width", "required (> 0) for dimension = 3")
-    if domain["dimension"] == 2 and domain["width"] > 0:
-        raise ConfigError(source, "domain.width", "only for dimension = 3 (a 2-D bed has no width)")
-    d_max = config["bed"]["classes"][-1]["d"]
-    if domain["length"] < 2 * d_max:
-        raise ConfigError(source, "domain.length",
-                          f"{domain['length']} m is shorter than two largest grains ({2 * d_max} m)")
-    if run["dump_time"] > run["run_time"]:
-        raise ConfigError(source, "run.dump_time",
-                          f"{run['dump_time']} s is longer than run.run_time = {run['run_time']} s")
+def roughness_height(config: dict) -> float:
+    """k_s of the bed at rest by the flow.roughness rule: d_m (area- or volume-weighted mean)
+    or the number mean diameter."""
+    if config["flow"]["roughness"] == "number":
+        classes = config["bed"]["classes"]
+        return sum(c["n"] * c["d"] for c in classes) / sum(c["n"] for c in classes)
+    return mean_diameter(config)
+
+
+def _consistency_problems(config: dict) -> list[tuple[str, str]]:
+    """(key, reason) of each problem between keys; a check whose keys are missing or bad (already
+    reported) is skipped."""
+    domain, run, flow = config["domain"], config["run"], config["flow"]
+    problems = []
+    dimension, width = domain.get("dimension"), domain.get("width")
+    if dimension == 3 and width is not None and width <= 0:
+        problems.append(("domain.width", "required (> 0) for dimension = 3"))
+    if dimension == 2 and width is not None and width > 0:
+        problems.append(("domain.width", "only for dimension = 3 (a 2-D bed has no width)"))
+    if "dump_time" in run and "run_time" in run and run["dump_time"] > run["run_time"]:
+        problems.append(("run.dump_time", f"{run['dump_time']} s is longer than run.run_time = "
+                                          f"{run['run_time']} s"))
+    classes = config["bed"].get("classes")
+    if not classes or any(set(c) != set(CLASS_KEYS) for c in classes) or dimension is None:
+        return problems
+    d_max = classes[-1]["d"]
+    if "length" in domain and domain["length"] < 2 * d_max:
+        problems.append(("domain.length", f"{domain['length']} m is shorter than two largest "
+                                          f"grains ({2 * d_max} m)"))
+    if "depth" in flow and "roughness" in flow:
+        k_s = roughness_height(config)
+        if flow["depth"] <= k_s:
+            problems.append(("flow.depth", f"{flow['depth']} m is not above the bed's roughness "
+                                           f"height k_s = {k_s:.4g} m: the log law has no flow "
+                                           "there"))
+    if flow.get("fluid") == "rans" and "depth" in flow and "grid" in flow:
+        cells = flow["depth"] / (flow["grid"] * classes[0]["d"])
+        if cells > MAX_FLUID_CELLS:
+            problems.append(("flow.grid", f"{flow['grid']} smallest diameters over "
+                                          f"flow.depth = {flow['depth']} m is at least "
+                                          f"{cells:.3g} fluid cells; the fix takes at most "
+                                          f"{MAX_FLUID_CELLS:.0e}"))
+    return problems
 
 
 def _toml_literal(value) -> str:
@@ -372,26 +534,37 @@ def keys_markdown() -> str:
                                 f"required | {ckey.doc} |")
                 continue
             default = "required" if key.default is None else f"`{_toml_literal(key.default)}`"
-            rows.append(f"| `{section}.{name}` | {_type_name(key.kind)} | {default} | "
-                        f"{key.doc.replace('|', '/')} |")
+            interval = getattr(key.check, "interval", None)
+            meaning = key.doc.replace('|', '/') + (f"; in {interval}" if interval else "")
+            rows.append(f"| `{section}.{name}` | {_type_name(key.kind)} | {default} | {meaning} |")
     return "\n".join(rows) + "\n"
 
 
 def parse_override(text: str) -> tuple[str, str, Any]:
-    """'section.key=value' (value in TOML syntax, bare words taken as strings) -> parts."""
+    """'section.key=value' (value one TOML value, bare words taken as strings) -> parts."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
         raise ValueError(f"--set expects section.key=value, got {text!r}")
     dotted, value_text = text.split("=", 1)
     section, name = dotted.strip().split(".", 1)
+    value_text = value_text.strip()
     try:
-        value = tomllib.loads(f"v = {value_text.strip()}")["v"]
+        parsed = tomllib.loads(f"v = {value_text}")
     except tomllib.TOMLDecodeError:
-        value = value_text.strip()
-    return section, name, value
+        parsed = None
+    if parsed is not None and set(parsed) != {"v"}:
+        # TOML after the value (another key, a [table]) would be dropped without a word
+        raise ValueError(f"--set {dotted.strip()}: the value must be one TOML value, got "
+                         f"{value_text!r} (it also sets {', '.join(k for k in parsed if k != 'v')})")
+    if parsed is None and any(c in value_text for c in "\n\r"):
+        raise ValueError(f"--set {dotted.strip()}: the value must be one TOML value on one line, "
+                         f"got {value_text!r}")
+    return section, name, value_text if parsed is None else parsed["v"]
 
 
-def load(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> dict:
-    """Read, override (['contacts.dt=1e-6', ...]) and validate a config file."""
+def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
+         unused: tuple[str, ...] = ()) -> dict:
+    """Read, override (['contacts.dt=1e-6', ...]) and validate a config file; `unused`: the
+    sections the command does not use (validate)."""
     path = Path(path)
     source = str(path)
     try:
@@ -400,18 +573,26 @@ def load(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> dict:
         raise ConfigError(source, "-", "file not found") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(source, "-", f"not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(source, "-", "not a text file (not valid UTF-8)") from None
+    except OSError as exc:
+        raise ConfigError(source, "-", f"cannot be read: {exc.strerror or exc}") from None
+    problems = _Problems(source)
     for text in overrides:
         try:
             section, name, value = parse_override(text)
         except ValueError as exc:
-            raise ConfigError(source, text, str(exc)) from None
+            problems.add(text, str(exc))
+            continue
         raw.setdefault(section, {})
         if not isinstance(raw[section], dict):
-            raise ConfigError(source, section, "is not a table")
+            problems.add(section, "is not a table")
+            continue
         raw[section][name] = value
+    problems.raise_any()
     if overrides:
         source = f"{source} (with --set {' '.join(overrides)})"
-    config = validate(raw, source)
+    config = validate(raw, source, unused)
     if not config["bed"]["name"]:
         config["bed"]["name"] = path.stem
     return config

@@ -232,7 +232,7 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "density": physics.inertial_density(material["s"], material["c_m"], material["rho"]),
         "c_d": material["c_d"], "alike": None,
         "band": d_max, "turbulence_interval": turbulence_interval(config),
-        "thermo_steps": run_schedule(config)["thermo_steps"], "settle": None,
+        "settle": None,           # thermo_steps: each deck's own (run.* only for a run)
         "log_file": LOG_FILES[engine_name],
     }
 

@@ -187,6 +187,10 @@ def validity_problems(record: dict, run_dir: Path) -> list[str]:
     domain = record.get("domain") or {}
     reasons = validity.bed_problems(record["classes"], domain.get("dimension", 2),
                                     domain.get("length", 1.0), domain.get("width", 0.0))
+    depth = ((record.get("config") or {}).get("flow") or {}).get("depth")
+    d_max = max(c["d"] for c in record["classes"])
+    shallow = validity.depth_problem(depth, d_max) if depth is not None else None
+    reasons += [shallow] if shallow else []
     try:
         layout = scan_dump(run_dir / record["dump_file"])
         for _, frame in iter_numpy_frames(layout, dimension=domain.get("dimension", 2)):  # every frame: grains bounce off the lid

@@ -1,6 +1,7 @@
 """Whether a run stayed inside the model's validity: a bed thick enough to be a bed, enough
-grains to fill the surface band the fluid forces are scaled in, and no grain held at the box
-top (a reflecting wall below the flow surface: a grain there is pinned, not transported)."""
+grains to fill the surface band the fluid forces are scaled in, a flow deep enough over the
+grains for its log law and Nezu's profile, and no grain held at the box top (a reflecting wall
+below the flow surface: a grain there is pinned, not transported)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,9 @@ from .frame import GrainFrame
 MIN_BED_LAYERS = 2.0
 # a grain whose top is within this fraction of its diameter of the box top touches the wall
 TOP_CONTACT = 0.05
+# a flow at least this many largest diameters deep: the log law and Nezu's turbulence profile
+# describe a flow deep over its roughness (shallower, the grains are the flow's own obstacles)
+MIN_DEPTH_DIAMETERS = 10.0
 
 VALID, SUSPECT = "ok", "suspect"
 
@@ -37,6 +41,15 @@ def bed_problems(classes: list[dict], dimension: int, length: float, width: floa
         problems.append(f"{n} grains cannot fill the surface band (one layer of the largest "
                         f"grains needs {math.ceil(band)})")
     return problems
+
+
+def depth_problem(depth: float, d_max: float) -> str | None:
+    """A reason if the flow depth h is below MIN_DEPTH_DIAMETERS largest diameters d_max."""
+    if depth < MIN_DEPTH_DIAMETERS * d_max:
+        return (f"the flow depth h = {depth:.4g} m is {depth / d_max:.2g} largest diameters, "
+                f"shallower than {MIN_DEPTH_DIAMETERS:g} largest diameters: the log law and "
+                "Nezu's profile assume a flow deep over its grains")
+    return None
 
 
 def top_problem(frame: GrainFrame, top: float | None = None) -> str | None:
