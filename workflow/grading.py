@@ -23,6 +23,7 @@ import numpy as np
 log = logging.getLogger(__name__)
 
 GRADING_SPAN_SIGMA = 3.0    # the lognormal is cut at +- 3 sigma_phi (99.7 % of it kept)
+CURVE_END_TOLERANCE = 1e-6  # percent: a sieve curve starts at 0 and ends at 100 within this
 SPACINGS = ("phi", "linear")
 BASES = ("mass", "number")
 
@@ -53,10 +54,27 @@ def sieve_fractions(d: list[float], percent_finer: list[float]) -> tuple[np.ndar
                            f"has {len(finer)} values for {len(sieves)} sieves in grading.d")
     if len(sieves) < 2:
         raise GradingError("grading.d", "needs at least two sieves (one class)")
+    for key, values in (("grading.d", sieves), ("grading.percent_finer", finer)):
+        bad = np.nonzero(~np.isfinite(values))[0]
+        if len(bad):
+            raise GradingError(key, f"value {bad[0] + 1} is {values[bad[0]]} (not a finite "
+                                    "number)")
     if np.any(np.diff(sieves) <= 0) or sieves[0] <= 0:
         raise GradingError("grading.d", "sieve sizes must be positive and strictly ascending")
     if np.any(np.diff(finer) < 0) or finer[0] < 0 or finer[-1] > 100:
         raise GradingError("grading.percent_finer", "must rise from >= 0 to <= 100")
+    # the sediment outside the sieves has no size: renormalising it away would change the
+    # mixture without a word
+    if finer[-1] < 100.0 - CURVE_END_TOLERANCE:
+        raise GradingError("grading.percent_finer",
+                           f"ends at {finer[-1]:g} %: the {100.0 - finer[-1]:.4g} % coarser than "
+                           f"the last sieve ({sieves[-1]:g} m) would be dropped; end the curve "
+                           "with a sieve that passes 100 %")
+    if finer[0] > CURVE_END_TOLERANCE:
+        raise GradingError("grading.percent_finer",
+                           f"starts at {finer[0]:g} %: the {finer[0]:.4g} % finer than the "
+                           f"first sieve ({sieves[0]:g} m) would be dropped; start the curve "
+                           "with a sieve that passes 0 %")
     fractions = np.diff(finer)
     keep = fractions > 0
     if not keep.any():

@@ -91,3 +91,18 @@ def test_classes_and_grading_together_are_refused():
     raw["bed"]["classes"] = [{"d": 1e-3, "n": 5}]
     with pytest.raises(config.ConfigError, match="either"):
         config.validate(raw)
+
+
+@pytest.mark.parametrize("finer, reason", [
+    ([0, 50, 90], "ends at 90 %: the 10 % coarser than the last sieve (0.003 m) would be dropped"),
+    ([5, 50, 100], "starts at 5 %: the 5 % finer than the first sieve (0.001 m) would be dropped"),
+    ([0, float("nan"), 100], "value 2 is nan (not a finite number)"),
+])
+def test_a_sieve_curve_must_cover_the_whole_sediment(finer, reason):
+    """A curve that stops short of 100 % (or starts above 0 %) is refused with the share it would
+    drop, instead of being renormalised; a NaN percentage gets its own reason."""
+    with pytest.raises(config.ConfigError) as err:
+        config.validate(raw_config({"d": [1e-3, 2e-3, 3e-3], "percent_finer": finer,
+                                    "n_grains": 100}))
+    assert err.value.key == "grading.percent_finer"
+    assert reason in err.value.reason
