@@ -37,5 +37,10 @@ BOOTSTRAP_SEED = 12345          # fixed: the same sweep gives the same interval
 DETECTION_SIGMAS = 2.0
 DETECTION_STEP_DIAMETERS = 1.0
 
+# --- dump checks (mbs.post.integrity) ---
+# no grain of a bed moves faster than this many times the flow's surface velocity U(h) (or, in a
+# still flow, the largest grain's settling velocity): a faster one is a corrupt or exploded frame
+SPEED_LIMIT_FACTOR = 10.0
+
 # --- class assignment ---
 DIAMETER_TOLERANCE = 0.02       # a grain belongs to a class if |d/d_i - 1| < this

@@ -70,6 +70,18 @@ class RunInfo:
         before the choice existed used)."""
         return self.flow.get("fluid", "loglaw")
 
+    @property
+    def dump_interval(self) -> int | None:
+        """Steps between dump frames: run.json's dump_interval, else the config's run.dump_time
+        over dt; None if the run records neither."""
+        steps = self.raw.get("dump_interval")
+        if isinstance(steps, int) and not isinstance(steps, bool) and steps > 0:
+            return steps
+        dump_time = ((self.raw.get("config") or {}).get("run") or {}).get("dump_time")
+        if isinstance(dump_time, (int, float)) and dump_time > 0 and self.dt > 0:
+            return max(1, int(round(dump_time / self.dt)))
+        return None
+
     def tau_star_of(self, d: float) -> float | None:
         """Shields number of diameter d at this run's u*: tau*_i = u*^2 / ((s-1) g d_i)."""
         if self.ustar is None:

@@ -17,6 +17,7 @@ from .base import run_together
 from mbs.io import validity
 from mbs.io.dump import DumpError
 from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
+from .integrity import Fault, FrameChecks, value_faults
 from mbs.io.thermo import LogError, read_thermo
 from .profiles import ClassProfiles
 from .reader import DumpSource
@@ -43,16 +44,41 @@ class RunSummary:
         self.data["messages"].append(text)
 
 
-def _thermo_or_none(run: RunInfo, summary: RunSummary) -> dict | None:
+class LogReading:
+    """The log's thermo columns (None: no usable log) and, if its bed numbers cannot be trusted,
+    why (`problem`: a line inside a table that is not a row)."""
+
+    def __init__(self, thermo: dict | None, problem: str | None = None):
+        self.thermo, self.problem = thermo, problem
+
+    def has(self, column: str) -> bool:
+        return self.thermo is not None and column in self.thermo
+
+
+def _read_log(run: RunInfo, summary: RunSummary) -> LogReading:
+    bad: list[tuple[int, str]] = []
     try:
-        thermo = read_thermo(run.log_path)
+        thermo = read_thermo(run.log_path, bad)
     except LogError as exc:
         summary.missing("bed level and k_s from the log", str(exc))
-        return None
+        return LogReading(None)
     for col in ("y_b", "k_s"):
         if col not in thermo:
             summary.missing(f"{col} from the log", f"{run.log_path.name} has no thermo column {col}")
-    return thermo
+    if bad:
+        line, text = bad[0]
+        problem = (f"{run.log_path.name}: line {line} is not a thermo row of the table above it "
+                   f"({text[:40]!r})" + (f", nor are {len(bad) - 1} more lines" if len(bad) > 1
+                                         else "") + "; the log's numbers are not used")
+        summary.message(problem)
+        return LogReading(None, problem)
+    return LogReading(thermo)
+
+
+def _log_missing(summary: RunSummary, quantity: str, reason: str) -> None:
+    """A number from the log that the log cannot give: null, the reason, not ok."""
+    summary.data["ok"] = False
+    summary.missing(quantity, reason)
 
 
 def post_run(run_dir: str | Path, reader: str = "numpy",
@@ -80,10 +106,11 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
                    "f0": c.f0, "n_run": c.n, "tau_star_i": run.tau_star_of(c.d)}
                   for c in run.classes]
     data["classes"] = class_rows
-    thermo = _thermo_or_none(run, summary)
+    logged = _read_log(run, summary)
 
     try:
-        _analyse_dump(run, summary, thermo, reader, window, write)
+        with np.errstate(invalid="ignore", over="ignore"):  # NaN frames are faults in messages
+            _analyse_dump(run, summary, logged, reader, window, write)
     except (DumpError, RunInfoError) as exc:
         data["ok"] = False
         summary.missing("transport rates, profiles, exchange layer, surface composition", str(exc))
@@ -109,33 +136,34 @@ def detection_limit(q_se: float, d: float, length: float, duration: float) -> fl
     return float(max(defaults.DETECTION_SIGMAS * q_se, step))
 
 
-def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader: str,
+def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader: str,
                   window: tuple[float, float] | None, write: bool) -> None:
     data = summary.data
+    thermo = logged.thermo
     class_rows = data["classes"]
     run_dir = run.run_dir
     source = DumpSource(run.dump_path, run.dt, reader=reader, dimension=run.dimension)
     first = source.frame(0)
+    checks = FrameChecks(run, run.dump_interval)
+    for kind, detail, _ in value_faults(first, checks.types, checks.limit, checks.limit_name):
+        if kind == "radius <= 0":           # the classes are assigned by diameter from here
+            raise DumpError(Fault(kind, (first.step,), detail).message(run.dump_path.name)
+                            + ": its grains cannot be put in size classes")
     class_of = assign_classes(first.diameter, run.classes)
     data["n_frames"] = source.n_frames
     data["dump_truncated"] = source.truncated
     data["length"] = first.length
     data["dimension"], data["width"] = run.dimension, run.width    # width: None in 2-D
-
-    # initial mean bed level: the log's first y_b, else the first frame by the same definition
-    d_max = max(c.d for c in run.classes)
-    if thermo is not None and "y_b" in thermo and np.isfinite(thermo["y_b"][0]):
-        y_b0, y_b0_source = float(thermo["y_b"][0]), "log.lammps first thermo row"
-    else:
-        y_b0 = bed_surface(first, class_of, len(run.classes), d_max, *surface_rule(run))[1]
-        y_b0_source = "first dump frame"
-    data["bed"] = {"y_b0": y_b0, "y_b0_source": y_b0_source}
+    y_b0 = _initial_bed_level(summary, run, logged, first, class_of)
 
     from .transport import ClassTransport
     prior = window or (run.spinup_time, np.inf)
     transport, surface = ClassTransport(run), BedSurface(run)
     profiles = ClassProfiles(run, y_b0, window=prior)
-    run_together(source, [transport, surface, profiles])
+    try:
+        run_together(source, [checks, transport, surface, profiles])
+    finally:                    # the faults seen are said even if a later frame stopped the pass
+        _report_dump_faults(summary, checks, run.dump_path.name)
     _check_validity(run, source, summary)
     if source.truncated:        # said only once every frame read (a changed atom count is not this)
         summary.message(f"{run.dump_path.name} ends inside a frame (truncated); the "
@@ -214,15 +242,27 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, thermo: dict | None, reader
                        "composition_window_mean": sr.composition[win].mean(axis=0),
                        "y_b_window_mean": float(sr.y_b[win].mean()),
                        "k_s_window_mean": float(sr.k_s[win].mean())}
-    if thermo is not None and "y_b" in thermo:
-        data["bed"].update(y_b_final=float(thermo["y_b"][-1]),
-                           k_s_final=float(thermo["k_s"][-1]) if "k_s" in thermo else None)
-    _flow_bed_level(summary, run, thermo, steady, y_b0, data["surface"]["y_b_window_mean"], pr)
+    _final_bed_level(summary, run, logged, int(tr.step.max()))
+    _flow_bed_level(summary, run, logged, steady, y_b0, data["surface"]["y_b_window_mean"], pr)
     if write:
         _write_tables(run_dir, run, tr, sr, pr, thermo)
         _write_class_table(run_dir, class_rows)
         data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
                          "profiles.csv"] + (["thermo.csv"] if thermo is not None else [])
+
+
+def _report_dump_faults(summary: RunSummary, checks: FrameChecks, name: str) -> None:
+    """Each fault of the dump's frames as a message; any fault makes the summary not ok."""
+    faults = checks.faults()
+    summary.data["dump_checks"] = {"dump_interval": checks.dump_interval,
+                                   "faults": [f.as_dict() for f in faults]}
+    for fault in faults:
+        summary.message(fault.message(name))
+    if faults:
+        summary.data["ok"] = False
+        summary.missing("a consistent dump",
+                        f"{name}: {'; '.join(f.kind for f in faults)} (see messages): frames "
+                        "the run could not have written, so its numbers are not a result")
 
 
 def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> None:
@@ -248,7 +288,63 @@ def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> No
             summary.missing("a valid run", reason)
 
 
-def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, steady, y_b0: float,
+def _initial_bed_level(summary: RunSummary, run: RunInfo, logged: LogReading, first,
+                       class_of: np.ndarray) -> float:
+    """The initial mean bed level: the log's first y_b (if the log starts with the dump), else
+    the first frame's by the same definition."""
+    thermo = logged.thermo
+    y_b0, source = 0.0, ""
+    if logged.has("y_b") and thermo["Step"][0] > first.step:
+        summary.message(f"{run.log_path.name} starts at step {thermo['Step'][0]:.0f}, after the "
+                        f"dump's first frame (step {first.step}): y_b0 is the frame's")
+    elif logged.has("y_b") and np.isfinite(thermo["y_b"][0]):
+        y_b0, source = float(thermo["y_b"][0]), "log.lammps first thermo row"
+    if not source:
+        d_max = max(c.d for c in run.classes)
+        y_b0 = bed_surface(first, class_of, len(run.classes), d_max, *surface_rule(run))[1]
+        source = "first dump frame"
+    summary.data["bed"] = {"y_b0": y_b0, "y_b0_source": source}
+    return y_b0
+
+
+def _final_bed_level(summary: RunSummary, run: RunInfo, logged: LogReading, last_step: int) -> None:
+    """The log's last y_b and k_s, if the log reaches the dump's last frame."""
+    bed = summary.data["bed"]
+    bed.update(y_b_final=None, k_s_final=None)
+    if logged.problem:
+        _log_missing(summary, "y_b_final, k_s_final from the log", logged.problem)
+        return
+    if not logged.has("y_b"):
+        return
+    steps = logged.thermo["Step"]
+    if steps[-1] < last_step:
+        reason = (f"{run.log_path.name} ends at step {steps[-1]:.0f}, before the dump's last "
+                  f"frame (step {last_step}): cut or corrupt")
+        summary.message(reason)
+        _log_missing(summary, "y_b_final, k_s_final from the log", reason)
+        return
+    bed.update(y_b_final=float(logged.thermo["y_b"][-1]),
+               k_s_final=float(logged.thermo["k_s"][-1]) if logged.has("k_s") else None)
+
+
+def _window_rows(run: RunInfo, steps: np.ndarray, steady) -> tuple[np.ndarray, str | None]:
+    """Which thermo rows lie in the steady window, and why they do not cover it (None: they do:
+    rows at its ends and no gap longer than a thermo interval)."""
+    s0, s1 = round(steady.t_start / run.dt), round(steady.t_end / run.dt)
+    inside = (steps >= s0 - 0.5) & (steps <= s1 + 0.5)
+    rows = steps[inside]
+    interval = run.raw.get("thermo_interval") or run.dump_interval or 1
+    if len(rows) and rows[0] - s0 < interval and s1 - rows[-1] < interval and \
+            not np.any(np.diff(rows) > interval):
+        return inside, None
+    held = (f"its rows there run from step {rows[0]:.0f} to {rows[-1]:.0f}"
+            + (f" with gaps of up to {np.diff(rows).max():.0f} steps" if len(rows) > 1 else "")
+            if len(rows) else "it has no row there")
+    return inside, (f"{run.log_path.name} does not cover the window (steps {s0} to {s1}): "
+                    f"{held}")
+
+
+def _flow_bed_level(summary: RunSummary, run: RunInfo, logged: LogReading, steady, y_b0: float,
                     y_b_window: float, pr) -> None:
     """How far the flow's bed level sits above the initial bed level over the window (the log's
     y_b, i.e. the fix's own definition, whichever `surface` rule the deck chose; without it the
@@ -257,21 +353,27 @@ def _flow_bed_level(summary: RunSummary, run: RunInfo, thermo: dict | None, stea
     held up by a few moving grains leaves the grains of the initial bed surface below the log
     law's zero level (the note says so); under `fluid rans` y_b does not enter the forcing."""
     bed = summary.data["bed"]
+    above = np.nonzero((pr.z > 0) & np.isfinite(pr.fluid_all))[0]
+    fluid = float(pr.fluid_all[above[0]]) if len(above) else None
+    bed["fluid_velocity_above_bed"] = fluid
     source = "dump frames (surface band below the highest centre)"
-    n_surf = None
-    if thermo is not None and "y_b" in thermo and "Step" in thermo and steady.n_frames:
-        t = thermo["Step"] * run.dt
-        inside = (t >= steady.t_start - 1e-9) & (t <= steady.t_end + 1e-9)
-        if inside.any() and np.isfinite(thermo["y_b"][inside]).any():
+    n_surf, thermo = None, logged.thermo
+    uncovered = logged.problem             # a corrupt logged: said when it was read
+    if logged.has("y_b") and steady.n_frames:
+        inside, uncovered = _window_rows(run, thermo["Step"], steady)
+        if uncovered:
+            summary.message(uncovered)
+        elif np.isfinite(thermo["y_b"][inside]).any():
             y_b_window = float(np.nanmean(thermo["y_b"][inside]))
             source = "log.lammps y_b over the window"
             if "n_surf" in thermo:
                 n_surf = float(np.nanmean(thermo["n_surf"][inside]))
+    if uncovered:
+        bed.update(y_b_rise_window_over_dm=None, y_b_rise_source=None, n_surf_window_mean=None)
+        _log_missing(summary, "y_b_rise from the log", uncovered)
+        return
     rise = (y_b_window - y_b0) / run.d_m
     bed.update(y_b_rise_window_over_dm=rise, y_b_rise_source=source, n_surf_window_mean=n_surf)
-    above = np.nonzero((pr.z > 0) & np.isfinite(pr.fluid_all))[0]
-    fluid = float(pr.fluid_all[above[0]]) if len(above) else None
-    bed["fluid_velocity_above_bed"] = fluid
     if rise > defaults.FLOW_BED_RISE_NOTE_DM and run.fluid == "loglaw":
         summary.message(
             f"the flow's bed level y_b ({source}) averages {rise:+.2f} d_m above the initial bed "

@@ -81,6 +81,14 @@ def log_law_velocity(z: float, ustar: float, ks: float, kappa: float = KARMAN,
     return max(u, 0.0)
 
 
+def surface_velocity(ustar: float, depth: float, ks: float, kappa: float = KARMAN,
+                     ar: float = LOG_LAW_AR) -> float:
+    """U(h), the log law at the free surface: u* (ln(h/k_s)/kappa + A_r), i.e.
+    u* (2.5 ln(h/k_s) + 8.5) with the paper's constants [G2000, model.md s5]; no grain of a
+    bed under this flow moves much faster."""
+    return log_law_velocity(depth, ustar, ks, kappa, ar)
+
+
 def shields_number(ustar: float, d: float, s: float = SPECIFIC_GRAVITY,
                    g: float = GRAVITY) -> float:
     """tau* = u*^2 / ((s - 1) g d)."""

@@ -4,6 +4,7 @@ and the cut a resumed run starts from."""
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 from pathlib import Path
@@ -15,16 +16,25 @@ class LogError(ValueError):
     """The log is missing or has no thermo table."""
 
 
-def thermo_blocks(lines) -> list[tuple[list[str], list[list[float]]]]:
+# lines that end a thermo table (a kill ends it at the end of the file); warnings are printed
+# between rows and the table goes on after them
+TABLE_ENDS = ("Loop time", "ERROR", "#")
+INSIDE_TABLE = ("WARNING",)
+
+
+def thermo_blocks(lines, bad: list | None = None) -> list[tuple[list[str], list[list[float]]]]:
     """(header, rows) of every thermo block in the lines of a log.
 
-    A block starts at a header line beginning with "Step" and ends at the first line that is not
-    all numbers ("Loop time ...", a warning, a row cut off by a kill, end of file).
+    A block starts at a header line beginning with "Step" and ends at "Loop time ...", an
+    ERROR, a "#" line (a resumed run's mark), a blank line or the end of the file (a row cut off
+    by a kill included). Any other line inside a block is not a row: it is skipped, the block
+    goes on, and `bad` (if given) gets its (1-based line number, text).
     """
+    lines = list(lines)
     blocks: list[tuple[list[str], list[list[float]]]] = []
     header: list[str] | None = None
     rows: list[list[float]] = []
-    for line in lines:
+    for number, line in enumerate(lines, 1):
         words = line.split()
         if words and words[0] == "Step" and len(words) > 1:
             if header is not None and rows:
@@ -37,15 +47,29 @@ def thermo_blocks(lines) -> list[tuple[list[str], list[list[float]]]]:
             values = [float(w) for w in words]
         except ValueError:
             values = None
-        if values is not None and len(values) == len(header):
+        text = line.strip()
+        if values is not None and values and len(values) == len(header):
             rows.append(values)
-        else:
+        elif text.startswith(INSIDE_TABLE):
+            continue
+        elif not text or text.startswith(TABLE_ENDS) or _cut_off(lines, number):
             if rows:
                 blocks.append((header, rows))
             header, rows = None, []
+        elif bad is not None:
+            bad.append((number, text))
     if header is not None and rows:
         blocks.append((header, rows))
     return blocks
+
+
+def _cut_off(lines: list[str], number: int) -> bool:
+    """Whether line `number` (1-based) is a row a kill cut off: the file's last line, or the
+    last before a resumed run's mark."""
+    for line in itertools.islice(lines, number, None):
+        if line.strip():
+            return line.lstrip().startswith("#")
+    return True
 
 
 def _log_lines(path: str | os.PathLike):
@@ -62,13 +86,14 @@ def thermo_rows(path: str | os.PathLike) -> list[dict[str, float]]:
     return [dict(zip(head, row)) for head, rows in thermo_blocks(_log_lines(path)) for row in rows]
 
 
-def read_thermo(path: str | os.PathLike) -> dict[str, np.ndarray]:
-    """Columns of all thermo blocks, keyed by header name.
+def read_thermo(path: str | os.PathLike, bad: list | None = None) -> dict[str, np.ndarray]:
+    """Columns of all thermo blocks, keyed by header name; `bad` gets the lines inside a table
+    that are not rows (thermo_blocks).
 
     A step repeated where one block ends and the next begins is kept once (the later value).
     Columns missing from some block are NaN there.
     """
-    blocks = thermo_blocks(_log_lines(path))
+    blocks = thermo_blocks(_log_lines(path), bad)
     if not blocks:
         raise LogError(f"{path}: no thermo table found")
     names: list[str] = []
