@@ -6,18 +6,27 @@ import argparse
 import sys
 from pathlib import Path
 
+from mbs.io.rundir import os_error_text
+
 
 def _post(args: argparse.Namespace) -> int:
     import math
 
-    from .summary import SUMMARY_FILE, post_run
+    from .summary import SUMMARY_FILE, WindowError, post_run
     window = tuple(args.window) if args.window else None
     if window and not (all(map(math.isfinite, window)) and 0 <= window[0] < window[1]):
         # refused before anything is read: the run's summary.json stays as it was
         print(f"mbs post: error: --window T0 T1 needs 0 <= T0 < T1 (finite, seconds), got "
               f"{window[0]:g} {window[1]:g}", file=sys.stderr)
         return 2
-    data = post_run(Path(args.run_dir), reader=args.reader, window=window)
+    try:
+        data = post_run(Path(args.run_dir), reader=args.reader, window=window)
+    except WindowError as exc:
+        print(f"mbs post: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:          # a read-only or full disk
+        print(f"mbs post: error: {os_error_text(exc)}", file=sys.stderr)
+        return 1
     out = Path(args.run_dir) / SUMMARY_FILE
     for text in data["messages"]:
         print(f"mbs post: note: {text}", file=sys.stderr)
@@ -36,12 +45,17 @@ def _post(args: argparse.Namespace) -> int:
 
 
 def _movie(args: argparse.Namespace) -> int:
-    from .movie import make_movie
-    from .runinfo import RunInfoError
+    from .movie import MovieRequestError, make_movie
     try:
         out = make_movie(Path(args.run_dir), args.output, colour=args.colour,
                          max_frames=args.max_frames)
-    except (ValueError, RunInfoError, OSError) as exc:
+    except MovieRequestError as exc:
+        print(f"mbs movie: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"mbs movie: error: {os_error_text(exc)}", file=sys.stderr)
+        return 1
+    except ValueError as exc:           # the run: run.json, the dump
         print(f"mbs movie: {exc}", file=sys.stderr)
         return 1
     print(f"wrote {out}")
@@ -50,7 +64,12 @@ def _movie(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     from .report import make_report
-    return make_report(Path(args.sweep_dir), reader=args.reader, redo=args.redo)
+    try:
+        return make_report(Path(args.sweep_dir), reader=args.reader, redo=args.redo)
+    except OSError as exc:
+        print(f"mbs report: error: {os_error_text(exc)}", file=sys.stderr)
+        return 1
+
 
 
 def register(subparsers) -> None:

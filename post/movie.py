@@ -34,14 +34,29 @@ def _bed_level(run) -> tuple[np.ndarray, np.ndarray] | None:
     return thermo["Step"] * run.dt, thermo["y_b"]
 
 
+class MovieRequestError(ValueError):
+    """A movie that cannot be made as asked (file type, frame count, colouring): refused before
+    anything is read or drawn."""
+
+
+def check_request(out: Path, max_frames: int, colour: str) -> None:
+    """MovieRequestError naming the argument if the movie cannot be made as asked."""
+    from matplotlib import animation
+    if colour not in COLOURINGS:
+        raise MovieRequestError(f"--colour {colour!r}: one of {', '.join(COLOURINGS)}")
+    if max_frames < 1:
+        raise MovieRequestError(f"--max-frames {max_frames}: a movie shows at least one frame")
+    suffix = Path(out).suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise MovieRequestError(f"{out}: the movie must be a .gif or an .mp4")
+    if suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise MovieRequestError(f"{out}: MP4 needs ffmpeg, which is not installed; write a .gif")
+
+
 def _writer(path: Path, fps: float):
     from matplotlib import animation
     if path.suffix.lower() == ".mp4":
-        if not animation.writers.is_available("ffmpeg"):
-            raise ValueError(f"{path}: MP4 needs ffmpeg, which is not installed; write a .gif")
         return animation.FFMpegWriter(fps=fps)
-    if path.suffix.lower() != ".gif":
-        raise ValueError(f"{path}: the movie must be a .gif or an .mp4")
     return animation.PillowWriter(fps=fps)
 
 
@@ -60,10 +75,9 @@ def make_movie(run_dir: str | Path, out: str | Path | None = None, colour: str =
     from matplotlib.collections import EllipseCollection
     from matplotlib.figure import Figure
 
-    if colour not in COLOURINGS:
-        raise ValueError(f"colour must be one of {COLOURINGS}, got {colour!r}")
-    run = load_run_info(run_dir)
     out = Path(out) if out else Path(run_dir) / MOVIE_FILE
+    check_request(out, max_frames, colour)     # before a figure exists (no unrendered animation)
+    run = load_run_info(run_dir)
     source = DumpSource(run.dump_path, run.dt, dimension=run.dimension)
     stride = max(1, -(-source.n_frames // max_frames))
     frames = [f for _, f in source.frames(0, None, stride)]

@@ -85,7 +85,9 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
         return 1
     runs, notes, skipped = load_sweep(sweep_dir, reader=reader, redo=redo)
     if not runs:
-        found = (f"no finished run (not finished: {', '.join(skipped)})" if skipped else
+        for text in notes:              # why each run was left out
+            print(f"mbs report: note: {text}", file=sys.stderr)
+        found = (f"no finished, readable run (left out: {', '.join(skipped)})" if skipped else
                  "no run directories (subdirectories with run.json)")
         print(f"mbs report: {sweep_dir} holds {found}", file=sys.stderr)
         return 1

@@ -93,26 +93,70 @@ class RunInfo:
         return math.sqrt((self.s - 1.0) * self.g * d)
 
 
+def _shown(value) -> str:
+    return "null" if value is None else repr(value)[:60]
+
+
+def _number(path: Path, key: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RunInfoError(f"{path}: {key}: {_shown(value)} is not a number")
+    return float(value)
+
+
+def _optional_number(path: Path, key: str, value) -> float | None:
+    return None if value is None else _number(path, key, value)
+
+
+def _table(path: Path, key: str, value) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise RunInfoError(f"{path}: {key}: {_shown(value)} is not a table")
+    return value
+
+
+def _size_classes(path: Path, entries) -> list[SizeClass]:
+    """run.json's classes, diameters ascending; RunInfoError naming the first bad entry."""
+    if not isinstance(entries, list):
+        raise RunInfoError(f"{path}: classes: {_shown(entries)} is not a list of classes")
+    if not entries:
+        raise RunInfoError(f"{path}: the class list is empty")
+    checked = []
+    for i, c in enumerate(entries):
+        if not isinstance(c, dict) or "d" not in c:
+            raise RunInfoError(f"{path}: classes: {_shown(c)} is not a class {{d, n, ...}}")
+        d = _number(path, f"classes[{i}].d", c["d"])
+        if d <= 0:
+            raise RunInfoError(f"{path}: classes[{i}].d: {d} is not a diameter (> 0)")
+        type_, n = c.get("type", i + 1), c.get("n", 0)
+        for key, value in (("type", type_), ("n", n)):
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise RunInfoError(f"{path}: classes[{i}].{key}: {_shown(value)} is not an integer")
+        checked.append((d, type_, n, _number(path, f"classes[{i}].f0", c.get("f0", 0.0))))
+    checked.sort(key=lambda c: c[0])
+    return [SizeClass(i + 1, type_, d, n, f0) for i, (d, type_, n, f0) in enumerate(checked)]
+
+
 def load_run_info(run_dir: str | Path) -> RunInfo:
+    """run_dir's run.json as a RunInfo; RunInfoError naming the file and the field that is
+    missing or not what the analysis needs."""
     run_dir = Path(run_dir)
     path = run_dir / RUN_JSON
     if not path.is_file():
         raise RunInfoError(f"{run_dir}: no run.json (not a run directory)")
     try:
         raw = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise RunInfoError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(raw, dict):
+        raise RunInfoError(f"{path}: not a run record (a JSON object), got {_shown(raw)}")
     missing = [k for k in ("classes", "dt") if k not in raw]
     if missing:
         raise RunInfoError(f"{path}: lacks the keys {missing}")
-    entries = sorted(raw["classes"], key=lambda c: float(c["d"]))
-    classes = [SizeClass(i + 1, int(c.get("type", i + 1)), float(c["d"]), int(c.get("n", 0)),
-                         float(c.get("f0", 0.0))) for i, c in enumerate(entries)]
-    if not classes:
-        raise RunInfoError(f"{path}: the class list is empty")
-    domain = raw.get("domain") or {}
+    classes = _size_classes(path, raw["classes"])
+    domain = _table(path, "domain", raw.get("domain"))
     dimension = domain.get("dimension")
-    if dimension not in (2, 3):
+    if dimension not in (2, 3) or isinstance(dimension, bool):
         raise RunInfoError(f"{path}: domain.dimension is {dimension!r}; it must say 2 or 3 (the "
                            "vertical axis of the dump depends on it)")
     # f0 not recorded: the area (2-D) or volume (3-D) fractions from n and d
@@ -121,20 +165,31 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
         if total > 0:
             classes = [SizeClass(c.index, c.type, c.d, c.n, c.n * c.d ** dimension / total)
                        for c in classes]
-    d_m = float(raw["d_m"]) if raw.get("d_m") else sum(c.f0 * c.d for c in classes)
-    material = raw.get("material") or {}
-    s = float(material.get("s", physics.SPECIFIC_GRAVITY))
-    ustar = raw.get("ustar")
-    tau_star = raw.get("tau_star")
+    d_m = _optional_number(path, "d_m", raw.get("d_m")) or sum(c.f0 * c.d for c in classes)
+    material = _table(path, "material", raw.get("material"))
+    s = _number(path, "material.s", material.get("s", physics.SPECIFIC_GRAVITY))
+    for key in ("c_d",):
+        _optional_number(path, f"material.{key}", material.get(key))
+    flow = _table(path, "config.flow",
+                  _table(path, "config", raw.get("config")).get("flow"))
+    for key in ("depth", "kappa", "ar"):           # the dump checks' surface velocity
+        _optional_number(path, f"config.flow.{key}", flow.get(key))
+    ustar = _optional_number(path, "ustar", raw.get("ustar"))
+    tau_star = _optional_number(path, "tau_star", raw.get("tau_star"))
+    if tau_star is not None and tau_star < 0:
+        raise RunInfoError(f"{path}: tau_star: {tau_star} is not a Shields number (>= 0)")
     if ustar is None and tau_star is not None:
-        ustar = physics.shear_velocity(float(tau_star), d_m, s)
-    return RunInfo(run_dir=run_dir, raw=raw, classes=classes, d_m=d_m,
-                   tau_star=None if tau_star is None else float(tau_star),
-                   ustar=None if ustar is None else float(ustar), dt=float(raw["dt"]),
-                   length=float(domain["length"]) if domain.get("length") else None,
-                   spinup_time=float(raw.get("spinup_time") or 0.0),
+        ustar = physics.shear_velocity(tau_star, d_m, s)
+    dt = _number(path, "dt", raw["dt"])
+    if dt <= 0:
+        raise RunInfoError(f"{path}: dt: {dt} is not a time step (> 0)")
+    length = _optional_number(path, "domain.length", domain.get("length"))
+    width = _optional_number(path, "domain.width", domain.get("width"))
+    return RunInfo(run_dir=run_dir, raw=raw, classes=classes, d_m=d_m, tau_star=tau_star,
+                   ustar=ustar, dt=dt, length=length or None,
+                   spinup_time=_optional_number(path, "spinup_time", raw.get("spinup_time")) or 0.0,
                    status=str(raw.get("status", "unknown")), dimension=int(dimension),
-                   width=float(domain["width"]) if domain.get("width") else None, s=s)
+                   width=width or None, s=s)
 
 
 def assign_classes(diameter: np.ndarray, classes: list[SizeClass]) -> np.ndarray:

@@ -31,6 +31,10 @@ log = logging.getLogger(__name__)
 SUMMARY_FILE = "summary.json"
 
 
+class WindowError(ValueError):
+    """A --window that holds no frame of the run: refused before summary.json is touched."""
+
+
 class RunSummary:
     """Collects the summary dict and the list of missing numbers with their reasons."""
 
@@ -96,6 +100,8 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
         if write and run_dir.is_dir():
             write_json(run_dir / SUMMARY_FILE, data)
         return data
+    if window is not None:
+        _check_window(run, window)
     data.update(status=run.status, tau_star=run.tau_star, ustar=run.ustar, d_m=run.d_m,
                 seed=run.raw.get("seed"), reader=reader)
     if run.status != "finished":
@@ -125,6 +131,20 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
     if write:
         write_json(run_dir / SUMMARY_FILE, data)
     return data
+
+
+def _check_window(run: RunInfo, window: tuple[float, float]) -> None:
+    """WindowError if no frame of the dump lies in the window (an unreadable dump is reported by
+    the analysis instead)."""
+    try:
+        source = DumpSource(run.dump_path, run.dt, dimension=run.dimension)
+        t_first, t_last = source.frame(0).time, source.frame(-1).time
+    except (DumpError, ValueError, IndexError):
+        return
+    eps = 1e-9 * max(1.0, abs(t_last))
+    if window[0] > t_last + eps or window[1] < t_first - eps:
+        raise WindowError(f"--window {window[0]:g} {window[1]:g} holds no frame of the run (its "
+                          f"frames run from {t_first:g} to {t_last:g} s)")
 
 
 def detection_limit(q_se: float, d: float, length: float, duration: float) -> float:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON, os_error_text
 
 from .summary import SUMMARY_FILE, post_run
 
@@ -37,6 +37,17 @@ def _is_current(run_dir: Path) -> bool:
     return path.stat().st_mtime >= newest
 
 
+def _current_summary(run_dir: Path) -> dict | None:
+    """The run's summary.json if it is newer than the run's files and readable, else None."""
+    if not _is_current(run_dir):
+        return None
+    try:
+        summary = json.loads((run_dir / SUMMARY_FILE).read_text())
+    except (OSError, ValueError):       # garbled: analysed again
+        return None
+    return summary if isinstance(summary, dict) else None
+
+
 def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
                log=print) -> tuple[list[SweepRun], list[str], list[str]]:
     """Runs sorted by tau*, notes about subdirectories that were skipped and the names of the
@@ -45,11 +56,21 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
     for sub in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
         if not (sub / RUN_JSON).is_file():
             continue
-        if not redo and _is_current(sub):
-            summary = json.loads((sub / SUMMARY_FILE).read_text())
-        else:
+        summary = _current_summary(sub) if not redo else None
+        if summary is None:
             log(f"mbs report: post {sub.name}")
-            summary = post_run(sub, reader=reader)
+            try:
+                summary = post_run(sub, reader=reader)
+            except OSError as exc:      # e.g. a read-only run directory
+                notes.append(f"{sub.name}: not analysed ({os_error_text(exc)})")
+                skipped.append(sub.name)
+                continue
+        unreadable = [m["reason"] for m in summary.get("missing", [])
+                      if m.get("quantity") == "everything"]
+        if unreadable:                  # run.json missing or garbled: one run, not the report
+            notes.append(f"{sub.name}: not analysed ({unreadable[0]})")
+            skipped.append(sub.name)
+            continue
         if summary.get("tau_star") is None:
             notes.append(f"{sub.name}: no tau_star in run.json (not a flow run), skipped")
             continue

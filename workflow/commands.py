@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .config import ConfigError
 from mbs.engines import ENGINES
+from mbs.io.rundir import os_error_text
 
 DEFAULT_RUNS_DIR = Path("runs")
 
@@ -53,6 +54,9 @@ def _errors(func):
         except (WorkflowError, ValueError, FileNotFoundError) as exc:
             print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
             return 2
+        except OSError as exc:      # the machine, not the input: a read-only or full disk
+            print(f"mbs {args.command}: error: {os_error_text(exc)}", file=sys.stderr)
+            return 1
     return wrapped
 
 

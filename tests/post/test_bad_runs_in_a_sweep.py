@@ -109,3 +109,42 @@ def test_bad_window_leaves_summary_alone(run_factory, capsys, window):
     assert main(["post", str(run), "--window", *window]) == 2
     assert "--window" in capsys.readouterr().err
     assert (run / "summary.json").read_bytes() == before
+
+
+GARBLED = {
+    "classes null": ("classes", None, "run.json: classes: null is not a list of classes"),
+    "classes of strings": ("classes", ["big"], "run.json: classes: 'big' is not a class"),
+    "class d a word": ("classes", [{"d": "big", "n": 3}], "run.json: classes[0].d: 'big'"),
+    "tau_star a word": ("tau_star", "abc", "run.json: tau_star: 'abc' is not a number"),
+    "dt a list": ("dt", [1], "run.json: dt: [1] is not a number"),
+    "domain a number": ("domain", 5, "run.json: domain: 5 is not a table"),
+    "material.s a word": ("material", {"s": "x"}, "run.json: material.s: 'x' is not a number"),
+}
+
+
+@pytest.mark.parametrize("case", GARBLED)
+def test_a_garbled_run_json_field_is_a_message(run_factory, capsys, case):
+    key, value, message = GARBLED[case]
+    run = run_factory(n_frames=6)
+    info = json.loads((run / "run.json").read_text())
+    info[key] = value
+    (run / "run.json").write_text(json.dumps(info))
+    assert main(["post", str(run)]) == 1
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err, err
+    assert json.loads((run / "summary.json").read_text())["ok"] is False
+
+
+def test_one_garbled_run_does_not_abort_the_report(sweep, tmp_path, capsys):
+    work = tmp_path / "sweep"
+    shutil.copytree(sweep, work)
+    for name, key, value in (("tau_0.1000", "classes", None), ("tau_0.2000", "tau_star", "abc")):
+        info = json.loads((work / name / "run.json").read_text())
+        (work / name / "run.json").write_text(json.dumps(dict(info, **{key: value})))
+    (work / "tau_0.0600" / "summary.json").write_text("{garbled")     # re-analysed
+    assert main(["report", str(work)]) == 1
+    err = capsys.readouterr().err
+    assert "tau_0.1000: not analysed" in err and "classes: null" in err
+    assert "tau_0.2000: not analysed" in err and "tau_star: 'abc'" in err
+    assert "built from 5 of 7 runs" in err
+    assert (work / "report" / "report.md").is_file()

@@ -25,8 +25,20 @@ def test_movie_command_colours_by_speed(tmp_path):
     assert "wrote" in proc.stdout
     with Image.open(tmp_path / "s.gif") as gif:
         assert gif.n_frames == 3
-    bad = run_mbs("movie", run, "-o", tmp_path / "s.avi", check=False)
-    assert bad.returncode == 1 and ".gif or an .mp4" in bad.stderr
+
+
+
+@pytest.mark.parametrize("args, named", [(["--max-frames", "0"], "--max-frames 0"),
+                                         (["--max-frames", "-5"], "--max-frames -5"),
+                                         (["-o", "s.avi"], ".gif or an .mp4"),
+                                         (["-o", "s"], ".gif or an .mp4")])
+def test_movie_refuses_bad_requests_in_one_line(tmp_path, args, named):
+    """Exit 2, one line naming the argument, no traceback, no matplotlib warning, no file."""
+    run = make_run(tmp_path / "run", n_frames=3)
+    bad = run_mbs("movie", run, *args, cwd=tmp_path, check=False)
+    assert bad.returncode == 2, bad.stderr
+    assert named in bad.stderr and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+    assert not (run / "movie.gif").exists() and not (tmp_path / "s.avi").exists()
 
 
 def test_three_d_slice_draws_the_sections_of_the_cut_spheres():

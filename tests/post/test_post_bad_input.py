@@ -103,3 +103,22 @@ def test_diameter_matching_no_class(run_factory):
     classes = syn.class_list(syn.TABLE1_D[:4], N_PER[:4])   # class 5 missing from run.json
     data = post_run(run_factory(run_classes=classes))
     assert data["ok"] is False and "match no class" in data["missing"][0]["reason"]
+
+
+@pytest.mark.parametrize("window", [("5", "6"), ("0.04", "0.05"), ("0.0395", "1")])
+def test_a_window_outside_the_frames_is_refused(run_factory, capsys, window):
+    """The frames run from 0 to 0.039 s (40 frames, 100 steps of 1e-5 s apart)."""
+    run = run_factory()
+    assert main(["post", str(run)]) == 0
+    before = (run / "summary.json").read_bytes()
+    capsys.readouterr()
+    assert main(["post", str(run), "--window", *window]) == 2
+    err = capsys.readouterr().err
+    assert f"--window {window[0]} {window[1]}" in err and "0 to 0.039 s" in err, err
+    assert (run / "summary.json").read_bytes() == before
+
+
+def test_a_window_overlapping_the_frames_is_used(run_factory):
+    data = post_run(run_factory(), window=(0.02, 6.0))
+    assert data["window"]["t_start"] == pytest.approx(0.02)
+    assert data["window"]["t_end"] == pytest.approx(0.039)

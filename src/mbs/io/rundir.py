@@ -26,3 +26,9 @@ def read_json(path: Path) -> dict | None:
         return json.loads(Path(path).read_text())
     except (FileNotFoundError, json.JSONDecodeError):
         return None
+
+
+def os_error_text(exc: OSError) -> str:
+    """One line for an OSError writing or reading a run's files (a read-only or full disk):
+    the file and the system's reason."""
+    return (f"{exc.filename}: " if exc.filename else "") + f"{exc.strerror or exc}"

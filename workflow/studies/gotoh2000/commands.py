@@ -15,6 +15,9 @@ from .study import publish, reproduce, write_page
 def cmd_reproduce(args) -> int:
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
+    for flag, folder in (("-o", out), ("--publish", args.publish)):
+        if folder is not None and Path(folder).exists() and not Path(folder).is_dir():
+            raise ValueError(f"{flag} {folder}: a file is in the way (not a directory)")
     if args.page_only:
         code = write_page(out)
     else:
