@@ -126,6 +126,7 @@ def cmd_run(args) -> int:
     check_tau_star(args.tau_star)
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
+    _say_dump_volume(cfg, out, 1)
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
     print(f"[mbs] run directory: {out}")
@@ -146,6 +147,7 @@ def cmd_sweep(args) -> int:
             raise ValueError(f"--replicates must be >= 1, got {args.replicates}")
         cfg["run"]["replicates"] = args.replicates
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{cfg['bed']['name']}-sweep")
+    _say_dump_volume(cfg, out, len(taus) * cfg["run"]["replicates"])
     if args.slurm:
         return _sweep_on_slurm(args, cfg, taus, out)
     if args.submit or args.partition or args.time or args.nodes:
@@ -154,6 +156,14 @@ def cmd_sweep(args) -> int:
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
     print(f"[mbs] sweep directory: {out}")
     return code
+
+
+def _say_dump_volume(cfg: dict, out: Path, n_runs: int) -> None:
+    """Refuse runs whose dumps would fill the disk; say it when they are large."""
+    from .runner import check_dump_volume
+    warning = check_dump_volume(cfg, out, n_runs)
+    if warning:
+        print(f"[mbs] warning: {warning}", file=sys.stderr)
 
 
 def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:

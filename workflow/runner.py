@@ -19,13 +19,13 @@ import mbs
 from mbs import installation, engines
 from mbs.engines import EngineError, RunResult
 from mbs.io import validity
-from mbs.io.dump import DumpError, iter_numpy_frames, scan_dump, truncate_dump
+from mbs.io.dump import DumpError, estimated_size, iter_numpy_frames, scan_dump, truncate_dump
 from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progress reads it here)
 
 from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
 
 from mbs.io.rundir import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, STATUS_RUNNING,  # noqa: F401
-                          read_json, write_json_atomic)
+                          config_hash, read_json, write_json_atomic)
 
 
 DISTRIBUTION = "movable-bed-simulator"    # pyproject.toml's project name
@@ -205,6 +205,41 @@ def validity_problems(record: dict, run_dir: Path) -> list[str]:
 
 # ---------------------------------------------------------------- preparing a run
 
+DUMP_WARN_BYTES = 1 << 30       # a dump larger than this is said before the run starts
+
+
+def dump_estimate(config: dict) -> tuple[int, int]:
+    """(frames, bytes) of one run's dump: a frame every dump interval of the window and the
+    window's first (at the step the config's stable dt gives)."""
+    from . import render, stability
+    stable, _ = stability.with_stable_dt(config)
+    schedule = render.run_schedule(stable)
+    frames = schedule["window_steps"] // schedule["dump_steps"] + 1
+    grains = sum(c["n"] for c in stable["bed"]["classes"])
+    return frames, estimated_size(grains, frames, stable["domain"]["dimension"])
+
+
+def check_dump_volume(config: dict, out: Path, n_runs: int = 1,
+                      free: int | None = None) -> str | None:
+    """ValueError if the runs' dumps would not fit in the free space where `out` goes (free:
+    bytes, default measured there); the warning to print when they exceed DUMP_WARN_BYTES."""
+    import shutil
+    frames, size = dump_estimate(config)
+    total = n_runs * size
+    if free is None:
+        where = next(p for p in [Path(out).absolute(), *Path(out).absolute().parents]
+                     if p.exists())
+        free = shutil.disk_usage(where).free
+    what = (f"{n_runs} dumps of {frames} frames, {total / 2**30:.3g} GiB" if n_runs > 1 else
+            f"the dump of {frames} frames, {total / 2**30:.3g} GiB")
+    if total > free:
+        raise ValueError(f"run.dump_time = {config['run']['dump_time']:g} s: {what}, would not "
+                         f"fit in the {free / 2**30:.3g} GiB free in {out}; dump less often")
+    if total > DUMP_WARN_BYTES:
+        return f"{what} (run.dump_time = {config['run']['dump_time']:g} s)"
+    return None
+
+
 def bed_surface_shares(config: dict, bed_dir: Path) -> list[dict]:
     """The packed bed's surface shares: from its pack.json, else measured on its bed.data."""
     from . import render, sorting
@@ -215,6 +250,18 @@ def bed_surface_shares(config: dict, bed_dir: Path) -> list[dict]:
     if record.get("surface_shares"):
         return record["surface_shares"]
     return sorting.bed_shares(config, read_data_atoms(bed_dir / render.BED_DATA))
+
+
+def bed_provenance(bed_dir: Path) -> dict | None:
+    """Where the bed came from, from its own pack.json (a --bed may be packed from another seed
+    or config than the run's): its packing seed, the hash of its config, its config file; None
+    for a bed without pack.json."""
+    from .packing import PACK_JSON
+    record = read_json(bed_dir / PACK_JSON)
+    if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
+        return None
+    return {"seed": record.get("seed"), "config_hash": config_hash(record["config"]),
+            "config_file": record.get("config_file"), "engine": record.get("engine")}
 
 
 def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
@@ -274,6 +321,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         "stability": report.summary(),
         "bed_surface_shares": shares,
         "deck": RUN_DECK, "bed_file": render.BED_DATA, "bed_source": str(Path(bed_dir).resolve()),
+        "bed_pack": bed_provenance(Path(bed_dir)),
         "dump_file": DUMP_FILE, "log_file": engines.get(engine_name).log_file,
         "engine": engine_name,
         "lammps_version": None, "plugin": str(installation.plugin_path()),

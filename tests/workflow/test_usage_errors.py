@@ -43,3 +43,12 @@ def test_range_form_passes_the_list_checks():
     assert parse_tau_stars("0.05") == [0.05]
     with pytest.raises(ValueError, match="repeated"):
         parse_tau_stars("0.1,0.2,0.1")
+
+
+@pytest.mark.parametrize("extra", [[], ["--page-only"], ["--estimate"]])
+def test_reproduce_refuses_a_file_as_its_folder(tmp_path, capsys, extra):
+    target = tmp_path / "FILE"
+    target.write_text("kept\n")
+    code, err = cli_in_process(capsys, "reproduce", "--quick", *extra, "-o", target)
+    assert code == 2 and f"-o {target}: a file is in the way" in err, err
+    assert target.read_text() == "kept\n"

@@ -67,3 +67,16 @@ def test_one_grain_bed_is_suspect(tmp_path):
     summary = post_run(out)
     assert summary["ok"] is False
     assert any("thinner than 2" in m["reason"] for m in summary["missing"])
+
+
+def test_a_flow_shallower_than_ten_largest_grains_is_suspect(tmp_path):
+    """flow.depth = 0.02 m over 3 mm grains: 6.7 largest diameters. A run recorded without the
+    check (older run.json) is flagged by post."""
+    assert validity.depth_problem(0.03, 3e-3) is None
+    assert "6.7 largest diameters, shallower than 10" in validity.depth_problem(0.02, 3e-3)
+    from mbs.post.synthetic import make_run
+    run = make_run(tmp_path / "run", n_frames=20, config={"flow": {"depth": 0.02}})
+    summary = post_run(run)
+    assert summary["ok"] is False and summary["validity"]["status"] == "suspect"
+    # the synthetic bed's largest class is 4.47 mm: 0.02 m is 4.5 of them
+    assert any("4.5 largest diameters" in r for r in summary["validity"]["reasons"])

@@ -20,6 +20,18 @@ HEADER_LINES = 9            # TIMESTEP, step, NUMBER OF ATOMS, n, BOX BOUNDS, 3 
 REQUIRED_COLUMNS = ("id", "type", "radius", "x", "y", "vx", "vy")
 
 
+# size of the decks' dump (id type radius x y z vx vy vz and the fix's four columns, LAMMPS's
+# %g): an atom row averages 89 bytes in the quick bed's 2-D run (tests/post/data), whose z and vz
+# are 0; a 3-D row holds two more numbers of about 11 characters. The nine header lines: 283.
+ROW_BYTES = {2: 89, 3: 111}
+FRAME_HEADER_BYTES = 300
+
+
+def estimated_size(n_atoms: int, n_frames: int, dimension: int = 2) -> int:
+    """Bytes of a text dump of n_frames frames of n_atoms grains."""
+    return n_frames * (FRAME_HEADER_BYTES + n_atoms * ROW_BYTES[dimension])
+
+
 class DumpError(ValueError):
     """The dump is missing, empty, malformed or changes its atom count."""
 

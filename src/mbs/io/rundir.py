@@ -3,6 +3,7 @@ values: written atomically, so a killed run is never reported as finished."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -32,3 +33,9 @@ def os_error_text(exc: OSError) -> str:
     """One line for an OSError writing or reading a run's files (a read-only or full disk):
     the file and the system's reason."""
     return (f"{exc.filename}: " if exc.filename else "") + f"{exc.strerror or exc}"
+
+
+def config_hash(config: dict) -> str:
+    """SHA-256 of a config as canonical JSON (sorted keys): the same config, the same hash."""
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
