@@ -553,12 +553,17 @@ def parse_override(text: str) -> tuple[str, str, Any]:
         parsed = None
     if parsed is not None and set(parsed) != {"v"}:
         # TOML after the value (another key, a [table]) would be dropped without a word
-        raise ValueError(f"--set {dotted.strip()}: the value must be one TOML value, got "
-                         f"{value_text!r} (it also sets {', '.join(k for k in parsed if k != 'v')})")
+        raise ValueError(f"the value must be one TOML value, got {value_text!r} (it also sets "
+                         f"{', '.join(k for k in parsed if k != 'v')})")
     if parsed is None and any(c in value_text for c in "\n\r"):
-        raise ValueError(f"--set {dotted.strip()}: the value must be one TOML value on one line, "
-                         f"got {value_text!r}")
+        raise ValueError(f"the value must be one TOML value on one line, got {value_text!r}")
     return section, name, value_text if parsed is None else parsed["v"]
+
+
+def _printable(text: str) -> str:
+    """text as it is, or quoted with escapes if it holds a line break or another control
+    character (an error message stays one line)."""
+    return text if text.isprintable() else repr(text)
 
 
 def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
@@ -582,7 +587,7 @@ def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
         try:
             section, name, value = parse_override(text)
         except ValueError as exc:
-            problems.add(text, str(exc))
+            problems.add(_printable(text), str(exc))
             continue
         raw.setdefault(section, {})
         if not isinstance(raw[section], dict):
@@ -591,7 +596,7 @@ def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
         raw[section][name] = value
     problems.raise_any()
     if overrides:
-        source = f"{source} (with --set {' '.join(overrides)})"
+        source = f"{source} (with --set {' '.join(map(_printable, overrides))})"
     config = validate(raw, source, unused)
     if not config["bed"]["name"]:
         config["bed"]["name"] = path.stem
