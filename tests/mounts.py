@@ -34,5 +34,6 @@ def read_only_tmpfs(where: Path, contents: dict[str, Path] | None = None):
             pytest.skip(f"cannot remount the tmpfs read-only: {frozen.stderr.strip()}")
         yield where
     finally:
-        _mount_off = subprocess.run(["umount", str(where)], capture_output=True, timeout=30)
-        assert _mount_off.returncode == 0, _mount_off.stderr
+        unmounted = subprocess.run(["umount", str(where)], capture_output=True, text=True,
+                                   timeout=30)
+        assert unmounted.returncode == 0, unmounted.stderr

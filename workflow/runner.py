@@ -226,13 +226,15 @@ def check_dump_volume(config: dict, out: Path, n_runs: int = 1,
     import shutil
     frames, size = dump_estimate(config)
     total = n_runs * size
+    out = Path(out)
     if free is None:
-        where = next(p for p in [Path(out).absolute(), *Path(out).absolute().parents]
-                     if p.exists())
+        where = next(p for p in [out.absolute(), *out.absolute().parents] if p.exists())
         free = shutil.disk_usage(where).free
+    # a resumed or repeated command has written part of it already
+    written = sum(p.stat().st_size for p in out.rglob(DUMP_FILE)) if out.is_dir() else 0
     what = (f"{n_runs} dumps of {frames} frames, {total / 2**30:.3g} GiB" if n_runs > 1 else
             f"the dump of {frames} frames, {total / 2**30:.3g} GiB")
-    if total > free:
+    if total - written > free:
         raise ValueError(f"run.dump_time = {config['run']['dump_time']:g} s: {what}, would not "
                          f"fit in the {free / 2**30:.3g} GiB free in {out}; dump less often")
     if total > DUMP_WARN_BYTES:
