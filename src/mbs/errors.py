@@ -6,6 +6,7 @@ from __future__ import annotations
 import functools
 import sys
 
+FAILURE = 1            # exit status of a command the machine stopped (a read-only or full disk)
 BAD_INPUT = 2          # exit status of a refused command
 INTERRUPTED = 130      # exit status after Ctrl-C (128 + SIGINT)
 
@@ -20,14 +21,26 @@ class Refused(RuntimeError):
 EXPECTED = (ValueError, FileNotFoundError, Refused)
 
 
+def os_error_text(exc: OSError) -> str:
+    """One line for an OSError writing or reading a run's files (a read-only or full disk):
+    the file and the system's reason."""
+    return (f"{exc.filename}: " if exc.filename else "") + f"{exc.strerror or exc}"
+
+
 def reported(func):
     """A command function `func(args) -> int` whose expected errors are reported as
-    'mbs COMMAND: error: ...' with exit status BAD_INPUT."""
+    'mbs COMMAND: error: ...' with exit status BAD_INPUT (one line per problem where the error
+    carries several, as a config's ConfigError does in `errors`), and an OSError of the machine
+    (a read-only or full disk) as one line with exit status FAILURE."""
     @functools.wraps(func)
     def wrapped(args) -> int:
         try:
             return func(args)
         except EXPECTED as exc:
-            print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
+            for problem in getattr(exc, "errors", None) or [exc]:
+                print(f"mbs {args.command}: error: {problem}", file=sys.stderr)
             return BAD_INPUT
+        except OSError as exc:
+            print(f"mbs {args.command}: error: {os_error_text(exc)}", file=sys.stderr)
+            return FAILURE
     return wrapped

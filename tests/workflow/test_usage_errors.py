@@ -3,18 +3,9 @@ no traceback, no directory written."""
 
 import pytest
 
-from mbs import cli
 from mbs.workflow.sweep import parse_tau_stars
 
-from mbs_cli import QUICK
-
-
-def _cli(capsys, *args):
-    try:
-        code = cli.main([str(a) for a in args])
-    except SystemExit as exc:
-        code = exc.code
-    return code, capsys.readouterr().err
+from mbs_cli import QUICK, cli_in_process
 
 
 CASES = {
@@ -41,7 +32,7 @@ CASES = {
 def test_refused_before_packing(tmp_path, capsys, case):
     args, named = CASES[case]
     out = tmp_path / "out"
-    code, err = _cli(capsys, args[0], QUICK, *args[1:], "-o", out)
+    code, err = cli_in_process(capsys, args[0], QUICK, *args[1:], "-o", out)
     assert code == 2, err
     assert named in err
     assert not out.exists()
@@ -52,3 +43,12 @@ def test_range_form_passes_the_list_checks():
     assert parse_tau_stars("0.05") == [0.05]
     with pytest.raises(ValueError, match="repeated"):
         parse_tau_stars("0.1,0.2,0.1")
+
+
+@pytest.mark.parametrize("extra", [[], ["--page-only"], ["--estimate"]])
+def test_reproduce_refuses_a_file_as_its_folder(tmp_path, capsys, extra):
+    target = tmp_path / "FILE"
+    target.write_text("kept\n")
+    code, err = cli_in_process(capsys, "reproduce", "--quick", *extra, "-o", target)
+    assert code == 2 and f"-o {target}: a file is in the way" in err, err
+    assert target.read_text() == "kept\n"

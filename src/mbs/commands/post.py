@@ -9,10 +9,11 @@ import math
 import sys
 from pathlib import Path
 
+from mbs.errors import os_error_text
 from mbs.post.composition_pass import post_composition
-from mbs.post.movie import make_movie
+from mbs.post.movie import MovieRequestError, make_movie
 from mbs.post.runinfo import RunInfoError
-from mbs.post.summary import SUMMARY_FILE, post_run
+from mbs.post.summary import SUMMARY_FILE, WindowError, post_run
 
 
 def _post(args: argparse.Namespace) -> int:
@@ -24,7 +25,14 @@ def _post(args: argparse.Namespace) -> int:
         return 2
     if args.composition:
         return _composition(args)
-    data = post_run(Path(args.run_dir), reader=args.reader, window=window)
+    try:
+        data = post_run(Path(args.run_dir), reader=args.reader, window=window)
+    except WindowError as exc:
+        print(f"mbs post: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:          # a read-only or full disk
+        print(f"mbs post: error: {os_error_text(exc)}", file=sys.stderr)
+        return 1
     out = Path(args.run_dir) / SUMMARY_FILE
     for text in data["messages"]:
         print(f"mbs post: note: {text}", file=sys.stderr)
@@ -57,7 +65,13 @@ def _movie(args: argparse.Namespace) -> int:
     try:
         out = make_movie(Path(args.run_dir), args.output, colour=args.colour,
                          max_frames=args.max_frames)
-    except (ValueError, RunInfoError, OSError) as exc:
+    except MovieRequestError as exc:
+        print(f"mbs movie: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"mbs movie: error: {os_error_text(exc)}", file=sys.stderr)
+        return 1
+    except ValueError as exc:           # the run: run.json, the dump
         print(f"mbs movie: {exc}", file=sys.stderr)
         return 1
     print(f"wrote {out}")
@@ -66,7 +80,11 @@ def _movie(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     from mbs.post.report import make_report
-    return make_report(Path(args.sweep_dir), reader=args.reader, redo=args.redo)
+    try:
+        return make_report(Path(args.sweep_dir), reader=args.reader, redo=args.redo)
+    except OSError as exc:
+        print(f"mbs report: error: {os_error_text(exc)}", file=sys.stderr)
+        return 1
 
 
 def register(subparsers) -> None:

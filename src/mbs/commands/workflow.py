@@ -5,8 +5,8 @@ not when `mbs` starts."""
 from __future__ import annotations
 
 import argparse
-import math
 import os
+import sys
 from pathlib import Path
 
 from mbs import engines, installation
@@ -14,8 +14,9 @@ from mbs.engines import ENGINES
 from mbs.errors import reported
 from mbs.post.movie import make_movie
 from mbs.workflow import config, render, slurm, sorting, stability
-from mbs.workflow.config import ConfigError, keys_markdown
+from mbs.workflow.config import ConfigError, check_tau_star, keys_markdown
 from mbs.workflow.render import INPUTS_DIR
+from mbs.workflow.runner import check_dump_volume
 from mbs.workflow.slurm import run_states
 from mbs.workflow.sweep import (directory_lock, ensure_pack, parse_tau_stars, prepare_sweep,
                                 run_dir_name, single_run, sweep)
@@ -27,9 +28,10 @@ def _quick_config() -> Path:
     return INPUTS_DIR / "quick.toml"
 
 
-def _load(args, overrides: tuple[str, ...] = ()):
-    """The command's config with its --set overrides (then `overrides`), checked."""
-    cfg = config.load(args.config, (*(args.set or ()), *overrides))
+def _load(args, overrides: tuple[str, ...] = (), unused: tuple[str, ...] = ()):
+    """The command's config with its --set overrides (then `overrides`), checked; `unused`: the
+    config sections the command does not use (their required keys may be missing)."""
+    cfg = config.load(args.config, (*(args.set or ()), *overrides), unused)
     # strings that would reach a deck are refused before anything is written
     try:
         render.deck_text(str(args.config), "config path")
@@ -49,11 +51,12 @@ def _engine(args) -> str:
 
 @reported
 def cmd_pack(args) -> int:
-    cfg = _load(args)
+    cfg = _load(args, unused=PACK_UNUSED)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
     seeds = parse_seeds(args.seeds) if args.seeds else []
     # each seed's config passes the config's checks (packing.seed's range) before any bed packs
-    beds = [(_load(args, (f"packing.seed={s}",)), out / f"seed_{s}") for s in seeds] or [(cfg, out)]
+    beds = [(_load(args, (f"packing.seed={s}",), PACK_UNUSED), out / f"seed_{s}")
+            for s in seeds] or [(cfg, out)]
     shares = {}
     for bed_cfg, bed_dir in beds:
         with directory_lock(bed_dir):
@@ -73,6 +76,7 @@ def cmd_pack(args) -> int:
 
 
 SEEDS_TABLE = "seeds.md"
+PACK_UNUSED = ("run",)          # packing needs no run.* keys
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -102,10 +106,10 @@ def _check_ranks(args) -> None:
 @reported
 def cmd_run(args) -> int:
     _check_ranks(args)
-    if not math.isfinite(args.tau_star) or args.tau_star < 0:
-        raise ValueError(f"--tau-star must be a finite number >= 0, got {args.tau_star}")
+    check_tau_star(args.tau_star)
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
+    _say_dump_volume(cfg, out, 1)
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
     print(f"[mbs] run directory: {out}")
@@ -116,12 +120,15 @@ def cmd_run(args) -> int:
 def cmd_sweep(args) -> int:
     _check_ranks(args)
     taus = parse_tau_stars(args.tau_star)
+    for tau in taus:
+        check_tau_star(tau)
     cfg = _load(args)
     if args.replicates is not None:
         if args.replicates < 1:
             raise ValueError(f"--replicates must be >= 1, got {args.replicates}")
         cfg["run"]["replicates"] = args.replicates
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{cfg['bed']['name']}-sweep")
+    _say_dump_volume(cfg, out, len(taus) * cfg["run"]["replicates"])
     if args.slurm:
         return _sweep_on_slurm(args, cfg, taus, out)
     if args.submit or args.partition or args.time or args.nodes:
@@ -130,6 +137,13 @@ def cmd_sweep(args) -> int:
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
     print(f"[mbs] sweep directory: {out}")
     return code
+
+
+def _say_dump_volume(cfg: dict, out: Path, n_runs: int) -> None:
+    """Refuse runs whose dumps would fill the disk; say it when they are large."""
+    warning = check_dump_volume(cfg, out, n_runs)
+    if warning:
+        print(f"[mbs] warning: {warning}", file=sys.stderr)
 
 
 def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:

@@ -3,6 +3,7 @@ values: written atomically, so a killed run is never reported as finished."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -26,3 +27,9 @@ def read_json(path: Path) -> dict | None:
         return json.loads(Path(path).read_text())
     except (FileNotFoundError, json.JSONDecodeError):
         return None
+
+
+def config_hash(config: dict) -> str:
+    """SHA-256 of a config as canonical JSON (sorted keys): the same config, the same hash."""
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
