@@ -17,6 +17,9 @@ from mbs.workflow.render import INPUTS_DIR
 MBS = Path(sys.prefix) / "bin" / "mbs"
 QUICK = INPUTS_DIR / "quick.toml"
 SHIPPED = sorted(INPUTS_DIR.glob("*.toml"))
+# a legal directory name full of shell syntax: each part creates a PWNED* file if a generated
+# script ever runs it as shell
+HOSTILE_NAME = "we ird 'q' \"dq\" $(touch PWNED1) `touch PWNED2` ;touch PWNED3 &touch PWNED4 #c %j"
 
 
 def short_config(path, mode):
@@ -34,6 +37,17 @@ def lmp_by_hand(deck, cwd):
     return subprocess.run([str(installation.lmp_path()), "-in", deck, "-log", "log.lammps", "-nocite"],
                           cwd=cwd, env=installation.run_env(), capture_output=True, text=True,
                           timeout=120)
+
+
+def cli_in_process(capsys, *args) -> tuple[int, str]:
+    """The mbs command in this process (for cases refused in milliseconds): exit code, stderr."""
+    from mbs import cli
+    try:
+        code = cli.main([str(a) for a in args])
+    except SystemExit as exc:          # argparse's usage errors
+        code = exc.code
+    return code, capsys.readouterr().err
+
 
 def run_mbs(*args, cwd: Path | None = None, timeout: float = 300, check: bool = True,
             env: dict | None = None) -> subprocess.CompletedProcess:

@@ -135,7 +135,8 @@ def cmd_sweep(args) -> int:
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{cfg['bed']['name']}-sweep")
     if args.slurm:
         return _sweep_on_slurm(args, cfg, taus, out)
-    if args.submit or args.partition or args.time or args.nodes:
+    if args.submit or args.partition is not None or args.time is not None or \
+            args.nodes is not None:
         raise ValueError("--submit, --partition, --time and --nodes go with --slurm")
     code = sweep(cfg, out, taus, str(args.config), ranks=args.np, ranks_per_run=args.ranks_per_run,
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
@@ -147,12 +148,14 @@ def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
     """--slurm: prepare the sweep here, write the job-array scripts, submit with --submit."""
     from . import slurm
     from .sweep import directory_lock, prepare_sweep
-    with directory_lock(out):
-        run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
-                                    engine_name=_engine(args), bed_dir=args.bed)
+    # every value and path of the scripts is checked before anything is packed or written
     options = slurm.SlurmOptions(partition=args.partition, time=args.time,
                                  ranks_per_run=args.ranks_per_run, nodes=args.nodes,
                                  job_name=f"mbs-{cfg['bed']['name']}")
+    slurm.check_paths(out)
+    with directory_lock(out):
+        run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
+                                    engine_name=_engine(args), bed_dir=args.bed)
     paths = slurm.write_scripts(out, run_dirs, options)
     print(f"[mbs] {len(run_dirs)} runs prepared; job array {paths['array']}, "
           f"report job {paths['report']}")
@@ -271,7 +274,7 @@ def register(subparsers) -> None:
     g.add_argument("--submit", action="store_true", help="with --slurm: submit them (sbatch)")
     g.add_argument("--partition", help="Slurm partition")
     g.add_argument("--time", help="time limit of each array task, e.g. 02:00:00")
-    g.add_argument("--nodes", type=int, help="nodes per array task")
+    g.add_argument("--nodes", help="nodes per array task: N or MIN-MAX")
     p.set_defaults(func=cmd_sweep)
 
     p = subparsers.add_parser("status", help="runs of a sweep done / running / failed / pending",

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -43,17 +44,85 @@ SRUN = "srun --mpi=pmi2"
 MODULE = __name__                # `python -m` target of the batch scripts
 
 
+# the forms sbatch accepts for --time (man sbatch): minutes, minutes:seconds,
+# hours:minutes:seconds, days-hours, days-hours:minutes, days-hours:minutes:seconds
+TIME_FORMS = "minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS"
+_TIME = re.compile(r"\d+(:\d+){0,2}|\d+-\d+(:\d+){0,2}|(?i:infinite|unlimited)", re.ASCII)
+# a partition name (or a comma-separated list of them): no whitespace, quotes or shell syntax
+_PARTITION = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+-]*(,[A-Za-z0-9_][A-Za-z0-9_.+-]*)*")
+_NODES = re.compile(r"(\d+)(-(\d+))?", re.ASCII)
+
+
+class SlurmError(ValueError):
+    """A value cannot go into a batch script (not in Slurm's grammar, or not writable there)."""
+
+
+def check_time(text: str) -> str:
+    if not _TIME.fullmatch(text):
+        raise SlurmError(f"--time {text!r}: not a Slurm time limit ({TIME_FORMS})")
+    return text
+
+
+def check_partition(text: str) -> str:
+    if not _PARTITION.fullmatch(text):
+        raise SlurmError(f"--partition {text!r}: not a Slurm partition name (letters, digits, "
+                         "_ . + -, several separated by commas)")
+    return text
+
+
+def check_nodes(text: str) -> str:
+    """N or MIN-MAX, each >= 1 (sbatch --nodes)."""
+    found = _NODES.fullmatch(text)
+    low, high = (int(found.group(1)), int(found.group(3) or found.group(1))) if found else (0, 0)
+    if low < 1 or high < low:
+        raise SlurmError(f"--nodes {text!r}: give a node count >= 1 or a range MIN-MAX "
+                         "(1 <= MIN <= MAX)")
+    return text
+
+
+def sbatch_value(value: str, what: str) -> str:
+    """`value` quoted for an #SBATCH line (sbatch reads quotes there as a shell does). A control
+    character (a newline ends the line: the rest would run as shell) or a backslash (sbatch's
+    escape, and Slurm's switch that turns off %-patterns) cannot be written there at all."""
+    if any(not ch.isprintable() or ch == "\\" for ch in value):
+        raise SlurmError(f"{what} {value!r}: a control character or backslash cannot be written "
+                         "into a Slurm batch script; choose another path")
+    return shlex.quote(value)
+
+
 @dataclass(frozen=True)
 class SlurmOptions:
     partition: str | None = None
     time: str | None = None          # --time of each array task (and of the report job)
     ranks_per_run: int = 1           # MPI ranks (Slurm tasks) per run
-    nodes: int | None = None         # nodes per array task (default: Slurm's choice)
+    nodes: str | None = None         # nodes per array task, N or MIN-MAX (default: Slurm's)
     job_name: str = "mbs"
 
+    def __post_init__(self):
+        # each value goes into an #SBATCH line as it is: only Slurm's own grammar passes
+        if self.partition is not None:
+            check_partition(self.partition)
+        if self.time is not None:
+            check_time(self.time)
+        if self.nodes is not None:
+            check_nodes(self.nodes)
+        if self.ranks_per_run < 1:
+            raise SlurmError(f"--ranks-per-run must be >= 1, got {self.ranks_per_run}")
+        sbatch_value(self.job_name, "job name")
 
-def _header(options: SlurmOptions, name: str, output: str, extra: list[str]) -> list[str]:
-    lines = ["#!/bin/bash", f"#SBATCH --job-name={name}", f"#SBATCH --output={output}"]
+
+def check_paths(sweep_dir: Path, workdir: Path | None = None) -> None:
+    """Refuse, before anything is written, a sweep directory or submission directory that
+    cannot go into a batch script."""
+    sbatch_value(str(Path(workdir or os.getcwd()).resolve()), "the current directory")
+    sbatch_value(str(Path(sweep_dir).resolve()), "-o")
+
+
+def _header(options: SlurmOptions, name: str, output: Path, extra: list[str]) -> list[str]:
+    # %% : a literal % in the directory (Slurm expands %a, %j, ... in --output)
+    folder = str(output.parent).replace("%", "%%")
+    lines = ["#!/bin/bash", f"#SBATCH --job-name={sbatch_value(name, 'job name')}",
+             f"#SBATCH --output={sbatch_value(folder + '/' + output.name, '-o')}"]
     if options.partition:
         lines.append(f"#SBATCH --partition={options.partition}")
     if options.time:
@@ -66,22 +135,24 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
     """Write SWEEP/slurm/{runs.txt, array.sbatch, report.sbatch}; their paths."""
     sweep_dir = Path(sweep_dir)
     workdir = Path(workdir or os.getcwd()).resolve()
+    check_paths(sweep_dir, workdir)
+    chdir = f"--chdir={sbatch_value(str(workdir), 'the current directory')}"
     out = sweep_dir.resolve() / SLURM_DIR
     out.mkdir(parents=True, exist_ok=True)
     runs = out / RUN_LIST
     runs.write_text("".join(f"{Path(d).resolve()}\n" for d in run_dirs))
     python = shlex.quote(sys.executable)
     k = options.ranks_per_run
-    extra = [f"--array=0-{len(run_dirs) - 1}", f"--ntasks={k}", f"--chdir={workdir}"]
+    extra = [f"--array=0-{len(run_dirs) - 1}", f"--ntasks={k}", chdir]
     if options.nodes:
         extra.append(f"--nodes={options.nodes}")
-    array = _header(options, f"{options.job_name}-runs", str(out / "task_%a.out"), extra) + [
+    array = _header(options, f"{options.job_name}-runs", out / "task_%a.out", extra) + [
         "set -euo pipefail",
         f"export MBS_MPIRUN={shlex.quote(SRUN)}",
         f"exec {python} -P -m {MODULE} task {shlex.quote(str(runs))} \"$SLURM_ARRAY_TASK_ID\" "
         f"--ranks {k}", ""]
-    report = _header(options, f"{options.job_name}-report", str(out / "report.out"),
-                     ["--ntasks=1", f"--chdir={workdir}"]) + [
+    report = _header(options, f"{options.job_name}-report", out / "report.out",
+                     ["--ntasks=1", chdir]) + [
         "set -euo pipefail",
         # the path as the user gave it, from the submission directory: summary.json records it
         f"{python} -P -m {MODULE} finish {shlex.quote(str(sweep_dir))}",

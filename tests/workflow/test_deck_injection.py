@@ -5,10 +5,9 @@ creates FILE."""
 
 import pytest
 
-from mbs import cli
 from mbs.workflow import config, packing, render, stability
 
-from mbs_cli import QUICK, run_mbs
+from mbs_cli import cli_in_process, QUICK, run_mbs
 
 # what each payload would do in a LAMMPS deck if it got through
 PAYLOADS = {
@@ -31,15 +30,6 @@ def test_every_string_key_is_covered():
     assert set(STRING_KEYS) >= {"bed.name", "bed.description", "contacts.mode", "flow.shelter"}
 
 
-def _cli(capsys, *args) -> tuple[int, str]:
-    """The mbs command in this process (many cases, each refused in milliseconds)."""
-    try:
-        code = cli.main([str(a) for a in args])
-    except SystemExit as exc:          # argparse's usage errors
-        code = exc.code
-    return code, capsys.readouterr().err
-
-
 def _toml_string(text: str) -> str:
     return '"' + text.encode("unicode_escape").decode().replace('"', '\\"') + '"'
 
@@ -50,7 +40,7 @@ def test_config_string_refused_before_anything_runs(tmp_path, capsys, key, paylo
     marker = tmp_path / "INJECTED"
     value = PAYLOADS[payload].format(marker=marker)
     out = tmp_path / "pack"
-    code, err = _cli(capsys, "pack", QUICK, "--set", f"{key}={_toml_string(value)}", "-o", out)
+    code, err = cli_in_process(capsys, "pack", QUICK, "--set", f"{key}={_toml_string(value)}", "-o", out)
     assert code == 2, err
     assert key in err
     assert not marker.exists()
@@ -67,7 +57,7 @@ def test_config_path_refused(tmp_path, capsys, payload):
     for command in (["pack", cfg, "-o", tmp_path / "p"],
                     ["run", cfg, "--tau-star", "0.1", "-o", tmp_path / "r"],
                     ["sweep", cfg, "--tau-star", "0.1,0.2", "-o", tmp_path / "s"]):
-        code, err = _cli(capsys, *command)
+        code, err = cli_in_process(capsys, *command)
         assert code == 2, err
         assert "config path" in err
     assert not marker.exists()
@@ -117,7 +107,7 @@ def test_shipped_text_passes():
 def test_tau_star_argument_is_a_finite_number(tmp_path, capsys, tau):
     """--tau-star reaches the deck only as a number; non-finite ones are refused up front."""
     marker = tmp_path / "INJECTED"
-    code, err = _cli(capsys, "run", QUICK, "--tau-star", tau.replace("shell", f"shell touch {marker}"),
+    code, err = cli_in_process(capsys, "run", QUICK, "--tau-star", tau.replace("shell", f"shell touch {marker}"),
                      "-o", tmp_path / "r")
     assert code == 2, err
     assert "--tau-star" in err

@@ -3,18 +3,9 @@ no traceback, no directory written."""
 
 import pytest
 
-from mbs import cli
 from mbs.workflow.sweep import parse_tau_stars
 
-from mbs_cli import QUICK
-
-
-def _cli(capsys, *args):
-    try:
-        code = cli.main([str(a) for a in args])
-    except SystemExit as exc:
-        code = exc.code
-    return code, capsys.readouterr().err
+from mbs_cli import cli_in_process, QUICK
 
 
 CASES = {
@@ -41,7 +32,7 @@ CASES = {
 def test_refused_before_packing(tmp_path, capsys, case):
     args, named = CASES[case]
     out = tmp_path / "out"
-    code, err = _cli(capsys, args[0], QUICK, *args[1:], "-o", out)
+    code, err = cli_in_process(capsys, args[0], QUICK, *args[1:], "-o", out)
     assert code == 2, err
     assert named in err
     assert not out.exists()
