@@ -84,6 +84,15 @@ def _factor(value) -> str | None:
     return None if value > 1 else f"must be a factor > 1, got {value}"
 
 
+def _file_name(value) -> str | None:
+    """A name that is one plain file-name component: the default output paths are built from it
+    (runs/NAME/...), so a '/', '..' or a leading '.' or '-' could put them elsewhere."""
+    if value == "" or (value[0] not in ".-" and all(ch.isalnum() or ch in "._+-" for ch in value)):
+        return None
+    return ("must be a plain file name (letters, digits and . _ + -, not starting with . or -), "
+            f"got {value!r}")
+
+
 def _dimension(value) -> str | None:
     return None if value in (2, 3) else f"must be 2 or 3, got {value}"
 
@@ -91,7 +100,8 @@ def _dimension(value) -> str | None:
 # section -> key -> Key. Classes are checked separately (a list of tables).
 SCHEMA: dict[str, dict[str, Key]] = {
     "bed": {
-        "name": Key(str, "", doc="short name (default: the file's stem)"),
+        "name": Key(str, "", _file_name, "short name, a plain file name: runs/NAME/ by "
+                                         "default (default: the file's stem)"),
         "description": Key(str, "", doc="free text"),
         "classes": Key(list, doc="grain classes, diameters ascending: [{d = m, n = count}, ...] "
                                  "(or give [grading] instead)"),
@@ -413,6 +423,10 @@ def load(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> dict:
         source = f"{source} (with --set {' '.join(overrides)})"
     config = validate(raw, source)
     if not config["bed"]["name"]:
+        reason = _file_name(path.stem) if path.stem else "the file's stem is empty"
+        if reason:
+            raise ConfigError(source, "bed.name", f"not given, and the file's stem cannot be "
+                              f"the name: {reason}")
         config["bed"]["name"] = path.stem
     return config
 
