@@ -11,13 +11,15 @@ resumed run leaves the same files as an uninterrupted one.
 
 from __future__ import annotations
 
+import errno
+import os
 import subprocess
 import time
 from pathlib import Path
 
 import mbs
 from mbs import installation, engines
-from mbs.engines import EngineError, RunResult
+from mbs.engines import EngineError, RunResult, process
 from mbs.io import validity
 from mbs.io.dump import DumpError, iter_numpy_frames, scan_dump, truncate_dump
 from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progress reads it here)
@@ -121,6 +123,8 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     previous_wall = float(record.get("wall_time") or 0.0)
     error = None
     final = None
+    for key in CRASH_KEYS:
+        record.pop(key, None)
     for step, restart in restarts + [(0, None)]:
         has_frame = 0
         if rank == 0:
@@ -146,6 +150,8 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
             break
         except EngineError as exc:
             error = str(exc)
+            if exc.exit_status is not None:
+                record["exit_status"] = exc.exit_status
             if restart is not None and "restart" in error.lower():
                 continue           # an unreadable (cut-off) restart file: try the previous one
             break
@@ -178,7 +184,36 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
     else:
         if error is None:
             error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
-        record.update(status=STATUS_FAILED, error=error)
+        record.update(status=STATUS_FAILED, error=error,
+                      log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
+
+
+# what a failed run's record says beyond `error`: the engine process's return code (negative:
+# the signal that ended it) and the last lines of its log
+CRASH_KEYS = ("exit_status", "log_tail")
+
+
+def record_worker_death(run_dir: Path, exit_status: int, worker_log: Path) -> bool:
+    """Mark failed a run its worker left `running` when it died (a signal, a non-zero exit):
+    how it died, the worker log's last line and the run log's last lines. A run that never
+    started stays pending, and one stopped from outside (SIGINT, SIGTERM, SIGHUP) resumable.
+    Whether the run was marked."""
+    record = read_json(run_dir / RUN_JSON)
+    if (record is None or record.get("status") != STATUS_RUNNING or not record.get("started")
+            or exit_status == 0 or process.stopped_from_outside(exit_status)):
+        return False
+    said = process.fatal_line(worker_log)
+    error = (f"the engine process {process.exit_text(exit_status)}"
+             + (f": {said}" if said else "") + f"; see {worker_log}")
+    if said and NO_SPACE in said:
+        error = f"no space left on device (the engine process {process.exit_text(exit_status)})"
+    record.update(status=STATUS_FAILED, error=error, exit_status=exit_status,
+                  log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
+    write_json_atomic(run_dir / RUN_JSON, record)
+    return True
+
+
+NO_SPACE = os.strerror(errno.ENOSPC)        # "No space left on device"
 
 
 def validity_problems(record: dict, run_dir: Path) -> list[str]:

@@ -27,7 +27,7 @@ from . import packing, render
 from .launch import run_pool, run_worker
 from .progress import ProgressMonitor, RunProgress
 from .runner import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, prepare_run, read_json,
-                     write_json_atomic)
+                     record_worker_death, write_json_atomic)
 
 SWEEP_JSON = "sweep.json"
 WORKER_LOG = "worker.log"
@@ -196,15 +196,17 @@ def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_fai
             monitor.update()
             if on_poll:
                 on_poll()
-        run_worker(args + [str(d.resolve()) for d in pending], ranks=ranks_used, poll=poll,
-                   log_path=log_dir / WORKER_LOG)
+        code = run_worker(args + [str(d.resolve()) for d in pending], ranks=ranks_used,
+                          poll=poll, log_path=log_dir / WORKER_LOG)
+        for d in pending:           # a worker that crashed (in LAMMPS, the fix) left them running
+            record_worker_death(d, code, log_dir / WORKER_LOG)
     monitor.update(force=True)
     statuses = {}
     for d in run_dirs:
         record = read_json(d / RUN_JSON) or {}
         status = record.get("status", "missing")
-        if status == "running":     # the worker died without a word: still resumable
-            status = "interrupted"
+        if status == "running":     # stopped from outside: still resumable
+            status = "interrupted" if record.get("started") else "pending"
         statuses[d] = status
     return statuses
 

@@ -12,6 +12,7 @@ prepared (packing.prepare_pack, runner.prepare_run); the parent process watches 
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import os
 import signal
 import sys
@@ -56,6 +57,9 @@ def exit_with_parent(variable: str = PARENT_PID_VARIABLE, every: float = 1.0) ->
 
 
 def main(argv: list[str] | None = None) -> int:
+    # a crash inside LAMMPS or the fix (SIGSEGV, SIGABRT, ...) writes where Python was to the
+    # worker's log before the process dies of it; the parent then marks the run failed
+    faulthandler.enable()
     exit_with_parent()
     parser = argparse.ArgumentParser(prog="python -m mbs.workflow.worker")
     sub = parser.add_subparsers(dest="job", required=True)

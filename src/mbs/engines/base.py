@@ -8,7 +8,12 @@ from pathlib import Path
 
 
 class EngineError(RuntimeError):
-    """The engine stopped with an error; the message is its ERROR line."""
+    """The engine stopped with an error; the message is its ERROR line, or how its process
+    ended (exit_status: the process's return code, negative for a signal) when it left none."""
+
+    def __init__(self, message: str, exit_status: int | None = None):
+        super().__init__(message)
+        self.exit_status = exit_status
 
 
 class EngineInterrupted(RuntimeError):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+import signal
 import subprocess
 import threading
 from pathlib import Path
@@ -17,6 +18,46 @@ _live: set[subprocess.Popen] = set()
 _lock = threading.Lock()
 _stopping = threading.Event()
 MESSAGE = re.compile(r"^mbs: (.*)$")     # a deck's `print "mbs: ..."` line in the log
+# a process ended by one of these was stopped from outside (Ctrl-C, kill, a batch system's time
+# limit): its run stays resumable. Any other signal (SIGSEGV, SIGABRT, SIGKILL of the OOM
+# killer, ...) or a non-zero exit is a crash, and the run failed.
+STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM, signal.SIGHUP})
+TAIL_LINES = 5                            # lines of a log a failed run's record keeps
+
+
+def stopped_from_outside(code: int) -> bool:
+    """Whether a return code (negative: the signal) says the process was stopped, not crashed."""
+    return code < 0 and -code in STOP_SIGNALS
+
+
+def exit_text(code: int) -> str:
+    """How a process ended, from its return code: 'was killed by SIGSEGV (signal 11)', 'ended
+    with exit status 3'."""
+    if code >= 0:
+        return f"ended with exit status {code}"
+    try:
+        name = signal.Signals(-code).name
+    except ValueError:
+        name = "a signal"
+    return f"was killed by {name} (signal {-code})"
+
+
+# a line that says why a process died: faulthandler's 'Fatal Python error: Segmentation fault',
+# an exception ('OSError: [Errno 28] ...'), an engine's ERROR, mpirun's '... (signal 11)'
+FATAL = re.compile(r"Fatal Python error|Error:|ERROR|\(signal \d+\)")
+
+
+def fatal_line(path: Path, count: int = 40) -> str | None:
+    """The last line among a log's last `count` that says why a process died."""
+    for line in reversed(last_lines(path, count)):
+        if FATAL.search(line):
+            return line.strip()
+    return None
+
+
+def last_lines(path: Path, count: int = TAIL_LINES) -> list[str]:
+    """The last `count` non-empty lines of a text file ([] if it is missing or empty)."""
+    return [line.rstrip() for line in tail(path, 1 << 13).splitlines() if line.strip()][-count:]
 
 
 def messages(text: str) -> tuple[str, ...]:
@@ -65,11 +106,12 @@ def run(cmd: list[str], workdir: Path, log_path: Path, append_log: bool, env: di
         with open(log_path, "rb") as handle:
             handle.seek(start)
             text = handle.read().decode(errors="replace")
-    if _stopping.is_set() or code < 0:
-        raise interrupted(f"{name} stopped by signal (exit {code})")
+    if _stopping.is_set() or stopped_from_outside(code):
+        raise interrupted(f"{name} stopped from outside ({exit_text(code)})")
     found = error_line([text, tail(workdir / screen_file)])
     if code != 0 or found:
-        raise error(found or f"{name} exited with status {code}: see {workdir / screen_file}")
+        raise error(found or f"{name} {exit_text(code)}: see {workdir / screen_file}",
+                    exit_status=code)
     return text
 
 
