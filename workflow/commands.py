@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import sys
 from pathlib import Path
@@ -41,7 +42,8 @@ def _engine(args) -> str:
 
 
 def _errors(func):
-    """Report the workflow's expected errors as one line and exit status 2."""
+    """Report the workflow's expected errors as one line: exit status 2 for bad input, 1 for a
+    full disk."""
     def wrapped(args) -> int:
         from .sweep import WorkflowError
         try:
@@ -49,6 +51,12 @@ def _errors(func):
         except (ConfigError, WorkflowError, ValueError, FileNotFoundError) as exc:
             print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
             return 2
+        except OSError as exc:
+            if exc.errno != errno.ENOSPC:
+                raise
+            print(f"mbs {args.command}: error: no space left on device"
+                  + (f" (writing {exc.filename})" if exc.filename else ""), file=sys.stderr)
+            return 1
     return wrapped
 
 

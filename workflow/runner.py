@@ -27,7 +27,7 @@ from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progres
 from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
 
 from mbs.io.rundir import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, STATUS_RUNNING,  # noqa: F401
-                          read_json, write_json_atomic)
+                          read_json, release_space, reserve_space, write_json_atomic)
 
 
 DISTRIBUTION = "movable-bed-simulator"    # pyproject.toml's project name
@@ -137,6 +137,7 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
                 for stale in (run_dir / DUMP_FILE,):
                     stale.unlink(missing_ok=True)
             write_json_atomic(run_dir / RUN_JSON, record)
+            reserve_space(run_dir)
         if comm is not None:
             has_frame = comm.bcast(has_frame, root=0)
         try:
@@ -160,6 +161,7 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     _record_outcome(record, run_dir, final, error, rank)
     if rank == 0:
         write_json_atomic(run_dir / RUN_JSON, record)
+        release_space(run_dir)
     if comm is not None:
         comm.Barrier()
     return record["status"]
@@ -205,15 +207,25 @@ def record_worker_death(run_dir: Path, exit_status: int, worker_log: Path) -> bo
     said = process.fatal_line(worker_log)
     error = (f"the engine process {process.exit_text(exit_status)}"
              + (f": {said}" if said else "") + f"; see {worker_log}")
-    if said and NO_SPACE in said:
+    if (said and NO_SPACE in said) or _disk_full(run_dir):
         error = f"no space left on device (the engine process {process.exit_text(exit_status)})"
     record.update(status=STATUS_FAILED, error=error, exit_status=exit_status,
                   log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
     write_json_atomic(run_dir / RUN_JSON, record)
+    release_space(run_dir)
     return True
 
 
 NO_SPACE = os.strerror(errno.ENOSPC)        # "No space left on device"
+
+
+def _disk_full(directory: Path) -> bool:
+    """No block left for a user on the file system of `directory` (a worker that died there
+    could not even write its traceback)."""
+    try:
+        return os.statvfs(directory).f_bavail == 0
+    except OSError:
+        return False
 
 
 def validity_problems(record: dict, run_dir: Path) -> list[str]:

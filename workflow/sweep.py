@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import errno
 import fcntl
+import logging
 import math
 from pathlib import Path
 
@@ -31,6 +33,7 @@ from .runner import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, prepare_run, read
 
 SWEEP_JSON = "sweep.json"
 WORKER_LOG = "worker.log"
+logger = logging.getLogger(__name__)
 
 
 def _say(text: str) -> None:
@@ -299,8 +302,16 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
                 r = read_json(d / RUN_JSON) or {}
                 current[key] = r.get("status", "pending") if r.get("started") or \
                     r.get("status") != "running" else "pending"
-            write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
-                                                        current, engine_name, rec["pack_names"]))
+            try:
+                write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
+                                                            current, engine_name,
+                                                            rec["pack_names"]))
+            except OSError as exc:
+                if exc.errno != errno.ENOSPC:
+                    raise
+                # a full disk: the runs record how they end in their own run.json (in the space
+                # each keeps for it); sweep.json is brought up to date by the next command
+                logger.warning("%s not updated: no space left on device", sweep_json)
 
         say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {ranks} rank(s), "
             f"{ranks_per_run} per run")

@@ -1,0 +1,49 @@
+"""A run that fills its disk says "No space left on device", is marked failed in run.json (in
+the space the run keeps for its record) and leaves no temporary file behind. Needs a small
+tmpfs, so root."""
+
+import json
+import os
+import shutil
+import subprocess
+
+import pytest
+
+from mbs_cli import QUICK, run_mbs
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 2 MiB tmpfs: a quick run fills it in about a simulated second."""
+    if os.geteuid() != 0 or not shutil.which("mount"):
+        pytest.skip("mounting a small tmpfs needs root and mount(8)")
+    where = tmp_path / "disk"
+    where.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(where)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.strip()}")
+    try:
+        yield where
+    finally:
+        subprocess.run(["umount", "-l", str(where)], check=False)
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_full_disk_marks_the_run_failed_and_says_so(quick_bed, small_disk, command):
+    out = small_disk / "out"
+    proc = run_mbs(command, QUICK, "--tau-star", "0.1", "--set", "run.run_time=3", "--bed", quick_bed,
+                   "-o", out, check=False, timeout=120)
+    assert proc.returncode == 1, proc.stderr
+    assert "Traceback" not in proc.stderr
+    run_dir = out if command == "run" else out / "tau_0.1000"
+    record = json.loads((run_dir / "run.json").read_text())
+    assert record["status"] == "failed"
+    assert "No space left on device" in record["error"]
+    assert "No space left on device" in proc.stdout
+    leftovers = [p.name for p in small_disk.rglob(".*") if p.name.endswith(".tmp")
+                 or p.name == ".mbs.reserve"]
+    assert leftovers == []
+    if command == "sweep":
+        shown = run_mbs("status", out, check=False)
+        assert shown.returncode == 1 and "tau_0.1000               failed" in shown.stdout
