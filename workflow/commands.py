@@ -183,13 +183,15 @@ def cmd_status(args) -> int:
     if not Path(args.sweep_dir).is_dir():
         raise FileNotFoundError(f"{args.sweep_dir} is not a directory")
     rows = run_states(Path(args.sweep_dir))
-    counts = {s: sum(r["state"] == s for r in rows) for s in ("done", "running", "failed", "pending")}
+    counts = {s: sum(r["state"] == s for r in rows)
+              for s in ("done", "running", "failed", "pending", "corrupt", "missing")}
     for r in rows:
         share = f"{100 * r['steps'] / r['total_steps']:.0f} %" if r["total_steps"] else ""
-        detail = f"  {r['error']}" if r["state"] == "failed" and r["error"] else ""
+        detail = f"  {r['error']}" if r["state"] != "running" and r["error"] else ""
         print(f"{r['run']:<24} {r['state']:<8} {share:>6}{detail}")
-    print(", ".join(f"{n} {s}" for s, n in counts.items()))
-    return 1 if counts["failed"] else 0
+    print(", ".join(f"{n} {s}" for s, n in counts.items()
+                    if n or s in ("done", "running", "failed", "pending")))
+    return 1 if counts["failed"] or counts["corrupt"] or counts["missing"] else 0
 
 
 # The demo: a five-point shear sweep of the quick bed (170 grains), run as an MPI ensemble on

@@ -22,6 +22,7 @@ Resubmitting the same command after a time-out or a node failure goes on where t
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import shlex
@@ -210,19 +211,68 @@ def finish(sweep_dir: Path) -> int:
 
 # ------------------------------------------------------------------ mbs status
 
+class NotASweep(ValueError):
+    """`mbs status` was given a folder that is not a sweep directory it can read."""
+
+
+def _read_record(path: Path) -> tuple[dict | None, str | None]:
+    """(the JSON object in path, None), (None, None) if there is no such file, or (None, why
+    it cannot be read)."""
+    try:
+        data = json.loads(Path(path).read_bytes())
+    except FileNotFoundError:
+        return None, None
+    except (OSError, ValueError) as exc:        # truncated, garbage, not UTF-8
+        return None, f"not readable JSON ({type(exc).__name__})"
+    return (data, None) if isinstance(data, dict) else (None, "not a JSON object")
+
+
+def _sweep_runs(sweep_dir: Path) -> list[str]:
+    """The run directories sweep.json lists; NotASweep if the folder is not a sweep."""
+    from .sweep import SWEEP_JSON
+    record, problem = _read_record(sweep_dir / SWEEP_JSON)
+    if record is None and problem is None:
+        what = ("a run directory (run.json), not a sweep directory"
+                if (sweep_dir / RUN_JSON).is_file() else "not a sweep directory")
+        raise NotASweep(f"{sweep_dir} is {what}: no {SWEEP_JSON} there")
+    runs = record.get("runs") if record is not None else None
+    if not (isinstance(runs, list) and runs
+            and all(isinstance(r, dict) and isinstance(r.get("dir"), str) for r in runs)):
+        raise NotASweep(f"{sweep_dir / SWEEP_JSON}: {problem or 'no list of runs'}; "
+                        "not a sweep record mbs status can read")
+    return [r["dir"] for r in runs]
+
+
 def run_states(sweep_dir: Path) -> list[dict]:
-    """Each run directory's state from its files alone (no lock is taken or tested):
-    done, failed, running (started, not finished), pending (never started)."""
+    """Each run directory sweep.json lists, in its state from its files alone (no lock is
+    taken or tested): done, failed, running (started, not finished), pending (not started),
+    corrupt (run.json unreadable), missing (the directory is gone)."""
     from .progress import RunProgress
+    from .sweep import SWEEP_JSON
+    sweep_dir = Path(sweep_dir)
     rows = []
-    for sub in sorted(p for p in Path(sweep_dir).iterdir() if (p / RUN_JSON).is_file()):
-        record = read_json(sub / RUN_JSON) or {}
-        total = int(record.get("total_steps") or 0)
-        status, done = RunProgress(sub.name, sub, total, record.get("dt") or 0.0).state()
-        state = {"finished": "done", "failed": "failed", "pending": "pending"}.get(status,
-                                                                                  "running")
-        rows.append({"run": sub.name, "state": state, "steps": done, "total_steps": total,
-                     "error": record.get("error")})
+    for name in _sweep_runs(sweep_dir):
+        sub = sweep_dir / name
+        record, problem = _read_record(sub / RUN_JSON)
+        row = {"run": name, "state": "pending", "steps": 0, "total_steps": 0, "error": None}
+        if not sub.is_dir():
+            row.update(state="missing", error="the run directory is gone")
+        elif problem:
+            row.update(state="corrupt", error=f"{RUN_JSON}: {problem}")
+        elif record is not None:
+            try:
+                total = int(record.get("total_steps") or 0)
+                status, done = RunProgress(name, sub, total, record.get("dt") or 0.0).state()
+            except (TypeError, ValueError):
+                row.update(state="corrupt", error=f"{RUN_JSON}: not a run record")
+            else:
+                state = {"finished": "done", "failed": "failed",
+                         "pending": "pending"}.get(status, "running")
+                row.update(state=state, steps=done, total_steps=total, error=record.get("error"))
+        rows.append(row)
+    if all(r["state"] == "missing" for r in rows):
+        raise NotASweep(f"{sweep_dir}: none of the {len(rows)} run directories {SWEEP_JSON} "
+                        "lists is there")
     return rows
 
 

@@ -46,4 +46,5 @@ def test_full_disk_marks_the_run_failed_and_says_so(quick_bed, small_disk, comma
     assert leftovers == []
     if command == "sweep":
         shown = run_mbs("status", out, check=False)
-        assert shown.returncode == 1 and "tau_0.1000               failed" in shown.stdout
+        assert shown.returncode == 1
+        assert shown.stdout.splitlines()[0].split()[:2] == ["tau_0.1000", "failed"]
