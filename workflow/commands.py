@@ -155,12 +155,13 @@ def cmd_sweep(args) -> int:
 def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
     """--slurm: prepare the sweep here, write the job-array scripts, submit with --submit."""
     from . import slurm
-    from .sweep import directory_lock, prepare_sweep
+    from .sweep import check_sweep, directory_lock, prepare_sweep
     # every value and path of the scripts is checked before anything is packed or written
     options = slurm.SlurmOptions(partition=args.partition, time=args.time,
                                  ranks_per_run=args.ranks_per_run, nodes=args.nodes,
                                  job_name=f"mbs-{cfg['bed']['name']}")
     slurm.check_paths(out)
+    check_sweep(cfg, out, taus, _engine(args), args.bed)   # before the lock makes -o
     with directory_lock(out):
         run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
                                     engine_name=_engine(args), bed_dir=args.bed)

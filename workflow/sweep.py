@@ -224,13 +224,12 @@ def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_di
                      for t in tau_stars for k in range(1, n + 1)]}
 
 
-def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
-                  retry_failed: bool = False, say=_say, engine_name: str = "lammps",
-                  bed_dir: Path | None = None) -> tuple[list[Path], dict]:
-    """Under the sweep directory's lock (held by the caller): sweep.json, the packed bed (or
-    bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
-    sweep_json = out_dir / SWEEP_JSON
-    existing = read_json(sweep_json)
+def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name: str,
+                bed_dir: Path | None) -> dict | None:
+    """Refuse a sweep that cannot go into out_dir (another config or engine there, run
+    directory names that clash with its runs, a --bed for replicates) before any directory is
+    made; the sweep record already there, if any."""
+    existing = read_json(Path(out_dir) / SWEEP_JSON)
     if existing is not None and existing.get("config") != config:
         raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
     if existing is not None and existing.get("engine", "lammps") != engine_name:
@@ -242,6 +241,22 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     if bed_dir is not None and n > 1:
         raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
                             f"(run.replicates = {n})")
+    try:        # with the runs already in the sweep
+        check_run_dir_names(list(dict.fromkeys([*(existing or {}).get("tau_star", []),
+                                                *tau_stars])))
+    except ValueError as exc:
+        raise WorkflowError(f"{out_dir}: {exc}") from None
+    return existing
+
+
+def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
+                  retry_failed: bool = False, say=_say, engine_name: str = "lammps",
+                  bed_dir: Path | None = None) -> tuple[list[Path], dict]:
+    """Under the sweep directory's lock (held by the caller): sweep.json, the packed bed (or
+    bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
+    sweep_json = out_dir / SWEEP_JSON
+    existing = check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
+    n = config["run"]["replicates"]
     if bed_dir is not None:
         pack_dirs, pack_names = [Path(bed_dir)], [str(Path(bed_dir).resolve())]
     else:
@@ -250,10 +265,6 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     known = {(r["tau_star"], r.get("replicate", 1)): r["status"]
              for r in (existing or {}).get("runs", [])}
     all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
-    try:
-        check_run_dir_names(all_taus)           # with the runs already in the sweep
-    except ValueError as exc:
-        raise WorkflowError(f"{out_dir}: {exc}") from None
     write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
                                                 engine_name, pack_names))
     configs = [replicate_config(config, k) for k in range(1, n + 1)]
@@ -277,8 +288,8 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
-    if bed_dir is not None:
-        _check_bed_dir(config, bed_dir)         # before the locks create any directory
+    # before the locks create any directory (and again under them, in prepare_sweep)
+    check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
     with directory_lock(out_dir), contextlib.ExitStack() as held:
         # the bed and every run directory too, before anything is written there: a command
         # started on one of them alone (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X, a Slurm
