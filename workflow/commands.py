@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import math
 import sys
@@ -72,20 +73,25 @@ def cmd_pack(args) -> int:
     # each seed's config passes the config's checks (packing.seed's range) before any bed packs
     beds = [(_load(args, (f"packing.seed={s}",)), out / f"seed_{s}") for s in seeds] or [(cfg, out)]
     shares = {}
-    for bed_cfg, bed_dir in beds:
-        with directory_lock(bed_dir):
-            record = ensure_pack(bed_cfg, bed_dir, str(args.config), engine_name=_engine(args))
-        seed = bed_cfg["packing"]["seed"]
-        shares[seed] = record.get("surface_shares")
-        # a run checks its bed before it starts; a bed packed on its own is checked here, since a
-        # packing worker's warning goes to its log (an engine subprocess packs in this process)
-        if engines.get(_engine(args)).in_process:
-            sorting.check_sorting(bed_cfg, shares[seed], str(bed_dir))
-    if args.seeds:
-        table = sorting.seeds_table(shares)
-        (out / SEEDS_TABLE).write_text(table + "\n")
-        print(table)
-        print(f"[mbs] {len(seeds)} beds in {out}/seed_*; this table: {out / SEEDS_TABLE}")
+    with contextlib.ExitStack() as held:
+        if seeds:           # OUTPUT itself gets seed_N/ and seeds.md: no other command in it
+            held.enter_context(directory_lock(out))
+        for bed_cfg, bed_dir in beds:
+            with directory_lock(bed_dir):
+                record = ensure_pack(bed_cfg, bed_dir, str(args.config),
+                                     engine_name=_engine(args))
+            seed = bed_cfg["packing"]["seed"]
+            shares[seed] = record.get("surface_shares")
+            # a run checks its bed before it starts; a bed packed on its own is checked here,
+            # since a packing worker's warning goes to its log (an engine subprocess packs in
+            # this process)
+            if engines.get(_engine(args)).in_process:
+                sorting.check_sorting(bed_cfg, shares[seed], str(bed_dir))
+        if args.seeds:
+            table = sorting.seeds_table(shares)
+            (out / SEEDS_TABLE).write_text(table + "\n")
+            print(table)
+            print(f"[mbs] {len(seeds)} beds in {out}/seed_*; this table: {out / SEEDS_TABLE}")
     return 0
 
 
