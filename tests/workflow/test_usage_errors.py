@@ -43,3 +43,11 @@ def test_range_form_passes_the_list_checks():
     assert parse_tau_stars("0.05") == [0.05]
     with pytest.raises(ValueError, match="repeated"):
         parse_tau_stars("0.1,0.2,0.1")
+
+
+@pytest.mark.parametrize("np", ["0", "-1"])
+def test_reproduce_np_below_one_is_refused_before_its_output(tmp_path, capsys, np):
+    out = tmp_path / "out"
+    code, err = cli_in_process(capsys, "reproduce", "--quick", "--np", np, "-o", out)
+    assert (code, err) == (2, f"mbs reproduce: error: --np must be >= 1, got {np}\n")
+    assert not out.exists()

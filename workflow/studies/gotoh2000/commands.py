@@ -13,6 +13,8 @@ from .study import publish, reproduce, write_page
 
 @_errors
 def cmd_reproduce(args) -> int:
+    if args.np < 1:         # a usage error: refused before -o is made
+        raise ValueError(f"--np must be >= 1, got {args.np}")
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
     if args.page_only:
