@@ -44,11 +44,14 @@ def _engine(args) -> str:
 
 def _errors(func):
     """Report the workflow's expected errors as one line: exit status 2 for bad input, 1 for a
-    full disk."""
+    failed packing or a full disk."""
     def wrapped(args) -> int:
-        from .sweep import WorkflowError
+        from .sweep import PackingFailed, WorkflowError
         try:
             return func(args)
+        except PackingFailed as exc:
+            print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
+            return 1
         except (ConfigError, WorkflowError, ValueError, FileNotFoundError) as exc:
             print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
             return 2
@@ -113,13 +116,17 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def _check_ranks(args) -> None:
-    """Rank counts are usage errors, refused before anything is packed."""
+    """Rank counts are usage errors, refused before anything is packed; so is a launcher of
+    several ranks (MBS_MPIRUN) that does not exist."""
+    from mbs import installation
     for name in ("np", "ranks_per_run"):
         value = getattr(args, name, 1)
         if value < 1:
             raise ValueError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
     if args.np % getattr(args, "ranks_per_run", 1):
         raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {args.ranks_per_run}")
+    if args.np > 1 and not getattr(args, "slurm", False):   # a Slurm task sets its own
+        installation.check_launcher()
 
 
 @_errors

@@ -360,6 +360,9 @@ def _check_consistency(config: dict, source: str) -> None:
     if domain["length"] < 2 * d_max:
         raise ConfigError(source, "domain.length",
                           f"{domain['length']} m is shorter than two largest grains ({2 * d_max} m)")
+    if domain["dimension"] == 3 and domain["width"] < 2 * d_max:
+        raise ConfigError(source, "domain.width",
+                          f"{domain['width']} m is narrower than two largest grains ({2 * d_max} m)")
     if run["dump_time"] > run["run_time"]:
         raise ConfigError(source, "run.dump_time",
                           f"{run['dump_time']} s is longer than run.run_time = {run['run_time']} s")

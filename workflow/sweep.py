@@ -44,6 +44,10 @@ class WorkflowError(RuntimeError):
     """A step of the workflow cannot go on (bed not packed, directory in use, ...)."""
 
 
+class PackingFailed(WorkflowError):
+    """Packing ran and failed (not settled, an engine error): a failure, not bad input."""
+
+
 def parse_tau_stars(text: str) -> list[float]:
     """'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b) -> list of tau*; both forms
     pass the same checks (finite, >= 0, no repeats)."""
@@ -159,7 +163,8 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
         packing.execute_pack(pack_dir)          # an engine subprocess, no MPI worker
     record = read_json(pack_dir / packing.PACK_JSON) or {}
     if record.get("status") != STATUS_FINISHED:
-        raise WorkflowError(f"packing failed in {pack_dir}: {record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
+        raise PackingFailed(f"packing failed in {pack_dir}: "
+                            f"{record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
     say(f"[mbs] packed: settled in {record['settle_time']:.3g} s simulated "
         f"({record['wall_time']:.1f} s wall), bed {record['bed']['bed_thickness'] * 1e3:.3g} mm thick; "
         f"{pack_dir / packing.BED_PNG}")

@@ -72,6 +72,22 @@ def mpi_launcher(ranks: int) -> list[str]:
     return [str(mpirun_path()), "-np", str(ranks)]
 
 
+def check_launcher() -> None:
+    """A set MBS_MPIRUN names a program that exists (FileNotFoundError naming it if not), checked
+    before any work: a bad one fails only when the first run on several ranks starts."""
+    import shutil
+    custom = os.environ.get("MBS_MPIRUN", "").strip()
+    if not custom:
+        return
+    try:
+        program = shlex.split(custom)[0]
+    except (ValueError, IndexError) as exc:
+        raise FileNotFoundError(f"MBS_MPIRUN={custom!r}: not a command line ({exc})") from None
+    if shutil.which(program) is None:
+        raise FileNotFoundError(f"MBS_MPIRUN={custom!r}: {program!r} is not a program on PATH "
+                                "(nor an executable file)")
+
+
 def cache_dir() -> Path:
     return Path(os.environ.get("MBS_CACHE") or Path.home() / ".cache" / "mbs").expanduser()
 

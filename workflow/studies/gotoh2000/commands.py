@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from mbs import installation
 from mbs.workflow.commands import _errors
 
 from .schedule import FULL, QUICK
@@ -15,6 +16,8 @@ from .study import publish, reproduce, write_page
 def cmd_reproduce(args) -> int:
     if args.np < 1:         # a usage error: refused before -o is made
         raise ValueError(f"--np must be >= 1, got {args.np}")
+    if args.np > 1:
+        installation.check_launcher()
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
     if args.page_only:
