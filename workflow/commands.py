@@ -175,6 +175,9 @@ def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
                                  job_name=f"mbs-{cfg['bed']['name']}")
     slurm.check_paths(out)
     check_sweep(cfg, out, taus, _engine(args), args.bed)   # before the lock makes -o
+    cost = slurm.preparation(cfg, out, taus, args.bed)
+    print(f"[mbs] {cost.line()}", flush=True)
+    slurm.check_preparation(cost)
     with directory_lock(out):
         run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
                                     engine_name=_engine(args), bed_dir=args.bed)

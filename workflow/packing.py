@@ -42,6 +42,14 @@ PROGRESS_SECONDS = 10.0     # a long placement logs its progress this often
 BYTES_PER_GRAIN = (2.06 + 1.7) * 1024
 PLACEMENT_SECONDS_PER_GRAIN = 1.0e-4
 LARGE_BED = 50000           # beds from this size log their estimate before placement
+# Settling a bed on one rank: 60 CPU-s for the 2610-grain graded bed (0.8 s settled, 73 s wall
+# at load 5), 1 s for the uniform bed: a bound of 25 ms a grain.
+PACK_SECONDS_PER_GRAIN = 0.025
+# A pack directory on disk: bed.png 270-320 kB, the rest about 0.35 kB a grain (the quick bed,
+# 170 grains: 356 kB; Table 1, 870 grains: 593 kB). A prepared run directory: its copy of
+# bed.data (0.15 kB a grain), in.run and run.json (11 kB).
+PACK_DIR_BYTES = (320e3, 400.0)         # (fixed, per grain)
+RUN_DIR_BYTES = (16e3, 200.0)
 
 log = logging.getLogger(__name__)
 

@@ -3,30 +3,10 @@ the space the run keeps for its record) and leaves no temporary file behind. Nee
 tmpfs, so root."""
 
 import json
-import os
-import shutil
-import subprocess
 
 import pytest
 
 from mbs_cli import QUICK, run_mbs
-
-
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 2 MiB tmpfs: a quick run fills it in about a simulated second."""
-    if os.geteuid() != 0 or not shutil.which("mount"):
-        pytest.skip("mounting a small tmpfs needs root and mount(8)")
-    where = tmp_path / "disk"
-    where.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(where)],
-                             capture_output=True, text=True)
-    if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.strip()}")
-    try:
-        yield where
-    finally:
-        subprocess.run(["umount", "-l", str(where)], check=False)
 
 
 @pytest.mark.parametrize("command", ["run", "sweep"])

@@ -24,9 +24,6 @@ FLUID_MODES = ("rans", "loglaw")         # flow.fluid: the 1-D fluid solved from
 # rans solves its fluid column every 10 steps and costs 1.5x loglaw on the graded bed. A shared
 # machine's load adds to this (at 50-60 % CPU a run takes twice as long).
 STEP_SECONDS = {"rans": (4.8e-5, 2.20e-7), "loglaw": (6.2e-5, 1.35e-7)}   # (overhead, per grain)
-# Packing settles each bed on one rank before the sweep's runs: 60 CPU-s for the 2610-grain bed
-# (0.8 s settled, 73 s wall at load 5), 1 s for the uniform bed: a bound of 25 ms a grain.
-PACK_SECONDS_PER_GRAIN = 0.025
 
 
 def sweep_fluid(overrides: tuple[str, ...]) -> str | None:
@@ -205,6 +202,7 @@ class PlanCost:
 def plan_cost(plan: SweepPlan, config: dict, ranks: int) -> PlanCost:
     """The cost of a sweep from its config (overrides applied, dt the stability check's)."""
     from mbs.workflow import render
+    from mbs.workflow.packing import PACK_SECONDS_PER_GRAIN
     beds = config["run"]["replicates"]
     runs = len(plan.tau_stars) * beds
     steps = render.run_schedule(config)["total_steps"]
