@@ -46,7 +46,8 @@ def run_worker(job_args: list[str], ranks: int = 1, poll: Callable[[], None] | N
     out = open(log_path, "ab") if log_path else None
     proc = subprocess.Popen(worker_command(job_args, ranks), env=env, stdout=out,
                             stderr=subprocess.STDOUT if out else None,
-                            preexec_fn=installation.die_with_parent)
+                            preexec_fn=installation.stop_with_parent if ranks > 1
+                            else installation.die_with_parent)
     try:
         while True:
             try:

@@ -24,16 +24,24 @@ PLUGIN_NAME = "mbsflowplugin.so"   # ends in plugin.so: LAMMPS auto-loads it fro
 FIX_STYLE = "mbs_flow"
 
 
-def die_with_parent() -> None:
-    """In an engine's or worker's child before exec: SIGKILL when the process that started it
-    dies (Linux PR_SET_PDEATHSIG), so a killed mbs leaves nothing writing into a run directory
-    whose lock it no longer holds."""
+def die_with_parent(sig: int | None = None) -> None:
+    """In an engine's or worker's child before exec: the signal `sig` (default SIGKILL) when the
+    process that started it dies (Linux PR_SET_PDEATHSIG), so a killed mbs leaves nothing
+    writing into a run directory whose lock it no longer holds."""
     import ctypes
     import signal
     try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(1, sig or signal.SIGKILL)   # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+
+
+def stop_with_parent() -> None:
+    """die_with_parent for a launcher (mpirun): SIGTERM, on which it ends its ranks and reaps
+    them and its proxies before it exits; SIGKILL would leave them to whoever adopts orphans,
+    as <defunct> entries until that process reaps them."""
+    import signal
+    die_with_parent(signal.SIGTERM)
 
 
 def venv_bin() -> Path:

@@ -138,7 +138,8 @@ def run_binary_deck(binary: Path, deck: str, workdir: Path, ranks: int = 1,
     if ranks > 1:
         cmd = [*installation.binary_launcher(ranks), *cmd]
     text = process.run(cmd, workdir, workdir / log, append_log, installation.binary_env(),
-                       SCREEN_FILE, LammpsError, LammpsInterrupted, "LAMMPS")
+                       SCREEN_FILE, LammpsError, LammpsInterrupted, "LAMMPS",
+                       launched=ranks > 1)
     version = installation.binary_styles(binary)[0]
     step, time = last_thermo(text)
     return RunResult(step=step, time=time, version=version, messages=process.messages(text))

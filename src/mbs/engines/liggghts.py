@@ -75,7 +75,7 @@ def run_deck(deck: str, workdir: Path, ranks: int = 1, variables: dict | None = 
     workdir = Path(workdir).resolve()
     cmd = command(deck, ranks, variables, None if append_log else log)
     text = process.run(cmd, workdir, workdir / log, append_log, environment(), SCREEN_FILE,
-                       LiggghtsError, LiggghtsInterrupted, "LIGGGHTS")
+                       LiggghtsError, LiggghtsInterrupted, "LIGGGHTS", launched=ranks > 1)
     version = next((m.group(1) for line in text.splitlines() if (m := VERSION_LINE.match(line))),
                    installation.liggghts_record().get("version"))
     step, time = last_thermo(text)

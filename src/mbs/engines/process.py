@@ -84,17 +84,21 @@ def tail(path: Path, size: int = 1 << 16) -> str:
 
 
 def run(cmd: list[str], workdir: Path, log_path: Path, append_log: bool, env: dict,
-        screen_file: str, error: type, interrupted: type, name: str) -> str:
+        screen_file: str, error: type, interrupted: type, name: str,
+        launched: bool = False) -> str:
     """Run `cmd` in workdir (stdout and stderr appended to screen_file); the text the run added
     to log_path. Raises `interrupted` if stopped from outside, `error` with the engine's ERROR
-    line if it failed."""
+    line if it failed. `launched`: cmd starts with an MPI launcher (mpirun), which is stopped,
+    not killed, if we die (it then ends and reaps its ranks)."""
     start = log_path.stat().st_size if append_log and log_path.exists() else 0
     with open(workdir / screen_file, "ab") as screen:
         with _lock:
             if _stopping.is_set():
                 raise interrupted(f"stopped before {name} started")
             proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=screen,
-                                    stderr=subprocess.STDOUT, preexec_fn=installation.die_with_parent)
+                                    stderr=subprocess.STDOUT,
+                                    preexec_fn=installation.stop_with_parent if launched
+                                    else installation.die_with_parent)
             _live.add(proc)
         try:
             code = proc.wait()
