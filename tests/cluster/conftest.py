@@ -8,6 +8,7 @@ The tests skip only where that is impossible (not root, or no apt-get).
 from __future__ import annotations
 
 import os
+import random
 import shutil
 import socket
 import subprocess
@@ -107,6 +108,9 @@ class SlurmCluster:
             "MinJobAge": 300,
             "SlurmctldTimeout": 30,
             "SlurmdTimeout": 30,
+            # MPICH names its shared-memory segments after the PMI job id: two test clusters on
+            # one machine (parallel CI jobs) both starting at job 1 cross-talk in MPI_Init
+            "FirstJobId": random.randint(10_000, 50_000_000),
         }
         text = "".join(f"{k}={v}\n" for k, v in lines.items())
         text += (f"NodeName={NODE} NodeAddr=127.0.0.1 CPUs={self.cpus} RealMemory=1000 "
