@@ -17,6 +17,9 @@ from mbs.workflow.render import INPUTS_DIR
 MBS = Path(sys.prefix) / "bin" / "mbs"
 QUICK = INPUTS_DIR / "quick.toml"
 SHIPPED = sorted(INPUTS_DIR.glob("*.toml"))
+# a legal directory name full of shell syntax: each part creates a PWNED* file if a generated
+# script ever runs it as shell
+HOSTILE_NAME = "we ird 'q' \"dq\" $(touch PWNED1) `touch PWNED2` ;touch PWNED3 &touch PWNED4 #c %j"
 
 
 def short_config(path, mode):

@@ -11,6 +11,8 @@ resumed run leaves the same files as an uninterrupted one.
 
 from __future__ import annotations
 
+import errno
+import os
 import shutil
 import time
 from pathlib import Path
@@ -18,7 +20,7 @@ from pathlib import Path
 import mbs
 from mbs import installation, engines
 from mbs.provenance import git_revision
-from mbs.engines import EngineError, RunResult
+from mbs.engines import EngineError, RunResult, process
 from mbs.io import validity
 from mbs.io.dump import DumpError, estimated_size, iter_numpy_frames, scan_dump, truncate_dump
 from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progress reads it here)
@@ -31,7 +33,8 @@ from .packing import PACK_JSON, geometry
 from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
 
 from mbs.io.rundir import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, STATUS_RUNNING,  # noqa: F401
-                          config_hash, read_json, write_json_atomic)
+                          config_hash, read_json, release_space, reserve_space,
+                          write_json_atomic)
 
 
 # ---------------------------------------------------------------- resume helpers
@@ -83,6 +86,8 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     previous_wall = float(record.get("wall_time") or 0.0)
     error = None
     final = None
+    for key in CRASH_KEYS:
+        record.pop(key, None)
     for step, restart in restarts + [(0, None)]:
         has_frame = 0
         if rank == 0:
@@ -95,6 +100,7 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
                 for stale in (run_dir / DUMP_FILE,):
                     stale.unlink(missing_ok=True)
             write_json_atomic(run_dir / RUN_JSON, record)
+            reserve_space(run_dir)
         if comm is not None:
             has_frame = comm.bcast(has_frame, root=0)
         try:
@@ -108,6 +114,8 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
             break
         except EngineError as exc:
             error = str(exc)
+            if exc.exit_status is not None:
+                record["exit_status"] = exc.exit_status
             if restart is not None and "restart" in error.lower():
                 continue           # an unreadable (cut-off) restart file: try the previous one
             break
@@ -116,6 +124,7 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     _record_outcome(record, run_dir, final, error, rank)
     if rank == 0:
         write_json_atomic(run_dir / RUN_JSON, record)
+        release_space(run_dir)
     if comm is not None:
         comm.Barrier()
     return record["status"]
@@ -140,7 +149,46 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
     else:
         if error is None:
             error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
-        record.update(status=STATUS_FAILED, error=error)
+        record.update(status=STATUS_FAILED, error=error,
+                      log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
+
+
+# what a failed run's record says beyond `error`: the engine process's return code (negative:
+# the signal that ended it) and the last lines of its log
+CRASH_KEYS = ("exit_status", "log_tail")
+
+
+def record_worker_death(run_dir: Path, exit_status: int, worker_log: Path) -> bool:
+    """Mark failed a run its worker left `running` when it died (a signal, a non-zero exit):
+    how it died, the worker log's last line and the run log's last lines. A run that never
+    started stays pending, and one stopped from outside (SIGINT, SIGTERM, SIGHUP) resumable.
+    Whether the run was marked."""
+    record = read_json(run_dir / RUN_JSON)
+    if (record is None or record.get("status") != STATUS_RUNNING or not record.get("started")
+            or exit_status == 0 or process.stopped_from_outside(exit_status)):
+        return False
+    said = process.fatal_line(worker_log)
+    error = (f"the engine process {process.exit_text(exit_status)}"
+             + (f": {said}" if said else "") + f"; see {worker_log}")
+    if (said and NO_SPACE in said) or _disk_full(run_dir):
+        error = f"no space left on device (the engine process {process.exit_text(exit_status)})"
+    record.update(status=STATUS_FAILED, error=error, exit_status=exit_status,
+                  log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
+    write_json_atomic(run_dir / RUN_JSON, record)
+    release_space(run_dir)
+    return True
+
+
+NO_SPACE = os.strerror(errno.ENOSPC)        # "No space left on device"
+
+
+def _disk_full(directory: Path) -> bool:
+    """No block left for a user on the file system of `directory` (a worker that died there
+    could not even write its traceback)."""
+    try:
+        return os.statvfs(directory).f_bavail == 0
+    except OSError:
+        return False
 
 
 def validity_problems(record: dict, run_dir: Path) -> list[str]:

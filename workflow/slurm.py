@@ -22,8 +22,11 @@ Resubmitting the same command after a time-out or a node failure goes on where t
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import re
 import shlex
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -31,7 +34,8 @@ from pathlib import Path
 
 from .runner import RUN_JSON, read_json, write_json_atomic
 from .progress import RunProgress
-from .sweep import SWEEP_JSON, directory_lock, execute_runs
+from . import packing
+from .sweep import SWEEP_JSON, directory_lock, execute_runs, pack_dir_name, run_dir_name
 
 
 SLURM_DIR = "slurm"
@@ -45,17 +49,135 @@ SRUN = "srun --mpi=pmi2"
 MODULE = __name__                # `python -m` target of the batch scripts
 
 
+# the forms sbatch accepts for --time (man sbatch): minutes, minutes:seconds,
+# hours:minutes:seconds, days-hours, days-hours:minutes, days-hours:minutes:seconds
+TIME_FORMS = "minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS"
+_TIME = re.compile(r"\d+(:\d+){0,2}|\d+-\d+(:\d+){0,2}|(?i:infinite|unlimited)", re.ASCII)
+# a partition name (or a comma-separated list of them): no whitespace, quotes or shell syntax
+_PARTITION = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+-]*(,[A-Za-z0-9_][A-Za-z0-9_.+-]*)*")
+_NODES = re.compile(r"(\d+)(-(\d+))?", re.ASCII)
+
+
+class SlurmError(ValueError):
+    """A value cannot go into a batch script (not in Slurm's grammar, or not writable there)."""
+
+
+def check_time(text: str) -> str:
+    if not _TIME.fullmatch(text):
+        raise SlurmError(f"--time {text!r}: not a Slurm time limit ({TIME_FORMS})")
+    return text
+
+
+def check_partition(text: str) -> str:
+    if not _PARTITION.fullmatch(text):
+        raise SlurmError(f"--partition {text!r}: not a Slurm partition name (letters, digits, "
+                         "_ . + -, several separated by commas)")
+    return text
+
+
+def check_nodes(text: str) -> str:
+    """N or MIN-MAX, each >= 1 (sbatch --nodes)."""
+    found = _NODES.fullmatch(text)
+    low, high = (int(found.group(1)), int(found.group(3) or found.group(1))) if found else (0, 0)
+    if low < 1 or high < low:
+        raise SlurmError(f"--nodes {text!r}: give a node count >= 1 or a range MIN-MAX "
+                         "(1 <= MIN <= MAX)")
+    return text
+
+
+def sbatch_value(value: str, what: str) -> str:
+    """`value` quoted for an #SBATCH line (sbatch reads quotes there as a shell does). A control
+    character (a newline ends the line: the rest would run as shell) or a backslash (sbatch's
+    escape, and Slurm's switch that turns off %-patterns) cannot be written there at all."""
+    if any(not ch.isprintable() or ch == "\\" for ch in value):
+        raise SlurmError(f"{what} {value!r}: a control character or backslash cannot be written "
+                         "into a Slurm batch script; choose another path")
+    return shlex.quote(value)
+
+
 @dataclass(frozen=True)
 class SlurmOptions:
     partition: str | None = None
     time: str | None = None          # --time of each array task (and of the report job)
     ranks_per_run: int = 1           # MPI ranks (Slurm tasks) per run
-    nodes: int | None = None         # nodes per array task (default: Slurm's choice)
+    nodes: str | None = None         # nodes per array task, N or MIN-MAX (default: Slurm's)
     job_name: str = "mbs"
 
+    def __post_init__(self):
+        # each value goes into an #SBATCH line as it is: only Slurm's own grammar passes
+        if self.partition is not None:
+            check_partition(self.partition)
+        if self.time is not None:
+            check_time(self.time)
+        if self.nodes is not None:
+            check_nodes(self.nodes)
+        if self.ranks_per_run < 1:
+            raise SlurmError(f"--ranks-per-run must be >= 1, got {self.ranks_per_run}")
+        sbatch_value(self.job_name, "job name")
 
-def _header(options: SlurmOptions, name: str, output: str, extra: list[str]) -> list[str]:
-    lines = ["#!/bin/bash", f"#SBATCH --job-name={name}", f"#SBATCH --output={output}"]
+
+# preparing a --slurm sweep packs its beds here, on one core, before any job is submitted
+MAX_LOCAL_PACKING = 3600.0          # s
+
+
+@dataclass(frozen=True)
+class Preparation:
+    """What preparing a sweep here costs: the beds still to pack and the directories to write."""
+    beds: int
+    grains: int
+    runs: int
+    seconds: float
+    bytes: float
+    free_bytes: float
+
+    def line(self) -> str:
+        return (f"preparing here: packing {self.beds} bed(s) of {self.grains} grains "
+                f"~ {self.seconds / 60:.1f} min on one core, {self.runs} run directories, "
+                f"~ {self.bytes / 1e6:.1f} MB of {self.free_bytes / 1e6:.0f} MB free")
+
+
+def preparation(config: dict, sweep_dir: Path, tau_stars: list[float],
+                bed_dir: Path | None) -> Preparation:
+    """The cost of preparing the sweep in sweep_dir (a finished bed there is reused)."""
+    n = config["run"]["replicates"]
+    grains = sum(c["n"] for c in config["bed"]["classes"])
+    beds = 0 if bed_dir is not None else sum(
+        (read_json(Path(sweep_dir) / pack_dir_name(k, n) / packing.PACK_JSON) or {}).get(
+            "status") != "finished" for k in range(1, n + 1))
+    runs = sum(not (Path(sweep_dir) / run_dir_name(t, k, n) / RUN_JSON).is_file()
+               for t in tau_stars for k in range(1, n + 1))
+    size = (beds * (packing.PACK_DIR_BYTES[0] + packing.PACK_DIR_BYTES[1] * grains)
+            + runs * (packing.RUN_DIR_BYTES[0] + packing.RUN_DIR_BYTES[1] * grains))
+    existing = next(p for p in [Path(sweep_dir).resolve(), *Path(sweep_dir).resolve().parents]
+                    if p.exists())
+    return Preparation(beds, grains, runs, packing.PACK_SECONDS_PER_GRAIN * grains * beds,
+                       size, shutil.disk_usage(existing).free)
+
+
+def check_preparation(cost: Preparation) -> None:
+    """Refuse a sweep whose beds would pack here for more than MAX_LOCAL_PACKING, or whose
+    directories would not fit on the disk."""
+    if cost.seconds > MAX_LOCAL_PACKING:
+        raise SlurmError(f"--slurm: packing {cost.beds} beds here before submitting would take "
+                         f"~ {cost.seconds / 3600:.1f} h (more than {MAX_LOCAL_PACKING / 3600:g} h "
+                         "on this machine); use fewer --replicates")
+    if cost.bytes > cost.free_bytes:
+        raise SlurmError(f"--slurm: the sweep's beds and run directories need ~ "
+                         f"{cost.bytes / 1e6:.0f} MB, only {cost.free_bytes / 1e6:.0f} MB are free")
+
+
+def check_paths(sweep_dir: Path, workdir: Path | None = None) -> None:
+    """Refuse, before anything is written, a sweep directory or submission directory that
+    cannot go into a batch script."""
+    sbatch_value(str(Path(workdir or os.getcwd()).resolve()), "the current directory")
+    sbatch_value(str(Path(sweep_dir).resolve()), "-o")
+
+
+def _header(options: SlurmOptions, name: str, output: Path, extra: list[str]) -> list[str]:
+    # %% : a literal % in the directory (Slurm expands %a, %j, ... in --output)
+    folder = str(output.parent).replace("%", "%%")
+    lines = ["#!/bin/bash", f"#SBATCH --job-name={sbatch_value(name, 'job name')}",
+             f"#SBATCH --output={sbatch_value(folder + '/' + output.name, '-o')}"]
     if options.partition:
         lines.append(f"#SBATCH --partition={options.partition}")
     if options.time:
@@ -68,22 +190,24 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
     """Write SWEEP/slurm/{runs.txt, array.sbatch, report.sbatch}; their paths."""
     sweep_dir = Path(sweep_dir)
     workdir = Path(workdir or os.getcwd()).resolve()
+    check_paths(sweep_dir, workdir)
+    chdir = f"--chdir={sbatch_value(str(workdir), 'the current directory')}"
     out = sweep_dir.resolve() / SLURM_DIR
     out.mkdir(parents=True, exist_ok=True)
     runs = out / RUN_LIST
     runs.write_text("".join(f"{Path(d).resolve()}\n" for d in run_dirs))
     python = shlex.quote(sys.executable)
     k = options.ranks_per_run
-    extra = [f"--array=0-{len(run_dirs) - 1}", f"--ntasks={k}", f"--chdir={workdir}"]
+    extra = [f"--array=0-{len(run_dirs) - 1}", f"--ntasks={k}", chdir]
     if options.nodes:
         extra.append(f"--nodes={options.nodes}")
-    array = _header(options, f"{options.job_name}-runs", str(out / "task_%a.out"), extra) + [
+    array = _header(options, f"{options.job_name}-runs", out / "task_%a.out", extra) + [
         "set -euo pipefail",
         f"export MBS_MPIRUN={shlex.quote(SRUN)}",
         f"exec {python} -P -m {MODULE} task {shlex.quote(str(runs))} \"$SLURM_ARRAY_TASK_ID\" "
         f"--ranks {k}", ""]
-    report = _header(options, f"{options.job_name}-report", str(out / "report.out"),
-                     ["--ntasks=1", f"--chdir={workdir}"]) + [
+    report = _header(options, f"{options.job_name}-report", out / "report.out",
+                     ["--ntasks=1", chdir]) + [
         "set -euo pipefail",
         # the path as the user gave it, from the submission directory: summary.json records it
         f"{python} -P -m {MODULE} finish {shlex.quote(str(sweep_dir))}",
@@ -139,18 +263,65 @@ def finish(sweep_dir: Path) -> int:
 
 # ------------------------------------------------------------------ mbs status
 
+class NotASweep(ValueError):
+    """`mbs status` was given a folder that is not a sweep directory it can read."""
+
+
+def _read_record(path: Path) -> tuple[dict | None, str | None]:
+    """(the JSON object in path, None), (None, None) if there is no such file, or (None, why
+    it cannot be read)."""
+    try:
+        data = json.loads(Path(path).read_bytes())
+    except FileNotFoundError:
+        return None, None
+    except (OSError, ValueError) as exc:        # truncated, garbage, not UTF-8
+        return None, f"not readable JSON ({type(exc).__name__})"
+    return (data, None) if isinstance(data, dict) else (None, "not a JSON object")
+
+
+def _sweep_runs(sweep_dir: Path) -> list[str]:
+    """The run directories sweep.json lists; NotASweep if the folder is not a sweep."""
+    record, problem = _read_record(sweep_dir / SWEEP_JSON)
+    if record is None and problem is None:
+        what = ("a run directory (run.json), not a sweep directory"
+                if (sweep_dir / RUN_JSON).is_file() else "not a sweep directory")
+        raise NotASweep(f"{sweep_dir} is {what}: no {SWEEP_JSON} there")
+    runs = record.get("runs") if record is not None else None
+    if not (isinstance(runs, list) and runs
+            and all(isinstance(r, dict) and isinstance(r.get("dir"), str) for r in runs)):
+        raise NotASweep(f"{sweep_dir / SWEEP_JSON}: {problem or 'no list of runs'}; "
+                        "not a sweep record mbs status can read")
+    return [r["dir"] for r in runs]
+
+
 def run_states(sweep_dir: Path) -> list[dict]:
-    """Each run directory's state from its files alone (no lock is taken or tested):
-    done, failed, running (started, not finished), pending (never started)."""
+    """Each run directory sweep.json lists, in its state from its files alone (no lock is
+    taken or tested): done, failed, running (started, not finished), pending (not started),
+    corrupt (run.json unreadable), missing (the directory is gone)."""
+    sweep_dir = Path(sweep_dir)
     rows = []
-    for sub in sorted(p for p in Path(sweep_dir).iterdir() if (p / RUN_JSON).is_file()):
-        record = read_json(sub / RUN_JSON) or {}
-        total = int(record.get("total_steps") or 0)
-        status, done = RunProgress(sub.name, sub, total, record.get("dt") or 0.0).state()
-        state = {"finished": "done", "failed": "failed", "pending": "pending"}.get(status,
-                                                                                  "running")
-        rows.append({"run": sub.name, "state": state, "steps": done, "total_steps": total,
-                     "error": record.get("error")})
+    for name in _sweep_runs(sweep_dir):
+        sub = sweep_dir / name
+        record, problem = _read_record(sub / RUN_JSON)
+        row = {"run": name, "state": "pending", "steps": 0, "total_steps": 0, "error": None}
+        if not sub.is_dir():
+            row.update(state="missing", error="the run directory is gone")
+        elif problem:
+            row.update(state="corrupt", error=f"{RUN_JSON}: {problem}")
+        elif record is not None:
+            try:
+                total = int(record.get("total_steps") or 0)
+                status, done = RunProgress(name, sub, total, record.get("dt") or 0.0).state()
+            except (TypeError, ValueError):
+                row.update(state="corrupt", error=f"{RUN_JSON}: not a run record")
+            else:
+                state = {"finished": "done", "failed": "failed",
+                         "pending": "pending"}.get(status, "running")
+                row.update(state=state, steps=done, total_steps=total, error=record.get("error"))
+        rows.append(row)
+    if all(r["state"] == "missing" for r in rows):
+        raise NotASweep(f"{sweep_dir}: none of the {len(rows)} run directories {SWEEP_JSON} "
+                        "lists is there")
     return rows
 
 

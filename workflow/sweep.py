@@ -17,21 +17,24 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import errno
 import fcntl
+import logging
 import math
 from pathlib import Path
 
 from mbs import engines
-from mbs.errors import Refused
+from mbs.errors import Failed, Refused
 
 from . import packing, render
 from .launch import run_pool, run_worker
 from .progress import ProgressMonitor, RunProgress
 from .runner import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, prepare_run, read_json,
-                     write_json_atomic)
+                     record_worker_death, write_json_atomic)
 
 SWEEP_JSON = "sweep.json"
 WORKER_LOG = "worker.log"
+logger = logging.getLogger(__name__)
 
 
 def _say(text: str) -> None:
@@ -40,6 +43,10 @@ def _say(text: str) -> None:
 
 class WorkflowError(Refused):
     """A step of the workflow cannot go on (bed not packed, directory in use, ...)."""
+
+
+class PackingFailed(WorkflowError, Failed):
+    """Packing ran and failed (not settled, an engine error): a failure, not bad input."""
 
 
 def parse_tau_stars(text: str) -> list[float]:
@@ -157,7 +164,8 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
         packing.execute_pack(pack_dir)          # an engine subprocess, no MPI worker
     record = read_json(pack_dir / packing.PACK_JSON) or {}
     if record.get("status") != STATUS_FINISHED:
-        raise WorkflowError(f"packing failed in {pack_dir}: {record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
+        raise PackingFailed(f"packing failed in {pack_dir}: "
+                            f"{record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
     say(f"[mbs] packed: settled in {record['settle_time']:.3g} s simulated "
         f"({record['wall_time']:.1f} s wall), bed {record['bed']['bed_thickness'] * 1e3:.3g} mm thick; "
         f"{pack_dir / packing.BED_PNG}")
@@ -197,15 +205,17 @@ def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_fai
             monitor.update()
             if on_poll:
                 on_poll()
-        run_worker(args + [str(d.resolve()) for d in pending], ranks=ranks_used, poll=poll,
-                   log_path=log_dir / WORKER_LOG)
+        code = run_worker(args + [str(d.resolve()) for d in pending], ranks=ranks_used,
+                          poll=poll, log_path=log_dir / WORKER_LOG)
+        for d in pending:           # a worker that crashed (in LAMMPS, the fix) left them running
+            record_worker_death(d, code, log_dir / WORKER_LOG)
     monitor.update(force=True)
     statuses = {}
     for d in run_dirs:
         record = read_json(d / RUN_JSON) or {}
         status = record.get("status", "missing")
-        if status == "running":     # the worker died without a word: still resumable
-            status = "interrupted"
+        if status == "running":     # stopped from outside: still resumable
+            status = "interrupted" if record.get("started") else "pending"
         statuses[d] = status
     return statuses
 
@@ -220,13 +230,12 @@ def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_di
                      for t in tau_stars for k in range(1, n + 1)]}
 
 
-def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
-                  retry_failed: bool = False, say=_say, engine_name: str = "lammps",
-                  bed_dir: Path | None = None) -> tuple[list[Path], dict]:
-    """Under the sweep directory's lock (held by the caller): sweep.json, the packed bed (or
-    bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
-    sweep_json = out_dir / SWEEP_JSON
-    existing = read_json(sweep_json)
+def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name: str,
+                bed_dir: Path | None) -> dict | None:
+    """Refuse a sweep that cannot go into out_dir (another config or engine there, run
+    directory names that clash with its runs, a --bed for replicates) before any directory is
+    made; the sweep record already there, if any."""
+    existing = read_json(Path(out_dir) / SWEEP_JSON)
     if existing is not None and existing.get("config") != config:
         raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
     if existing is not None and existing.get("engine", "lammps") != engine_name:
@@ -238,6 +247,22 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     if bed_dir is not None and n > 1:
         raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
                             f"(run.replicates = {n})")
+    try:        # with the runs already in the sweep
+        check_run_dir_names(list(dict.fromkeys([*(existing or {}).get("tau_star", []),
+                                                *tau_stars])))
+    except ValueError as exc:
+        raise WorkflowError(f"{out_dir}: {exc}") from None
+    return existing
+
+
+def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str = "",
+                  retry_failed: bool = False, say=_say, engine_name: str = "lammps",
+                  bed_dir: Path | None = None) -> tuple[list[Path], dict]:
+    """Under the sweep directory's lock (held by the caller): sweep.json, the packed bed (or
+    bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
+    sweep_json = out_dir / SWEEP_JSON
+    existing = check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
+    n = config["run"]["replicates"]
     if bed_dir is not None:
         pack_dirs, pack_names = [Path(bed_dir)], [str(Path(bed_dir).resolve())]
     else:
@@ -246,10 +271,6 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     known = {(r["tau_star"], r.get("replicate", 1)): r["status"]
              for r in (existing or {}).get("runs", [])}
     all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
-    try:
-        check_run_dir_names(all_taus)           # with the runs already in the sweep
-    except ValueError as exc:
-        raise WorkflowError(f"{out_dir}: {exc}") from None
     write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
                                                 engine_name, pack_names))
     configs = [replicate_config(config, k) for k in range(1, n + 1)]
@@ -273,8 +294,8 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     """Pack (once, or use the packed bed in bed_dir) and run every tau* with engine_name;
     0 when all runs finished."""
     out_dir = Path(out_dir)
-    if bed_dir is not None:
-        _check_bed_dir(config, bed_dir)         # before the locks create any directory
+    # before the locks create any directory (and again under them, in prepare_sweep)
+    check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
     with directory_lock(out_dir), contextlib.ExitStack() as held:
         # the bed and every run directory too, before anything is written there: a command
         # started on one of them alone (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X, a Slurm
@@ -298,8 +319,16 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
                 r = read_json(d / RUN_JSON) or {}
                 current[key] = r.get("status", "pending") if r.get("started") or \
                     r.get("status") != "running" else "pending"
-            write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
-                                                        current, engine_name, rec["pack_names"]))
+            try:
+                write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
+                                                            current, engine_name,
+                                                            rec["pack_names"]))
+            except OSError as exc:
+                if exc.errno != errno.ENOSPC:
+                    raise
+                # a full disk: the runs record how they end in their own run.json (in the space
+                # each keeps for it); sweep.json is brought up to date by the next command
+                logger.warning("%s not updated: no space left on device", sweep_json)
 
         say(f"[mbs] sweep of {len(run_dirs)} {engine_name} runs on {ranks} rank(s), "
             f"{ranks_per_run} per run")

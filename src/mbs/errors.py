@@ -16,6 +16,11 @@ class Refused(RuntimeError):
     packed from another config, a packing that failed)."""
 
 
+class Failed(RuntimeError):
+    """A step ran and failed (a packing that did not settle): a failure, exit status FAILURE,
+    not bad input."""
+
+
 # what a command reports in one line: a ValueError is bad input (the config's ConfigError and
 # the deck checks derive from it), a FileNotFoundError a path that is not there
 EXPECTED = (ValueError, FileNotFoundError, Refused)
@@ -31,11 +36,14 @@ def reported(func):
     """A command function `func(args) -> int` whose expected errors are reported as
     'mbs COMMAND: error: ...' with exit status BAD_INPUT (one line per problem where the error
     carries several, as a config's ConfigError does in `errors`), and an OSError of the machine
-    (a read-only or full disk) as one line with exit status FAILURE."""
+    (a read-only or full disk) and a Failed step as one line with exit status FAILURE."""
     @functools.wraps(func)
     def wrapped(args) -> int:
         try:
             return func(args)
+        except Failed as exc:
+            print(f"mbs {args.command}: error: {exc}", file=sys.stderr)
+            return FAILURE
         except EXPECTED as exc:
             for problem in getattr(exc, "errors", None) or [exc]:
                 print(f"mbs {args.command}: error: {problem}", file=sys.stderr)

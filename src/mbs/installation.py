@@ -20,6 +20,7 @@ import json
 import os
 import re
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -32,14 +33,21 @@ PLUGIN_NAME = "mbsflowplugin.so"   # ends in plugin.so: LAMMPS auto-loads it fro
 FIX_STYLE = "mbs_flow"
 
 
-def die_with_parent() -> None:
-    """In an engine's or worker's child before exec: SIGKILL when the process that started it
-    dies (Linux PR_SET_PDEATHSIG), so a killed mbs leaves nothing writing into a run directory
-    whose lock it no longer holds."""
+def die_with_parent(sig: int | None = None) -> None:
+    """In an engine's or worker's child before exec: the signal `sig` (default SIGKILL) when the
+    process that started it dies (Linux PR_SET_PDEATHSIG), so a killed mbs leaves nothing
+    writing into a run directory whose lock it no longer holds."""
     try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)   # PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(1, sig or signal.SIGKILL)   # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+
+
+def stop_with_parent() -> None:
+    """die_with_parent for a launcher (mpirun): SIGTERM, on which it ends its ranks and reaps
+    them and its proxies before it exits; SIGKILL would leave them to whoever adopts orphans,
+    as <defunct> entries until that process reaps them."""
+    die_with_parent(signal.SIGTERM)
 
 
 def venv_bin() -> Path:
@@ -76,6 +84,21 @@ def mpi_launcher(ranks: int) -> list[str]:
     if custom:
         return [*shlex.split(custom), "-n", str(ranks)]
     return [str(mpirun_path()), "-np", str(ranks)]
+
+
+def check_launcher() -> None:
+    """A set MBS_MPIRUN names a program that exists (FileNotFoundError naming it if not), checked
+    before any work: a bad one fails only when the first run on several ranks starts."""
+    custom = os.environ.get("MBS_MPIRUN", "").strip()
+    if not custom:
+        return
+    try:
+        program = shlex.split(custom)[0]
+    except (ValueError, IndexError) as exc:
+        raise FileNotFoundError(f"MBS_MPIRUN={custom!r}: not a command line ({exc})") from None
+    if shutil.which(program) is None:
+        raise FileNotFoundError(f"MBS_MPIRUN={custom!r}: {program!r} is not a program on PATH "
+                                "(nor an executable file)")
 
 
 def cache_dir() -> Path:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from mbs import installation
 from mbs.errors import reported
 
 from .schedule import FULL, QUICK
@@ -13,6 +14,10 @@ from .provenance import from_one_clean_commit, provenance_text, revisions
 
 @reported
 def cmd_reproduce(args) -> int:
+    if args.np < 1:         # a usage error: refused before -o is made
+        raise ValueError(f"--np must be >= 1, got {args.np}")
+    if args.np > 1:
+        installation.check_launcher()
     from .study import publish, reproduce, write_page
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))

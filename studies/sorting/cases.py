@@ -16,11 +16,12 @@ from mbs.post import post_run
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
 from mbs.workflow import render, stability
+from mbs.workflow.packing import PACK_SECONDS_PER_GRAIN
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.sweep import (WorkflowError, directory_lock, execute_runs, prepare_sweep,
                                 run_dir_name)
 
-from ..gotoh2000.schedule import PACK_SECONDS_PER_GRAIN, step_seconds
+from ..gotoh2000.schedule import step_seconds
 
 CASES_JSON = "cases.json"       # the set's record: revision, ranks, estimate, wall time
 # what a page's directory gets of each run (no dumps, restart files or logs): a few hundred kB

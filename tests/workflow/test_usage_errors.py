@@ -52,3 +52,11 @@ def test_reproduce_refuses_a_file_as_its_folder(tmp_path, capsys, extra):
     code, err = cli_in_process(capsys, "reproduce", "--quick", *extra, "-o", target)
     assert code == 2 and f"-o {target}: a file is in the way" in err, err
     assert target.read_text() == "kept\n"
+
+
+@pytest.mark.parametrize("np", ["0", "-1"])
+def test_reproduce_np_below_one_is_refused_before_its_output(tmp_path, capsys, np):
+    out = tmp_path / "out"
+    code, err = cli_in_process(capsys, "reproduce", "--quick", "--np", np, "-o", out)
+    assert (code, err) == (2, f"mbs reproduce: error: --np must be >= 1, got {np}\n")
+    assert not out.exists()

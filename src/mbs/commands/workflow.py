@@ -5,6 +5,7 @@ not when `mbs` starts."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 from pathlib import Path
@@ -18,8 +19,8 @@ from mbs.workflow.config import ConfigError, check_tau_star, keys_markdown
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.runner import check_dump_volume
 from mbs.workflow.slurm import run_states
-from mbs.workflow.sweep import (directory_lock, ensure_pack, parse_tau_stars, prepare_sweep,
-                                run_dir_name, single_run, sweep)
+from mbs.workflow.sweep import (check_sweep, directory_lock, ensure_pack, parse_tau_stars,
+                                prepare_sweep, run_dir_name, single_run, sweep)
 
 DEFAULT_RUNS_DIR = Path("runs")
 
@@ -58,20 +59,25 @@ def cmd_pack(args) -> int:
     beds = [(_load(args, (f"packing.seed={s}",), PACK_UNUSED), out / f"seed_{s}")
             for s in seeds] or [(cfg, out)]
     shares = {}
-    for bed_cfg, bed_dir in beds:
-        with directory_lock(bed_dir):
-            record = ensure_pack(bed_cfg, bed_dir, str(args.config), engine_name=_engine(args))
-        seed = bed_cfg["packing"]["seed"]
-        shares[seed] = record.get("surface_shares")
-        # a run checks its bed before it starts; a bed packed on its own is checked here, since a
-        # packing worker's warning goes to its log (an engine subprocess packs in this process)
-        if engines.get(_engine(args)).in_process:
-            sorting.check_sorting(bed_cfg, shares[seed], str(bed_dir))
-    if args.seeds:
-        table = sorting.seeds_table(shares)
-        (out / SEEDS_TABLE).write_text(table + "\n")
-        print(table)
-        print(f"[mbs] {len(seeds)} beds in {out}/seed_*; this table: {out / SEEDS_TABLE}")
+    with contextlib.ExitStack() as held:
+        if seeds:           # OUTPUT itself gets seed_N/ and seeds.md: no other command in it
+            held.enter_context(directory_lock(out))
+        for bed_cfg, bed_dir in beds:
+            with directory_lock(bed_dir):
+                record = ensure_pack(bed_cfg, bed_dir, str(args.config),
+                                     engine_name=_engine(args))
+            seed = bed_cfg["packing"]["seed"]
+            shares[seed] = record.get("surface_shares")
+            # a run checks its bed before it starts; a bed packed on its own is checked here,
+            # since a packing worker's warning goes to its log (an engine subprocess packs in
+            # this process)
+            if engines.get(_engine(args)).in_process:
+                sorting.check_sorting(bed_cfg, shares[seed], str(bed_dir))
+        if args.seeds:
+            table = sorting.seeds_table(shares)
+            (out / SEEDS_TABLE).write_text(table + "\n")
+            print(table)
+            print(f"[mbs] {len(seeds)} beds in {out}/seed_*; this table: {out / SEEDS_TABLE}")
     return 0
 
 
@@ -94,13 +100,16 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def _check_ranks(args) -> None:
-    """Rank counts are usage errors, refused before anything is packed."""
+    """Rank counts are usage errors, refused before anything is packed; so is a launcher of
+    several ranks (MBS_MPIRUN) that does not exist."""
     for name in ("np", "ranks_per_run"):
         value = getattr(args, name, 1)
         if value < 1:
             raise ValueError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
     if args.np % getattr(args, "ranks_per_run", 1):
         raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {args.ranks_per_run}")
+    if args.np > 1 and not getattr(args, "slurm", False):   # a Slurm task sets its own
+        installation.check_launcher()
 
 
 @reported
@@ -131,7 +140,8 @@ def cmd_sweep(args) -> int:
     _say_dump_volume(cfg, out, len(taus) * cfg["run"]["replicates"])
     if args.slurm:
         return _sweep_on_slurm(args, cfg, taus, out)
-    if args.submit or args.partition or args.time or args.nodes:
+    if args.submit or args.partition is not None or args.time is not None or \
+            args.nodes is not None:
         raise ValueError("--submit, --partition, --time and --nodes go with --slurm")
     code = sweep(cfg, out, taus, str(args.config), ranks=args.np, ranks_per_run=args.ranks_per_run,
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
@@ -148,12 +158,18 @@ def _say_dump_volume(cfg: dict, out: Path, n_runs: int) -> None:
 
 def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
     """--slurm: prepare the sweep here, write the job-array scripts, submit with --submit."""
-    with directory_lock(out):
-        run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
-                                    engine_name=_engine(args), bed_dir=args.bed)
+    # every value and path of the scripts is checked before anything is packed or written
     options = slurm.SlurmOptions(partition=args.partition, time=args.time,
                                  ranks_per_run=args.ranks_per_run, nodes=args.nodes,
                                  job_name=f"mbs-{cfg['bed']['name']}")
+    slurm.check_paths(out)
+    check_sweep(cfg, out, taus, _engine(args), args.bed)   # before the lock makes -o
+    cost = slurm.preparation(cfg, out, taus, args.bed)
+    print(f"[mbs] {cost.line()}", flush=True)
+    slurm.check_preparation(cost)
+    with directory_lock(out):
+        run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
+                                    engine_name=_engine(args), bed_dir=args.bed)
     paths = slurm.write_scripts(out, run_dirs, options)
     print(f"[mbs] {len(run_dirs)} runs prepared; job array {paths['array']}, "
           f"report job {paths['report']}")
@@ -172,13 +188,15 @@ def cmd_status(args) -> int:
     if not Path(args.sweep_dir).is_dir():
         raise FileNotFoundError(f"{args.sweep_dir} is not a directory")
     rows = run_states(Path(args.sweep_dir))
-    counts = {s: sum(r["state"] == s for r in rows) for s in ("done", "running", "failed", "pending")}
+    counts = {s: sum(r["state"] == s for r in rows)
+              for s in ("done", "running", "failed", "pending", "corrupt", "missing")}
     for r in rows:
         share = f"{100 * r['steps'] / r['total_steps']:.0f} %" if r["total_steps"] else ""
-        detail = f"  {r['error']}" if r["state"] == "failed" and r["error"] else ""
+        detail = f"  {r['error']}" if r["state"] != "running" and r["error"] else ""
         print(f"{r['run']:<24} {r['state']:<8} {share:>6}{detail}")
-    print(", ".join(f"{n} {s}" for s, n in counts.items()))
-    return 1 if counts["failed"] else 0
+    print(", ".join(f"{n} {s}" for s, n in counts.items()
+                    if n or s in ("done", "running", "failed", "pending")))
+    return 1 if counts["failed"] or counts["corrupt"] or counts["missing"] else 0
 
 
 # The demo: a five-point shear sweep of the quick bed (170 grains), run as an MPI ensemble on
@@ -265,7 +283,7 @@ def register(subparsers) -> None:
     g.add_argument("--submit", action="store_true", help="with --slurm: submit them (sbatch)")
     g.add_argument("--partition", help="Slurm partition")
     g.add_argument("--time", help="time limit of each array task, e.g. 02:00:00")
-    g.add_argument("--nodes", type=int, help="nodes per array task")
+    g.add_argument("--nodes", help="nodes per array task: N or MIN-MAX")
     p.set_defaults(func=cmd_sweep)
 
     p = subparsers.add_parser("status", help="runs of a sweep done / running / failed / pending",
