@@ -149,6 +149,9 @@ def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error:
     else:
         if error is None:
             error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
+        if NO_SPACE not in error and _disk_full(run_dir):
+            # the engine's own message may not say why (LAMMPS: "I/O error while writing restart")
+            error = f"{NO_SPACE} ({error})"
         record.update(status=STATUS_FAILED, error=error,
                       log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
 

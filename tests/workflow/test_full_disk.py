@@ -12,8 +12,11 @@ from mbs_cli import QUICK, run_mbs
 @pytest.mark.parametrize("command", ["run", "sweep"])
 def test_full_disk_marks_the_run_failed_and_says_so(quick_bed, small_disk, command):
     out = small_disk / "out"
-    proc = run_mbs(command, QUICK, "--tau-star", "0.1", "--set", "run.run_time=3", "--bed", quick_bed,
-                   "-o", out, check=False, timeout=120)
+    # few dump frames (the dump estimate passes before the run), a restart file every 0.05 s:
+    # the restart files fill the disk
+    proc = run_mbs(command, QUICK, "--tau-star", "0.1", "--set", "run.run_time=3",
+                   "--set", "run.dump_time=0.5", "--set", "run.restart_time=0.05",
+                   "--bed", quick_bed, "-o", out, check=False, timeout=120)
     assert proc.returncode == 1, proc.stderr
     assert "Traceback" not in proc.stderr
     run_dir = out if command == "run" else out / "tau_0.1000"

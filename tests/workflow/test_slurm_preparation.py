@@ -20,8 +20,9 @@ def test_a_plan_that_would_pack_for_hours_is_refused(tmp_path):
 
 def test_a_plan_larger_than_the_free_disk_is_refused(small_disk):
     out = small_disk / "sweep"
+    # few dump frames, so that the runs' dumps fit and the beds and directories do not
     proc = run_mbs("sweep", QUICK, "--tau-star", "0.1,0.2", "--replicates", "10", "--slurm",
-                   "-o", out, check=False, timeout=60)
+                   "--set", "run.dump_time=0.1", "-o", out, check=False, timeout=60)
     assert proc.returncode == 2, proc.stderr
     assert "--slurm: the sweep's beds and run directories need ~ 5 MB, only 2 MB are free" \
         in proc.stderr
