@@ -24,8 +24,9 @@ import re
 from pathlib import Path
 
 from mbs import physics
+from mbs.io.rundir import RunDir
 from mbs.workflow import config as cfg
-from mbs.workflow import render, runner
+from mbs.workflow import runner
 
 from bed_cache import cached_pack
 from lammps_timing import Timing, run_deck
@@ -97,12 +98,12 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
     results: dict[str, Timing] = {}
     fix_dir = workdir / "with_fix"
     runner.prepare_run(config, fix_dir, tau_star, pack_dir, str(config_path))
-    deck = (fix_dir / render.RUN_DECK).read_text()
+    deck = (fix_dir / RunDir.DECK).read_text()
     results["with_fix"] = run_deck(deck, fix_dir)
 
     gravity_dir = workdir / "gravity_only"
     gravity_dir.mkdir(parents=True, exist_ok=True)
-    (gravity_dir / render.BED_DATA).write_text((fix_dir / render.BED_DATA).read_text())
+    (gravity_dir / RunDir.BED).write_text((fix_dir / RunDir.BED).read_text())
     results["gravity_only"] = run_deck(without_fix(deck, config), gravity_dir)
 
     moving = moving_restart(workdir)
@@ -123,7 +124,7 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
 
 def moving_restart(workdir: Path) -> Path:
     """The restart file of the moving bed written by run_bed(..., workdir) (end of the spin-up)."""
-    restarts = runner.restart_files(workdir / "with_fix")
+    restarts = RunDir(workdir / "with_fix").RunDir().restart_files()
     if not restarts:
         raise RuntimeError(f"no restart file in {workdir / 'with_fix'}: run run_bed first")
     return restarts[-1][1].resolve()

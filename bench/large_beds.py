@@ -19,6 +19,7 @@ import copy
 from dataclasses import dataclass
 from pathlib import Path
 
+from mbs.io.rundir import PackDir
 from mbs.workflow import config as cfg
 from mbs.workflow import render, stability
 from mbs.workflow.packing import geometry
@@ -95,7 +96,7 @@ def build(config: dict, tiles: tuple[int, int], workdir: Path, tau_star: float =
         spin = workdir / "tile_spinup"
         steps = render.steps(spinup_time, config["contacts"]["dt"])
         deck = bare_deck(transport_deck(tile, tau_star, config_file),
-                         f"read_data {(pack_dir / render.BED_DATA).resolve()}", steps)
+                         f"read_data {(pack_dir / PackDir.BED).resolve()}", steps)
         run_deck(deck + "write_data tile_moving.data nocoeff\n", spin)
         tile_moving = spin / "tile_moving.data"
     elif tile_moving.suffix == ".restart" or ".restart" in tile_moving.name:

@@ -16,6 +16,7 @@ import shutil
 from pathlib import Path
 
 from mbs import installation
+from mbs.io.rundir import PackDir, RunDir
 from mbs.workflow import config as cfg
 from mbs.workflow import render, stability
 from mbs.workflow.packing import geometry
@@ -78,7 +79,7 @@ def table1_bed(config_path: Path, workdir: Path, tau_star: float, spinup_time: f
         # LIGGGHTS: "Neigh multi with gran requires dimension 3"; the 2-D deck gets bin lists
         deck = re.sub(r"^(neighbor\s+\S+\s+)multi\b", r"\1bin  ", deck, flags=re.M)
     workdir.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(pack_dir / render.BED_DATA, workdir / render.BED_DATA)
+    shutil.copyfile(pack_dir / PackDir.BED, workdir / RunDir.BED)
     return run_liggghts(deck, workdir)
 
 

@@ -19,7 +19,8 @@ import re
 import subprocess
 from pathlib import Path
 
-from mbs import installation
+from mbs import engines, installation
+from mbs.io.rundir import LOG_FILES, RunDir
 from mbs.workflow import config as cfg
 from mbs.workflow import render
 from mbs.workflow.runner import prepare_run
@@ -39,20 +40,20 @@ LOOP_TIME = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps", re
 
 def _command(engine_name: str) -> tuple[list[str], dict, str]:
     """(command line, environment, log file) of one rank of an engine on in.run."""
-    log = render.LOG_FILES[engine_name]
+    log = LOG_FILES[engine_name]
     if engine_name == "lammps":
         env = installation.run_env()
         env.pop("LAMMPS_PLUGIN_PATH", None)          # the deck loads the plugin by path
-        return ([str(installation.lmp_path()), "-in", render.RUN_DECK, "-var", "resume", "0",
+        return ([str(installation.lmp_path()), "-in", RunDir.DECK, "-var", "resume", "0",
                  "-log", log, "-screen", "none", "-nocite"], env, log)
     from mbs.engines import liggghts
-    return liggghts.command(render.RUN_DECK, 1, {"resume": 0}, log), liggghts.environment(), log
+    return liggghts.command(RunDir.DECK, 1, {"resume": 0}, log), liggghts.environment(), log
 
 
 def run_once(run_dir: Path, engine_name: str) -> dict:
     """Run the prepared run_dir's deck once; {"steps", "loop_time", "cpu_time", "engine_version"}."""
     cmd, env, log = _command(engine_name)
-    for stale in [*run_dir.glob(render.RESTART_PATTERN), run_dir / render.DUMP_FILE]:
+    for stale in [*run_dir.glob(RunDir.RESTARTS), run_dir / RunDir.DUMP]:
         stale.unlink(missing_ok=True)
     proc = subprocess.Popen(cmd, cwd=run_dir, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
@@ -78,7 +79,7 @@ def measure_bed(name: str, config_path: Path, overrides, workdir: Path, tau_star
     pack_dir = cached_pack(cfg.load(config_path), str(config_path), say=lambda text: None)
     grains = sum(c["n"] for c in config["bed"]["classes"])
     rows = []
-    for engine_name in render.ENGINES:
+    for engine_name in engines.ENGINES:
         row = {"bed": name, "engine": engine_name, "grains": grains, "tau_star": tau_star,
                "dt": config["contacts"]["dt"], "error": None}
         rows.append(row)

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs.io.frame import GrainFrame
+from mbs.io.rundir import RunDir
 from mbs.surface_shares import top_shares
 
 from . import defaults
@@ -36,10 +37,6 @@ from .profiles import bin_edges, bin_overlap
 from .runinfo import RunInfo, assign_classes
 from .surface import bed_surface, roughness_rule, surface_rule
 from .tables import read_csv, write_csv
-
-SERIES_CSV = "composition.csv"          # per frame: surface shares, d_s, centres of mass
-DEPTH_CSV = "composition_depth.csv"     # per frame and depth bin: solid and share of each class
-FLUX_CSV = "exchange_flux.csv"          # per frame: solid below the exchange layer's base
 
 
 def wants_composition(n_frames: int, duration: float) -> bool:
@@ -235,7 +232,7 @@ def write_tables(run_dir: Path, series: CompositionSeries, flux: ExchangeFlux | 
     """composition.csv, composition_depth.csv and (with a flux) exchange_flux.csv; their names."""
     n = len(series.diameters)
     classes = range(1, n + 1)
-    write_csv(run_dir / SERIES_CSV,
+    write_csv(run_dir / RunDir.COMPOSITION_CSV,
               ["time"] + [f"top_{i}" for i in classes] + [f"band_{i}" for i in classes]
               + ["d_surface_band", "d_surface_top", "d_surface_band_over_bulk"]
               + [f"com_z_over_dm_{i}" for i in classes],
@@ -244,27 +241,28 @@ def write_tables(run_dir: Path, series: CompositionSeries, flux: ExchangeFlux | 
                  series.d_surface_band / series.d_bulk] + list(series.com_z.T))
     n_frames, n_bins = len(series.time), len(series.z)
     shares = series.depth_shares
-    write_csv(run_dir / DEPTH_CSV,
+    write_csv(run_dir / RunDir.COMPOSITION_DEPTH_CSV,
               ["time", "z_over_dm"] + [f"solid_{i}" for i in classes]
               + [f"share_{i}" for i in classes],
               [np.repeat(series.time, n_bins), np.tile(series.z, n_frames)]
               + [series.solid[:, i, :].ravel() for i in range(n)]
               + [shares[:, i, :].ravel() for i in range(n)])
-    files = [SERIES_CSV, DEPTH_CSV]
+    files = [RunDir.COMPOSITION_CSV, RunDir.COMPOSITION_DEPTH_CSV]
     if flux is not None:
-        write_csv(run_dir / FLUX_CSV,
+        write_csv(run_dir / RunDir.EXCHANGE_FLUX_CSV,
                   ["time"] + [f"solid_below_{i}" for i in classes]
                   + [f"crossed_down_{i}" for i in classes] + [f"flux_down_{i}" for i in classes],
                   [series.time] + list(flux.solid_below.T) + list(flux.crossed.T)
                   + list(flux.flux.T))
-        files.append(FLUX_CSV)
+        files.append(RunDir.EXCHANGE_FLUX_CSV)
     return files
 
 
 def read_series(run_dir: Path, run: RunInfo) -> CompositionSeries:
     """The CompositionSeries of a post-processed run, back from its two tables (9 digits)."""
     n = len(run.classes)
-    table, depth = read_csv(run_dir / SERIES_CSV), read_csv(run_dir / DEPTH_CSV)
+    table = read_csv(run_dir / RunDir.COMPOSITION_CSV)
+    depth = read_csv(run_dir / RunDir.COMPOSITION_DEPTH_CSV)
     n_frames = len(table["time"])
     z = depth["z_over_dm"][:len(depth["z_over_dm"]) // max(1, n_frames)]
     width = float(z[1] - z[0]) if len(z) > 1 else defaults.PROFILE_BIN_WIDTH_DM

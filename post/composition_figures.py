@@ -18,6 +18,7 @@ SURFACE_FIG = "composition_surface"
 DEPTH_FIG = "composition_depth"
 CENTRE_FIG = "composition_centre"
 FLUX_FIG = "exchange_flux"
+NAMES = (SURFACE_FIG, DEPTH_FIG, CENTRE_FIG, FLUX_FIG)
 
 
 def _save(fig, out_dir: Path, name: str, rect=(0, 0, 1, 1)) -> Path:

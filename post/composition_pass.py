@@ -9,6 +9,8 @@ import json
 import logging
 from pathlib import Path
 
+from mbs.io.rundir import RunDir
+
 from . import composition_figures as figures
 from .base import run_together
 from .composition import CompositionInTime, CompositionSeries, summarise, write_tables
@@ -63,7 +65,7 @@ def post_composition(run_dir: str | Path, reader: str = "numpy") -> dict:
     run directory or its summary cannot be used."""
     run_dir = Path(run_dir)
     run: RunInfo = load_run_info(run_dir)
-    path = run_dir / "summary.json"
+    path = RunDir(run_dir).summary
     try:
         data = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError):

@@ -14,6 +14,7 @@ from matplotlib.collections import EllipseCollection
 from matplotlib.lines import Line2D
 
 from mbs import physics
+from mbs.io.rundir import RunDir
 
 from . import defaults, formulas
 from .onset import moves
@@ -301,7 +302,7 @@ def fig6_exchange_layer(out_dir: Path, tau, thickness, lower_bound, z_stop, cuto
         ax.plot(tau[has_depth], depth[has_depth], "x", color="C1",
                 label=r"$\delta$ = 0: level where the motion stops (above the initial bed)")
     if not np.any(ok):
-        ax.text(0.5, 0.5, "no exchange-layer thickness in any run\n(see summary.json: missing)",
+        ax.text(0.5, 0.5, f"no exchange-layer thickness in any run\n(see {RunDir.SUMMARY}: missing)",
                 transform=ax.transAxes, ha="center", va="center", fontsize=8)
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())

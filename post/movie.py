@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs.geometry import plane_section
+from mbs.io.rundir import RunDir
 from mbs.io.thermo import LogError, read_thermo
 
 from .plotting import class_colour
@@ -19,7 +20,6 @@ from .runinfo import assign_classes, load_run_info
 log = logging.getLogger(__name__)
 
 COLOURINGS = ("class", "speed")
-MOVIE_FILE = "movie.gif"
 FRAME_SECONDS = 0.1         # shown per dump frame
 
 
@@ -75,7 +75,7 @@ def make_movie(run_dir: str | Path, out: str | Path | None = None, colour: str =
     from matplotlib.collections import EllipseCollection
     from matplotlib.figure import Figure
 
-    out = Path(out) if out else Path(run_dir) / MOVIE_FILE
+    out = Path(out) if out else RunDir(run_dir).movie
     check_request(out, max_frames, colour)     # before a figure exists (no unrendered animation)
     run = load_run_info(run_dir)
     source = DumpSource(run.dump_path, run.dt, dimension=run.dimension)

@@ -12,6 +12,7 @@ from mbs import physics
 
 from . import defaults, figures, formulas
 from mbs.io.dump import DumpError
+from mbs.io.rundir import RunDir, SweepDir
 from .reader import DumpSource
 from .runinfo import RunInfoError, assign_classes, load_run_info
 from .sweep import SweepRun, class_points, load_sweep, mixture_points
@@ -88,10 +89,10 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
         for text in notes:              # why each run was left out
             print(f"mbs report: note: {text}", file=sys.stderr)
         found = (f"no finished, readable run (left out: {', '.join(skipped)})" if skipped else
-                 "no run directories (subdirectories with run.json)")
+                 f"no run directories (subdirectories with {RunDir.RECORD})")
         print(f"mbs report: {sweep_dir} holds {found}", file=sys.stderr)
         return 1
-    out = sweep_dir / "report"
+    out = SweepDir(sweep_dir).report
     out.mkdir(exist_ok=True)
     made: dict[str, Path] = {}
     graded = [r for r in runs if r.n_classes > 1 and r.summary.get("ok")]
@@ -132,7 +133,7 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
             notes.append(f"Fig. 2 not drawn: {exc}")
 
     thresholds = sweep_thresholds(runs)
-    write_json(out / "thresholds.json", thresholds)
+    write_json(SweepDir(sweep_dir).thresholds, thresholds)
     if graded:
         d_ratio = np.array([c["d_over_dm"] for c in graded[0].summary["classes"]])
         est = {}
@@ -173,10 +174,10 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
             "cut-off: " + layers[0]["cutoff_definition"] + "; profile bins "
             f"{defaults.PROFILE_BIN_WIDTH_DM:g} d_m (linear interpolation between bin centres)")
 
-    _write_markdown(out / "report.md", sweep_dir, runs, thresholds, made, notes)
+    _write_markdown(SweepDir(sweep_dir).report_md, sweep_dir, runs, thresholds, made, notes)
     for text in notes:
         print(f"mbs report: note: {text}", file=sys.stderr)
-    print(f"wrote {out / 'report.md'} and {len(made)} figures (PNG + PDF) in {out}")
+    print(f"wrote {SweepDir(sweep_dir).report_md} and {len(made)} figures (PNG + PDF) in {out}")
     left_out = [r.run_dir.name for r in runs if not r.summary.get("ok")] + skipped
     if left_out:
         print(f"mbs report: built from {len(runs) - len(left_out) + len(skipped)} of "

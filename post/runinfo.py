@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import physics
-from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+from mbs.io.rundir import RunDir
 
 from . import defaults
 
@@ -48,11 +48,11 @@ class RunInfo:
 
     @property
     def dump_path(self) -> Path:
-        return self.run_dir / self.raw.get("dump_file", DUMP_FILE)
+        return RunDir(self.run_dir).file(self.raw.get("dump_file", RunDir.DUMP))
 
     @property
     def log_path(self) -> Path:
-        return self.run_dir / self.raw.get("log_file", LOG_FILES[self.raw.get("engine") or "lammps"])
+        return RunDir(self.run_dir).log(self.raw)
 
     @property
     def diameters(self) -> np.ndarray:
@@ -141,9 +141,9 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
     """run_dir's run.json as a RunInfo; RunInfoError naming the file and the field that is
     missing or not what the analysis needs."""
     run_dir = Path(run_dir)
-    path = run_dir / RUN_JSON
+    path = RunDir(run_dir).record
     if not path.is_file():
-        raise RunInfoError(f"{run_dir}: no run.json (not a run directory)")
+        raise RunInfoError(f"{run_dir}: no {path.name} (not a run directory)")
     try:
         raw = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
@@ -202,5 +202,5 @@ def assign_classes(diameter: np.ndarray, classes: list[SizeClass]) -> np.ndarray
     if np.any(bad):
         d_bad = np.unique(np.round(diameter[bad], 9))
         raise RunInfoError(f"{bad.sum()} grains have diameters {d_bad[:5].tolist()} m that match "
-                           f"no class of run.json ({d_class.tolist()} m)")
+                           f"no class of {RunDir.RECORD} ({d_class.tolist()} m)")
     return nearest

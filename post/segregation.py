@@ -28,7 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .composition import SERIES_CSV
+from mbs.io.rundir import RunDir
+
 from .runinfo import load_run_info
 from .tables import read_csv
 
@@ -105,8 +106,8 @@ def read_descent(run_dir: str | Path) -> Descent:
     run_dir = Path(run_dir)
     run = load_run_info(run_dir)
     fine, coarse = run.classes[0], run.classes[-1]
-    table = read_csv(run_dir / SERIES_CSV)
-    summary = json.loads((run_dir / "summary.json").read_text())
+    table = read_csv(RunDir(run_dir).file(RunDir.COMPOSITION_CSV))
+    summary = json.loads(RunDir(run_dir).summary.read_text())
     thickness = (summary.get("exchange_layer") or {}).get("thickness_over_dm")
     base = None if thickness is None else -thickness * run.d_m
     return fit_descent(str(run_dir), fine.d, coarse.d, fine.n, table["time"],

@@ -17,6 +17,7 @@ from .base import run_together
 from .composition import CompositionInTime, wants_composition
 from .composition_pass import finish, run_title
 from mbs.io import validity
+from mbs.io.rundir import LOG_FILES, RunDir, Status
 from mbs.io.dump import DumpError
 from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
 from .integrity import Fault, FrameChecks, value_faults
@@ -30,8 +31,6 @@ from .tables import write_csv, write_json
 from .transport import ClassTransport
 
 log = logging.getLogger(__name__)
-
-SUMMARY_FILE = "summary.json"
 
 
 class WindowError(ValueError):
@@ -101,14 +100,14 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
         data["ok"] = False
         summary.missing("everything", str(exc))
         if write and run_dir.is_dir():
-            write_json(run_dir / SUMMARY_FILE, data)
+            write_json(RunDir(run_dir).summary, data)
         return data
     if window is not None:
         _check_window(run, window)
     data.update(status=run.status, tau_star=run.tau_star, ustar=run.ustar, d_m=run.d_m,
                 seed=run.raw.get("seed"), reader=reader)
-    if run.status != "finished":
-        summary.message(f"run.json status is {run.status!r}"
+    if run.status != Status.FINISHED:
+        summary.message(f"{RunDir.RECORD} status is {run.status!r}"
                         + (f" (error: {run.raw.get('error')})" if run.raw.get("error") else "")
                         + "; the frames present are analysed")
     class_rows = [{"class": c.index, "type": c.type, "d": c.d, "d_over_dm": c.d / run.d_m,
@@ -132,7 +131,7 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
     log.info("post %s: %s frames in %.2f s", run_dir, data.get("n_frames", 0),
              wallclock.perf_counter() - started)
     if write:
-        write_json(run_dir / SUMMARY_FILE, data)
+        write_json(RunDir(run_dir).summary, data)
     return data
 
 
@@ -225,7 +224,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
                        q_star_detection=detection_limit(est.standard_error, row["d"], first.length,
                                                         duration) / scale)
         else:
-            summary.missing(f"q* of {name}", "f0 = 0 in run.json")
+            summary.missing(f"q* of {name}", f"f0 = 0 in {RunDir.RECORD}")
     if steady.steady:
         est = block_average(tr.q_total[i0:i1])
         scale = run.grain_velocity_scale(run.d_m) * run.d_m
@@ -272,8 +271,9 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
     if write:
         _write_tables(run_dir, run, tr, sr, pr, thermo)
         _write_class_table(run_dir, class_rows)
-        data["files"] = ["summary.json", "classes.csv", "transport.csv", "surface.csv",
-                         "profiles.csv"] + (["thermo.csv"] if thermo is not None else []) \
+        data["files"] = [RunDir.SUMMARY, RunDir.CLASSES_CSV, RunDir.TRANSPORT_CSV,
+                         RunDir.SURFACE_CSV, RunDir.PROFILES_CSV] \
+            + ([RunDir.THERMO_CSV] if thermo is not None else []) \
             + (data["composition"] or {}).get("files", [])
 
 
@@ -339,7 +339,7 @@ def _initial_bed_level(summary: RunSummary, run: RunInfo, logged: LogReading, fi
         summary.message(f"{run.log_path.name} starts at step {thermo['Step'][0]:.0f}, after the "
                         f"dump's first frame (step {first.step}): y_b0 is the frame's")
     elif logged.has("y_b") and np.isfinite(thermo["y_b"][0]):
-        y_b0, source = float(thermo["y_b"][0]), "log.lammps first thermo row"
+        y_b0, source = float(thermo["y_b"][0]), f"{LOG_FILES['lammps']} first thermo row"
     if not source:
         d_max = max(c.d for c in run.classes)
         y_b0 = bed_surface(first, class_of, len(run.classes), d_max, *surface_rule(run))[1]
@@ -406,7 +406,7 @@ def _flow_bed_level(summary: RunSummary, run: RunInfo, logged: LogReading, stead
             summary.message(uncovered)
         elif np.isfinite(thermo["y_b"][inside]).any():
             y_b_window = float(np.nanmean(thermo["y_b"][inside]))
-            source = "log.lammps y_b over the window"
+            source = f"{LOG_FILES['lammps']} y_b over the window"
             if "n_surf" in thermo:
                 n_surf = float(np.nanmean(thermo["n_surf"][inside]))
     if uncovered:
@@ -430,24 +430,24 @@ def _write_class_table(run_dir: Path, rows: list[dict]) -> None:
     keys = ["class", "type", "d", "d_over_dm", "f0", "n_grains", "tau_star_i", "q", "q_se",
             "q_star", "q_star_se", "q_star_detection", "n_blocks"]
     columns = [[np.nan if r.get(k) is None else r.get(k) for r in rows] for k in keys]
-    write_csv(run_dir / "classes.csv", keys, columns)
+    write_csv(run_dir / RunDir.CLASSES_CSV, keys, columns)
 
 
 def _write_tables(run_dir: Path, run: RunInfo, tr, sr, pr, thermo) -> None:
     n = len(run.classes)
-    write_csv(run_dir / "transport.csv",
+    write_csv(run_dir / RunDir.TRANSPORT_CSV,
               ["step", "time"] + [f"q_{i + 1}" for i in range(n)]
               + [f"q_star_{i + 1}" for i in range(n)] + ["q_total", "q_star_total"],
               [tr.step, tr.time] + [tr.q[:, i] for i in range(n)]
               + [tr.q_star[:, i] for i in range(n)] + [tr.q_total, tr.q_star_total])
-    write_csv(run_dir / "surface.csv",
+    write_csv(run_dir / RunDir.SURFACE_CSV,
               ["time", "y_top", "y_b", "k_s"] + [f"surface_fraction_{i + 1}" for i in range(n)],
               [sr.time, sr.y_top, sr.y_b, sr.k_s] + [sr.composition[:, i] for i in range(n)])
-    write_csv(run_dir / "profiles.csv",
+    write_csv(run_dir / RunDir.PROFILES_CSV,
               ["z_over_dm"] + [f"u_{i + 1}" for i in range(n)]
               + [f"c_{i + 1}" for i in range(n)] + ["u_all", "u_fluid_all"],
               [pr.z] + [pr.velocity[i] for i in range(n)]
               + [pr.concentration[i] for i in range(n)] + [pr.velocity_all, pr.fluid_all])
     if thermo is not None:
         names = list(thermo)
-        write_csv(run_dir / "thermo.csv", names, [thermo[k] for k in names])
+        write_csv(run_dir / RunDir.THERMO_CSV, names, [thermo[k] for k in names])

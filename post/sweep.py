@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from mbs.errors import os_error_text
-from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+from mbs.io.rundir import RunDir, Status, SweepDir
 
-from .summary import SUMMARY_FILE, post_run
+from .summary import post_run
 
 
 @dataclass
@@ -30,12 +30,11 @@ class SweepRun:
 
 
 def _is_current(run_dir: Path) -> bool:
-    path = run_dir / SUMMARY_FILE
-    if not path.is_file():
+    run = RunDir(run_dir)
+    if not run.summary.is_file():
         return False
-    inputs = {RUN_JSON, DUMP_FILE, *LOG_FILES.values()}   # either engine's log
-    newest = max((p.stat().st_mtime for p in run_dir.iterdir() if p.name in inputs), default=0.0)
-    return path.stat().st_mtime >= newest
+    newest = max((p.stat().st_mtime for p in run.summary_inputs() if p.is_file()), default=0.0)
+    return run.summary.stat().st_mtime >= newest
 
 
 def _current_summary(run_dir: Path) -> dict | None:
@@ -43,7 +42,7 @@ def _current_summary(run_dir: Path) -> dict | None:
     if not _is_current(run_dir):
         return None
     try:
-        summary = json.loads((run_dir / SUMMARY_FILE).read_text())
+        summary = json.loads(RunDir(run_dir).summary.read_text())
     except (OSError, ValueError):       # garbled: analysed again
         return None
     return summary if isinstance(summary, dict) else None
@@ -54,9 +53,7 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
     """Runs sorted by tau*, notes about subdirectories that were skipped and the names of the
     run directories left out (not finished)."""
     runs, notes, skipped = [], [], []
-    for sub in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
-        if not (sub / RUN_JSON).is_file():
-            continue
+    for sub in (run.path for run in SweepDir(sweep_dir).run_dirs()):
         summary = _current_summary(sub) if not redo else None
         if summary is None:
             log(f"mbs report: post {sub.name}")
@@ -73,9 +70,9 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
             skipped.append(sub.name)
             continue
         if summary.get("tau_star") is None:
-            notes.append(f"{sub.name}: no tau_star in run.json (not a flow run), skipped")
+            notes.append(f"{sub.name}: no tau_star in {RunDir.RECORD} (not a flow run), skipped")
             continue
-        if summary.get("status") != "finished":
+        if summary.get("status") != Status.FINISHED:
             # a killed or failed run's window is partial: never a result
             detail = "; ".join(m["reason"] for m in summary.get("missing", []))
             notes.append(f"{sub.name}: not finished (status {summary.get('status')!r}"

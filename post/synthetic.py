@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import physics
-from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+from mbs.io.rundir import LOG_FILES, RunDir, Status, SweepDir
 
 from . import formulas
 
@@ -75,11 +75,11 @@ def write_run_json(path: Path, classes: list[dict], dt: float, length: float, wi
     d_m = sum(c["f0"] * c["d"] for c in classes)
     domain = {"length": length, "dimension": 3, "width": width} if width > 0 else \
         {"length": length, "dimension": 2}
-    info = {"status": "finished", "error": None, "tau_star": 0.1, "ustar": None, "seed": 1,
+    info = {"status": Status.FINISHED, "error": None, "tau_star": 0.1, "ustar": None, "seed": 1,
             "d_m": d_m, "classes": classes, "domain": domain,
             "dt": dt, "dump_interval": 100, "spinup_time": 0.0, "run_time": 1.0,
             "material": {"rho": 1000.0, "s": 2.65, "c_m": 0.5}, "contact_mode": "hooke",
-            "dump_file": DUMP_FILE, "log_file": LOG_FILES["lammps"]}
+            "dump_file": RunDir.DUMP, "log_file": LOG_FILES["lammps"]}
     info.update(extra)
     if info["ustar"] is None:
         info["ustar"] = physics.shear_velocity(info["tau_star"], d_m)
@@ -115,13 +115,13 @@ def make_run(run_dir: Path, n_per_class=(20, 10, 8, 6, 3), diameters=TABLE1_D,
         vel = np.column_stack([u, np.zeros_like(u)])
         velocity = lambda step: vel          # noqa: E731
     steps = np.arange(n_frames) * DUMP_EVERY
-    write_dump(run_dir / DUMP_FILE, steps, types, radius,
+    write_dump(RunDir(run_dir).dump, steps, types, radius,
                positions or (lambda s: pos), velocity, box_lo, box_hi)
-    write_log(run_dir / LOG_FILES["lammps"], [{"Step": steps, "Time": steps * DT,
+    write_log(RunDir(run_dir).log(), [{"Step": steps, "Time": steps * DT,
                                         "y_b": np.full(n_frames, y_b),
                                         "k_s": np.full(n_frames, 0.003)}])
     classes = run_classes or class_list(diameters, n_per_class)
-    write_run_json(run_dir / RUN_JSON, classes, DT, LENGTH, **run_json)
+    write_run_json(RunDir(run_dir).record, classes, DT, LENGTH, **run_json)
     return run_dir
 
 
@@ -168,12 +168,12 @@ def make_sinking_layer(run_dir: Path, dimension: int = 2, n_frames: int = 21,
     dt = frame_time / DUMP_EVERY
     box_hi = (LAYER_LENGTH, 0.02, 1e-3) if dimension == 2 else (LAYER_LENGTH, LAYER_LENGTH, 0.02)
     box_lo = (0.0, 0.0, -1e-3) if dimension == 2 else (0.0, 0.0, 0.0)
-    write_dump(run_dir / DUMP_FILE, steps, types, radius, positions, lambda s: vel, box_lo, box_hi)
-    write_log(run_dir / LOG_FILES["lammps"], [{"Step": steps, "Time": steps * dt,
+    write_dump(RunDir(run_dir).dump, steps, types, radius, positions, lambda s: vel, box_lo, box_hi)
+    write_log(RunDir(run_dir).log(), [{"Step": steps, "Time": steps * dt,
                                                "y_b": np.full(n_frames, LAYER_Y_B0),
                                                "k_s": np.full(n_frames, d_coarse)}])
     classes = class_list(LAYER_D, (n_fine, n_coarse), dimension)
-    write_run_json(run_dir / RUN_JSON, classes, dt, LAYER_LENGTH,
+    write_run_json(RunDir(run_dir).record, classes, dt, LAYER_LENGTH,
                    LAYER_LENGTH if dimension == 3 else 0.0, d_m=2.0e-3)
     return run_dir
 
@@ -211,14 +211,14 @@ def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6
         jitter = 1 + noise * rng.standard_normal((n_frames, 1))
         vel = np.zeros((n_frames, len(types), 2))
         vel[:, :, 0] = u[None, :] * jitter
-        write_dump(run_dir / DUMP_FILE, steps, types, radius,
+        write_dump(RunDir(run_dir).dump, steps, types, radius,
                    np.repeat(pos[None], n_frames, axis=0), vel, (0.0, 0.0, -1e-3),
                    (LENGTH, 0.05, 1e-3))
-        write_log(run_dir / LOG_FILES["lammps"], [{"Step": steps, "Time": steps * DT,
+        write_log(RunDir(run_dir).log(), [{"Step": steps, "Time": steps * DT,
                                             "y_b": np.full(n_frames, y_b0),
                                             "k_s": np.full(n_frames, 0.003)}])
-        write_run_json(run_dir / RUN_JSON, classes, DT, LENGTH, tau_star=tau, ustar=ustar)
-    (sweep_dir / "sweep.json").write_text(json.dumps({"tau_stars": list(tau_stars),
+        write_run_json(RunDir(run_dir).record, classes, DT, LENGTH, tau_star=tau, ustar=ustar)
+    SweepDir(sweep_dir).record.write_text(json.dumps({"tau_stars": list(tau_stars),
                                                       "synthetic": True}))
     return sweep_dir
 

@@ -29,12 +29,10 @@ from mbs import engines, physics
 from mbs.geometry import plane_section
 from mbs.engines import EngineError, RunResult
 from mbs.io.datafile import read_data_atoms
-from mbs.io.rundir import (STATUS_FAILED, STATUS_FINISHED, STATUS_RUNNING, read_json,
-                           write_json_atomic)
+from mbs.io.rundir import PackDir, Status, read_json, write_json_atomic
 
 from . import config as cfg
 from . import render, sorting, stability
-from .render import BED_DATA
 
 TOP_CLEARANCE = 20          # box top this many largest diameters above the loose column
 PLACEMENT_ATTEMPTS = 20000  # random tries per grain before giving up
@@ -156,12 +154,12 @@ def _data_box(path: Path) -> dict[str, float]:
 def check_bed(config: dict, bed_dir: Path, where: str = "--bed") -> None:
     """The bed in bed_dir holds the config's classes (counts and diameters), its bottom layer
     and its box (dimension, length, width); BedMismatchError naming the difference."""
-    path = Path(bed_dir) / BED_DATA
+    path = PackDir(bed_dir).bed
     try:
         atoms = read_data_atoms(path)
         box = _data_box(path)
     except (OSError, ValueError, IndexError) as exc:
-        raise BedMismatchError(f"{where} {bed_dir}: {BED_DATA} unreadable ({exc})") from None
+        raise BedMismatchError(f"{where} {bed_dir}: {path.name} unreadable ({exc})") from None
     geom = geometry(config)
     want = [(c["n"], c["d"]) for c in config["bed"]["classes"]]
     want.append((geom["bottom"]["n"], geom["bottom"]["d"]))
@@ -518,9 +516,6 @@ def settled_energy_ok(ke_per_grain: float, limit: float) -> bool:
 
 # ---------------------------------------------------------------- the packing job
 
-PACK_JSON = "pack.json"
-BED_PNG = "bed.png"
-
 
 def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
                  engine_name: str = "lammps") -> dict:
@@ -529,46 +524,45 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
 
     Pure Python (no LAMMPS): the settling itself is execute_pack, run by a worker.
     """
-    pack_dir = Path(pack_dir)
-    pack_dir.mkdir(parents=True, exist_ok=True)
+    pack = PackDir(pack_dir)
+    pack.path.mkdir(parents=True, exist_ok=True)
     check_resources(config, config_file or "<config>")
     stable, report = stability.with_stable_dt(config, config_file or "<config>")
     geom = geometry(stable)
     types, positions = random_placement(stable, geom)
-    write_data(pack_dir / render.INIT_DATA, stable, geom, types, positions)
-    (pack_dir / render.PACK_DECK).write_text(render.render_pack(stable, report, geom, config_file,
-                                                                engine_name))
-    record = {"status": STATUS_RUNNING, "error": None, "seed": stable["packing"]["seed"],
+    write_data(pack.placement, stable, geom, types, positions)
+    pack.deck.write_text(render.render_pack(stable, report, geom, config_file, engine_name))
+    record = {"status": Status.RUNNING, "error": None, "seed": stable["packing"]["seed"],
               "dt": stable["contacts"]["dt"], "stability": report.summary(),
               "ke_tolerance": stable["packing"]["ke_tolerance"],
               "settle": render.settle_criterion(stable), "geometry": geom,
-              "data_file": render.BED_DATA, "picture": BED_PNG, "deck": render.PACK_DECK,
+              "data_file": PackDir.BED, "picture": PackDir.PICTURE, "deck": PackDir.DECK,
               "log_file": engines.get(engine_name).log_file, "engine": engine_name,
               "config": config, "config_file": config_file}
-    write_json_atomic(pack_dir / PACK_JSON, record)
+    write_json_atomic(pack.record, record)
     return record
 
 
 def execute_pack(pack_dir: Path, comm=None) -> str:
     """Settle the prepared bed with LAMMPS; write bed.data, bed.png and the final pack.json."""
-    pack_dir = Path(pack_dir).resolve()
-    record = read_json(pack_dir / PACK_JSON)
+    pack = PackDir(Path(pack_dir).resolve())
+    record = read_json(pack.record)
     if record is None:
-        raise FileNotFoundError(f"{pack_dir / PACK_JSON} missing: prepare the pack first")
-    if record["status"] == STATUS_FINISHED:
-        return STATUS_FINISHED
+        raise FileNotFoundError(f"{pack.record} missing: prepare the pack first")
+    if record["status"] == Status.FINISHED:
+        return Status.FINISHED
     rank = comm.Get_rank() if comm is not None else 0
     started = time.time()
     eng = engines.get(record.get("engine"))
     try:
-        result = eng.run(render.PACK_DECK, pack_dir, comm=comm, log=record["log_file"],
+        result = eng.run(PackDir.DECK, pack.path, comm=comm, log=record["log_file"],
                          extract=("ke_per_grain", "ke_ratio_max", "s:settled"))
-        values = result.values or _settled_message(result, pack_dir / record["log_file"])
+        values = result.values or _settled_message(result, pack.log(record))
     except EngineError as exc:
-        record.update(status=STATUS_FAILED, error=str(exc), wall_time=time.time() - started)
+        record.update(status=Status.FAILED, error=str(exc), wall_time=time.time() - started)
         if rank == 0:
-            write_json_atomic(pack_dir / PACK_JSON, record)
-        return STATUS_FAILED
+            write_json_atomic(pack.record, record)
+        return Status.FAILED
     settle_time = values.get("time", result.time)
     record.update(wall_time=time.time() - started, settle_time=settle_time,
                   settle_steps=result.step, ke_per_grain=values["ke_per_grain"],
@@ -576,22 +570,22 @@ def execute_pack(pack_dir: Path, comm=None) -> str:
     record[eng.version_key] = result.version
     if rank == 0:
         config = record["config"]
-        atoms = read_data_atoms(pack_dir / render.BED_DATA)
+        atoms = read_data_atoms(pack.bed)
         record["bed"] = bed_statistics(config, atoms)
         record["surface_shares"] = sorting.bed_shares(config, atoms)
-        plot_bed(config, atoms, pack_dir / BED_PNG,
+        plot_bed(config, atoms, pack.picture,
                  f"bed '{config['bed']['name']}' packed (seed {record['seed']}, "
                  f"settle {config['packing']['settle']}, settled in {settle_time:.3g} s)",
                  record["surface_shares"])
-        sorting.check_sorting(config, record["surface_shares"], str(pack_dir))
+        sorting.check_sorting(config, record["surface_shares"], str(pack.path))
         if values["settled"] == "yes":
-            record.update(status=STATUS_FINISHED, error=None)
+            record.update(status=Status.FINISHED, error=None)
         else:
-            record.update(status=STATUS_FAILED,
+            record.update(status=Status.FAILED,
                           error=f"not settled after {settle_time:.3g} s: the largest grain KE / (W d) "
                                 f"is {values['ke_ratio_max']:.3g} > {record['ke_tolerance']:.3g} "
                                 "(raise packing.max_time or packing.ke_tolerance)")
-        write_json_atomic(pack_dir / PACK_JSON, record)
+        write_json_atomic(pack.record, record)
     return record["status"]
 
 

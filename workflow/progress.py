@@ -12,8 +12,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .runner import RUN_JSON, STATUS_FAILED, STATUS_FINISHED, last_thermo_step, read_json
-from .render import LOG_FILE
+from mbs.io.rundir import RunDir, Status, read_json
+from mbs.io.thermo import last_thermo_step
 
 
 @dataclass
@@ -25,14 +25,14 @@ class RunProgress:
 
     def state(self) -> tuple[str, int]:
         """(status, steps done) now."""
-        record = read_json(self.run_dir / RUN_JSON) or {}
-        status = record.get("status", "running")
-        if status == STATUS_FINISHED:
+        run = RunDir(self.run_dir)
+        record = read_json(run.record) or {}
+        status = record.get("status", Status.RUNNING)
+        if status == Status.FINISHED:
             return status, self.total_steps
         if not record.get("started"):
-            return "pending", 0
-        log = self.run_dir / record.get("log_file", LOG_FILE)
-        return status, min(self.total_steps, last_thermo_step(log) or 0)
+            return Status.PENDING, 0
+        return status, min(self.total_steps, last_thermo_step(run.log(record)) or 0)
 
 
 def _clock(seconds: float) -> str:
@@ -58,8 +58,8 @@ class ProgressMonitor:
         for run in self.runs:
             status, steps = run.state()
             done_time += steps * run.dt
-            finished += status == STATUS_FINISHED
-            failed += status == STATUS_FAILED
+            finished += status == Status.FINISHED
+            failed += status == Status.FAILED
         return done_time, finished, failed
 
     def line(self) -> str:

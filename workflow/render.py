@@ -16,7 +16,7 @@ import jinja2
 
 import mbs
 from mbs import engines, physics
-from mbs.io import rundir
+from mbs.io.rundir import PackDir, RunDir
 
 from . import config as cfg
 from .contacts import hooke_history_coefficients, pair_table, type_pair_matrices
@@ -25,18 +25,9 @@ from .stability import StabilityReport
 INPUTS_DIR = Path(mbs.__file__).parent / "inputs"
 TEMPLATES_DIR = INPUTS_DIR / "templates"
 
-PACK_DECK = "in.pack"
-RUN_DECK = "in.run"
-INIT_DATA = "init.data"       # random placement, written by packing.py
-BED_DATA = "bed.data"         # the settled bed
-DUMP_FILE = rundir.DUMP_FILE
-ENGINES = engines.ENGINES
-LOG_FILES = {name: engines.get(name).log_file for name in ENGINES}
-LOG_FILE = LOG_FILES["lammps"]
 # neighbour skin of a one-class bed, in diameters: a whole diameter (the graded beds' rule, the
 # smallest one) gives a 6 mm grain 17 neighbours for its ~5 contacts; 0.2-0.5 d is 27-41 % faster
 UNIFORM_SKIN = 0.3
-RESTART_PATTERN = "run.*.restart"
 
 SETTLE_SPEED_NOTE = "every grain's KE below ke_tolerance x its own W(d) d"
 
@@ -233,7 +224,7 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "c_d": material["c_d"], "alike": None,
         "band": d_max, "turbulence_interval": turbulence_interval(config),
         "settle": None,           # thermo_steps: each deck's own (run.* only for a run)
-        "log_file": LOG_FILES[engine_name],
+        "log_file": engines.get(engine_name).log_file,
     }
 
 
@@ -242,11 +233,11 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
     """The settling deck: reads init.data, writes bed.data."""
     dt = config["contacts"]["dt"]
     packing = config["packing"]
-    context = _common_context(config, report, geometry, "Packing", "pack.lmp.j2", PACK_DECK,
+    context = _common_context(config, report, geometry, "Packing", "pack.lmp.j2", PackDir.DECK,
                               config_file, engine_name)
     check_steps = steps(packing["check_time"], dt)
     context.update({
-        "data_file": INIT_DATA, "output_file": BED_DATA,
+        "data_file": PackDir.PLACEMENT, "output_file": PackDir.BED,
         "ustar": 0.0, "tau_star": 0.0, "turbulence": "no",
         "ke_tolerance": packing["ke_tolerance"], "settle": settle_criterion(config),
         "check_steps": check_steps, "alike": settle_alike(config),
@@ -261,11 +252,11 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
 def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: float,
                config_file: str = "", engine_name: str = "lammps") -> str:
     """The transport deck at tau* (on d_m): reads bed.data (or a restart file), dumps, restarts."""
-    context = _common_context(config, report, geometry, "Transport run", "run.lmp.j2", RUN_DECK,
+    context = _common_context(config, report, geometry, "Transport run", "run.lmp.j2", RunDir.DECK,
                               config_file, engine_name)
     context.update(run_schedule(config))
     context.update({
-        "data_file": BED_DATA, "dump_file": DUMP_FILE, "restart_pattern": RESTART_PATTERN,
+        "data_file": RunDir.BED, "dump_file": RunDir.DUMP, "restart_pattern": RunDir.RESTARTS,
         "tau_star": tau_star,
         "ustar": deck_ustar(config, tau_star),
         "turbulence": "yes" if config["flow"]["turbulence"] else "no",

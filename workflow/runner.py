@@ -22,32 +22,15 @@ from mbs import installation, engines
 from mbs.provenance import git_revision
 from mbs.engines import EngineError, RunResult, process
 from mbs.io import validity
-from mbs.io.dump import DumpError, estimated_size, iter_numpy_frames, scan_dump, truncate_dump
-from mbs.io.thermo import last_thermo_step, truncate_log  # noqa: F401  (progress reads it here)
-
 from mbs.io.datafile import read_data_atoms
+from mbs.io.dump import DumpError, estimated_size, iter_numpy_frames, scan_dump, truncate_dump
+from mbs.io.rundir import (PackDir, RunDir, Status, config_hash, read_json, release_space,
+                           reserve_space, write_json_atomic)
+from mbs.io.thermo import truncate_log
 
 from . import config as cfg
 from . import render, sorting, stability
-from .packing import PACK_JSON, geometry
-from .render import DUMP_FILE, LOG_FILE, RESTART_PATTERN, RUN_DECK
-
-from mbs.io.rundir import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, STATUS_RUNNING,  # noqa: F401
-                          config_hash, read_json, release_space, reserve_space,
-                          write_json_atomic)
-
-
-# ---------------------------------------------------------------- resume helpers
-
-def restart_files(run_dir: Path) -> list[tuple[int, Path]]:
-    """(step, path) of the run's restart files, newest first."""
-    prefix, suffix = RESTART_PATTERN.split("*")
-    found = []
-    for path in Path(run_dir).glob(RESTART_PATTERN):
-        middle = path.name[len(prefix):len(path.name) - len(suffix)]
-        if middle.isdigit():
-            found.append((int(middle), path))
-    return sorted(found, reverse=True)
+from .packing import geometry
 
 
 # ---------------------------------------------------------------- one transport run
@@ -61,7 +44,7 @@ def run_engine_deck(record: dict, run_dir: Path, comm=None, ranks: int = 1,
     """
     eng = engines.get(record.get("engine"))
     try:
-        return eng.run(RUN_DECK, run_dir, comm=comm, ranks=ranks, variables=variables,
+        return eng.run(RunDir.DECK, run_dir, comm=comm, ranks=ranks, variables=variables,
                        log=record.get("log_file", eng.log_file), append_log=append_log)
     finally:
         eng.after_run(run_dir, record["dump_file"])
@@ -73,15 +56,15 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     Only rank 0 of `comm` writes files; every rank drives LAMMPS. A LIGGGHTS run (run.json
     engine) has no communicator: it is one subprocess on `ranks` ranks.
     """
-    run_dir = Path(run_dir).resolve()
+    run = RunDir(Path(run_dir).resolve())
     rank = comm.Get_rank() if comm is not None else 0
-    record = read_json(run_dir / RUN_JSON)
+    record = read_json(run.record)
     if record is None:
-        raise FileNotFoundError(f"{run_dir / RUN_JSON} missing: prepare the run first")
-    if record["status"] == STATUS_FINISHED or (record["status"] == STATUS_FAILED and not retry_failed):
+        raise FileNotFoundError(f"{run.record} missing: prepare the run first")
+    if record["status"] == Status.FINISHED or (record["status"] == Status.FAILED and not retry_failed):
         return record["status"]
 
-    restarts = restart_files(run_dir) if record.get("started") else []
+    restarts = run.restart_files() if record.get("started") else []
     started = time.time()
     previous_wall = float(record.get("wall_time") or 0.0)
     error = None
@@ -91,16 +74,15 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     for step, restart in restarts + [(0, None)]:
         has_frame = 0
         if rank == 0:
-            record.update(status=STATUS_RUNNING, error=None, started=True,
+            record.update(status=Status.RUNNING, error=None, started=True,
                           resumed_from=restart.name if restart else None)
             if restart is not None:
-                has_frame = int(truncate_dump(run_dir / DUMP_FILE, step) == step)
-                truncate_log(run_dir / record.get("log_file", LOG_FILE), step)
+                has_frame = int(truncate_dump(run.dump, step) == step)
+                truncate_log(run.log(record), step)
             else:
-                for stale in (run_dir / DUMP_FILE,):
-                    stale.unlink(missing_ok=True)
-            write_json_atomic(run_dir / RUN_JSON, record)
-            reserve_space(run_dir)
+                run.dump.unlink(missing_ok=True)
+            write_json_atomic(run.record, record)
+            reserve_space(run.path)
         if comm is not None:
             has_frame = comm.bcast(has_frame, root=0)
         try:
@@ -108,7 +90,7 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
             # deck then skips its setup frame); not so when the kill came at the spin-up's end
             variables = ({"resume": 1, "restart_file": restart.name, "dump_has_step": has_frame}
                          if restart else {"resume": 0})
-            final = run_engine_deck(record, run_dir, comm=comm, ranks=ranks, variables=variables,
+            final = run_engine_deck(record, run.path, comm=comm, ranks=ranks, variables=variables,
                                     append_log=restart is not None)
             error = None
             break
@@ -121,39 +103,38 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
             break
 
     record["wall_time"] = previous_wall + (time.time() - started)
-    _record_outcome(record, run_dir, final, error, rank)
+    _record_outcome(record, run, final, error, rank)
     if rank == 0:
-        write_json_atomic(run_dir / RUN_JSON, record)
-        release_space(run_dir)
+        write_json_atomic(run.record, record)
+        release_space(run.path)
     if comm is not None:
         comm.Barrier()
     return record["status"]
 
 
-def _record_outcome(record: dict, run_dir: Path, final: RunResult | None, error: str | None,
+def _record_outcome(record: dict, run: RunDir, final: RunResult | None, error: str | None,
                     rank: int) -> None:
     """Set the record's status (finished only if the deck reached the last step) and version."""
     total_steps = record["total_steps"]
     if final is not None:
         record[engines.get(record.get("engine")).version_key] = final.version
     if error is None and final is not None and final.step >= total_steps:
-        record.update(status=STATUS_FINISHED, error=None, final_step=final.step)
+        record.update(status=Status.FINISHED, error=None, final_step=final.step)
         if rank == 0:
-            reasons = validity_problems(record, run_dir)
+            reasons = validity_problems(record, run.path)
             record.update(validity=validity.SUSPECT if reasons else validity.VALID,
                           validity_reasons=reasons)
         # the newest restart file is enough to extend the run later
-        for _, stale in restart_files(run_dir)[1:]:
+        for _, stale in run.restart_files()[1:]:
             if rank == 0:
                 stale.unlink(missing_ok=True)
     else:
         if error is None:
             error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
-        if NO_SPACE not in error and _disk_full(run_dir):
+        if NO_SPACE not in error and _disk_full(run.path):
             # the engine's own message may not say why (LAMMPS: "I/O error while writing restart")
             error = f"{NO_SPACE} ({error})"
-        record.update(status=STATUS_FAILED, error=error,
-                      log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
+        record.update(status=Status.FAILED, error=error, log_tail=process.last_lines(run.log(record)))
 
 
 # what a failed run's record says beyond `error`: the engine process's return code (negative:
@@ -166,19 +147,20 @@ def record_worker_death(run_dir: Path, exit_status: int, worker_log: Path) -> bo
     how it died, the worker log's last line and the run log's last lines. A run that never
     started stays pending, and one stopped from outside (SIGINT, SIGTERM, SIGHUP) resumable.
     Whether the run was marked."""
-    record = read_json(run_dir / RUN_JSON)
-    if (record is None or record.get("status") != STATUS_RUNNING or not record.get("started")
+    run = RunDir(run_dir)
+    record = read_json(run.record)
+    if (record is None or record.get("status") != Status.RUNNING or not record.get("started")
             or exit_status == 0 or process.stopped_from_outside(exit_status)):
         return False
     said = process.fatal_line(worker_log)
     error = (f"the engine process {process.exit_text(exit_status)}"
              + (f": {said}" if said else "") + f"; see {worker_log}")
-    if (said and NO_SPACE in said) or _disk_full(run_dir):
+    if (said and NO_SPACE in said) or _disk_full(run.path):
         error = f"no space left on device (the engine process {process.exit_text(exit_status)})"
-    record.update(status=STATUS_FAILED, error=error, exit_status=exit_status,
-                  log_tail=process.last_lines(run_dir / record.get("log_file", LOG_FILE)))
-    write_json_atomic(run_dir / RUN_JSON, record)
-    release_space(run_dir)
+    record.update(status=Status.FAILED, error=error, exit_status=exit_status,
+                  log_tail=process.last_lines(run.log(record)))
+    write_json_atomic(run.record, record)
+    release_space(run.path)
     return True
 
 
@@ -242,7 +224,7 @@ def check_dump_volume(config: dict, out: Path, n_runs: int = 1,
         where = next(p for p in [out.absolute(), *out.absolute().parents] if p.exists())
         free = shutil.disk_usage(where).free
     # a resumed or repeated command has written part of it already
-    written = sum(p.stat().st_size for p in out.rglob(DUMP_FILE)) if out.is_dir() else 0
+    written = sum(p.stat().st_size for p in out.rglob(RunDir.DUMP)) if out.is_dir() else 0
     what = (f"{n_runs} dumps of {frames} frames, {total / 2**30:.3g} GiB" if n_runs > 1 else
             f"the dump of {frames} frames, {total / 2**30:.3g} GiB")
     if total - written > free:
@@ -255,17 +237,17 @@ def check_dump_volume(config: dict, out: Path, n_runs: int = 1,
 
 def bed_surface_shares(config: dict, bed_dir: Path) -> list[dict]:
     """The packed bed's surface shares: from its pack.json, else measured on its bed.data."""
-    record = read_json(bed_dir / PACK_JSON) or {}
+    record = read_json(PackDir(bed_dir).record) or {}
     if record.get("surface_shares"):
         return record["surface_shares"]
-    return sorting.bed_shares(config, read_data_atoms(bed_dir / render.BED_DATA))
+    return sorting.bed_shares(config, read_data_atoms(PackDir(bed_dir).bed))
 
 
 def bed_provenance(bed_dir: Path) -> dict | None:
     """Where the bed came from, from its own pack.json (a --bed may be packed from another seed
     or config than the run's): its packing seed, the hash of its config, its config file; None
     for a bed without pack.json."""
-    record = read_json(bed_dir / PACK_JSON)
+    record = read_json(PackDir(bed_dir).record)
     if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
         return None
     return {"seed": record.get("seed"), "config_hash": config_hash(record["config"]),
@@ -282,7 +264,8 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
     with the deck it began with.
     """
     run_dir = Path(run_dir)
-    existing = read_json(run_dir / RUN_JSON)
+    run = RunDir(run_dir)
+    existing = read_json(run.record)
     if existing is not None:
         if existing.get("config") != config or existing.get("tau_star") != tau_star:
             raise ValueError(f"{run_dir} holds a run of another config or tau*; "
@@ -290,18 +273,18 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         if existing.get("engine", "lammps") != engine_name:
             raise ValueError(f"{run_dir} holds a run of engine {existing.get('engine', 'lammps')}, "
                              f"not {engine_name}; choose a fresh output directory")
-        if existing.get("started") or existing["status"] == STATUS_FINISHED:
-            if not (existing["status"] == STATUS_FAILED and retry_failed):
+        if existing.get("started") or existing["status"] == Status.FINISHED:
+            if not (existing["status"] == Status.FAILED and retry_failed):
                 return existing
     run_dir.mkdir(parents=True, exist_ok=True)
     stable, report = stability.with_stable_dt(config, config_file or "<config>")
     geom = geometry(stable)
-    shutil.copyfile(Path(bed_dir) / render.BED_DATA, run_dir / render.BED_DATA)
+    shutil.copyfile(PackDir(bed_dir).bed, run.bed)
     shares = bed_surface_shares(stable, Path(bed_dir))
     sorting.check_sorting(stable, shares, f"bed {bed_dir}")
-    (run_dir / RUN_DECK).write_text(render.render_run(stable, report, geom, tau_star, config_file,
-                                                      engine_name))
-    for _, stale in restart_files(run_dir):       # a retried run starts from scratch
+    run.deck.write_text(render.render_run(stable, report, geom, tau_star, config_file,
+                                          engine_name))
+    for _, stale in run.restart_files():       # a retried run starts from scratch
         stale.unlink()
     schedule = render.run_schedule(stable)
     dt = stable["contacts"]["dt"]
@@ -310,7 +293,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
     if domain["dimension"] == 3:
         domain["width"] = stable["domain"]["width"]
     record = {
-        "status": STATUS_RUNNING, "error": None, "started": False,
+        "status": Status.RUNNING, "error": None, "started": False,
         "tau_star": tau_star, "ustar": render.deck_ustar(stable, tau_star),
         "seed": stable["flow"]["seed"], "d_m": d_m, "classes": cfg.class_table(stable),
         "domain": domain, "dt": dt, "dt_requested": config["contacts"]["dt"],
@@ -322,9 +305,9 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         "material": stable["material"], "contact_mode": stable["contacts"]["mode"],
         "stability": report.summary(),
         "bed_surface_shares": shares,
-        "deck": RUN_DECK, "bed_file": render.BED_DATA, "bed_source": str(Path(bed_dir).resolve()),
+        "deck": RunDir.DECK, "bed_file": RunDir.BED, "bed_source": str(Path(bed_dir).resolve()),
         "bed_pack": bed_provenance(Path(bed_dir)),
-        "dump_file": DUMP_FILE, "log_file": engines.get(engine_name).log_file,
+        "dump_file": RunDir.DUMP, "log_file": engines.get(engine_name).log_file,
         "engine": engine_name,
         "lammps_version": None, "plugin": str(installation.plugin_path()),
         "plugin_version": mbs.__version__,       # the plugin is built and installed with mbs
@@ -332,5 +315,5 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
         "config": config, "config_file": config_file,
     }
     record.update(engines.get(engine_name).run_fields())
-    write_json_atomic(run_dir / RUN_JSON, record)
+    write_json_atomic(run.record, record)
     return record

@@ -32,13 +32,13 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .runner import RUN_JSON, read_json, write_json_atomic
-from .progress import RunProgress
+from mbs.io.rundir import RunDir, State, Status, SweepDir, read_json, write_json_atomic
+
 from . import packing
-from .sweep import SWEEP_JSON, directory_lock, execute_runs, pack_dir_name, run_dir_name
+from .progress import RunProgress
+from .sweep import directory_lock, execute_runs
 
 
-SLURM_DIR = "slurm"
 RUN_LIST = "runs.txt"
 ARRAY_SCRIPT = "array.sbatch"
 REPORT_SCRIPT = "report.sbatch"
@@ -141,11 +141,11 @@ def preparation(config: dict, sweep_dir: Path, tau_stars: list[float],
     """The cost of preparing the sweep in sweep_dir (a finished bed there is reused)."""
     n = config["run"]["replicates"]
     grains = sum(c["n"] for c in config["bed"]["classes"])
+    sweep = SweepDir(sweep_dir)
     beds = 0 if bed_dir is not None else sum(
-        (read_json(Path(sweep_dir) / pack_dir_name(k, n) / packing.PACK_JSON) or {}).get(
-            "status") != "finished" for k in range(1, n + 1))
-    runs = sum(not (Path(sweep_dir) / run_dir_name(t, k, n) / RUN_JSON).is_file()
-               for t in tau_stars for k in range(1, n + 1))
+        (read_json(sweep.pack(k, n).record) or {}).get("status") != Status.FINISHED
+        for k in range(1, n + 1))
+    runs = sum(not sweep.run(t, k, n).is_run() for t in tau_stars for k in range(1, n + 1))
     size = (beds * (packing.PACK_DIR_BYTES[0] + packing.PACK_DIR_BYTES[1] * grains)
             + runs * (packing.RUN_DIR_BYTES[0] + packing.RUN_DIR_BYTES[1] * grains))
     existing = next(p for p in [Path(sweep_dir).resolve(), *Path(sweep_dir).resolve().parents]
@@ -192,7 +192,7 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
     workdir = Path(workdir or os.getcwd()).resolve()
     check_paths(sweep_dir, workdir)
     chdir = f"--chdir={sbatch_value(str(workdir), 'the current directory')}"
-    out = sweep_dir.resolve() / SLURM_DIR
+    out = SweepDir(sweep_dir.resolve()).slurm
     out.mkdir(parents=True, exist_ok=True)
     runs = out / RUN_LIST
     runs.write_text("".join(f"{Path(d).resolve()}\n" for d in run_dirs))
@@ -246,18 +246,19 @@ def run_task(run_list: Path, index: int, ranks: int) -> int:
                                 label=f"task {index}")
     status = statuses[run_dir]
     print(f"[mbs] {run_dir.name}: {status}", flush=True)
-    return 0 if status == "finished" else 1
+    return 0 if status == Status.FINISHED else 1
 
 
 def finish(sweep_dir: Path) -> int:
     """The report job, before `mbs report`: bring sweep.json's statuses up to date."""
+    sweep = SweepDir(sweep_dir)
     with directory_lock(sweep_dir):
-        record = read_json(sweep_dir / SWEEP_JSON) or {}
+        record = read_json(sweep.record) or {}
         for run in record.get("runs", []):
-            run["status"] = (read_json(sweep_dir / run["dir"] / RUN_JSON) or {}).get(
+            run["status"] = (read_json(RunDir(sweep.path / run["dir"]).record) or {}).get(
                 "status", run["status"])
         if record:
-            write_json_atomic(sweep_dir / SWEEP_JSON, record)
+            write_json_atomic(sweep.record, record)
     return 0
 
 
@@ -281,15 +282,16 @@ def _read_record(path: Path) -> tuple[dict | None, str | None]:
 
 def _sweep_runs(sweep_dir: Path) -> list[str]:
     """The run directories sweep.json lists; NotASweep if the folder is not a sweep."""
-    record, problem = _read_record(sweep_dir / SWEEP_JSON)
+    sweep = SweepDir(sweep_dir)
+    record, problem = _read_record(sweep.record)
     if record is None and problem is None:
-        what = ("a run directory (run.json), not a sweep directory"
-                if (sweep_dir / RUN_JSON).is_file() else "not a sweep directory")
-        raise NotASweep(f"{sweep_dir} is {what}: no {SWEEP_JSON} there")
+        what = (f"a run directory ({RunDir.RECORD}), not a sweep directory"
+                if RunDir(sweep_dir).is_run() else "not a sweep directory")
+        raise NotASweep(f"{sweep_dir} is {what}: no {SweepDir.RECORD} there")
     runs = record.get("runs") if record is not None else None
     if not (isinstance(runs, list) and runs
             and all(isinstance(r, dict) and isinstance(r.get("dir"), str) for r in runs)):
-        raise NotASweep(f"{sweep_dir / SWEEP_JSON}: {problem or 'no list of runs'}; "
+        raise NotASweep(f"{sweep.record}: {problem or 'no list of runs'}; "
                         "not a sweep record mbs status can read")
     return [r["dir"] for r in runs]
 
@@ -302,25 +304,23 @@ def run_states(sweep_dir: Path) -> list[dict]:
     rows = []
     for name in _sweep_runs(sweep_dir):
         sub = sweep_dir / name
-        record, problem = _read_record(sub / RUN_JSON)
-        row = {"run": name, "state": "pending", "steps": 0, "total_steps": 0, "error": None}
+        record, problem = _read_record(RunDir(sub).record)
+        row = {"run": name, "state": State.PENDING, "steps": 0, "total_steps": 0, "error": None}
         if not sub.is_dir():
-            row.update(state="missing", error="the run directory is gone")
+            row.update(state=State.MISSING, error="the run directory is gone")
         elif problem:
-            row.update(state="corrupt", error=f"{RUN_JSON}: {problem}")
+            row.update(state=State.CORRUPT, error=f"{RunDir.RECORD}: {problem}")
         elif record is not None:
             try:
                 total = int(record.get("total_steps") or 0)
                 status, done = RunProgress(name, sub, total, record.get("dt") or 0.0).state()
             except (TypeError, ValueError):
-                row.update(state="corrupt", error=f"{RUN_JSON}: not a run record")
+                row.update(state=State.CORRUPT, error=f"{RunDir.RECORD}: not a run record")
             else:
-                state = {"finished": "done", "failed": "failed",
-                         "pending": "pending"}.get(status, "running")
-                row.update(state=state, steps=done, total_steps=total, error=record.get("error"))
+                row.update(state=State.of(status), steps=done, total_steps=total, error=record.get("error"))
         rows.append(row)
-    if all(r["state"] == "missing" for r in rows):
-        raise NotASweep(f"{sweep_dir}: none of the {len(rows)} run directories {SWEEP_JSON} "
+    if all(r["state"] == State.MISSING for r in rows):
+        raise NotASweep(f"{sweep_dir}: none of the {len(rows)} run directories {SweepDir.RECORD} "
                         "lists is there")
     return rows
 

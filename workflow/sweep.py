@@ -25,15 +25,15 @@ from pathlib import Path
 
 from mbs import engines
 from mbs.errors import Failed, Refused
+from mbs.io import validity
+from mbs.io.rundir import (LOCK_FILE, WORKER_LOG, PackDir, RunDir, Status, SweepDir, read_json,
+                           write_json_atomic)
 
-from . import packing, render
+from . import packing
 from .launch import run_pool, run_worker
 from .progress import ProgressMonitor, RunProgress
-from .runner import (RUN_JSON, STATUS_FAILED, STATUS_FINISHED, prepare_run, read_json,
-                     record_worker_death, write_json_atomic)
+from .runner import prepare_run, record_worker_death
 
-SWEEP_JSON = "sweep.json"
-WORKER_LOG = "worker.log"
 logger = logging.getLogger(__name__)
 
 
@@ -80,22 +80,11 @@ def check_run_dir_names(tau_stars: list[float]) -> None:
     """Distinct tau* must get distinct run directories (their names round tau*)."""
     seen: dict[str, float] = {}
     for tau in tau_stars:
-        name = run_dir_name(tau)
+        name = SweepDir.run_name(tau)
         if name in seen and seen[name] != tau:
             raise ValueError(f"--tau-star {seen[name]:g} and {tau:g} would share the run "
                              f"directory {name}; choose values that differ in that name")
         seen[name] = tau
-
-
-def run_dir_name(tau_star: float, replicate: int = 1, replicates: int = 1) -> str:
-    """tau_0.1000 for a single bed; tau_0.1000_r1 .. _rN for replicate k of N > 1."""
-    base = f"tau_{tau_star:.4f}"
-    return base if replicates == 1 else f"{base}_r{replicate}"
-
-
-def pack_dir_name(replicate: int = 1, replicates: int = 1) -> str:
-    """pack for a single bed; pack_r1 .. pack_rN for replicate k of N > 1."""
-    return "pack" if replicates == 1 else f"pack_r{replicate}"
 
 
 def replicate_config(config: dict, replicate: int) -> dict:
@@ -120,7 +109,7 @@ def directory_lock(directory: Path, shared: bool = False):
         except PermissionError:
             raise WorkflowError(f"{directory}: cannot create it (permission denied)") from None
     try:
-        handle = open(directory / ".mbs.lock", "a")
+        handle = open(directory / LOCK_FILE, "a")
     except PermissionError:
         if shared:          # a read-only bed: nobody writes there either
             yield
@@ -138,8 +127,8 @@ def directory_lock(directory: Path, shared: bool = False):
 
 def _check_bed_dir(config: dict, bed_dir: Path) -> None:
     """A --bed holds a packed bed of this config (before anything is written)."""
-    if not (Path(bed_dir) / render.BED_DATA).is_file():
-        raise WorkflowError(f"--bed {bed_dir}: no {render.BED_DATA} there (pack it with mbs pack)")
+    if not PackDir(bed_dir).bed.is_file():
+        raise WorkflowError(f"--bed {bed_dir}: no {PackDir.BED} there (pack it with mbs pack)")
     packing.check_bed(config, bed_dir)
 
 
@@ -149,8 +138,9 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
     finished pack of this config is there (packed by either engine: the same initial bed for
     both is what a cross-engine comparison wants)."""
     pack_dir = Path(pack_dir)
-    record = read_json(pack_dir / packing.PACK_JSON)
-    if record is not None and record.get("status") == STATUS_FINISHED:
+    pack = PackDir(pack_dir)
+    record = read_json(pack.record)
+    if record is not None and record.get("status") == Status.FINISHED:
         if record.get("config") != config:
             raise WorkflowError(f"{pack_dir} holds a bed packed from another config")
         say(f"[mbs] packed bed reused: {pack_dir} (settled by {record.get('engine', 'lammps')})")
@@ -159,16 +149,16 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
         f"with {engine_name} ...")
     packing.prepare_pack(config, pack_dir, config_file, engine_name)
     if engines.get(engine_name).in_process:
-        run_worker(["pack", str(pack_dir.resolve())], ranks=1, log_path=pack_dir / WORKER_LOG)
+        run_worker(["pack", str(pack_dir.resolve())], ranks=1, log_path=pack.worker_log)
     else:
         packing.execute_pack(pack_dir)          # an engine subprocess, no MPI worker
-    record = read_json(pack_dir / packing.PACK_JSON) or {}
-    if record.get("status") != STATUS_FINISHED:
+    record = read_json(pack.record) or {}
+    if record.get("status") != Status.FINISHED:
         raise PackingFailed(f"packing failed in {pack_dir}: "
-                            f"{record.get('error') or 'see ' + str(pack_dir / WORKER_LOG)}")
+                            f"{record.get('error') or 'see ' + str(pack.worker_log)}")
     say(f"[mbs] packed: settled in {record['settle_time']:.3g} s simulated "
         f"({record['wall_time']:.1f} s wall), bed {record['bed']['bed_thickness'] * 1e3:.3g} mm thick; "
-        f"{pack_dir / packing.BED_PNG}")
+        f"{pack.picture}")
     return record
 
 
@@ -177,9 +167,9 @@ def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_fai
     """Run prepared run dirs on `ranks` MPI ranks in all, groups of ranks_per_run; status of each."""
     if ranks < 1 or ranks_per_run < 1 or ranks % ranks_per_run:
         raise WorkflowError(f"--np {ranks} must be a multiple of --ranks-per-run {ranks_per_run}")
-    pending = [d for d in run_dirs if (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FINISHED
-               and (retry_failed or (read_json(d / RUN_JSON) or {}).get("status") != STATUS_FAILED)]
-    records = [read_json(d / RUN_JSON) for d in run_dirs]
+    records = [read_json(RunDir(d).record) for d in run_dirs]
+    pending = [d for d, r in zip(run_dirs, records) if (r or {}).get("status") != Status.FINISHED
+               and (retry_failed or (r or {}).get("status") != Status.FAILED)]
     runs = [RunProgress(d.name, d, r["total_steps"], r["dt"]) for d, r in zip(run_dirs, records)]
     monitor = ProgressMonitor(runs, label=label)
     names = {r.get("engine", "lammps") for r in records}
@@ -212,10 +202,10 @@ def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_fai
     monitor.update(force=True)
     statuses = {}
     for d in run_dirs:
-        record = read_json(d / RUN_JSON) or {}
-        status = record.get("status", "missing")
-        if status == "running":     # stopped from outside: still resumable
-            status = "interrupted" if record.get("started") else "pending"
+        record = read_json(RunDir(d).record) or {}
+        status = record.get("status", Status.MISSING)
+        if status == Status.RUNNING:     # stopped from outside: still resumable
+            status = Status.INTERRUPTED if record.get("started") else Status.PENDING
         statuses[d] = status
     return statuses
 
@@ -225,8 +215,8 @@ def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_di
     return {"config": config, "config_file": config_file, "tau_star": tau_stars,
             "engine": engine_name, "pack_dir": pack_dirs[0], "pack_dirs": pack_dirs,
             "replicates": n,
-            "runs": [{"tau_star": t, "replicate": k, "dir": run_dir_name(t, k, n),
-                      "status": statuses.get((t, k), "pending")}
+            "runs": [{"tau_star": t, "replicate": k, "dir": SweepDir.run_name(t, k, n),
+                      "status": statuses.get((t, k), Status.PENDING)}
                      for t in tau_stars for k in range(1, n + 1)]}
 
 
@@ -235,7 +225,7 @@ def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name
     """Refuse a sweep that cannot go into out_dir (another config or engine there, run
     directory names that clash with its runs, a --bed for replicates) before any directory is
     made; the sweep record already there, if any."""
-    existing = read_json(Path(out_dir) / SWEEP_JSON)
+    existing = read_json(SweepDir(out_dir).record)
     if existing is not None and existing.get("config") != config:
         raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
     if existing is not None and existing.get("engine", "lammps") != engine_name:
@@ -260,19 +250,19 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
                   bed_dir: Path | None = None) -> tuple[list[Path], dict]:
     """Under the sweep directory's lock (held by the caller): sweep.json, the packed bed (or
     bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
-    sweep_json = out_dir / SWEEP_JSON
+    sweep_dir = SweepDir(out_dir)
     existing = check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
     n = config["run"]["replicates"]
     if bed_dir is not None:
         pack_dirs, pack_names = [Path(bed_dir)], [str(Path(bed_dir).resolve())]
     else:
-        pack_names = [pack_dir_name(k, n) for k in range(1, n + 1)]
+        pack_names = [SweepDir.pack_name(k, n) for k in range(1, n + 1)]
         pack_dirs = [out_dir / name for name in pack_names]
     known = {(r["tau_star"], r.get("replicate", 1)): r["status"]
              for r in (existing or {}).get("runs", [])}
     all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
-    write_json_atomic(sweep_json, _sweep_record(config, all_taus, config_file, known,
-                                                engine_name, pack_names))
+    write_json_atomic(sweep_dir.record, _sweep_record(config, all_taus, config_file, known,
+                                                      engine_name, pack_names))
     configs = [replicate_config(config, k) for k in range(1, n + 1)]
     if bed_dir is None:
         for k, pack_dir in enumerate(pack_dirs):
@@ -280,7 +270,7 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     runs = {}
     for tau in tau_stars:
         for k in range(1, n + 1):
-            run_dir = out_dir / run_dir_name(tau, k, n)
+            run_dir = sweep_dir.run(tau, k, n).path
             prepare_run(configs[k - 1], run_dir, tau, pack_dirs[k - 1], config_file,
                         retry_failed, engine_name)
             runs[(tau, k)] = run_dir
@@ -305,20 +295,20 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
             held.enter_context(directory_lock(Path(bed_dir), shared=True))
         else:
             for k in range(1, n + 1):
-                held.enter_context(directory_lock(out_dir / pack_dir_name(k, n)))
+                held.enter_context(directory_lock(SweepDir(out_dir).pack(k, n).path))
         for tau in tau_stars:
             for k in range(1, n + 1):
-                held.enter_context(directory_lock(out_dir / run_dir_name(tau, k, n)))
+                held.enter_context(directory_lock(SweepDir(out_dir).run(tau, k, n).path))
         run_dirs, rec = prepare_sweep(config, out_dir, tau_stars, config_file, retry_failed, say,
                                       engine_name, bed_dir)
-        sweep_json = out_dir / SWEEP_JSON
+        sweep_json = SweepDir(out_dir).record
 
         def record_statuses():
             current = dict(rec["known"])
             for key, d in rec["runs"].items():
-                r = read_json(d / RUN_JSON) or {}
-                current[key] = r.get("status", "pending") if r.get("started") or \
-                    r.get("status") != "running" else "pending"
+                r = read_json(RunDir(d).record) or {}
+                current[key] = r.get("status", Status.PENDING) if r.get("started") or \
+                    r.get("status") != Status.RUNNING else Status.PENDING
             try:
                 write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
                                                             current, engine_name,
@@ -337,16 +327,16 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         record_statuses()
     valid = True
     for d, status in statuses.items():
-        record = read_json(d / RUN_JSON) or {}
-        detail = f": {record.get('error')}" if status == STATUS_FAILED else _suspect(record)
+        record = read_json(RunDir(d).record) or {}
+        detail = f": {record.get('error')}" if status == Status.FAILED else _suspect(record)
         valid = valid and not _suspect(record)
         say(f"[mbs]   {d.name}: {status}{detail}")
-    return 0 if valid and all(s == STATUS_FINISHED for s in statuses.values()) else 1
+    return 0 if valid and all(s == Status.FINISHED for s in statuses.values()) else 1
 
 
 def _suspect(record: dict) -> str:
     """', suspect: REASONS' for a finished run outside the model's validity, else ''."""
-    if record.get("validity") != "suspect":
+    if record.get("validity") != validity.SUSPECT:
         return ""
     return ", suspect: " + "; ".join(record.get("validity_reasons") or [])
 
@@ -358,16 +348,17 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
     out_dir = Path(out_dir)
     if bed_dir is not None:
         _check_bed_dir(config, bed_dir)
+    own_pack = RunDir(out_dir).own_pack.path
     with directory_lock(out_dir), directory_lock(Path(bed_dir) if bed_dir is not None else
-                                                 out_dir / "pack", shared=bed_dir is not None):
+                                                 own_pack, shared=bed_dir is not None):
         if bed_dir is None:
-            bed_dir = out_dir / "pack"
+            bed_dir = own_pack
             ensure_pack(config, bed_dir, config_file, say=say, engine_name=engine_name)
         prepare_run(config, out_dir, tau_star, Path(bed_dir), config_file, retry_failed,
                     engine_name)
         statuses = execute_runs([out_dir], ranks, ranks, retry_failed, out_dir, label="run")
     status = statuses[out_dir]
-    record = read_json(out_dir / RUN_JSON) or {}
+    record = read_json(RunDir(out_dir).record) or {}
     say(f"[mbs] run tau* = {tau_star:g}: {status}"
-        + (f": {record.get('error')}" if status == STATUS_FAILED else _suspect(record)))
-    return 0 if status == STATUS_FINISHED and not _suspect(record) else 1
+        + (f": {record.get('error')}" if status == Status.FAILED else _suspect(record)))
+    return 0 if status == Status.FINISHED and not _suspect(record) else 1

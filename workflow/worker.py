@@ -22,6 +22,8 @@ from pathlib import Path
 
 from mpi4py import MPI  # noqa: E402  (first: the wheel's MPICH before lammps)
 
+from mbs.io.rundir import Status
+
 from .launch import PARENT_PID_VARIABLE
 from .packing import execute_pack
 from .runner import execute_run
@@ -74,13 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     if args.job == "pack":
-        return 0 if execute_pack(args.pack_dir, comm=MPI.COMM_WORLD) == "finished" else 1
+        return 0 if execute_pack(args.pack_dir, comm=MPI.COMM_WORLD) == Status.FINISHED else 1
 
     comm, group, groups = split_world(args.ranks_per_run)
     failed = 0
     for run_dir in args.run_dirs[group::groups]:
         status = execute_run(run_dir, comm=comm, retry_failed=args.retry_failed)
-        failed += status != "finished"
+        failed += status != Status.FINISHED
     comm.Free()
     total_failed = MPI.COMM_WORLD.allreduce(failed, op=MPI.SUM)
     return 0 if total_failed == 0 else 1

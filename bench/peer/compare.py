@@ -41,9 +41,7 @@ from mbs.post.steady import block_average, find_steady_window  # noqa: E402
 from mbs.post.summary import post_run  # noqa: E402
 from mbs.post.tables import read_csv  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
-from mbs.workflow.runner import read_json  # noqa: E402
-from mbs.workflow.render import BED_DATA  # noqa: E402
-from mbs.workflow.sweep import pack_dir_name, run_dir_name  # noqa: E402
+from mbs.io.rundir import PackDir, SweepDir, read_json  # noqa: E402
 
 import bed_rule  # noqa: E402
 import publish  # noqa: E402
@@ -100,7 +98,7 @@ def run_project(shields, schedule: Schedule, hindrance: float, ranks: int, workd
     say(f"[peer] project: {' '.join(command[1:])}")
     if subprocess.run(command).returncode != 0:
         raise RunFailed(f"the project's sweep failed in {sweep_dir}")
-    return [sweep_dir / run_dir_name(t) for t in shields]
+    return [sweep_dir / SweepDir.run_name(t) for t in shields]
 
 
 def project_point(run_dir: Path, schedule: Schedule, scale: float) -> dict:
@@ -175,7 +173,7 @@ def run_yade(yade: str, spec: dict, bed: Path, shields, ranks: int, workdir: Pat
     """One YADE process per Shields number, `ranks` at a time, with a progress line."""
     todo, outs = [], []
     for tau in shields:
-        run_dir = workdir / "yade" / run_dir_name(tau)
+        run_dir = workdir / "yade" / SweepDir.run_name(tau)
         point = {**spec, "mode": "transport", "bed": str(bed.resolve()),
                  "out": str((run_dir / "yade.json").resolve())}
         point["flow"] = {**spec["flow"], "tau_star": tau}
@@ -242,7 +240,7 @@ def bed_packings(workdir: Path, yade_bed: dict, spec: dict) -> dict:
     """Both initial beds by the same measure (bed_rule.packing), mobile grains only."""
     g = spec["grain"]
     area, r = g["length"] * g["width"], 0.5 * g["d"]
-    atoms = read_data_atoms(workdir / "project" / pack_dir_name() / BED_DATA)
+    atoms = read_data_atoms(workdir / "project" / SweepDir.pack_name() / PackDir.BED)
     project_z = atoms["z"][atoms["type"] == 1]
     yade_z = np.array(yade_bed["mobile"])[:, 2]
     return {name: bed_rule.packing(z, r, area, spec["flow"])

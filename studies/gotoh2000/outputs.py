@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from mbs.io.rundir import SweepDir
 from mbs.post.sweep import SweepRun, load_sweep
 from mbs.workflow import config as cfg
 from mbs.workflow import stability
@@ -49,7 +50,7 @@ def variant_mode(name: str) -> str | None:
 
 def graded_alpha_cn(out_dir: Path, mode: str) -> float | None:
     """alpha_cn of the graded sweep of a flow mode's config, as the sweep recorded it."""
-    record = json_or_empty(Path(out_dir) / "graded" / mode / "sweep.json")
+    record = json_or_empty(SweepDir(Path(out_dir) / "graded" / mode).record)
     return (record.get("config") or {}).get("material", {}).get("alpha_cn")
 
 

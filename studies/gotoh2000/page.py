@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.rundir import RunDir, SweepDir
 from mbs.post import figures
 from mbs.post.sweep import SweepRun
 from mbs.provenance import git_revision
@@ -22,7 +23,7 @@ from . import sections
 from .outputs import (analysed, graded_alpha_cn, json_or_empty, load_runs, paper_mode_cost,
                       sweep_modes, sweeps_of, variant_mode)
 from .provenance import provenance_text, revisions
-from .schedule import FLUID_MODES, SCHEDULES, PlanCost, schedule_table
+from .schedule import FLUID_MODES, REPRODUCTION_JSON, SCHEDULES, PlanCost, schedule_table
 
 # what a flow mode is known to get wrong, measured outside this study (docs/model.md)
 MODE_LIMITS = {
@@ -121,7 +122,7 @@ def _header(out_dir: Path, record: dict) -> list[str]:
         f"LAMMPS {record.get('lammps_version')}, runs made by git {made_by}{written_by}, "
         f"{ranks} MPI rank(s). Produced by `mbs reproduce"
         f"{' --quick' if record.get('schedule') == 'quick' else ''} --np {ranks}`; "
-        "provenance of every run in its run.json, of the whole in reproduction.json. "
+        f"provenance of every run in its {RunDir.RECORD}, of the whole in {REPRODUCTION_JSON}. "
         "Two flow modes side by side: `rans` (the 1-D fluid solved from the grains) and "
         "`loglaw` (the paper's imposed log law).", ""]
 
@@ -132,7 +133,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
     modes = sweep_modes(record, "graded")
     # read once, used by every section
     graded = {m: analysed(load_runs(out_dir / "graded" / m)) for m in modes}
-    data = {m: json_or_empty(out_dir / "graded" / m / "report" / "thresholds.json") for m in modes}
+    data = {m: json_or_empty(SweepDir(out_dir / "graded" / m).thresholds) for m in modes}
     parts = {m: findings(data[m], graded[m]) for m in modes}
     paper_dt, graded_dt, graded_mode, d_min = paper_mode_cost()
     ranks = record.get("np", 1)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mbs.io.rundir import read_json
+from mbs.io.rundir import RunDir, SweepDir, read_json
 
 NO_REVISION = "no git revision"     # a run made outside a git checkout
 
@@ -18,7 +18,7 @@ def revisions(out_dir: Path) -> dict[str, int]:
     """How many runs of the reproduction each recorded git revision made (a resumed
     reproduction can mix revisions)."""
     counts: dict[str, int] = {}
-    for run_json in Path(out_dir).glob("**/tau_*/run.json"):
+    for run_json in Path(out_dir).glob(f"**/{SweepDir.RUNS}/{RunDir.RECORD}"):
         revision = (read_json(run_json) or {}).get("git_revision") or NO_REVISION
         counts[revision] = counts.get(revision, 0) + 1
     return counts

@@ -9,7 +9,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from mbs import installation
-from mbs.io.rundir import read_json, write_json_atomic
+from mbs.io.rundir import PackDir, RunDir, SweepDir, read_json, write_json_atomic
 from mbs.post.report import make_report
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
@@ -111,9 +111,11 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
 
 # what `--publish` copies: the records, summaries and PNG figures (no dumps, restart files,
 # logs, PDFs or time series): a few MB that can live in the repository
-PUBLISHED = ("REPRODUCTION.md", "reproduction.json", "calibration.png", "graded/*/pack*/bed.png",
-             "**/report/*.png", "**/report/*.md", "**/report/*.json", "**/sweep.json",
-             "**/tau_*/run.json", "**/tau_*/summary.json", "**/tau_*/classes.csv")
+PUBLISHED = ("REPRODUCTION.md", REPRODUCTION_JSON, "calibration.png",
+             f"graded/*/pack*/{PackDir.PICTURE}", *(f"**/{SweepDir.REPORT}/*.{suffix}"
+                                                   for suffix in ("png", "md", "json")),
+             f"**/{SweepDir.RECORD}", *(f"**/{SweepDir.RUNS}/{name}" for name in (
+                 RunDir.RECORD, RunDir.SUMMARY, RunDir.CLASSES_CSV)))
 
 
 def publish(out_dir: Path, dest: Path) -> int:
@@ -142,7 +144,7 @@ def publish(out_dir: Path, dest: Path) -> int:
 def _run_costs(sweep_dir: Path) -> list[dict]:
     """Per run: tau*, simulated time, steps, wall time (from run.json)."""
     rows = []
-    for run_json in sorted(sweep_dir.glob("tau_*/run.json")):
+    for run_json in sorted(sweep_dir.glob(f"{SweepDir.RUNS}/{RunDir.RECORD}")):
         r = read_json(run_json) or {}
         rows.append({"run": run_json.parent.name, "tau_star": r.get("tau_star"),
                      "status": r.get("status"), "dt": r.get("dt"),

@@ -11,24 +11,22 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from mbs import installation
-from mbs.io.rundir import read_json, write_json_atomic
-from mbs.post import post_run
+from mbs.io.rundir import PackDir, RunDir, Status, SweepDir, read_json, write_json_atomic
+from mbs.post import composition_figures, post_run
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
 from mbs.workflow import render, stability
 from mbs.workflow.packing import PACK_SECONDS_PER_GRAIN
 from mbs.workflow.render import INPUTS_DIR
-from mbs.workflow.sweep import (WorkflowError, directory_lock, execute_runs, prepare_sweep,
-                                run_dir_name)
+from mbs.workflow.sweep import WorkflowError, directory_lock, execute_runs, prepare_sweep
 
 from ..gotoh2000.schedule import step_seconds
 
 CASES_JSON = "cases.json"       # the set's record: revision, ranks, estimate, wall time
 # what a page's directory gets of each run (no dumps, restart files or logs): a few hundred kB
-LIGHT_FILES = ("run.json", "summary.json", "classes.csv", "composition.csv", "exchange_flux.csv",
-               "composition_surface.png", "composition_depth.png", "composition_centre.png",
-               "exchange_flux.png")
-LIGHT_PACK_FILES = ("pack.json", "bed.png")
+LIGHT_FILES = (RunDir.RECORD, RunDir.SUMMARY, RunDir.CLASSES_CSV, RunDir.COMPOSITION_CSV,
+               RunDir.EXCHANGE_FLUX_CSV, *(f"{name}.png" for name in composition_figures.NAMES))
+LIGHT_PACK_FILES = (PackDir.RECORD, PackDir.PICTURE)
 
 # Cost of a 3-D step per grain, CPU-seconds, from bench/fluid_cost.py on the segregation bed of
 # 716 grains (inputs/sorting/segregation_r1.5_n2.toml, 10 000 steps at tau* 0.2, 1 rank,
@@ -54,7 +52,7 @@ class Case:
         return self.directory or self.name
 
     def run_dir(self, out_dir: Path) -> Path:
-        return Path(out_dir) / self.sweep_dir / run_dir_name(self.tau_star)
+        return SweepDir(Path(out_dir) / self.sweep_dir).run(self.tau_star).path
 
 
 @dataclass(frozen=True)
@@ -149,13 +147,13 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
                       estimated_seconds=total, estimated={c.name: asdict(c) for c in costs},
                       wall_time=record.get("wall_time", 0.0) + time.time() - started)
         write_json_atomic(out_dir / CASES_JSON, record)
-    failed = [d.name for d, s in statuses.items() if s != "finished"]
+    failed = [d.name for d, s in statuses.items() if s != Status.FINISHED]
     if failed:
         raise WorkflowError(f"{out_dir}: runs not finished: {', '.join(failed)} (run the same "
                             "command again to resume)")
     for name, run_dir in runs.items():
         data = post_run(run_dir)
-        say(f"[{label}] post {name}: " + ("ok" if data.get("ok") else "not ok, see summary.json"))
+        say(f"[{label}] post {name}: " + ("ok" if data.get("ok") else f"not ok, see {RunDir.SUMMARY}"))
     return runs
 
 
@@ -167,7 +165,7 @@ def publish_runs(cases: list[Case], out_dir: Path, dest: Path) -> int:
     for case in cases:
         run = case.run_dir(out_dir).relative_to(out_dir)
         wanted += [run / name for name in LIGHT_FILES]
-        wanted += [Path(case.sweep_dir) / "pack" / name for name in LIGHT_PACK_FILES]
+        wanted += [Path(case.sweep_dir) / SweepDir.pack_name() / name for name in LIGHT_PACK_FILES]
     copied = 0
     for rel in dict.fromkeys(wanted):
         if (out_dir / rel).is_file():

@@ -23,7 +23,7 @@ import json
 import shutil
 from pathlib import Path
 
-from mbs.io.rundir import read_json
+from mbs.io.rundir import RunDir, read_json
 from mbs.post import composition_figures as figures
 from mbs.post.composition import change_depth, half_time, read_series
 from mbs.post.runinfo import load_run_info
@@ -52,7 +52,7 @@ def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
     and how deep."""
 
     run = load_run_info(run_dir)
-    summary = json.loads((run_dir / "summary.json").read_text())
+    summary = json.loads(RunDir(run_dir).summary.read_text())
     block = summary.get("composition")
     if not block:
         return [f"## tau*_m = {case.tau_star:g}", "", f"No composition in {run_dir} "

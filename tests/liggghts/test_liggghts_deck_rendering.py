@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from mbs import physics
+from mbs.io.rundir import RunDir
 from mbs.workflow import config, contacts, packing, render, stability
 
 from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
@@ -27,9 +28,9 @@ def _render(tmp_path, path, mode) -> tuple[dict, str]:
     stable, report = stability.with_stable_dt(cfg)
     geom = packing.geometry(stable)
     types, positions = packing.random_placement(stable, geom)
-    packing.write_data(tmp_path / render.BED_DATA, stable, geom, types, positions)
+    packing.write_data(tmp_path / RunDir.BED, stable, geom, types, positions)
     deck = render.render_run(stable, report, geom, 0.1, str(path), engine_name="liggghts")
-    (tmp_path / render.RUN_DECK).write_text(deck)
+    (tmp_path / RunDir.DECK).write_text(deck)
     return stable, deck
 
 
@@ -84,22 +85,22 @@ def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, 
     cfg, _ = _render(tmp_path / "lig", path, mode)
     stable, report = stability.with_stable_dt(cfg)
     (tmp_path / "lmp").mkdir()
-    shutil.copy(tmp_path / "lig" / render.BED_DATA, tmp_path / "lmp" / render.BED_DATA)
-    (tmp_path / "lmp" / render.RUN_DECK).write_text(
+    shutil.copy(tmp_path / "lig" / RunDir.BED, tmp_path / "lmp" / RunDir.BED)
+    (tmp_path / "lmp" / RunDir.DECK).write_text(
         render.render_run(stable, report, packing.geometry(stable), 0.1, str(path)))
-    proc = subprocess.run(liggghts.command(render.RUN_DECK, 1, None, "log.liggghts"),
+    proc = subprocess.run(liggghts.command(RunDir.DECK, 1, None, "log.liggghts"),
                           cwd=tmp_path / "lig", env=liggghts.environment(), capture_output=True,
                           text=True, timeout=300)
     log = (tmp_path / "lig" / "log.liggghts").read_text()
     assert proc.returncode == 0 and "ERROR" not in log, log[-2000:]
     assert "WARNING: fix mbs_flow" not in log           # rmass = rho (s + C_M) V holds
-    assert lmp_by_hand(render.RUN_DECK, tmp_path / "lmp").returncode == 0
+    assert lmp_by_hand(RunDir.DECK, tmp_path / "lmp").returncode == 0
     lig, lmp = (read_thermo(tmp_path / name) for name in ("lig/log.liggghts", "lmp/log.lammps"))
     assert [r["Step"] for r in lig] == [r["Step"] for r in lmp] and lig[-1]["Step"] == 10
     for a, b in zip(lig, lmp):
         for column in ("y_b", "k_s", "y_top", "ustar", "n_surf", "KinEng"):
             assert a[column] == pytest.approx(b[column], rel=1e-7, abs=1e-300), column   # printed digits
-    frames = {name: read_dump(tmp_path / name / render.DUMP_FILE) for name in ("lig", "lmp")}
+    frames = {name: read_dump(tmp_path / name / RunDir.DUMP) for name in ("lig", "lmp")}
     assert sorted(frames["lig"]) == sorted(frames["lmp"]) == [0, 5, 10]
     assert frames["lig"][10]["columns"][-4:] == ["f_flow[1]", "f_flow[2]", "f_flow[3]", "f_flow[4]"]
     # every column, the fix's fluid velocities and drag included, to the dump's 6 significant
@@ -108,4 +109,4 @@ def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, 
     lig10, lmp10 = frames["lig"][10]["data"], frames["lmp"][10]["data"]
     unit = 10.0 ** (np.floor(np.log10(np.maximum(np.abs(lmp10), 1e-300))) - 5)
     assert np.all(np.abs(lig10 - lmp10) <= 1.000001 * unit)
-    assert sorted(p.name for p in (tmp_path / "lig").glob(render.RESTART_PATTERN)) == ["run.10.restart"]
+    assert sorted(p.name for p in (tmp_path / "lig").glob(RunDir.RESTARTS)) == ["run.10.restart"]

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from mbs import physics
-from mbs.workflow import config, packing, render
-from mbs.workflow.runner import RUN_JSON, prepare_run, read_json, restart_files
+from mbs.workflow import config, packing
+from mbs.io.rundir import PackDir, RunDir, read_json
+from mbs.workflow.runner import prepare_run
 from mbs.workflow.sweep import execute_runs
 
 from mbs_cli import MBS, QUICK, read_dump, read_thermo, run_mbs
@@ -28,18 +29,18 @@ def test_liggghts_run_gives_a_run_directory_that_mbs_post_analyses(tmp_path, lam
     out = tmp_path / "run"
     run_mbs("run", QUICK, "--engine", "liggghts", "--tau-star", "0.3", "--bed", lammps_quick_bed,
             "--set", "run.spinup_time=0.5", "--set", "run.run_time=2", "-o", out)
-    record = read_json(out / RUN_JSON)
+    record = read_json(out / RunDir.RECORD)
     assert record["status"] == "finished" and record["error"] is None
     assert record["engine"] == "liggghts" and record["log_file"] == "log.liggghts"
     assert record["liggghts_version"].startswith("LIGGGHTS Version LIGGGHTS-PUBLIC 3.8.0")
-    assert "atom_style      granular" in (out / render.RUN_DECK).read_text()
+    assert "atom_style      granular" in (out / RunDir.DECK).read_text()
     # the thermo columns carry the LAMMPS names, and u* is the one in run.json
     rows = read_thermo(out / "log.liggghts")
     assert {"Step", "Time", "y_b", "k_s", "y_top", "ustar", "n_surf"} <= set(rows[0])
     assert all(r["ustar"] == pytest.approx(record["ustar"], rel=1e-7) for r in rows)
     assert rows[-1]["Step"] == record["total_steps"]
     # the dump has the LAMMPS deck's columns, one frame per dump interval over the window
-    frames = read_dump(out / render.DUMP_FILE)
+    frames = read_dump(out / RunDir.DUMP)
     steps = sorted(frames)
     assert all(frames[s]["columns"] == POST_COLUMNS for s in steps)
     assert steps == list(range(record["spinup_steps"], record["total_steps"] + 1,
@@ -62,10 +63,10 @@ def test_liggghts_packs_the_bed_with_every_grain_settled(tmp_path):
     quick = config.load(QUICK)
     out = tmp_path / "pack"
     run_mbs("pack", QUICK, "--engine", "liggghts", "-o", out)
-    record = read_json(out / packing.PACK_JSON)
+    record = read_json(out / PackDir.RECORD)
     assert record["status"] == "finished" and record["engine"] == "liggghts"
     assert record["ke_ratio_max"] < record["ke_tolerance"]      # every grain, not the mean
-    atoms = packing.read_data_atoms(out / render.BED_DATA)       # LIGGGHTS's write_data
+    atoms = packing.read_data_atoms(out / RunDir.BED)       # LIGGGHTS's write_data
     for c in config.class_table(quick):
         sel = atoms[atoms["type"] == c["type"]]
         assert len(sel) == c["n"] and np.allclose(sel["diameter"], c["d"], rtol=1e-12)
@@ -78,7 +79,7 @@ def test_liggghts_packs_the_bed_with_every_grain_settled(tmp_path):
     # LAMMPS starts from the LIGGGHTS-packed bed too (same data-file columns)
     run_mbs("run", QUICK, "--tau-star", "0.1", "--bed", out, "--set", "run.run_time=0.05",
             "--set", "run.spinup_time=0", "-o", tmp_path / "lammps_run")
-    assert read_json(tmp_path / "lammps_run" / RUN_JSON)["status"] == "finished"
+    assert read_json(tmp_path / "lammps_run" / RunDir.RECORD)["status"] == "finished"
 
 
 def test_a_liggghts_error_fails_that_run_only(tmp_path, lammps_quick_bed):
@@ -86,11 +87,11 @@ def test_a_liggghts_error_fails_that_run_only(tmp_path, lammps_quick_bed):
     dirs = [tmp_path / "broken", tmp_path / "fine"]
     for d in dirs:
         prepare_run(quick, d, 0.2, lammps_quick_bed, str(QUICK), engine_name="liggghts")
-    deck = dirs[0] / render.RUN_DECK
+    deck = dirs[0] / RunDir.DECK
     deck.write_text(deck.read_text().replace("nve/sphere", "nve/nonexistent"))
     statuses = execute_runs(dirs, ranks=2, ranks_per_run=1, retry_failed=False, log_dir=tmp_path)
     assert statuses == {dirs[0]: "failed", dirs[1]: "finished"}
-    broken = read_json(dirs[0] / RUN_JSON)
+    broken = read_json(dirs[0] / RunDir.RECORD)
     assert broken["error"].startswith("ERROR: Invalid fix style")
 
 
@@ -106,23 +107,23 @@ def test_killed_liggghts_run_resumes_to_the_uninterrupted_result(tmp_path, lammp
     args = [str(MBS), *common, "-o", str(out)]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
-    while time.time() < deadline and len(restart_files(out)) < 3:
+    while time.time() < deadline and len(RunDir(out).restart_files()) < 3:
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     time.sleep(0.5)                                  # LIGGGHTS gets SIGKILL from the kernel
-    record = read_json(out / RUN_JSON)
+    record = read_json(out / RunDir.RECORD)
     assert record["status"] == "running" and record["started"]
-    killed_at = restart_files(out)[0][0]
+    killed_at = RunDir(out).restart_files()[0][0]
     assert killed_at < record["total_steps"], "the run ended before the kill: make it longer"
-    killed = read_dump(out / render.DUMP_FILE)
+    killed = read_dump(out / RunDir.DUMP)
 
     run_mbs(*args[1:])
-    record = read_json(out / RUN_JSON)
+    record = read_json(out / RunDir.RECORD)
     assert record["status"] == "finished" and record["resumed_from"] is not None
     resumed_step = int(record["resumed_from"].split(".")[1])
     assert resumed_step <= killed_at
-    frames = read_dump(out / render.DUMP_FILE)
+    frames = read_dump(out / RunDir.DUMP)
     assert sorted(frames) == list(range(record["spinup_steps"], record["total_steps"] + 1,
                                         record["dump_interval"]))
     before = [s for s in killed if s <= resumed_step and s in frames]
@@ -131,7 +132,7 @@ def test_killed_liggghts_run_resumes_to_the_uninterrupted_result(tmp_path, lammp
         assert np.array_equal(frames[s]["data"], killed[s]["data"])
     steps = [int(r["Step"]) for r in read_thermo(out / "log.liggghts")]
     assert steps[-1] == record["total_steps"]
-    assert (out / render.DUMP_FILE).read_bytes() == (tmp_path / "whole" / render.DUMP_FILE).read_bytes()
+    assert (out / RunDir.DUMP).read_bytes() == (tmp_path / "whole" / RunDir.DUMP).read_bytes()
 
 
 def test_liggghts_sweep_runs_its_runs_and_records_the_engine(tmp_path, lammps_quick_bed):
@@ -144,7 +145,7 @@ def test_liggghts_sweep_runs_its_runs_and_records_the_engine(tmp_path, lammps_qu
     # six times the shear: the surface grains move clearly faster
     speed = {}
     for r in sweep["runs"]:
-        last = read_dump(out / r["dir"] / render.DUMP_FILE)
+        last = read_dump(out / r["dir"] / RunDir.DUMP)
         vx = np.concatenate([f["data"][:, 6] for f in last.values()])
         speed[r["tau_star"]] = np.percentile(vx, 95)
     assert speed[0.3] > 3 * max(speed[0.05], 1e-4)

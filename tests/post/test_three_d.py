@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mbs import physics
-from mbs.io.rundir import DUMP_FILE, LOG_FILES, RUN_JSON
+from mbs.io.rundir import LOG_FILES, RunDir
 from mbs.post import post_run
 from mbs.post import synthetic as syn
 
@@ -39,13 +39,13 @@ def run3d(tmp_path):
     vel[:, 0] = np.array(SPEEDS)[types - 1]
     vel[:, 2] = 1e-3                  # a vertical velocity that must not enter q
     steps = np.arange(N_FRAMES) * syn.DUMP_EVERY
-    syn.write_dump(tmp_path / DUMP_FILE, steps, types, radius, lambda s: pos, lambda s: vel,
+    syn.write_dump(tmp_path / RunDir.DUMP, steps, types, radius, lambda s: pos, lambda s: vel,
                    (0.0, 0.0, 0.0), (LENGTH, WIDTH, 0.01))
     syn.write_log(tmp_path / LOG_FILES["lammps"],
                   [{"Step": steps, "Time": steps * syn.DT, "y_b": np.full(N_FRAMES, LEVELS[-1]),
                     "k_s": np.full(N_FRAMES, 1.2e-3)}])
     counts = [int(np.sum(types == t)) for t in (1, 2)]
-    syn.write_run_json(tmp_path / RUN_JSON, syn.class_list(D, counts, dimension=3), syn.DT,
+    syn.write_run_json(tmp_path / RunDir.RECORD, syn.class_list(D, counts, dimension=3), syn.DT,
                        LENGTH, width=WIDTH)
     return tmp_path, types, pos
 
@@ -93,9 +93,9 @@ def test_three_d_surface_and_profiles_are_along_z(run3d):
 def test_run_json_without_dimension_is_refused(run3d):
     import json
     run, _, _ = run3d
-    info = json.loads((run / RUN_JSON).read_text())
+    info = json.loads((run / RunDir.RECORD).read_text())
     del info["domain"]["dimension"]
-    (run / RUN_JSON).write_text(json.dumps(info))
+    (run / RunDir.RECORD).write_text(json.dumps(info))
     data = post_run(run)
     assert data["ok"] is False
     assert "dimension" in json.dumps(data)

@@ -5,6 +5,7 @@ import re
 import pytest
 
 from mbs import installation, physics
+from mbs.io.rundir import PackDir, RunDir
 from mbs.workflow import config, packing, render, stability
 
 from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
@@ -19,9 +20,9 @@ def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
     stable, report = stability.with_stable_dt(cfg)
     geom = packing.geometry(stable)
     types, positions = packing.random_placement(stable, geom)
-    packing.write_data(tmp_path / render.BED_DATA, stable, geom, types, positions)
+    packing.write_data(tmp_path / RunDir.BED, stable, geom, types, positions)
     deck = render.render_run(stable, report, geom, 0.1, str(path))
-    (tmp_path / render.RUN_DECK).write_text(deck)
+    (tmp_path / RunDir.DECK).write_text(deck)
 
     # every number is spelled out: no template syntax left, the contract's lines are there
     assert "{{" not in deck and "{%" not in deck
@@ -37,7 +38,7 @@ def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
         coeffs = re.findall(r"^pair_coeff\s+(\d+) (\d+) hooke", deck, re.M)
         assert len(coeffs) == n * (n + 1) // 2 + n + 1   # every class pair, grain-bottom, bottom-bottom
 
-    proc = lmp_by_hand(render.RUN_DECK, tmp_path)
+    proc = lmp_by_hand(RunDir.DECK, tmp_path)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     log = (tmp_path / "log.lammps").read_text()
     assert "WARNING: fix mbs_flow" not in log           # rmass = rho (s + C_M) V holds
@@ -45,7 +46,7 @@ def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
     assert rows[-1]["Step"] == 10
     assert rows[-1]["ustar"] == pytest.approx(
         physics.shear_velocity(0.1, config.mean_diameter(cfg)), rel=1e-5)
-    frames = read_dump(tmp_path / render.DUMP_FILE)
+    frames = read_dump(tmp_path / RunDir.DUMP)
     assert sorted(frames) == [0, 5, 10]
     frame = frames[10]
     assert frame["columns"] == ["id", "type", "radius", "x", "y", "z", "vx", "vy", "vz",
@@ -58,13 +59,13 @@ def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
 def test_rendered_pack_deck_states_its_settling_limit(tmp_path, path):
     cfg = config.load(path)
     record = packing.prepare_pack(cfg, tmp_path, str(path))
-    deck = (tmp_path / render.PACK_DECK).read_text()
+    deck = (tmp_path / PackDir.DECK).read_text()
     assert "fix             flow mobile mbs_flow ustar 0 " in deck and "turbulence no" in deck
     assert f"variable        ke_tolerance equal {record['ke_tolerance']:.8g}" in deck
     # the test is on every grain (max over grains of KE / (W d)), not on the mean
     assert "compute         ke_ratio mobile reduce max v_grain_ke_ratio" in deck
     assert 'if "${ke_ratio_max} < ${ke_tolerance}"' in deck
-    atoms = packing.read_data_atoms(tmp_path / render.INIT_DATA)
+    atoms = packing.read_data_atoms(tmp_path / PackDir.PLACEMENT)
     n = len(cfg["bed"]["classes"])
     assert (atoms["type"] <= n).sum() == sum(c["n"] for c in cfg["bed"]["classes"])
     assert (atoms["type"] == n + 1).sum() == record["geometry"]["bottom"]["n"]

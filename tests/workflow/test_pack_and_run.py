@@ -9,8 +9,9 @@ import pytest
 
 from mbs import installation, physics
 from mbs.post.surface import packed_top
-from mbs.workflow import config, packing, render
-from mbs.workflow.runner import RUN_JSON, prepare_run, read_json
+from mbs.workflow import config, packing
+from mbs.io.rundir import PackDir, RunDir, read_json
+from mbs.workflow.runner import prepare_run
 from mbs.workflow.sweep import execute_runs
 
 from mbs_cli import QUICK, read_dump, read_thermo, run_mbs
@@ -22,12 +23,12 @@ RUN_KEYS = {"status", "error", "tau_star", "ustar", "seed", "d_m", "classes", "d
 
 
 def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
-    record = json.loads((quick_bed / packing.PACK_JSON).read_text())
+    record = json.loads((quick_bed / PackDir.RECORD).read_text())
     assert record["status"] == "finished"
     assert record["ke_ratio_max"] < record["ke_tolerance"]      # every grain, not the mean
     # at rest, the fix's packed-bed surface lies within the surface band below the paper's
     # y_top (the highest centre): a mixed surface may hold a grain perched above the packed strips
-    bed = packing.read_data_atoms(quick_bed / render.BED_DATA)
+    bed = packing.read_data_atoms(quick_bed / RunDir.BED)
     mobile = bed[bed["type"] <= len(quick_config["bed"]["classes"])]
     frame = SimpleNamespace(box_lo=np.zeros(3),
                             box_hi=np.array([0.0, record["geometry"]["top"], 0.0]),
@@ -37,8 +38,8 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
     d_max = quick_config["bed"]["classes"][-1]["d"]
     y_packed = packed_top(frame, d_max, quick_config["flow"]["packed_fraction"])
     assert frame.height.max() - d_max < y_packed <= frame.height.max()
-    assert (quick_bed / packing.BED_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    atoms = packing.read_data_atoms(quick_bed / render.BED_DATA)
+    assert (quick_bed / PackDir.PICTURE).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    atoms = packing.read_data_atoms(quick_bed / RunDir.BED)
     n = len(quick_config["bed"]["classes"])
     for c in config.class_table(quick_config):         # class i is type i, all grains kept
         sel = atoms[atoms["type"] == c["type"]]
@@ -56,9 +57,9 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
 def test_same_seed_gives_the_same_bed_and_another_seed_another(tmp_path, quick_bed):
     run_mbs("pack", QUICK, "-o", tmp_path / "again")
     run_mbs("pack", QUICK, "--set", "packing.seed=8", "-o", tmp_path / "other")
-    first = packing.read_data_atoms(quick_bed / render.BED_DATA)
-    again = packing.read_data_atoms(tmp_path / "again" / render.BED_DATA)
-    other = packing.read_data_atoms(tmp_path / "other" / render.BED_DATA)
+    first = packing.read_data_atoms(quick_bed / RunDir.BED)
+    again = packing.read_data_atoms(tmp_path / "again" / RunDir.BED)
+    other = packing.read_data_atoms(tmp_path / "other" / RunDir.BED)
     assert np.array_equal(first, again)
     assert not np.allclose(first["y"], other["y"])
 
@@ -69,7 +70,7 @@ def test_run_without_turbulence_applies_the_log_law(tmp_path, quick_bed, quick_c
     out = tmp_path / "run"
     run_mbs("run", QUICK, "--tau-star", "0.3", "--bed", quick_bed, "--set", "flow.turbulence=false",
             "--set", "flow.fluid=loglaw", "-o", out)
-    record = json.loads((out / RUN_JSON).read_text())
+    record = json.loads((out / RunDir.RECORD).read_text())
     assert RUN_KEYS <= set(record)
     assert record["status"] == "finished" and record["error"] is None
     d_m = config.mean_diameter(quick_config)
@@ -121,23 +122,23 @@ def test_a_lammps_error_fails_that_run_only(tmp_path, quick_bed, quick_config):
     deck.write_text(deck.read_text().replace("wall/reflect", "wall/nonexistent"))
     statuses = execute_runs(dirs, ranks=1, ranks_per_run=1, retry_failed=False, log_dir=tmp_path)
     assert statuses == {dirs[0]: "failed", dirs[1]: "finished"}
-    broken = read_json(dirs[0] / RUN_JSON)
+    broken = read_json(dirs[0] / RunDir.RECORD)
     assert broken["error"].startswith("ERROR: Unrecognized fix style 'wall/nonexistent'")
 
 
 def test_seeds_pack_one_bed_per_seed_and_tabulate_their_surfaces(tmp_path, quick_bed, quick_config):
     seed = quick_config["packing"]["seed"]
     proc = run_mbs("pack", QUICK, "--seeds", f"{seed},{seed + 1}", "-o", tmp_path)
-    first = packing.read_data_atoms(quick_bed / render.BED_DATA)
-    same = packing.read_data_atoms(tmp_path / f"seed_{seed}" / render.BED_DATA)
-    other = packing.read_data_atoms(tmp_path / f"seed_{seed + 1}" / render.BED_DATA)
+    first = packing.read_data_atoms(quick_bed / RunDir.BED)
+    same = packing.read_data_atoms(tmp_path / f"seed_{seed}" / RunDir.BED)
+    other = packing.read_data_atoms(tmp_path / f"seed_{seed + 1}" / RunDir.BED)
     assert np.array_equal(first, same) and not np.allclose(first["y"], other["y"])
     table = (tmp_path / "seeds.md").read_text()
     assert table.strip() in proc.stdout
     rows = {int(r.split("|")[1]): r for r in table.splitlines()[2:]}
     assert set(rows) == {seed, seed + 1}
     for s in rows:
-        shares = read_json(tmp_path / f"seed_{s}" / packing.PACK_JSON)["surface_shares"]
+        shares = read_json(tmp_path / f"seed_{s}" / PackDir.RECORD)["surface_shares"]
         assert math.isclose(sum(c["top"] for c in shares), 1.0, abs_tol=1e-9)
         assert rows[s].count(f"{shares[0]['top']:.3f}, {shares[0]['band']:.3f}") >= 1
 

@@ -14,7 +14,8 @@ import shutil
 import pytest
 
 from mbs.workflow import config
-from mbs.workflow.runner import prepare_run, restart_files
+from mbs.io.rundir import RunDir
+from mbs.workflow.runner import prepare_run
 
 from mbs_cli import QUICK, lmp_by_hand, run_mbs
 
@@ -45,7 +46,7 @@ def _killed_copy(reference_dir, record, tmp_path, kill_step, frames_until):
     frames of steps <= frames_until written."""
     killed = tmp_path / "killed"
     shutil.copytree(reference_dir, killed)
-    for step, path in restart_files(killed):
+    for step, path in RunDir(killed).restart_files():
         if step > kill_step:
             path.unlink()
     dump = killed / record["dump_file"]

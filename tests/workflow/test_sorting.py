@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mbs import physics
+from mbs.io.rundir import PackDir
 from mbs.workflow import config, packing, render, stability
 from mbs.surface_shares import solid_shares, top_shares
 from mbs.workflow.sorting import SortedBed, bed_shares, check_sorting, sorted_classes
@@ -97,10 +98,10 @@ def _free_fall_speeds(tmp_path, method: str) -> tuple[dict, dict]:
     # far apart, high in the box: 0.2 s at < 0.4 m/s falls < 80 mm, the column top is above that
     positions = np.array([[(0.2 + 0.3 * k) * geom["length"], geom["top"] - 0.01, 0.0]
                           for k in range(len(classes))])
-    packing.write_data(tmp_path / render.INIT_DATA, stable, geom, types, positions)
+    packing.write_data(tmp_path / PackDir.PLACEMENT, stable, geom, types, positions)
     packing.execute_pack(tmp_path)
     speeds = {}
-    lines = (tmp_path / render.BED_DATA).read_text().splitlines()
+    lines = (tmp_path / PackDir.BED).read_text().splitlines()
     for line in lines[lines.index("Velocities") + 2:]:
         if not line.strip():
             break

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from mbs.workflow import packing
+from mbs.io.rundir import PackDir
 
 from mbs_cli import QUICK, read_dump, read_thermo, run_mbs
 from test_pack_and_run import RUN_KEYS
@@ -20,7 +20,7 @@ def test_two_run_ensemble_under_mpirun(tmp_path):
     sweep = json.loads((out / "sweep.json").read_text())
     assert sweep["tau_star"] == [0.1, 0.3]
     assert [r["status"] for r in sweep["runs"]] == ["finished", "finished"]
-    assert (out / "pack" / "bed.data").is_file() and (out / "pack" / packing.BED_PNG).is_file()
+    assert (out / "pack" / "bed.data").is_file() and (out / "pack" / PackDir.PICTURE).is_file()
 
     surface_speed = {}
     for tau in (0.1, 0.3):

@@ -5,15 +5,16 @@ import json
 
 import numpy as np
 
-from mbs.workflow import config, packing, render
-from mbs.workflow.sweep import pack_dir_name, replicate_config, run_dir_name
+from mbs.workflow import config, packing
+from mbs.io.rundir import RunDir, SweepDir
+from mbs.workflow.sweep import replicate_config
 
 from mbs_cli import QUICK, run_mbs
 
 
 def test_names_and_seeds_of_replicates():
-    assert run_dir_name(0.1) == "tau_0.1000" and pack_dir_name() == "pack"
-    assert run_dir_name(0.1, 2, 3) == "tau_0.1000_r2" and pack_dir_name(3, 3) == "pack_r3"
+    assert SweepDir.run_name(0.1) == "tau_0.1000" and SweepDir.pack_name() == "pack"
+    assert SweepDir.run_name(0.1, 2, 3) == "tau_0.1000_r2" and SweepDir.pack_name(3, 3) == "pack_r3"
     cfg = config.load(QUICK)
     third = replicate_config(cfg, 3)
     assert third["packing"]["seed"] == cfg["packing"]["seed"] + 2
@@ -29,7 +30,7 @@ def test_two_replicates_are_two_beds_and_one_reported_point(tmp_path):
     sweep = json.loads((out / "sweep.json").read_text())
     assert [r["dir"] for r in sweep["runs"]] == ["tau_0.1000_r1", "tau_0.1000_r2"]
     assert all(r["status"] == "finished" for r in sweep["runs"])
-    beds = [packing.read_data_atoms(out / f"pack_r{k}" / render.BED_DATA) for k in (1, 2)]
+    beds = [packing.read_data_atoms(out / f"pack_r{k}" / RunDir.BED) for k in (1, 2)]
     assert not np.allclose(beds[0]["y"], beds[1]["y"])          # independent beds
     seeds = [json.loads((out / f"tau_0.1000_r{k}" / "run.json").read_text())["seed"]
              for k in (1, 2)]

@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from mbs.workflow.runner import restart_files
+from mbs.io.rundir import RunDir
 
 from mbs_cli import MBS, QUICK, read_thermo, run_mbs
 
@@ -31,7 +31,7 @@ def _kill_sweep_during_second_run(out):
     deadline = time.time() + 120
     try:
         while time.time() < deadline and proc.poll() is None:
-            found = restart_files(second) if second.exists() else []
+            found = RunDir(second).restart_files() if second.exists() else []
             if found and found[0][0] >= KILL_AFTER_STEP:
                 break
             time.sleep(0.02)

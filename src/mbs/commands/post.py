@@ -10,10 +10,11 @@ import sys
 from pathlib import Path
 
 from mbs.errors import os_error_text
+from mbs.io.rundir import LOG_FILES, RunDir, SweepDir
 from mbs.post.composition_pass import post_composition
 from mbs.post.movie import MovieRequestError, make_movie
 from mbs.post.runinfo import RunInfoError
-from mbs.post.summary import SUMMARY_FILE, WindowError, post_run
+from mbs.post.summary import WindowError, post_run
 
 
 def _post(args: argparse.Namespace) -> int:
@@ -33,7 +34,7 @@ def _post(args: argparse.Namespace) -> int:
     except OSError as exc:          # a read-only or full disk
         print(f"mbs post: error: {os_error_text(exc)}", file=sys.stderr)
         return 1
-    out = Path(args.run_dir) / SUMMARY_FILE
+    out = RunDir(args.run_dir).summary
     for text in data["messages"]:
         print(f"mbs post: note: {text}", file=sys.stderr)
     for item in data["missing"]:
@@ -56,7 +57,7 @@ def _composition(args: argparse.Namespace) -> int:
     except RunInfoError as exc:
         print(f"mbs post --composition: {exc}", file=sys.stderr)
         return 2
-    print(f"wrote {', '.join(block['files'])} and the composition block of summary.json "
+    print(f"wrote {', '.join(block['files'])} and the composition block of {RunDir.SUMMARY} "
           f"in {args.run_dir}")
     return 0
 
@@ -89,8 +90,9 @@ def _report(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("post", help="per-class transport, profiles, exchange layer of a run",
-                              description="Analyse RUN_DIR (run.json, dump.lammpstrj, log.lammps); "
-                                          "write summary.json and CSV tables there.")
+                              description=f"Analyse RUN_DIR ({RunDir.RECORD}, {RunDir.DUMP}, "
+                                          f"{LOG_FILES['lammps']}); write {RunDir.SUMMARY} and "
+                                          "CSV tables there.")
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"),
                    help="steady window in seconds (default: detected after spinup_time)")
@@ -98,7 +100,7 @@ def register(subparsers) -> None:
                    help="dump reader (default: numpy, the faster; mdanalysis gives the same numbers)")
     p.add_argument("--composition", action="store_true",
                    help="only the composition by depth and over time (needs the run's "
-                        "summary.json; part of every `mbs post` of a run of >= 20 frames over "
+                        f"{RunDir.SUMMARY}; part of every `mbs post` of a run of >= 20 frames over "
                         ">= 1 s)")
     p.set_defaults(func=_post)
 
@@ -108,7 +110,7 @@ def register(subparsers) -> None:
                                           "with the log's bed level y_b and the time.")
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("-o", "--output", type=Path, help="movie file, .gif or .mp4 "
-                                                     "(default RUN_DIR/movie.gif)")
+                                                     f"(default RUN_DIR/{RunDir.MOVIE})")
     p.add_argument("--colour", choices=("class", "speed"), default="class")
     p.add_argument("--max-frames", type=int, default=80,
                    help="at most this many dump frames, evenly strided (default 80)")
@@ -116,9 +118,10 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser("report", help="figures and a markdown report of a sweep",
                               description="Post-process every run under SWEEP_DIR (each subdir "
-                                          "with run.json), then write SWEEP_DIR/report/ figures "
-                                          "(PNG, PDF) and report.md.")
+                                          f"with {RunDir.RECORD}), then write "
+                                          f"SWEEP_DIR/{SweepDir.REPORT}/ figures (PNG, PDF) and "
+                                          f"{SweepDir.REPORT_MD}.")
     p.add_argument("sweep_dir", metavar="SWEEP_DIR")
     p.add_argument("--reader", choices=("mdanalysis", "numpy"), default="numpy")
-    p.add_argument("--redo", action="store_true", help="re-run `post` even if summary.json is current")
+    p.add_argument("--redo", action="store_true", help=f"re-run `post` even if {RunDir.SUMMARY} is current")
     p.set_defaults(func=_report)

@@ -13,6 +13,7 @@ from pathlib import Path
 from mbs import engines, installation
 from mbs.engines import ENGINES
 from mbs.errors import reported
+from mbs.io.rundir import LOG_FILES, PackDir, RunDir, State, SweepDir
 from mbs.post.movie import make_movie
 from mbs.workflow import config, render, slurm, sorting, stability
 from mbs.workflow.config import ConfigError, check_tau_star, keys_markdown
@@ -20,7 +21,7 @@ from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.runner import check_dump_volume
 from mbs.workflow.slurm import run_states
 from mbs.workflow.sweep import (check_sweep, directory_lock, ensure_pack, parse_tau_stars,
-                                prepare_sweep, run_dir_name, single_run, sweep)
+                                prepare_sweep, single_run, sweep)
 
 DEFAULT_RUNS_DIR = Path("runs")
 
@@ -53,7 +54,7 @@ def _engine(args) -> str:
 @reported
 def cmd_pack(args) -> int:
     cfg = _load(args, unused=PACK_UNUSED)
-    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / "pack")
+    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / SweepDir.pack_name())
     seeds = parse_seeds(args.seeds) if args.seeds else []
     # each seed's config passes the config's checks (packing.seed's range) before any bed packs
     beds = [(_load(args, (f"packing.seed={s}",), PACK_UNUSED), out / f"seed_{s}")
@@ -117,7 +118,7 @@ def cmd_run(args) -> int:
     _check_ranks(args)
     check_tau_star(args.tau_star)
     cfg = _load(args)
-    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / run_dir_name(args.tau_star))
+    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / SweepDir.run_name(args.tau_star))
     _say_dump_volume(cfg, out, 1)
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
@@ -188,15 +189,13 @@ def cmd_status(args) -> int:
     if not Path(args.sweep_dir).is_dir():
         raise FileNotFoundError(f"{args.sweep_dir} is not a directory")
     rows = run_states(Path(args.sweep_dir))
-    counts = {s: sum(r["state"] == s for r in rows)
-              for s in ("done", "running", "failed", "pending", "corrupt", "missing")}
+    counts = {s: sum(r["state"] == s for r in rows) for s in State.ALL}
     for r in rows:
         share = f"{100 * r['steps'] / r['total_steps']:.0f} %" if r["total_steps"] else ""
-        detail = f"  {r['error']}" if r["state"] != "running" and r["error"] else ""
+        detail = f"  {r['error']}" if r["state"] != State.RUNNING and r["error"] else ""
         print(f"{r['run']:<24} {r['state']:<8} {share:>6}{detail}")
-    print(", ".join(f"{n} {s}" for s, n in counts.items()
-                    if n or s in ("done", "running", "failed", "pending")))
-    return 1 if counts["failed"] or counts["corrupt"] or counts["missing"] else 0
+    print(", ".join(f"{n} {s}" for s, n in counts.items() if n or s in State.ALWAYS_SHOWN))
+    return 1 if any(counts[s] for s in State.BAD) else 0
 
 
 # The demo: a five-point shear sweep of the quick bed (170 grains), run as an MPI ensemble on
@@ -219,16 +218,17 @@ def cmd_demo(args) -> int:
     if code == 0:
         from mbs.post.report import make_report
         code = make_report(out)
+    sweep_dir = SweepDir(out)
+    movie = out / RunDir.MOVIE
     if code == 0:
-        make_movie(out / f"tau_{DEMO_MOVIE_TAU_STAR:.4f}", out / "movie.gif",
-                   max_frames=DEMO_MOVIE_FRAMES)
-    report = out / "report"
+        make_movie(sweep_dir.run(DEMO_MOVIE_TAU_STAR).path, movie, max_frames=DEMO_MOVIE_FRAMES)
+    files = ", ".join((RunDir.DECK, LOG_FILES["lammps"], RunDir.DUMP, RunDir.RECORD,
+                       RunDir.SUMMARY))
     print(f"[mbs] demo output: {out.resolve()}\n"
-          f"        packed bed picture   {out / 'pack' / 'bed.png'}\n"
-          f"        each run             {out}/tau_*/ (in.run, log.lammps, dump.lammpstrj, "
-          f"run.json, summary.json)\n"
-          f"        report and figures   {report / 'report.md'}, {report}/fig*.png\n"
-          f"        movie                {out / 'movie.gif'} (tau* = {DEMO_MOVIE_TAU_STAR:g})")
+          f"        packed bed picture   {sweep_dir.pack().picture}\n"
+          f"        each run             {out}/tau_*/ ({files})\n"
+          f"        report and figures   {sweep_dir.report_md}, {sweep_dir.report}/fig*.png\n"
+          f"        movie                {movie} (tau* = {DEMO_MOVIE_TAU_STAR:g})")
     return code
 
 
@@ -258,7 +258,7 @@ def register(subparsers) -> None:
     _config_arguments(p)
     p.add_argument("--tau-star", type=float, required=True, help="tau* on the mean diameter d_m")
     p.add_argument("--np", type=int, default=1, help="MPI ranks (domain decomposition)")
-    p.add_argument("--bed", type=Path, help="reuse this packed bed directory (holds bed.data)")
+    p.add_argument("--bed", type=Path, help=f"reuse this packed bed directory (holds {PackDir.BED})")
     p.add_argument("--retry-failed", action="store_true", help="rerun a failed run")
     p.add_argument("-o", "--output", type=Path, help="run directory (default runs/NAME/tau_X)")
     p.set_defaults(func=cmd_run)
@@ -275,7 +275,8 @@ def register(subparsers) -> None:
                    help="independent beds and turbulence seeds per tau* (run.replicates; "
                         "directories tau_X_r1.. and pack_r1.. when > 1)")
     p.add_argument("--bed", type=Path,
-                   help="run from this packed bed directory (holds bed.data) instead of packing")
+                   help=f"run from this packed bed directory (holds {PackDir.BED}) instead "
+                        "of packing")
     p.add_argument("-o", "--output", type=Path, help="sweep directory (default runs/NAME-sweep)")
     g = p.add_argument_group("on a Slurm cluster (one array task per run, then `mbs report`)")
     g.add_argument("--slurm", action="store_true",
@@ -287,8 +288,9 @@ def register(subparsers) -> None:
     p.set_defaults(func=cmd_sweep)
 
     p = subparsers.add_parser("status", help="runs of a sweep done / running / failed / pending",
-                              description="Read the run directories under SWEEP_DIR (run.json, "
-                                          "the log) without taking their locks.")
+                              description="Read the run directories under SWEEP_DIR "
+                                          f"({RunDir.RECORD}, the log) without taking their "
+                                          "locks.")
     p.add_argument("sweep_dir", metavar="SWEEP_DIR")
     p.set_defaults(func=reported(cmd_status))
 
