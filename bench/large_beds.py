@@ -21,8 +21,8 @@ from pathlib import Path
 
 from mbs.io.rundir import PackDir
 from mbs.workflow import config as cfg
-from mbs.workflow import render, stability
-from mbs.workflow.packing import geometry
+from mbs.workflow import render
+from mbs.workflow.packing import resolve
 
 from bed_cache import cached_pack
 from bed_throughput import bare_deck
@@ -69,8 +69,7 @@ def tile_of(config: dict, tiles: tuple[int, int]) -> dict:
 
 
 def transport_deck(config: dict, tau_star: float, config_file: str = "") -> str:
-    stable, report = stability.with_stable_dt(config, config_file or "<config>")
-    return render.render_run(stable, report, geometry(stable), tau_star, config_file)
+    return render.render_run(resolve(config, config_file or "<config>"), tau_star, config_file)
 
 
 def _replicate_deck(config: dict, source: Path, tiles: tuple[int, int], out: Path) -> str:

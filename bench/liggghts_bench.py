@@ -18,8 +18,8 @@ from pathlib import Path
 from mbs import installation
 from mbs.io.rundir import PackDir, RunDir
 from mbs.workflow import config as cfg
-from mbs.workflow import render, stability
-from mbs.workflow.packing import geometry
+from mbs.workflow import render
+from mbs.workflow.packing import resolve
 
 from bed_cache import cached_pack
 from chute import chute_dir
@@ -72,9 +72,9 @@ def table1_bed(config_path: Path, workdir: Path, tau_star: float, spinup_time: f
                  f"run.restart_time={spinup_time}", f"run.dump_time={window_time / 4}"]
     config = cfg.load(config_path, overrides)
     pack_dir = cached_pack(cfg.load(config_path), str(config_path), say=lambda text: None)
-    stable, report = stability.with_stable_dt(config, str(config_path))
-    deck = render.render_run(stable, report, geometry(stable), tau_star, str(config_path),
-                             engine_name="liggghts")
+    bed = resolve(config, str(config_path))
+    stable = bed.config
+    deck = render.render_run(bed, tau_star, str(config_path), engine_name="liggghts")
     if stable["domain"]["dimension"] == 2:
         # LIGGGHTS: "Neigh multi with gran requires dimension 3"; the 2-D deck gets bin lists
         deck = re.sub(r"^(neighbor\s+\S+\s+)multi\b", r"\1bin  ", deck, flags=re.M)

@@ -9,6 +9,7 @@ import json
 import logging
 from pathlib import Path
 
+from mbs.io.records import Summary
 from mbs.io.rundir import RunDir
 
 from . import composition_figures as figures
@@ -67,21 +68,21 @@ def post_composition(run_dir: str | Path, reader: str = "numpy") -> dict:
     run: RunInfo = load_run_info(run_dir)
     path = RunDir(run_dir).summary
     try:
-        data = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+        summary = Summary.from_json(json.loads(path.read_text()))
+    except (OSError, json.JSONDecodeError, AttributeError):     # AttributeError: not an object
         raise RunInfoError(f"{path}: missing or unreadable; run `mbs post {run_dir}` first (the "
                            "composition uses its initial bed level and exchange layer)") from None
-    y_b0 = (data.get("bed") or {}).get("y_b0")
+    y_b0 = (summary.bed or {}).get("y_b0")
     if y_b0 is None:
         raise RunInfoError(f"{path}: has no bed.y_b0 (the run could not be analysed)")
     source = DumpSource(run.dump_path, run.dt, reader=reader, dimension=run.dimension)
     analysis = CompositionInTime(run, y_b0)
     run_together(source, [analysis])
-    data[SUMMARY_KEY] = finish(analysis.results.series, data.get("exchange_layer"), run_dir,
-                               run_title(run))
-    data["files"] = sorted(set(data.get("files") or []) | set(data[SUMMARY_KEY]["files"]))
-    write_json(path, data)
-    return data[SUMMARY_KEY]
+    block = finish(analysis.results.series, summary.get("exchange_layer"), run_dir,
+                   run_title(run))
+    files = sorted(set(summary.files or []) | set(block["files"]))
+    write_json(path, summary.with_fields(**{SUMMARY_KEY: block, "files": files}).to_json())
+    return block
 
 
 def run_title(run: RunInfo) -> str:

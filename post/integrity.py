@@ -70,7 +70,7 @@ def speed_limit(run: RunInfo) -> tuple[float, str]:
                                        float(flow.get("depth", physics.FLOW_DEPTH)), run.d_m,
                                        float(flow.get("kappa", physics.KARMAN)),
                                        float(flow.get("ar", physics.LOG_LAW_AR)))
-    c_d = float((run.raw.get("material") or {}).get("c_d", physics.DRAG_COEFF)) or \
+    c_d = float((run.record.material or {}).get("c_d", physics.DRAG_COEFF)) or \
         physics.DRAG_COEFF
     settling = physics.settling_velocity(max(run.diameters), run.s, c_d, run.g)
     factor = defaults.SPEED_LIMIT_FACTOR

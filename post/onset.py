@@ -56,14 +56,14 @@ def reference_bracket(runs: list[SweepRun], i: int,
     over tau*_i^1.5, its detection limit the largest of the replicates' (post/summary.py)."""
     by_tau = {}
     for r in runs:
-        by_tau.setdefault(round(r.tau_star, 6), []).append(r.summary["classes"][i])
+        by_tau.setdefault(round(r.tau_star, 6), []).append(r.summary.classes[i])
     taus = sorted(by_tau)
     w, det = [], []
     for t in taus:
         rows = by_tau[t]
-        scale = rows[0]["tau_star_i"] ** 1.5
-        qs = [c["q_star"] for c in rows if c.get("q_star") is not None]
-        ds = [c["q_star_detection"] for c in rows if c.get("q_star_detection") is not None]
+        scale = rows[0].tau_star_i ** 1.5
+        qs = [c.q_star for c in rows if c.get("q_star") is not None]
+        ds = [c.q_star_detection for c in rows if c.get("q_star_detection") is not None]
         w.append(float(np.mean(qs)) / scale if qs else math.nan)
         det.append(max(ds) / scale if ds else math.nan)
     j = first_rise(w, w_ref)

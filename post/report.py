@@ -12,6 +12,7 @@ from mbs import physics
 
 from . import defaults, figures, formulas
 from mbs.io.dump import DumpError
+from mbs.io.records import MixtureRate
 from mbs.io.rundir import RunDir, SweepDir
 from .reader import DumpSource
 from .runinfo import RunInfoError, assign_classes, load_run_info
@@ -24,26 +25,24 @@ FIG5_TAU_STARS = (0.06, 0.6)      # the paper's Fig. 5 panels
 
 def sweep_thresholds(runs: list[SweepRun]) -> dict:
     """Per-class tau*_ci by each method, tau*_cm of the mixture, and the ratios."""
-    graded = [r for r in runs if r.n_classes > 1 and r.summary.get("ok")]
+    graded = [r for r in runs if r.n_classes > 1 and r.summary.ok]
     out = {"methods": {}, "n_runs": len(graded), "classes": []}
     if not graded:
         out["reason"] = "no analysed graded runs in the sweep"
         return out
-    first = graded[0].summary["classes"]
+    first = graded[0].summary.classes
     mix = mixture_points(graded)
     group = np.array([r.tau_star for r in graded], dtype=float)
     out["replicates"] = int(np.unique(np.round(group, 10), return_counts=True)[1].max())
 
     def per_run(i=None):
         """tau* and q* of every run (not combined): class i, or the mixture (i None)."""
-        def num(row, key):
-            return np.nan if row.get(key) is None else float(row[key])
         if i is None:
-            rows = [r.summary.get("total") or {} for r in graded]
-            return group, np.array([num(x, "q_star") for x in rows])
-        rows = [r.summary["classes"][i] for r in graded]
-        return (np.array([num(x, "tau_star_i") for x in rows]),
-                np.array([num(x, "q_star") for x in rows]))
+            rows = [r.summary.total or MixtureRate() for r in graded]
+            return group, np.array([x.number("q_star") for x in rows])
+        rows = [r.summary.classes[i] for r in graded]
+        return (np.array([x.number("tau_star_i") for x in rows]),
+                np.array([x.number("q_star") for x in rows]))
 
     for method in METHODS:
         cm = estimate_threshold(method, mix["tau_star"], mix["q_star"], mix["q_star_se"])
@@ -52,7 +51,7 @@ def sweep_thresholds(runs: list[SweepRun]) -> dict:
             p = class_points(graded, i)
             ci = estimate_threshold(method, p["tau_star"], p["q_star"], p["q_star_se"])
             ratio, unc, why = threshold_ratio(ci, cm)
-            rows.append({"class": c["class"], "d": c["d"], "d_over_dm": c["d_over_dm"],
+            rows.append({"class": c.index, "d": c.d, "d_over_dm": c.d_over_dm,
                          "tau_star_ci": ci.as_dict(),
                          "tau_star_ci_interval": bootstrap_interval(method, *per_run(i), group),
                          "ratio": ratio, "ratio_uncertainty": unc,
@@ -61,16 +60,16 @@ def sweep_thresholds(runs: list[SweepRun]) -> dict:
                                   "tau_star_cm_interval": bootstrap_interval(method, *per_run(),
                                                                              group),
                                   "classes": rows}
-    out["classes"] = [{"class": c["class"], "d_over_dm": c["d_over_dm"],
-                       "egiazaroff": float(formulas.egiazaroff_ratio(c["d_over_dm"]))
-                       if c["d_over_dm"] > 1 / 19 else None,
-                       "ashida_michiue": float(formulas.ashida_michiue_ratio(c["d_over_dm"]))}
+    out["classes"] = [{"class": c.index, "d_over_dm": c.d_over_dm,
+                       "egiazaroff": float(formulas.egiazaroff_ratio(c.d_over_dm))
+                       if c.d_over_dm > 1 / 19 else None,
+                       "ashida_michiue": float(formulas.ashida_michiue_ratio(c.d_over_dm))}
                       for c in first]
     return out
 
 
 def _nearest(runs: list[SweepRun], tau: float) -> SweepRun | None:
-    ok = [r for r in runs if r.summary.get("profiles")]
+    ok = [r for r in runs if r.summary.profiles]
     return min(ok, key=lambda r: abs(np.log(r.tau_star / tau))) if ok else None
 
 
@@ -95,15 +94,14 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
     out = SweepDir(sweep_dir).report
     out.mkdir(exist_ok=True)
     made: dict[str, Path] = {}
-    graded = [r for r in runs if r.n_classes > 1 and r.summary.get("ok")]
-    uniform = [r for r in runs if r.n_classes == 1 and r.summary.get("ok")]
+    graded = [r for r in runs if r.n_classes > 1 and r.summary.ok]
+    uniform = [r for r in runs if r.n_classes == 1 and r.summary.ok]
 
     # Fig. 1: uniform runs if the sweep has them, else the mixture as one sediment (said so)
     if uniform:
         pts = {"tau_star": np.array([r.tau_star for r in uniform]),
-               "q_star": np.array([np.nan if r.summary["classes"][0]["q_star"] is None else
-                                   r.summary["classes"][0]["q_star"] for r in uniform]),
-               "q_star_se": np.array([r.summary["classes"][0]["q_star_se"] or 0 for r in uniform])}
+               "q_star": np.array([r.summary.classes[0].number("q_star") for r in uniform]),
+               "q_star_se": np.array([r.summary.classes[0].q_star_se or 0 for r in uniform])}
         label = "simulated, uniform grains"
         title = "Fig. 1  uniform-sediment calibration"
     else:
@@ -128,14 +126,14 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
                        first),
                       (rf"$\tau^*$ = {info.tau_star:g}: last frame, t = {last.time:.3g} s", last)],
                 class_of, len(info.classes), info.diameters,
-                (fig2_run.summary.get("bed") or {}).get("y_b0"))
+                (fig2_run.summary.bed or {}).get("y_b0"))
         except (DumpError, RunInfoError) as exc:
             notes.append(f"Fig. 2 not drawn: {exc}")
 
     thresholds = sweep_thresholds(runs)
     write_json(SweepDir(sweep_dir).thresholds, thresholds)
     if graded:
-        d_ratio = np.array([c["d_over_dm"] for c in graded[0].summary["classes"]])
+        d_ratio = np.array([c.d_over_dm for c in graded[0].summary.classes])
         est = {}
         for method, m in thresholds["methods"].items():
             est[method] = (np.array([np.nan if r["ratio"] is None else r["ratio"] for r in m["classes"]]),
@@ -144,7 +142,7 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
         made["fig3"] = figures.fig3_thresholds(out, d_ratio, est, _threshold_reasons(thresholds))
         pts = [class_points(graded, i) for i in range(len(d_ratio))]
         made["fig4"] = figures.fig4_fractional(out, pts, d_ratio,
-                                               [c["d"] for c in graded[0].summary["classes"]])
+                                               [c.d for c in graded[0].summary.classes])
     else:
         notes.append("Figs. 3 and 4 not drawn: no analysed graded runs")
 
@@ -153,19 +151,19 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
         r = _nearest(graded or uniform, tau)
         if r is None or any(p["tau_star"] == r.tau_star for p in panels):
             continue
-        prof = r.summary["profiles"]
-        panels.append({"tau_star": r.tau_star, "ustar": r.summary["ustar"],
+        prof = r.summary.profiles
+        panels.append({"tau_star": r.tau_star, "ustar": r.summary.ustar,
                        "z": prof["z_over_dm"], "concentration": prof["concentration"],
-                       "cutoff": (r.summary.get("exchange_layer") or {}).get("cutoff_velocity"),
+                       "cutoff": (r.summary.exchange_layer or {}).get("cutoff_velocity"),
                        "velocity": [[np.nan if v is None else v for v in row]
                                     for row in prof["velocity"]],
-                       "labels": [f"class {c['class']} ($d_i/d_m$ = {c['d_over_dm']:.2f})"
-                                  for c in r.summary["classes"]]})
+                       "labels": [f"class {c.index} ($d_i/d_m$ = {c.d_over_dm:.2f})"
+                                  for c in r.summary.classes]})
     if panels:
         made["fig5"] = figures.fig5_profiles(out, panels)
-    layer_runs = [r for r in runs if r.summary.get("exchange_layer")]
+    layer_runs = [r for r in runs if r.summary.exchange_layer]
     if layer_runs:
-        layers = [r.summary["exchange_layer"] for r in layer_runs]
+        layers = [r.summary.exchange_layer for r in layer_runs]
         made["fig6"] = figures.fig6_exchange_layer(
             out, [r.tau_star for r in layer_runs],
             [np.nan if e["thickness_over_dm"] is None else e["thickness_over_dm"] for e in layers],
@@ -178,7 +176,7 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
     for text in notes:
         print(f"mbs report: note: {text}", file=sys.stderr)
     print(f"wrote {SweepDir(sweep_dir).report_md} and {len(made)} figures (PNG + PDF) in {out}")
-    left_out = [r.run_dir.name for r in runs if not r.summary.get("ok")] + skipped
+    left_out = [r.run_dir.name for r in runs if not r.summary.ok] + skipped
     if left_out:
         print(f"mbs report: built from {len(runs) - len(left_out) + len(skipped)} of "
               f"{len(runs) + len(skipped)} runs; not used: {', '.join(left_out)}", file=sys.stderr)
@@ -273,12 +271,12 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
     lines += ["", "## Figures", ""]
     for key, png in sorted(made.items()):
         lines.append(f"![{key}]({png.name})  ")
-    if notes or any(r.summary.get("missing") or r.summary.get("messages") for r in runs):
+    if notes or any(r.summary.missing or r.summary.messages for r in runs):
         lines += ["", "## Missing numbers and notes", ""]
         lines += [f"- {n}" for n in notes]
         for r in runs:
-            for m in r.summary.get("missing", []):
+            for m in (r.summary.missing or []):
                 lines.append(f"- {r.run_dir.name}: {m['quantity']}: {m['reason']}")
-            for text in r.summary.get("messages", []):
+            for text in (r.summary.messages or []):
                 lines.append(f"- {r.run_dir.name}: note: {text}")
     path.write_text("\n".join(lines) + "\n")

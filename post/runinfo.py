@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import physics
+from mbs.io.records import RunRecord
 from mbs.io.rundir import RunDir
 
 from . import defaults
@@ -31,7 +32,7 @@ class SizeClass:
 @dataclass
 class RunInfo:
     run_dir: Path
-    raw: dict
+    record: RunRecord
     classes: list[SizeClass]
     d_m: float
     tau_star: float | None
@@ -48,11 +49,11 @@ class RunInfo:
 
     @property
     def dump_path(self) -> Path:
-        return RunDir(self.run_dir).file(self.raw.get("dump_file", RunDir.DUMP))
+        return RunDir(self.run_dir).file(self.record.dump_file or RunDir.DUMP)
 
     @property
     def log_path(self) -> Path:
-        return RunDir(self.run_dir).log(self.raw)
+        return RunDir(self.run_dir).file(self.record.log_name)
 
     @property
     def diameters(self) -> np.ndarray:
@@ -62,7 +63,7 @@ class RunInfo:
     def flow(self) -> dict:
         """The run's [flow] config section ({} for runs recorded without one): the fix's rules;
         a key a run lacks was made before its choice existed."""
-        return (self.raw.get("config") or {}).get("flow") or {}
+        return self.record.flow
 
     @property
     def fluid(self) -> str:
@@ -74,10 +75,10 @@ class RunInfo:
     def dump_interval(self) -> int | None:
         """Steps between dump frames: run.json's dump_interval, else the config's run.dump_time
         over dt; None if the run records neither."""
-        steps = self.raw.get("dump_interval")
+        steps = self.record.get("dump_interval")
         if isinstance(steps, int) and not isinstance(steps, bool) and steps > 0:
             return steps
-        dump_time = ((self.raw.get("config") or {}).get("run") or {}).get("dump_time")
+        dump_time = ((self.record.config or {}).get("run") or {}).get("dump_time")
         if isinstance(dump_time, (int, float)) and dump_time > 0 and self.dt > 0:
             return max(1, int(round(dump_time / self.dt)))
         return None
@@ -185,7 +186,7 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
         raise RunInfoError(f"{path}: dt: {dt} is not a time step (> 0)")
     length = _optional_number(path, "domain.length", domain.get("length"))
     width = _optional_number(path, "domain.width", domain.get("width"))
-    return RunInfo(run_dir=run_dir, raw=raw, classes=classes, d_m=d_m, tau_star=tau_star,
+    return RunInfo(run_dir=run_dir, record=RunRecord.from_json(raw), classes=classes, d_m=d_m, tau_star=tau_star,
                    ustar=ustar, dt=dt, length=length or None,
                    spinup_time=_optional_number(path, "spinup_time", raw.get("spinup_time")) or 0.0,
                    status=str(raw.get("status", "unknown")), dimension=int(dimension),

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.records import Summary
 from mbs.io.rundir import RunDir
 
 from .runinfo import load_run_info
@@ -107,8 +108,8 @@ def read_descent(run_dir: str | Path) -> Descent:
     run = load_run_info(run_dir)
     fine, coarse = run.classes[0], run.classes[-1]
     table = read_csv(RunDir(run_dir).file(RunDir.COMPOSITION_CSV))
-    summary = json.loads(RunDir(run_dir).summary.read_text())
-    thickness = (summary.get("exchange_layer") or {}).get("thickness_over_dm")
+    summary = Summary.from_json(json.loads(RunDir(run_dir).summary.read_text()))
+    thickness = (summary.exchange_layer or {}).get("thickness_over_dm")
     base = None if thickness is None else -thickness * run.d_m
     return fit_descent(str(run_dir), fine.d, coarse.d, fine.n, table["time"],
                        table["com_z_over_dm_1"] * run.d_m, base)

@@ -17,6 +17,7 @@ from .base import run_together
 from .composition import CompositionInTime, wants_composition
 from .composition_pass import finish, run_title
 from mbs.io import validity
+from mbs.io.records import ABSENT, ClassRate, MixtureRate, Summary
 from mbs.io.rundir import LOG_FILES, RunDir, Status
 from mbs.io.dump import DumpError
 from .exchange import NO_MOTION, ZERO, exchange_layer_thickness
@@ -38,7 +39,8 @@ class WindowError(ValueError):
 
 
 class RunSummary:
-    """Collects the summary dict and the list of missing numbers with their reasons."""
+    """Collects summary.json's parts (typed: the class rates, the mixture's) and the list of
+    missing numbers with their reasons; `record()` is the Summary."""
 
     def __init__(self, run_dir: Path):
         self.data: dict = {"run_dir": str(run_dir), "ok": True, "missing": [], "messages": []}
@@ -48,6 +50,9 @@ class RunSummary:
 
     def message(self, text: str) -> None:
         self.data["messages"].append(text)
+
+    def record(self) -> Summary:
+        return Summary.of(self.data)
 
 
 class LogReading:
@@ -89,7 +94,14 @@ def _log_missing(summary: RunSummary, quantity: str, reason: str) -> None:
 
 def post_run(run_dir: str | Path, reader: str = "numpy",
              window: tuple[float, float] | None = None, write: bool = True) -> dict:
-    """Analyse one run directory; return the summary dict (also written unless write=False)."""
+    """Analyse one run directory; return summary.json's content (also written unless
+    write=False)."""
+    return analyse_run(run_dir, reader, window, write).to_json()
+
+
+def analyse_run(run_dir: str | Path, reader: str = "numpy",
+                window: tuple[float, float] | None = None, write: bool = True) -> Summary:
+    """Analyse one run directory; its Summary (summary.json, written unless write=False)."""
     run_dir = Path(run_dir)
     summary = RunSummary(run_dir)
     data = summary.data
@@ -100,20 +112,19 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
         data["ok"] = False
         summary.missing("everything", str(exc))
         if write and run_dir.is_dir():
-            write_json(RunDir(run_dir).summary, data)
-        return data
+            write_json(RunDir(run_dir).summary, summary.record().to_json())
+        return summary.record()
     if window is not None:
         _check_window(run, window)
     data.update(status=run.status, tau_star=run.tau_star, ustar=run.ustar, d_m=run.d_m,
-                seed=run.raw.get("seed"), reader=reader)
+                seed=run.record.get("seed"), reader=reader)
     if run.status != Status.FINISHED:
         summary.message(f"{RunDir.RECORD} status is {run.status!r}"
-                        + (f" (error: {run.raw.get('error')})" if run.raw.get("error") else "")
+                        + (f" (error: {run.record.error})" if run.record.error else "")
                         + "; the frames present are analysed")
-    class_rows = [{"class": c.index, "type": c.type, "d": c.d, "d_over_dm": c.d / run.d_m,
-                   "f0": c.f0, "n_run": c.n, "tau_star_i": run.tau_star_of(c.d)}
-                  for c in run.classes]
-    data["classes"] = class_rows
+    data["classes"] = tuple(ClassRate(index=c.index, type=c.type, d=c.d, d_over_dm=c.d / run.d_m,
+                                      f0=c.f0, n_run=c.n, tau_star_i=run.tau_star_of(c.d))
+                            for c in run.classes)
     logged = _read_log(run, summary)
 
     try:
@@ -130,9 +141,10 @@ def post_run(run_dir: str | Path, reader: str = "numpy",
     # so the same run analysed anywhere gives the same file
     log.info("post %s: %s frames in %.2f s", run_dir, data.get("n_frames", 0),
              wallclock.perf_counter() - started)
+    record = summary.record()
     if write:
-        write_json(RunDir(run_dir).summary, data)
-    return data
+        write_json(RunDir(run_dir).summary, record.to_json())
+    return record
 
 
 def _check_window(run: RunInfo, window: tuple[float, float]) -> None:
@@ -162,7 +174,6 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
                   window: tuple[float, float] | None, write: bool) -> None:
     data = summary.data
     thermo = logged.thermo
-    class_rows = data["classes"]
     run_dir = run.run_dir
     source = DumpSource(run.dump_path, run.dt, reader=reader, dimension=run.dimension)
     first = source.frame(0)
@@ -203,36 +214,18 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
     if not steady.steady:
         summary.message(f"no steady window: {steady.reason}")
 
-    i0, i1 = steady.i_start, steady.i_end
     duration = steady.t_end - steady.t_start if steady.n_frames else 0.0
-    for i, row in enumerate(class_rows):
-        row["n_grains"] = int(tr.n_grains[i])
-        keys = ("q", "q_se", "q_star", "q_star_se", "q_star_detection", "n_blocks")
-        row.update({k: None for k in keys})
-        name = f"class {i + 1} (d = {row['d'] * 1e3:.3g} mm)"
-        if tr.n_grains[i] == 0:
-            summary.missing(f"q, q* of {name}", "no grains of this class in the dump")
-            continue
-        if not steady.steady:
-            summary.missing(f"q, q* of {name}", f"run never reached a steady window: {steady.reason}")
-            continue
-        est = block_average(tr.q[i0:i1, i])
-        row.update(q=est.mean, q_se=est.standard_error, n_blocks=est.n_blocks)
-        if run.classes[i].f0 > 0:
-            scale = run.classes[i].f0 * run.grain_velocity_scale(run.classes[i].d) * run.classes[i].d
-            row.update(q_star=est.mean / scale, q_star_se=est.standard_error / scale,
-                       q_star_detection=detection_limit(est.standard_error, row["d"], first.length,
-                                                        duration) / scale)
-        else:
-            summary.missing(f"q* of {name}", f"f0 = 0 in {RunDir.RECORD}")
+    data["classes"] = tuple(_class_rate(run, i, row, tr, steady, first.length, duration, summary)
+                            for i, row in enumerate(data["classes"]))
+    i0, i1 = steady.i_start, steady.i_end
     if steady.steady:
         est = block_average(tr.q_total[i0:i1])
         scale = run.grain_velocity_scale(run.d_m) * run.d_m
         d_min = min(c.d for c in run.classes)
-        data["total"] = {"q": est.mean, "q_se": est.standard_error, "q_star": est.mean / scale,
-                         "q_star_se": est.standard_error / scale, "n_blocks": est.n_blocks,
-                         "q_star_detection": detection_limit(est.standard_error, d_min,
-                                                             first.length, duration) / scale}
+        data["total"] = MixtureRate(q=est.mean, q_se=est.standard_error, q_star=est.mean / scale,
+                                    q_star_se=est.standard_error / scale, n_blocks=est.n_blocks,
+                                    q_star_detection=detection_limit(est.standard_error, d_min,
+                                                                     first.length, duration) / scale)
     else:
         data["total"] = None
         summary.missing("q, q* of the mixture", f"run never reached a steady window: {steady.reason}")
@@ -270,17 +263,42 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
     _flow_bed_level(summary, run, logged, steady, y_b0, data["surface"]["y_b_window_mean"], pr)
     if write:
         _write_tables(run_dir, run, tr, sr, pr, thermo)
-        _write_class_table(run_dir, class_rows)
+        _write_class_table(run_dir, data["classes"])
         data["files"] = [RunDir.SUMMARY, RunDir.CLASSES_CSV, RunDir.TRANSPORT_CSV,
                          RunDir.SURFACE_CSV, RunDir.PROFILES_CSV] \
             + ([RunDir.THERMO_CSV] if thermo is not None else []) \
             + (data["composition"] or {}).get("files", [])
 
 
+def _class_rate(run: RunInfo, i: int, row: ClassRate, tr, steady, length: float,
+                duration: float, summary: RunSummary) -> ClassRate:
+    """Class i's rates over the steady window (None, with the reason in summary.missing, where
+    they cannot be measured)."""
+    row = row.with_fields(n_grains=int(tr.n_grains[i]), q=None, q_se=None, q_star=None,
+                          q_star_se=None, q_star_detection=None, n_blocks=None)
+    name = f"class {i + 1} (d = {row.d * 1e3:.3g} mm)"
+    if tr.n_grains[i] == 0:
+        summary.missing(f"q, q* of {name}", "no grains of this class in the dump")
+        return row
+    if not steady.steady:
+        summary.missing(f"q, q* of {name}", f"run never reached a steady window: {steady.reason}")
+        return row
+    est = block_average(tr.q[steady.i_start:steady.i_end, i])
+    row = row.with_fields(q=est.mean, q_se=est.standard_error, n_blocks=est.n_blocks)
+    size = run.classes[i]
+    if not size.f0 > 0:
+        summary.missing(f"q* of {name}", f"f0 = 0 in {RunDir.RECORD}")
+        return row
+    scale = size.f0 * run.grain_velocity_scale(size.d) * size.d
+    return row.with_fields(q_star=est.mean / scale, q_star_se=est.standard_error / scale,
+                           q_star_detection=detection_limit(est.standard_error, row.d, length,
+                                                            duration) / scale)
+
+
 def _composition_analysis(run: RunInfo, source: DumpSource, y_b0: float):
     """The composition over time (post/composition.py) for a run long enough (its frames times
     run.json's dump interval, read before any frame is parsed), else None."""
-    duration = (source.n_frames - 1) * float(run.raw.get("dump_interval") or 0) * run.dt
+    duration = (source.n_frames - 1) * float(run.record.dump_interval or 0) * run.dt
     return CompositionInTime(run, y_b0) if wants_composition(source.n_frames, duration) else None
 
 
@@ -310,8 +328,8 @@ def _check_validity(run: RunInfo, source: DumpSource, summary: RunSummary) -> No
     """A run outside the model (mbs.io.validity) is never a result: ok false, with the reason.
     The runner checked the bed and every frame (run.json validity); a run without that record
     has its first, middle and last frames checked here."""
-    reasons = list(run.raw.get("validity_reasons") or [])
-    checked = "validity" in run.raw
+    reasons = list(run.record.validity_reasons or [])
+    checked = run.record.validity is not ABSENT
     for index in [] if checked else sorted({0, source.n_frames // 2, source.n_frames - 1}):
         problem = validity.top_problem(source.frame(index))
         if problem:
@@ -374,7 +392,7 @@ def _window_rows(run: RunInfo, steps: np.ndarray, steady) -> tuple[np.ndarray, s
     s0, s1 = round(steady.t_start / run.dt), round(steady.t_end / run.dt)
     inside = (steps >= s0 - 0.5) & (steps <= s1 + 0.5)
     rows = steps[inside]
-    interval = run.raw.get("thermo_interval") or run.dump_interval or 1
+    interval = run.record.thermo_interval or run.dump_interval or 1
     if len(rows) and rows[0] - s0 < interval and s1 - rows[-1] < interval and \
             not np.any(np.diff(rows) > interval):
         return inside, None
@@ -426,7 +444,7 @@ def _flow_bed_level(summary: RunSummary, run: RunInfo, logged: LogReading, stead
                else "") + "; this thins the exchange layer")
 
 
-def _write_class_table(run_dir: Path, rows: list[dict]) -> None:
+def _write_class_table(run_dir: Path, rows: tuple[ClassRate, ...]) -> None:
     keys = ["class", "type", "d", "d_over_dm", "f0", "n_grains", "tau_star_i", "q", "q_se",
             "q_star", "q_star_se", "q_star_detection", "n_blocks"]
     columns = [[np.nan if r.get(k) is None else r.get(k) for r in rows] for k in keys]

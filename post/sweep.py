@@ -10,15 +10,20 @@ from pathlib import Path
 import numpy as np
 
 from mbs.errors import os_error_text
+from mbs.io.records import MixtureRate, Summary
 from mbs.io.rundir import RunDir, Status, SweepDir
 
-from .summary import post_run
+from .summary import analyse_run
 
 
 @dataclass
 class SweepRun:
     run_dir: Path
-    summary: dict
+    summary: Summary            # a summary.json's dict is read into one
+
+    def __post_init__(self):
+        if isinstance(self.summary, dict):
+            self.summary = Summary.from_json(self.summary)
 
     @property
     def tau_star(self) -> float | None:
@@ -26,7 +31,7 @@ class SweepRun:
 
     @property
     def n_classes(self) -> int:
-        return len(self.summary.get("classes") or [])
+        return self.summary.n_classes
 
 
 def _is_current(run_dir: Path) -> bool:
@@ -37,7 +42,7 @@ def _is_current(run_dir: Path) -> bool:
     return run.summary.stat().st_mtime >= newest
 
 
-def _current_summary(run_dir: Path) -> dict | None:
+def _current_summary(run_dir: Path) -> Summary | None:
     """The run's summary.json if it is newer than the run's files and readable, else None."""
     if not _is_current(run_dir):
         return None
@@ -45,7 +50,7 @@ def _current_summary(run_dir: Path) -> dict | None:
         summary = json.loads(RunDir(run_dir).summary.read_text())
     except (OSError, ValueError):       # garbled: analysed again
         return None
-    return summary if isinstance(summary, dict) else None
+    return Summary.from_json(summary) if isinstance(summary, dict) else None
 
 
 def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
@@ -58,15 +63,14 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
         if summary is None:
             log(f"mbs report: post {sub.name}")
             try:
-                summary = post_run(sub, reader=reader)
+                summary = analyse_run(sub, reader=reader)
             except OSError as exc:      # e.g. a read-only run directory
                 notes.append(f"{sub.name}: not analysed ({os_error_text(exc)})")
                 skipped.append(sub.name)
                 continue
-        unreadable = [m["reason"] for m in summary.get("missing", [])
-                      if m.get("quantity") == "everything"]
+        unreadable = summary.unreadable()
         if unreadable:                  # run.json missing or garbled: one run, not the report
-            notes.append(f"{sub.name}: not analysed ({unreadable[0]})")
+            notes.append(f"{sub.name}: not analysed ({unreadable})")
             skipped.append(sub.name)
             continue
         if summary.get("tau_star") is None:
@@ -74,13 +78,13 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
             continue
         if summary.get("status") != Status.FINISHED:
             # a killed or failed run's window is partial: never a result
-            detail = "; ".join(m["reason"] for m in summary.get("missing", []))
+            detail = "; ".join(m["reason"] for m in summary.missing or [])
             notes.append(f"{sub.name}: not finished (status {summary.get('status')!r}"
                          + (f", {detail}" if detail else "") + "), not used")
             skipped.append(sub.name)
             continue
-        if not summary.get("ok"):
-            reasons = "; ".join(m["reason"] for m in summary.get("missing", []))
+        if not summary.ok:
+            reasons = "; ".join(m["reason"] for m in summary.missing or [])
             notes.append(f"{sub.name}: not analysed ({reasons})")
         runs.append(SweepRun(sub, summary))
     runs.sort(key=lambda r: r.tau_star)
@@ -117,20 +121,16 @@ def combine_replicates(tau: np.ndarray, q: np.ndarray, se: np.ndarray,
 def class_points(runs: list[SweepRun], i: int) -> dict[str, np.ndarray]:
     """tau*_i, q*_i and its standard error of class i, replicates at one tau* combined (NaN
     where missing)."""
-    def get(row, key):
-        v = row.get(key)
-        return np.nan if v is None else float(v)
-    rows = [r.summary["classes"][i] for r in runs]
-    return combine_replicates(np.array([get(r, "tau_star_i") for r in rows]),
-                              np.array([get(r, "q_star") for r in rows]),
-                              np.array([get(r, "q_star_se") for r in rows]),
+    rows = [r.summary.classes[i] for r in runs]
+    return combine_replicates(np.array([r.number("tau_star_i") for r in rows]),
+                              np.array([r.number("q_star") for r in rows]),
+                              np.array([r.number("q_star_se") for r in rows]),
                               np.array([r.tau_star for r in runs], dtype=float))
 
 
 def mixture_points(runs: list[SweepRun]) -> dict[str, np.ndarray]:
     """tau*_m and the mixture's q*_m (sum q_Bi over sqrt((s-1) g d_m^3)), replicates combined."""
-    total = [r.summary.get("total") or {} for r in runs]
-    val = lambda t, k: np.nan if t.get(k) is None else float(t[k])   # noqa: E731
+    total = [r.summary.total or MixtureRate() for r in runs]
     return combine_replicates(np.array([r.tau_star for r in runs], dtype=float),
-                              np.array([val(t, "q_star") for t in total]),
-                              np.array([val(t, "q_star_se") for t in total]))
+                              np.array([t.number("q_star") for t in total]),
+                              np.array([t.number("q_star_se") for t in total]))

@@ -29,7 +29,8 @@ from mbs import engines, physics
 from mbs.geometry import plane_section
 from mbs.engines import EngineError, RunResult
 from mbs.io.datafile import read_data_atoms
-from mbs.io.rundir import PackDir, Status, read_json, write_json_atomic
+from mbs.io.records import BedClass, PackRecord, ResolvedBed, read_record, write_record
+from mbs.io.rundir import PackDir, Status
 
 from . import config as cfg
 from . import render, sorting, stability
@@ -121,6 +122,19 @@ def geometry(config: dict) -> dict:
             "bottom": {"n": n_x * n_y, "n_x": n_x, "n_y": n_y, "d": d_bottom},
             "loose_bottom": loose_bottom, "loose_top": loose_top, "top": top,
             "class_columns": columns, "solid": solid}
+
+
+def resolve(config: dict, source: str = "<config>") -> ResolvedBed:
+    """A validated config resolved for one stage: the stability check (UnstableTimestep if
+    dt_policy refuses), its classes with their inertial masses, d_m and the box."""
+    stable, report = stability.with_stable_dt(config, source)
+    m = stable["material"]
+    classes = tuple(BedClass(c["type"], c["d"], c["n"], c["f0"],
+                             physics.inertial_mass(c["d"], s=m["s"], c_m=m["c_m"], rho=m["rho"]))
+                    for c in cfg.class_table(stable))
+    return ResolvedBed(config=stable, requested=config, source=source, classes=classes,
+                       d_m=cfg.mean_diameter(stable), box=geometry(stable), dt=report.dt,
+                       stability=report)
 
 
 def bottom_positions(geom: dict) -> np.ndarray:
@@ -527,66 +541,66 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
     pack = PackDir(pack_dir)
     pack.path.mkdir(parents=True, exist_ok=True)
     check_resources(config, config_file or "<config>")
-    stable, report = stability.with_stable_dt(config, config_file or "<config>")
-    geom = geometry(stable)
-    types, positions = random_placement(stable, geom)
-    write_data(pack.placement, stable, geom, types, positions)
-    pack.deck.write_text(render.render_pack(stable, report, geom, config_file, engine_name))
-    record = {"status": Status.RUNNING, "error": None, "seed": stable["packing"]["seed"],
-              "dt": stable["contacts"]["dt"], "stability": report.summary(),
-              "ke_tolerance": stable["packing"]["ke_tolerance"],
-              "settle": render.settle_criterion(stable), "geometry": geom,
-              "data_file": PackDir.BED, "picture": PackDir.PICTURE, "deck": PackDir.DECK,
-              "log_file": engines.get(engine_name).log_file, "engine": engine_name,
-              "config": config, "config_file": config_file}
-    write_json_atomic(pack.record, record)
+    bed = resolve(config, config_file or "<config>")
+    types, positions = random_placement(bed.config, bed.box)
+    write_data(pack.placement, bed.config, bed.box, types, positions)
+    pack.deck.write_text(render.render_pack(bed, config_file, engine_name))
+    record = PackRecord(status=Status.RUNNING, error=None, seed=bed.packing.seed, dt=bed.dt,
+                        stability=bed.stability.summary(), ke_tolerance=bed.packing.ke_tolerance,
+                        settle=render.settle_criterion(bed), geometry=bed.box,
+                        data_file=PackDir.BED, picture=PackDir.PICTURE, deck=PackDir.DECK,
+                        log_file=engines.get(engine_name).log_file, engine=engine_name,
+                        config=config, config_file=config_file)
+    write_record(pack.record, record)
     return record
 
 
 def execute_pack(pack_dir: Path, comm=None) -> str:
     """Settle the prepared bed with LAMMPS; write bed.data, bed.png and the final pack.json."""
     pack = PackDir(Path(pack_dir).resolve())
-    record = read_json(pack.record)
+    record = read_record(pack.record, PackRecord)
     if record is None:
         raise FileNotFoundError(f"{pack.record} missing: prepare the pack first")
-    if record["status"] == Status.FINISHED:
+    if record.status == Status.FINISHED:
         return Status.FINISHED
     rank = comm.Get_rank() if comm is not None else 0
     started = time.time()
-    eng = engines.get(record.get("engine"))
+    eng = engines.get(record.engine_name)
     try:
-        result = eng.run(PackDir.DECK, pack.path, comm=comm, log=record["log_file"],
+        result = eng.run(PackDir.DECK, pack.path, comm=comm, log=record.log_file,
                          extract=("ke_per_grain", "ke_ratio_max", "s:settled"))
-        values = result.values or _settled_message(result, pack.log(record))
+        values = result.values or _settled_message(result, pack.file(record.log_file))
     except EngineError as exc:
-        record.update(status=Status.FAILED, error=str(exc), wall_time=time.time() - started)
+        record = record.with_fields(status=Status.FAILED, error=str(exc),
+                                    wall_time=time.time() - started)
         if rank == 0:
-            write_json_atomic(pack.record, record)
+            write_record(pack.record, record)
         return Status.FAILED
     settle_time = values.get("time", result.time)
-    record.update(wall_time=time.time() - started, settle_time=settle_time,
-                  settle_steps=result.step, ke_per_grain=values["ke_per_grain"],
-                  ke_ratio_max=values["ke_ratio_max"])
-    record[eng.version_key] = result.version
+    record = record.with_fields(wall_time=time.time() - started, settle_time=settle_time,
+                                settle_steps=result.step, ke_per_grain=values["ke_per_grain"],
+                                ke_ratio_max=values["ke_ratio_max"],
+                                **{eng.version_key: result.version})
     if rank == 0:
-        config = record["config"]
+        config = record.config
         atoms = read_data_atoms(pack.bed)
-        record["bed"] = bed_statistics(config, atoms)
-        record["surface_shares"] = sorting.bed_shares(config, atoms)
+        shares = sorting.bed_shares(config, atoms)
+        record = record.with_fields(bed=bed_statistics(config, atoms), surface_shares=shares)
         plot_bed(config, atoms, pack.picture,
-                 f"bed '{config['bed']['name']}' packed (seed {record['seed']}, "
+                 f"bed '{config['bed']['name']}' packed (seed {record.seed}, "
                  f"settle {config['packing']['settle']}, settled in {settle_time:.3g} s)",
-                 record["surface_shares"])
-        sorting.check_sorting(config, record["surface_shares"], str(pack.path))
+                 shares)
+        sorting.check_sorting(config, shares, str(pack.path))
         if values["settled"] == "yes":
-            record.update(status=Status.FINISHED, error=None)
+            record = record.with_fields(status=Status.FINISHED, error=None)
         else:
-            record.update(status=Status.FAILED,
-                          error=f"not settled after {settle_time:.3g} s: the largest grain KE / (W d) "
-                                f"is {values['ke_ratio_max']:.3g} > {record['ke_tolerance']:.3g} "
-                                "(raise packing.max_time or packing.ke_tolerance)")
-        write_json_atomic(pack.record, record)
-    return record["status"]
+            record = record.with_fields(
+                status=Status.FAILED,
+                error=f"not settled after {settle_time:.3g} s: the largest grain KE / (W d) "
+                      f"is {values['ke_ratio_max']:.3g} > {record.ke_tolerance:.3g} "
+                      "(raise packing.max_time or packing.ke_tolerance)")
+        write_record(pack.record, record)
+    return record.status
 
 
 # the pack deck's last line: print "mbs: settled ${settled} at t = $(time) s, max KE/(W d) ..."

@@ -12,7 +12,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from mbs.io.rundir import RunDir, Status, read_json
+from mbs.io.records import RunRecord, read_run
+from mbs.io.rundir import RunDir, Status
 from mbs.io.thermo import last_thermo_step
 
 
@@ -25,14 +26,14 @@ class RunProgress:
 
     def state(self) -> tuple[str, int]:
         """(status, steps done) now."""
-        run = RunDir(self.run_dir)
-        record = read_json(run.record) or {}
+        record = read_run(self.run_dir) or RunRecord()
         status = record.get("status", Status.RUNNING)
         if status == Status.FINISHED:
             return status, self.total_steps
-        if not record.get("started"):
+        if not record.started:
             return Status.PENDING, 0
-        return status, min(self.total_steps, last_thermo_step(run.log(record)) or 0)
+        log = RunDir(self.run_dir).file(record.log_name)
+        return status, min(self.total_steps, last_thermo_step(log) or 0)
 
 
 def _clock(seconds: float) -> str:

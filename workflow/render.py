@@ -10,17 +10,17 @@ from __future__ import annotations
 
 import functools
 import unicodedata
+from collections.abc import Mapping
 from pathlib import Path
 
 import jinja2
 
 import mbs
 from mbs import engines, physics
+from mbs.io.records import ResolvedBed
 from mbs.io.rundir import PackDir, RunDir
 
-from . import config as cfg
 from .contacts import hooke_history_coefficients, pair_table, type_pair_matrices
-from .stability import StabilityReport
 
 INPUTS_DIR = Path(mbs.__file__).parent / "inputs"
 TEMPLATES_DIR = INPUTS_DIR / "templates"
@@ -67,7 +67,7 @@ def check_deck_strings(value, where: str) -> None:
     """Every string inside `value` (dicts and lists walked, keys dotted onto `where`)."""
     if isinstance(value, str):
         deck_text(value, where)
-    elif isinstance(value, dict):
+    elif isinstance(value, Mapping):
         for key, item in value.items():
             check_deck_strings(item, f"{where}.{key}" if where else str(key))
     elif isinstance(value, (list, tuple)):
@@ -96,10 +96,9 @@ def _num(value) -> str:
     return f"{value:.8g}"
 
 
-def deck_ustar(config: dict, tau_star: float) -> float:
+def deck_ustar(bed: ResolvedBed, tau_star: float) -> float:
     """u* = sqrt(tau* (s-1) g d_m) as the deck spells it (the value LAMMPS really uses)."""
-    d_m = cfg.mean_diameter(config)
-    return float(_num(physics.shear_velocity(tau_star, d_m, s=config["material"]["s"])))
+    return float(_num(physics.shear_velocity(tau_star, bed.d_m, s=bed.material.s)))
 
 
 @functools.lru_cache(maxsize=None)
@@ -119,40 +118,44 @@ def steps(duration: float, dt: float) -> int:
     return max(1, int(round(duration / dt)))
 
 
-def run_schedule(config: dict) -> dict:
+def run_schedule(bed: ResolvedBed) -> dict:
     """Step counts of a run; spin-up and window are whole numbers of dump intervals so the
     first frame falls exactly at the start of the averaging window."""
-    run, dt = config["run"], config["contacts"]["dt"]
-    dump_steps = steps(run["dump_time"], dt)
-    spinup_steps = dump_steps * int(round(run["spinup_time"] / (dump_steps * dt)))
-    window_steps = dump_steps * max(1, int(round(run["run_time"] / (dump_steps * dt))))
-    thermo_steps = steps(run["thermo_time"] or run["dump_time"], dt)
-    restart_steps = steps(run["restart_time"] or run["run_time"] / 4.0, dt)
+    run, dt = bed.run, bed.dt
+    dump_steps = steps(run.dump_time, dt)
+    spinup_steps = dump_steps * int(round(run.spinup_time / (dump_steps * dt)))
+    window_steps = dump_steps * max(1, int(round(run.run_time / (dump_steps * dt))))
+    thermo_steps = steps(run.thermo_time or run.dump_time, dt)
+    restart_steps = steps(run.restart_time or run.run_time / 4.0, dt)
     return {"dump_steps": dump_steps, "spinup_steps": spinup_steps, "window_steps": window_steps,
             "total_steps": spinup_steps + window_steps, "thermo_steps": thermo_steps,
             "restart_steps": restart_steps}
 
 
-def turbulence_interval(config: dict) -> int:
-    return config["flow"]["turbulence_interval"] or physics.turbulence_interval(config["contacts"]["dt"])
+def turbulence_interval(bed: ResolvedBed) -> int:
+    return bed.flow.turbulence_interval or physics.turbulence_interval(bed.dt)
 
 
-def settle_criterion(config: dict) -> dict:
+def _submerged_gravity(material) -> float:
+    """g' = g (s - 1) / (s + C_M): gravity on a grain that carries its added mass."""
+    return physics.GRAVITY * (material.s - 1.0) / (material.s + material.c_m)
+
+
+def settle_criterion(bed: ResolvedBed) -> dict:
     """Settling test of the pack deck: every grain's KE / (W d) below packing.ke_tolerance.
 
     KE / (W d) = v^2 / (2 g' d) with g' = g (s - 1) / (s + C_M) (inertial mass carries the added
     mass), so the tolerance is a grain speed that scales with sqrt(d); the slowest class to come
     to rest decides, not the mean (a mean let still-falling fines through).
     """
-    m = config["material"]
-    g_sub = physics.GRAVITY * (m["s"] - 1.0) / (m["s"] + m["c_m"])
-    tol = config["packing"]["ke_tolerance"]
-    d_min, d_max = config["bed"]["classes"][0]["d"], config["bed"]["classes"][-1]["d"]
+    g_sub = _submerged_gravity(bed.material)
+    tol = bed.packing.ke_tolerance
+    d_min, d_max = bed.d_min, bed.d_max
     return {"g_sub": g_sub, "d_min": d_min, "d_max": d_max,
             "v_min": (2.0 * tol * g_sub * d_min) ** 0.5, "v_max": (2.0 * tol * g_sub * d_max) ** 0.5}
 
 
-def settle_alike(config: dict) -> dict | None:
+def settle_alike(bed: ResolvedBed) -> dict | None:
     """Settling with every grain falling alike (packing.settle = alike), or None (drag).
 
     The fix's drag is off and each grain gets a linear damping force -gamma_i v with gamma_i
@@ -161,15 +164,14 @@ def settle_alike(config: dict) -> dict | None:
     default speed is the smallest class's own quadratic-drag settling velocity (no grain falls
     faster than the slowest did under drag).
     """
-    packing, m = config["packing"], config["material"]
-    if packing["settle"] != "alike":
+    packing, m = bed.packing, bed.material
+    if packing.settle != "alike":
         return None
-    g_sub = physics.GRAVITY * (m["s"] - 1.0) / (m["s"] + m["c_m"])
-    speed = packing["settle_speed"] or physics.settling_velocity(
-        config["bed"]["classes"][0]["d"], s=m["s"], cd=m["c_d"] or physics.DRAG_COEFF)
+    g_sub = _submerged_gravity(m)
+    speed = packing.settle_speed or physics.settling_velocity(
+        bed.d_min, s=m.s, cd=m.c_d or physics.DRAG_COEFF)
     rate = g_sub / speed                    # gamma_i / m_i, 1/s
-    masses = [physics.inertial_mass(c["d"], s=m["s"], c_m=m["c_m"], rho=m["rho"])
-              for c in config["bed"]["classes"]]
+    masses = [c.mass for c in bed.classes]
     return {"speed": speed, "rate": rate, "gamma": rate * masses[0],
             "scales": [mass / masses[0] for mass in masses]}
 
@@ -179,17 +181,14 @@ def template_name(engine_name: str, name: str) -> str:
     return engines.get(engine_name).template(name)
 
 
-def _common_context(config: dict, report: StabilityReport, geometry: dict, kind: str,
-                    name: str, deck_name: str, config_file: str, engine_name: str) -> dict:
-    material, dim = config["material"], config["domain"]["dimension"]
+def _common_context(bed: ResolvedBed, kind: str, name: str, deck_name: str, config_file: str,
+                    engine_name: str) -> dict:
+    material, dim, report, geometry = bed.material, bed.dimension, bed.stability, bed.box
     template = template_name(engine_name, name)
-    classes = cfg.class_table(config)
-    for c in classes:
-        c["mass"] = physics.inertial_mass(c["d"], s=material["s"], c_m=material["c_m"],
-                                          rho=material["rho"])
-    d_min, d_max = classes[0]["d"], classes[-1]["d"]
+    classes = [dict(c.as_dict(), mass=c.mass) for c in bed.classes]
+    d_min, d_max = bed.d_min, bed.d_max
     polydisperse = d_max / d_min > 2.0
-    contacts = dict(config["contacts"])
+    contacts = bed.contacts.as_dict()
     contacts["summary"] = {
         "paper": "one set from the largest grain, absolute dashpots",
         "scaled": "k from the largest grain, dashpots per class pair at a constant damping ratio",
@@ -203,45 +202,43 @@ def _common_context(config: dict, report: StabilityReport, geometry: dict, kind:
         "mbs_version": mbs.__version__,
         "plugin": engines.get(engine_name).deck_plugin(),
         "colname": engines.get(engine_name).deck_colname(),
-        "bed": config["bed"], "classes": classes, "n_classes": len(classes),
-        "bottom_type": cfg.bottom_type(config), "bottom": geometry["bottom"],
-        "d_m": cfg.mean_diameter(config), "dimension": dim,
+        "bed": bed.bed, "classes": classes, "n_classes": len(classes),
+        "bottom_type": bed.bottom_type, "bottom": geometry["bottom"],
+        "d_m": bed.d_m, "dimension": dim,
         "boundary": "p f p" if dim == 2 else "p p f", "vertical_axis": "y" if dim == 2 else "z",
         "boundary_liggghts": "p fm p" if dim == 2 else "p p fm",
-        "bottom_mass": physics.inertial_mass(geometry["bottom"]["d"], s=material["s"],
-                                             c_m=material["c_m"], rho=material["rho"]),
-        "type_pairs": type_pair_matrices(config),
+        "bottom_mass": physics.inertial_mass(geometry["bottom"]["d"], s=material.s,
+                                             c_m=material.c_m, rho=material.rho),
+        "type_pairs": type_pair_matrices(bed.config),
         "top": geometry["top"],
         "skin": d_min if len(classes) > 1 else UNIFORM_SKIN * d_min,
         "skin_note": ("the smallest diameter" if len(classes) > 1
                       else f"{UNIFORM_SKIN:g} of the diameter") + " (bench/PERFORMANCE.md)",
         "neighbor_style": "multi" if polydisperse else "bin",
-        "contacts": contacts, "mu": material["mu"], "pairs": pair_table(config),
-        "hh": hooke_history_coefficients(config), "stability": report.summary(),
-        "dt": config["contacts"]["dt"], "dt_note": dt_note,
-        "material": material, "flow": config["flow"], "g": physics.GRAVITY,
-        "density": physics.inertial_density(material["s"], material["c_m"], material["rho"]),
-        "c_d": material["c_d"], "alike": None,
-        "band": d_max, "turbulence_interval": turbulence_interval(config),
+        "contacts": contacts, "mu": material.mu, "pairs": pair_table(bed.config),
+        "hh": hooke_history_coefficients(bed.config), "stability": report.summary(),
+        "dt": bed.dt, "dt_note": dt_note,
+        "material": material, "flow": bed.flow, "g": physics.GRAVITY,
+        "density": physics.inertial_density(material.s, material.c_m, material.rho),
+        "c_d": material.c_d, "alike": None,
+        "band": d_max, "turbulence_interval": turbulence_interval(bed),
         "settle": None,           # thermo_steps: each deck's own (run.* only for a run)
         "log_file": engines.get(engine_name).log_file,
     }
 
 
-def render_pack(config: dict, report: StabilityReport, geometry: dict,
-                config_file: str = "", engine_name: str = "lammps") -> str:
+def render_pack(bed: ResolvedBed, config_file: str = "", engine_name: str = "lammps") -> str:
     """The settling deck: reads init.data, writes bed.data."""
-    dt = config["contacts"]["dt"]
-    packing = config["packing"]
-    context = _common_context(config, report, geometry, "Packing", "pack.lmp.j2", PackDir.DECK,
-                              config_file, engine_name)
-    check_steps = steps(packing["check_time"], dt)
+    dt, packing = bed.dt, bed.packing
+    context = _common_context(bed, "Packing", "pack.lmp.j2", PackDir.DECK, config_file,
+                              engine_name)
+    check_steps = steps(packing.check_time, dt)
     context.update({
         "data_file": PackDir.PLACEMENT, "output_file": PackDir.BED,
         "ustar": 0.0, "tau_star": 0.0, "turbulence": "no",
-        "ke_tolerance": packing["ke_tolerance"], "settle": settle_criterion(config),
-        "check_steps": check_steps, "alike": settle_alike(config),
-        "max_checks": max(1, int(round(packing["max_time"] / (check_steps * dt)))),
+        "ke_tolerance": packing.ke_tolerance, "settle": settle_criterion(bed),
+        "check_steps": check_steps, "alike": settle_alike(bed),
+        "max_checks": max(1, int(round(packing.max_time / (check_steps * dt)))),
     })
     context["thermo_steps"] = check_steps
     if context["alike"]:
@@ -249,16 +246,16 @@ def render_pack(config: dict, report: StabilityReport, geometry: dict,
     return _render(context)
 
 
-def render_run(config: dict, report: StabilityReport, geometry: dict, tau_star: float,
-               config_file: str = "", engine_name: str = "lammps") -> str:
+def render_run(bed: ResolvedBed, tau_star: float, config_file: str = "",
+               engine_name: str = "lammps") -> str:
     """The transport deck at tau* (on d_m): reads bed.data (or a restart file), dumps, restarts."""
-    context = _common_context(config, report, geometry, "Transport run", "run.lmp.j2", RunDir.DECK,
-                              config_file, engine_name)
-    context.update(run_schedule(config))
+    context = _common_context(bed, "Transport run", "run.lmp.j2", RunDir.DECK, config_file,
+                              engine_name)
+    context.update(run_schedule(bed))
     context.update({
         "data_file": RunDir.BED, "dump_file": RunDir.DUMP, "restart_pattern": RunDir.RESTARTS,
         "tau_star": tau_star,
-        "ustar": deck_ustar(config, tau_star),
-        "turbulence": "yes" if config["flow"]["turbulence"] else "no",
+        "ustar": deck_ustar(bed, tau_star),
+        "turbulence": "yes" if bed.flow.turbulence else "no",
     })
     return _render(context)

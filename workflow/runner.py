@@ -24,30 +24,29 @@ from mbs.engines import EngineError, RunResult, process
 from mbs.io import validity
 from mbs.io.datafile import read_data_atoms
 from mbs.io.dump import DumpError, estimated_size, iter_numpy_frames, scan_dump, truncate_dump
-from mbs.io.rundir import (PackDir, RunDir, Status, config_hash, read_json, release_space,
-                           reserve_space, write_json_atomic)
+from mbs.io.records import ABSENT, PackRecord, ResolvedBed, RunRecord, read_record, write_record
+from mbs.io.rundir import PackDir, RunDir, Status, config_hash, release_space, reserve_space
 from mbs.io.thermo import truncate_log
 
-from . import config as cfg
-from . import render, sorting, stability
-from .packing import geometry
+from . import render, sorting
+from .packing import resolve
 
 
 # ---------------------------------------------------------------- one transport run
 
-def run_engine_deck(record: dict, run_dir: Path, comm=None, ranks: int = 1,
+def run_engine_deck(record: RunRecord, run_dir: Path, comm=None, ranks: int = 1,
                     variables: dict | None = None, append_log: bool = False) -> RunResult:
     """Run a run directory's deck with the engine its run.json names.
 
     An in-process engine (LAMMPS) runs on `comm`; a subprocess engine (LIGGGHTS) on `ranks`
     ranks. Either way the outputs are brought to the common form afterwards (Engine.after_run).
     """
-    eng = engines.get(record.get("engine"))
+    eng = engines.get(record.engine_name)
     try:
         return eng.run(RunDir.DECK, run_dir, comm=comm, ranks=ranks, variables=variables,
-                       log=record.get("log_file", eng.log_file), append_log=append_log)
+                       log=record.log_file or eng.log_file, append_log=append_log)
     finally:
-        eng.after_run(run_dir, record["dump_file"])
+        eng.after_run(run_dir, record.dump_file)
 
 
 def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int = 1) -> str:
@@ -58,30 +57,29 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
     """
     run = RunDir(Path(run_dir).resolve())
     rank = comm.Get_rank() if comm is not None else 0
-    record = read_json(run.record)
+    record = read_record(run.record, RunRecord)
     if record is None:
         raise FileNotFoundError(f"{run.record} missing: prepare the run first")
-    if record["status"] == Status.FINISHED or (record["status"] == Status.FAILED and not retry_failed):
-        return record["status"]
+    if record.status == Status.FINISHED or (record.status == Status.FAILED and not retry_failed):
+        return record.status
 
-    restarts = run.restart_files() if record.get("started") else []
+    restarts = run.restart_files() if record.started else []
     started = time.time()
-    previous_wall = float(record.get("wall_time") or 0.0)
+    previous_wall = float(record.wall_time or 0.0)
     error = None
     final = None
-    for key in CRASH_KEYS:
-        record.pop(key, None)
+    record = record.with_fields(**{key: ABSENT for key in CRASH_KEYS})
     for step, restart in restarts + [(0, None)]:
         has_frame = 0
         if rank == 0:
-            record.update(status=Status.RUNNING, error=None, started=True,
-                          resumed_from=restart.name if restart else None)
+            record = record.with_fields(status=Status.RUNNING, error=None, started=True,
+                                        resumed_from=restart.name if restart else None)
             if restart is not None:
                 has_frame = int(truncate_dump(run.dump, step) == step)
-                truncate_log(run.log(record), step)
+                truncate_log(run.file(record.log_name), step)
             else:
                 run.dump.unlink(missing_ok=True)
-            write_json_atomic(run.record, record)
+            write_record(run.record, record)
             reserve_space(run.path)
         if comm is not None:
             has_frame = comm.bcast(has_frame, root=0)
@@ -97,44 +95,46 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
         except EngineError as exc:
             error = str(exc)
             if exc.exit_status is not None:
-                record["exit_status"] = exc.exit_status
+                record = record.with_fields(exit_status=exc.exit_status)
             if restart is not None and "restart" in error.lower():
                 continue           # an unreadable (cut-off) restart file: try the previous one
             break
 
-    record["wall_time"] = previous_wall + (time.time() - started)
-    _record_outcome(record, run, final, error, rank)
+    record = record.with_fields(wall_time=previous_wall + (time.time() - started))
+    record = _record_outcome(record, run, final, error, rank)
     if rank == 0:
-        write_json_atomic(run.record, record)
+        write_record(run.record, record)
         release_space(run.path)
     if comm is not None:
         comm.Barrier()
-    return record["status"]
+    return record.status
 
 
-def _record_outcome(record: dict, run: RunDir, final: RunResult | None, error: str | None,
-                    rank: int) -> None:
-    """Set the record's status (finished only if the deck reached the last step) and version."""
-    total_steps = record["total_steps"]
+def _record_outcome(record: RunRecord, run: RunDir, final: RunResult | None, error: str | None,
+                    rank: int) -> RunRecord:
+    """The record with its status (finished only if the deck reached the last step) and the
+    engine's version."""
+    total_steps = record.total_steps
     if final is not None:
-        record[engines.get(record.get("engine")).version_key] = final.version
+        record = record.with_fields(**{engines.get(record.engine_name).version_key: final.version})
     if error is None and final is not None and final.step >= total_steps:
-        record.update(status=Status.FINISHED, error=None, final_step=final.step)
+        record = record.with_fields(status=Status.FINISHED, error=None, final_step=final.step)
         if rank == 0:
             reasons = validity_problems(record, run.path)
-            record.update(validity=validity.SUSPECT if reasons else validity.VALID,
-                          validity_reasons=reasons)
+            record = record.with_fields(validity=validity.SUSPECT if reasons else validity.VALID,
+                                        validity_reasons=reasons)
         # the newest restart file is enough to extend the run later
         for _, stale in run.restart_files()[1:]:
             if rank == 0:
                 stale.unlink(missing_ok=True)
-    else:
-        if error is None:
-            error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
-        if NO_SPACE not in error and _disk_full(run.path):
-            # the engine's own message may not say why (LAMMPS: "I/O error while writing restart")
-            error = f"{NO_SPACE} ({error})"
-        record.update(status=Status.FAILED, error=error, log_tail=process.last_lines(run.log(record)))
+        return record
+    if error is None:
+        error = f"run stopped at step {final.step if final else '?'} of {total_steps}"
+    if NO_SPACE not in error and _disk_full(run.path):
+        # the engine's own message may not say why (LAMMPS: "I/O error while writing restart")
+        error = f"{NO_SPACE} ({error})"
+    return record.with_fields(status=Status.FAILED, error=error,
+                              log_tail=process.last_lines(run.file(record.log_name)))
 
 
 # what a failed run's record says beyond `error`: the engine process's return code (negative:
@@ -148,8 +148,8 @@ def record_worker_death(run_dir: Path, exit_status: int, worker_log: Path) -> bo
     started stays pending, and one stopped from outside (SIGINT, SIGTERM, SIGHUP) resumable.
     Whether the run was marked."""
     run = RunDir(run_dir)
-    record = read_json(run.record)
-    if (record is None or record.get("status") != Status.RUNNING or not record.get("started")
+    record = read_record(run.record, RunRecord)
+    if (record is None or record.status != Status.RUNNING or not record.started
             or exit_status == 0 or process.stopped_from_outside(exit_status)):
         return False
     said = process.fatal_line(worker_log)
@@ -157,9 +157,9 @@ def record_worker_death(run_dir: Path, exit_status: int, worker_log: Path) -> bo
              + (f": {said}" if said else "") + f"; see {worker_log}")
     if (said and NO_SPACE in said) or _disk_full(run.path):
         error = f"no space left on device (the engine process {process.exit_text(exit_status)})"
-    record.update(status=Status.FAILED, error=error, exit_status=exit_status,
-                  log_tail=process.last_lines(run.log(record)))
-    write_json_atomic(run.record, record)
+    record = record.with_fields(status=Status.FAILED, error=error, exit_status=exit_status,
+                                log_tail=process.last_lines(run.file(record.log_name)))
+    write_record(run.record, record)
     release_space(run.path)
     return True
 
@@ -176,19 +176,19 @@ def _disk_full(directory: Path) -> bool:
         return False
 
 
-def validity_problems(record: dict, run_dir: Path) -> list[str]:
+def validity_problems(record: RunRecord, run_dir: Path) -> list[str]:
     """Why a finished run is outside the model (mbs.io.validity): its bed from run.json, the
     box top from every dump frame (up to the first that touches it)."""
-    domain = record.get("domain") or {}
-    reasons = validity.bed_problems(record["classes"], domain.get("dimension", 2),
+    domain = record.domain or {}
+    reasons = validity.bed_problems(record.classes, record.dimension,
                                     domain.get("length", 1.0), domain.get("width", 0.0))
-    depth = ((record.get("config") or {}).get("flow") or {}).get("depth")
-    d_max = max(c["d"] for c in record["classes"])
+    depth = record.flow.get("depth")
+    d_max = max(c["d"] for c in record.classes)
     shallow = validity.depth_problem(depth, d_max) if depth is not None else None
     reasons += [shallow] if shallow else []
     try:
-        layout = scan_dump(run_dir / record["dump_file"])
-        for _, frame in iter_numpy_frames(layout, dimension=domain.get("dimension", 2)):  # every frame: grains bounce off the lid
+        layout = scan_dump(RunDir(run_dir).file(record.dump_file))
+        for _, frame in iter_numpy_frames(layout, dimension=record.dimension):  # every frame: grains bounce off the lid
             problem = validity.top_problem(frame)
             if problem:
                 reasons.append(problem)
@@ -203,21 +203,19 @@ def validity_problems(record: dict, run_dir: Path) -> list[str]:
 DUMP_WARN_BYTES = 1 << 30       # a dump larger than this is said before the run starts
 
 
-def dump_estimate(config: dict) -> tuple[int, int]:
+def dump_estimate(bed: ResolvedBed) -> tuple[int, int]:
     """(frames, bytes) of one run's dump: a frame every dump interval of the window and the
     window's first (at the step the config's stable dt gives)."""
-    stable, _ = stability.with_stable_dt(config)
-    schedule = render.run_schedule(stable)
+    schedule = render.run_schedule(bed)
     frames = schedule["window_steps"] // schedule["dump_steps"] + 1
-    grains = sum(c["n"] for c in stable["bed"]["classes"])
-    return frames, estimated_size(grains, frames, stable["domain"]["dimension"])
+    return frames, estimated_size(bed.n_grains, frames, bed.dimension)
 
 
-def check_dump_volume(config: dict, out: Path, n_runs: int = 1,
+def check_dump_volume(bed: ResolvedBed, out: Path, n_runs: int = 1,
                       free: int | None = None) -> str | None:
     """ValueError if the runs' dumps would not fit in the free space where `out` goes (free:
     bytes, default measured there); the warning to print when they exceed DUMP_WARN_BYTES."""
-    frames, size = dump_estimate(config)
+    frames, size = dump_estimate(bed)
     total = n_runs * size
     out = Path(out)
     if free is None:
@@ -228,18 +226,18 @@ def check_dump_volume(config: dict, out: Path, n_runs: int = 1,
     what = (f"{n_runs} dumps of {frames} frames, {total / 2**30:.3g} GiB" if n_runs > 1 else
             f"the dump of {frames} frames, {total / 2**30:.3g} GiB")
     if total - written > free:
-        raise ValueError(f"run.dump_time = {config['run']['dump_time']:g} s: {what}, would not "
+        raise ValueError(f"run.dump_time = {bed.run.dump_time:g} s: {what}, would not "
                          f"fit in the {free / 2**30:.3g} GiB free in {out}; dump less often")
     if total > DUMP_WARN_BYTES:
-        return f"{what} (run.dump_time = {config['run']['dump_time']:g} s)"
+        return f"{what} (run.dump_time = {bed.run.dump_time:g} s)"
     return None
 
 
 def bed_surface_shares(config: dict, bed_dir: Path) -> list[dict]:
     """The packed bed's surface shares: from its pack.json, else measured on its bed.data."""
-    record = read_json(PackDir(bed_dir).record) or {}
-    if record.get("surface_shares"):
-        return record["surface_shares"]
+    record = read_record(PackDir(bed_dir).record, PackRecord)
+    if record is not None and record.surface_shares:
+        return record.surface_shares
     return sorting.bed_shares(config, read_data_atoms(PackDir(bed_dir).bed))
 
 
@@ -247,73 +245,76 @@ def bed_provenance(bed_dir: Path) -> dict | None:
     """Where the bed came from, from its own pack.json (a --bed may be packed from another seed
     or config than the run's): its packing seed, the hash of its config, its config file; None
     for a bed without pack.json."""
-    record = read_json(PackDir(bed_dir).record)
-    if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
+    record = read_record(PackDir(bed_dir).record, PackRecord)
+    if record is None or not isinstance(record.config, dict):
         return None
-    return {"seed": record.get("seed"), "config_hash": config_hash(record["config"]),
+    return {"seed": record.get("seed"), "config_hash": config_hash(record.config),
             "config_file": record.get("config_file"), "engine": record.get("engine")}
 
 
 def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
                 config_file: str = "", retry_failed: bool = False,
-                engine_name: str = "lammps") -> dict:
+                engine_name: str = "lammps", resolved: ResolvedBed | None = None) -> RunRecord:
     """Render in.run for the engine (lammps or liggghts), copy the packed bed and write run.json
-    (status running, not started).
+    (status running, not started). `resolved`: the config already resolved (packing.resolve),
+    as a sweep does once for all its runs.
 
     A run that has started (or finished) is left as it is, so a repeated command resumes it
     with the deck it began with.
     """
     run_dir = Path(run_dir)
     run = RunDir(run_dir)
-    existing = read_json(run.record)
+    existing = read_record(run.record, RunRecord)
     if existing is not None:
         if existing.get("config") != config or existing.get("tau_star") != tau_star:
             raise ValueError(f"{run_dir} holds a run of another config or tau*; "
                              "choose a fresh output directory")
-        if existing.get("engine", "lammps") != engine_name:
-            raise ValueError(f"{run_dir} holds a run of engine {existing.get('engine', 'lammps')}, "
+        if existing.engine_name != engine_name:
+            raise ValueError(f"{run_dir} holds a run of engine {existing.engine_name}, "
                              f"not {engine_name}; choose a fresh output directory")
-        if existing.get("started") or existing["status"] == Status.FINISHED:
-            if not (existing["status"] == Status.FAILED and retry_failed):
+        if existing.started or existing.status == Status.FINISHED:
+            if not (existing.status == Status.FAILED and retry_failed):
                 return existing
     run_dir.mkdir(parents=True, exist_ok=True)
-    stable, report = stability.with_stable_dt(config, config_file or "<config>")
-    geom = geometry(stable)
+    bed = resolved or resolve(config, config_file or "<config>")
     shutil.copyfile(PackDir(bed_dir).bed, run.bed)
-    shares = bed_surface_shares(stable, Path(bed_dir))
-    sorting.check_sorting(stable, shares, f"bed {bed_dir}")
-    run.deck.write_text(render.render_run(stable, report, geom, tau_star, config_file,
-                                          engine_name))
+    shares = bed_surface_shares(bed.config, Path(bed_dir))
+    sorting.check_sorting(bed.config, shares, f"bed {bed_dir}")
+    run.deck.write_text(render.render_run(bed, tau_star, config_file, engine_name))
     for _, stale in run.restart_files():       # a retried run starts from scratch
         stale.unlink()
-    schedule = render.run_schedule(stable)
-    dt = stable["contacts"]["dt"]
-    d_m = cfg.mean_diameter(stable)
-    domain = {"length": stable["domain"]["length"], "dimension": stable["domain"]["dimension"]}
-    if domain["dimension"] == 3:
-        domain["width"] = stable["domain"]["width"]
-    record = {
-        "status": Status.RUNNING, "error": None, "started": False,
-        "tau_star": tau_star, "ustar": render.deck_ustar(stable, tau_star),
-        "seed": stable["flow"]["seed"], "d_m": d_m, "classes": cfg.class_table(stable),
-        "domain": domain, "dt": dt, "dt_requested": config["contacts"]["dt"],
-        "dump_interval": schedule["dump_steps"],
-        "spinup_time": schedule["spinup_steps"] * dt, "run_time": schedule["window_steps"] * dt,
-        "spinup_steps": schedule["spinup_steps"], "total_steps": schedule["total_steps"],
-        "thermo_interval": schedule["thermo_steps"], "restart_interval": schedule["restart_steps"],
-        "turbulence_interval": render.turbulence_interval(stable),
-        "material": stable["material"], "contact_mode": stable["contacts"]["mode"],
-        "stability": report.summary(),
-        "bed_surface_shares": shares,
-        "deck": RunDir.DECK, "bed_file": RunDir.BED, "bed_source": str(Path(bed_dir).resolve()),
-        "bed_pack": bed_provenance(Path(bed_dir)),
-        "dump_file": RunDir.DUMP, "log_file": engines.get(engine_name).log_file,
-        "engine": engine_name,
-        "lammps_version": None, "plugin": str(installation.plugin_path()),
-        "plugin_version": mbs.__version__,       # the plugin is built and installed with mbs
-        "git_revision": git_revision(), "wall_time": 0.0,
-        "config": config, "config_file": config_file,
-    }
-    record.update(engines.get(engine_name).run_fields())
-    write_json_atomic(run.record, record)
+    record = new_run_record(bed, tau_star, Path(bed_dir), shares, engine_name, config_file)
+    write_record(run.record, record)
     return record
+
+
+def new_run_record(bed: ResolvedBed, tau_star: float, bed_dir: Path, shares: list[dict],
+                   engine_name: str, config_file: str) -> RunRecord:
+    """run.json of a prepared run: running, not started."""
+    schedule = render.run_schedule(bed)
+    dt = bed.dt
+    domain = {"length": bed.domain.length, "dimension": bed.dimension}
+    if bed.dimension == 3:
+        domain["width"] = bed.domain.width
+    record = RunRecord(
+        status=Status.RUNNING, error=None, started=False,
+        tau_star=tau_star, ustar=render.deck_ustar(bed, tau_star),
+        seed=bed.flow.seed, d_m=bed.d_m, classes=bed.class_table(),
+        domain=domain, dt=dt, dt_requested=bed.stability.dt_requested,
+        dump_interval=schedule["dump_steps"],
+        spinup_time=schedule["spinup_steps"] * dt, run_time=schedule["window_steps"] * dt,
+        spinup_steps=schedule["spinup_steps"], total_steps=schedule["total_steps"],
+        thermo_interval=schedule["thermo_steps"], restart_interval=schedule["restart_steps"],
+        turbulence_interval=render.turbulence_interval(bed),
+        material=bed.material.as_dict(), contact_mode=bed.contacts.mode,
+        stability=bed.stability.summary(),
+        bed_surface_shares=shares,
+        deck=RunDir.DECK, bed_file=RunDir.BED, bed_source=str(bed_dir.resolve()),
+        bed_pack=bed_provenance(bed_dir),
+        dump_file=RunDir.DUMP, log_file=engines.get(engine_name).log_file,
+        engine=engine_name,
+        lammps_version=None, plugin=str(installation.plugin_path()),
+        plugin_version=mbs.__version__,       # the plugin is built and installed with mbs
+        git_revision=git_revision(), wall_time=0.0,
+        config=bed.requested, config_file=config_file)
+    return record.with_fields(**engines.get(engine_name).run_fields())

@@ -32,7 +32,8 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from mbs.io.rundir import RunDir, State, Status, SweepDir, read_json, write_json_atomic
+from mbs.io.records import RunRecord, read_pack, read_run, read_sweep, write_record
+from mbs.io.rundir import RunDir, State, Status, SweepDir, write_json_atomic
 
 from . import packing
 from .progress import RunProgress
@@ -143,7 +144,7 @@ def preparation(config: dict, sweep_dir: Path, tau_stars: list[float],
     grains = sum(c["n"] for c in config["bed"]["classes"])
     sweep = SweepDir(sweep_dir)
     beds = 0 if bed_dir is not None else sum(
-        (read_json(sweep.pack(k, n).record) or {}).get("status") != Status.FINISHED
+        getattr(read_pack(sweep.pack(k, n).path), "status", None) != Status.FINISHED
         for k in range(1, n + 1))
     runs = sum(not sweep.run(t, k, n).is_run() for t in tau_stars for k in range(1, n + 1))
     size = (beds * (packing.PACK_DIR_BYTES[0] + packing.PACK_DIR_BYTES[1] * grains)
@@ -253,12 +254,12 @@ def finish(sweep_dir: Path) -> int:
     """The report job, before `mbs report`: bring sweep.json's statuses up to date."""
     sweep = SweepDir(sweep_dir)
     with directory_lock(sweep_dir):
-        record = read_json(sweep.record) or {}
-        for run in record.get("runs", []):
-            run["status"] = (read_json(RunDir(sweep.path / run["dir"]).record) or {}).get(
-                "status", run["status"])
-        if record:
-            write_json_atomic(sweep.record, record)
+        record = read_sweep(sweep_dir)
+        if record is not None and record.to_json():
+            runs = tuple(run.with_fields(status=(read_run(sweep.path / run.dir) or RunRecord())
+                                         .get("status", run.status))
+                         for run in record.get("runs", ()))
+            write_record(sweep.record, record.with_fields(runs=runs))
     return 0
 
 
@@ -311,6 +312,7 @@ def run_states(sweep_dir: Path) -> list[dict]:
         elif problem:
             row.update(state=State.CORRUPT, error=f"{RunDir.RECORD}: {problem}")
         elif record is not None:
+            record = RunRecord.from_json(record)
             try:
                 total = int(record.get("total_steps") or 0)
                 status, done = RunProgress(name, sub, total, record.get("dt") or 0.0).state()

@@ -26,8 +26,9 @@ from pathlib import Path
 from mbs import engines
 from mbs.errors import Failed, Refused
 from mbs.io import validity
-from mbs.io.rundir import (LOCK_FILE, WORKER_LOG, PackDir, RunDir, Status, SweepDir, read_json,
-                           write_json_atomic)
+from mbs.io.records import (PackRecord, RunRecord, SweepEntry, SweepRecord, read_pack, read_run,
+                            read_sweep, write_record)
+from mbs.io.rundir import LOCK_FILE, WORKER_LOG, PackDir, RunDir, Status, SweepDir
 
 from . import packing
 from .launch import run_pool, run_worker
@@ -133,17 +134,17 @@ def _check_bed_dir(config: dict, bed_dir: Path) -> None:
 
 
 def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
-                engine_name: str = "lammps") -> dict:
+                engine_name: str = "lammps") -> PackRecord:
     """The packed bed in pack_dir, packing it first (settling with engine_name) unless a
     finished pack of this config is there (packed by either engine: the same initial bed for
     both is what a cross-engine comparison wants)."""
     pack_dir = Path(pack_dir)
     pack = PackDir(pack_dir)
-    record = read_json(pack.record)
-    if record is not None and record.get("status") == Status.FINISHED:
+    record = read_pack(pack_dir)
+    if record is not None and record.status == Status.FINISHED:
         if record.get("config") != config:
             raise WorkflowError(f"{pack_dir} holds a bed packed from another config")
-        say(f"[mbs] packed bed reused: {pack_dir} (settled by {record.get('engine', 'lammps')})")
+        say(f"[mbs] packed bed reused: {pack_dir} (settled by {record.engine_name})")
         return record
     say(f"[mbs] packing {sum(c['n'] for c in config['bed']['classes'])} grains in {pack_dir} "
         f"with {engine_name} ...")
@@ -152,12 +153,12 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
         run_worker(["pack", str(pack_dir.resolve())], ranks=1, log_path=pack.worker_log)
     else:
         packing.execute_pack(pack_dir)          # an engine subprocess, no MPI worker
-    record = read_json(pack.record) or {}
-    if record.get("status") != Status.FINISHED:
+    record = read_pack(pack_dir) or PackRecord()
+    if record.status != Status.FINISHED:
         raise PackingFailed(f"packing failed in {pack_dir}: "
                             f"{record.get('error') or 'see ' + str(pack.worker_log)}")
-    say(f"[mbs] packed: settled in {record['settle_time']:.3g} s simulated "
-        f"({record['wall_time']:.1f} s wall), bed {record['bed']['bed_thickness'] * 1e3:.3g} mm thick; "
+    say(f"[mbs] packed: settled in {record.settle_time:.3g} s simulated "
+        f"({record.wall_time:.1f} s wall), bed {record.bed['bed_thickness'] * 1e3:.3g} mm thick; "
         f"{pack.picture}")
     return record
 
@@ -167,12 +168,12 @@ def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_fai
     """Run prepared run dirs on `ranks` MPI ranks in all, groups of ranks_per_run; status of each."""
     if ranks < 1 or ranks_per_run < 1 or ranks % ranks_per_run:
         raise WorkflowError(f"--np {ranks} must be a multiple of --ranks-per-run {ranks_per_run}")
-    records = [read_json(RunDir(d).record) for d in run_dirs]
-    pending = [d for d, r in zip(run_dirs, records) if (r or {}).get("status") != Status.FINISHED
-               and (retry_failed or (r or {}).get("status") != Status.FAILED)]
-    runs = [RunProgress(d.name, d, r["total_steps"], r["dt"]) for d, r in zip(run_dirs, records)]
+    records = [read_run(d) or RunRecord() for d in run_dirs]
+    pending = [d for d, r in zip(run_dirs, records) if r.status != Status.FINISHED
+               and (retry_failed or r.status != Status.FAILED)]
+    runs = [RunProgress(d.name, d, r.total_steps, r.dt) for d, r in zip(run_dirs, records)]
     monitor = ProgressMonitor(runs, label=label)
-    names = {r.get("engine", "lammps") for r in records}
+    names = {r.engine_name for r in records}
     if len(names) > 1:
         raise WorkflowError(f"runs of both engines in one ensemble: {sorted(names)}")
     if pending and not engines.get(names.pop()).in_process:
@@ -202,30 +203,32 @@ def execute_runs(run_dirs: list[Path], ranks: int, ranks_per_run: int, retry_fai
     monitor.update(force=True)
     statuses = {}
     for d in run_dirs:
-        record = read_json(RunDir(d).record) or {}
+        record = read_run(d) or RunRecord()
         status = record.get("status", Status.MISSING)
         if status == Status.RUNNING:     # stopped from outside: still resumable
-            status = Status.INTERRUPTED if record.get("started") else Status.PENDING
+            status = Status.INTERRUPTED if record.started else Status.PENDING
         statuses[d] = status
     return statuses
 
 
-def _sweep_record(config, tau_stars, config_file, statuses, engine_name, pack_dirs) -> dict:
+def _sweep_record(config, tau_stars, config_file, statuses, engine_name,
+                  pack_dirs) -> SweepRecord:
     n = len(pack_dirs)
-    return {"config": config, "config_file": config_file, "tau_star": tau_stars,
-            "engine": engine_name, "pack_dir": pack_dirs[0], "pack_dirs": pack_dirs,
-            "replicates": n,
-            "runs": [{"tau_star": t, "replicate": k, "dir": SweepDir.run_name(t, k, n),
-                      "status": statuses.get((t, k), Status.PENDING)}
-                     for t in tau_stars for k in range(1, n + 1)]}
+    return SweepRecord(config=config, config_file=config_file, tau_star=tau_stars,
+                       engine=engine_name, pack_dir=pack_dirs[0], pack_dirs=pack_dirs,
+                       replicates=n,
+                       runs=tuple(SweepEntry(tau_star=t, replicate=k,
+                                             dir=SweepDir.run_name(t, k, n),
+                                             status=statuses.get((t, k), Status.PENDING))
+                                  for t in tau_stars for k in range(1, n + 1)))
 
 
 def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name: str,
-                bed_dir: Path | None) -> dict | None:
+                bed_dir: Path | None) -> SweepRecord | None:
     """Refuse a sweep that cannot go into out_dir (another config or engine there, run
     directory names that clash with its runs, a --bed for replicates) before any directory is
     made; the sweep record already there, if any."""
-    existing = read_json(SweepDir(out_dir).record)
+    existing = read_sweep(out_dir)
     if existing is not None and existing.get("config") != config:
         raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
     if existing is not None and existing.get("engine", "lammps") != engine_name:
@@ -238,7 +241,7 @@ def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name
         raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
                             f"(run.replicates = {n})")
     try:        # with the runs already in the sweep
-        check_run_dir_names(list(dict.fromkeys([*(existing or {}).get("tau_star", []),
+        check_run_dir_names(list(dict.fromkeys([*(existing or SweepRecord()).get("tau_star", []),
                                                 *tau_stars])))
     except ValueError as exc:
         raise WorkflowError(f"{out_dir}: {exc}") from None
@@ -258,21 +261,22 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     else:
         pack_names = [SweepDir.pack_name(k, n) for k in range(1, n + 1)]
         pack_dirs = [out_dir / name for name in pack_names]
-    known = {(r["tau_star"], r.get("replicate", 1)): r["status"]
-             for r in (existing or {}).get("runs", [])}
-    all_taus = list(dict.fromkeys([*(existing or {}).get("tau_star", []), *tau_stars]))
-    write_json_atomic(sweep_dir.record, _sweep_record(config, all_taus, config_file, known,
-                                                      engine_name, pack_names))
+    before = existing or SweepRecord()
+    known = {(r.tau_star, r.get("replicate", 1)): r.status for r in before.get("runs", ())}
+    all_taus = list(dict.fromkeys([*before.get("tau_star", []), *tau_stars]))
+    write_record(sweep_dir.record, _sweep_record(config, all_taus, config_file, known,
+                                                 engine_name, pack_names))
     configs = [replicate_config(config, k) for k in range(1, n + 1)]
     if bed_dir is None:
         for k, pack_dir in enumerate(pack_dirs):
             ensure_pack(configs[k], pack_dir, config_file, say=say, engine_name=engine_name)
+    beds = [packing.resolve(c, config_file or "<config>") for c in configs]
     runs = {}
     for tau in tau_stars:
         for k in range(1, n + 1):
             run_dir = sweep_dir.run(tau, k, n).path
             prepare_run(configs[k - 1], run_dir, tau, pack_dirs[k - 1], config_file,
-                        retry_failed, engine_name)
+                        retry_failed, engine_name, beds[k - 1])
             runs[(tau, k)] = run_dir
     return list(runs.values()), {"known": known, "all_taus": all_taus, "pack_names": pack_names,
                                  "runs": runs}
@@ -306,11 +310,11 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         def record_statuses():
             current = dict(rec["known"])
             for key, d in rec["runs"].items():
-                r = read_json(RunDir(d).record) or {}
-                current[key] = r.get("status", Status.PENDING) if r.get("started") or \
-                    r.get("status") != Status.RUNNING else Status.PENDING
+                r = read_run(d) or RunRecord()
+                current[key] = r.get("status", Status.PENDING) if r.started or \
+                    r.status != Status.RUNNING else Status.PENDING
             try:
-                write_json_atomic(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
+                write_record(sweep_json, _sweep_record(config, rec["all_taus"], config_file,
                                                             current, engine_name,
                                                             rec["pack_names"]))
             except OSError as exc:
@@ -327,18 +331,18 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         record_statuses()
     valid = True
     for d, status in statuses.items():
-        record = read_json(RunDir(d).record) or {}
+        record = read_run(d) or RunRecord()
         detail = f": {record.get('error')}" if status == Status.FAILED else _suspect(record)
         valid = valid and not _suspect(record)
         say(f"[mbs]   {d.name}: {status}{detail}")
     return 0 if valid and all(s == Status.FINISHED for s in statuses.values()) else 1
 
 
-def _suspect(record: dict) -> str:
+def _suspect(record: RunRecord) -> str:
     """', suspect: REASONS' for a finished run outside the model's validity, else ''."""
-    if record.get("validity") != validity.SUSPECT:
+    if record.validity != validity.SUSPECT:
         return ""
-    return ", suspect: " + "; ".join(record.get("validity_reasons") or [])
+    return ", suspect: " + "; ".join(record.validity_reasons or [])
 
 
 def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = "",
@@ -358,7 +362,7 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
                     engine_name)
         statuses = execute_runs([out_dir], ranks, ranks, retry_failed, out_dir, label="run")
     status = statuses[out_dir]
-    record = read_json(RunDir(out_dir).record) or {}
+    record = read_run(out_dir) or RunRecord()
     say(f"[mbs] run tau* = {tau_star:g}: {status}"
         + (f": {record.get('error')}" if status == Status.FAILED else _suspect(record)))
     return 0 if status == Status.FINISHED and not _suspect(record) else 1

@@ -115,22 +115,22 @@ def onsets(runs: list[SweepRun]) -> Onsets | None:
     """Motion-onset brackets of the analysed graded runs (None without runs)."""
     if not runs:
         return None
-    mix = motion_onset([(r.tau_star, (r.summary.get("total") or {}).get("q_star"),
-                         (r.summary.get("total") or {}).get("q_star_se")) for r in runs])
+    mix = motion_onset([(r.tau_star, (r.summary.total or {}).get("q_star"),
+                         (r.summary.total or {}).get("q_star_se")) for r in runs])
     out = []
-    for i, c in enumerate(runs[0].summary["classes"]):
-        lo, hi = motion_onset([(r.summary["classes"][i]["tau_star_i"],
-                                r.summary["classes"][i].get("q_star"),
-                                r.summary["classes"][i].get("q_star_se")) for r in runs])
+    for i, c in enumerate(runs[0].summary.classes):
+        lo, hi = motion_onset([(r.summary.classes[i].tau_star_i,
+                                r.summary.classes[i].get("q_star"),
+                                r.summary.classes[i].get("q_star_se")) for r in runs])
         r_lo = lo / mix[1] if (lo is not None and mix[1]) else None
         r_hi = hi / mix[0] if (hi is not None and mix[0]) else None
-        am = float(formulas.ashida_michiue_ratio(c["d_over_dm"]))
+        am = float(formulas.ashida_michiue_ratio(c.d_over_dm))
         inside = (r_lo is None or am >= r_lo) and (r_hi is None or am <= r_hi)
         verdict = INSIDE if inside else (SIMULATED_BELOW if r_hi is not None and am > r_hi
                                          else SIMULATED_ABOVE)
         if r_lo is None and r_hi is None:
             verdict = NO_BRACKET
-        out.append(Onset(i + 1, c["d_over_dm"], (lo, hi), (r_lo, r_hi), am, verdict))
+        out.append(Onset(i + 1, c.d_over_dm, (lo, hi), (r_lo, r_hi), am, verdict))
     return Onsets(mix, tuple(out))
 
 
@@ -189,8 +189,8 @@ def rate_points(runs: list[SweepRun]) -> list[list[RatePoint]]:
     table = []
     for r in runs:
         row = []
-        for c in r.summary["classes"]:
-            am = float(formulas.ashida_michiue_class_rate(c["tau_star_i"], c["d_over_dm"]))
+        for c in r.summary.classes:
+            am = float(formulas.ashida_michiue_class_rate(c.tau_star_i, c.d_over_dm))
             q = c.get("q_star")
             row.append(RatePoint(q, c.get("q_star_se"), am,
                                  q / am if (q is not None and am > 0 and q > 0) else None))
@@ -243,9 +243,9 @@ class ProfileMark:
 
 
 def _profile_at(run: SweepRun, target: float) -> ProfileAtShear:
-    p = run.summary["profiles"]
+    p = run.summary.profiles
     z = np.array(p["z_over_dm"])
-    ustar = run.summary["ustar"]
+    ustar = run.summary.ustar
     levels, at_surface = [], []
     for vel in p["velocity"]:
         v = np.array([np.nan if x is None else x for x in vel]) / ustar
@@ -270,7 +270,7 @@ def _profile_at(run: SweepRun, target: float) -> ProfileAtShear:
 
 def profile_mark(graded: list[SweepRun]) -> ProfileMark | None:
     """None where no run has profiles."""
-    runs = [r for r in graded if r.summary.get("profiles")]
+    runs = [r for r in graded if r.summary.profiles]
     if not runs:
         return None
     shears = tuple(_profile_at(min(runs, key=lambda x: abs(math.log(x.tau_star / tau))), tau)
@@ -297,7 +297,7 @@ class ExchangeMark:
 
 def exchange_mark(runs: list[SweepRun]) -> ExchangeMark:
     pts = [(r.tau_star, t) for r in runs
-           if (t := (r.summary.get("exchange_layer") or {}).get("thickness_over_dm")) is not None
+           if (t := (r.summary.exchange_layer or {}).get("thickness_over_dm")) is not None
            and t > 0]
     if len(pts) < EXCHANGE_MIN_RUNS:
         return ExchangeMark(NOT, len(pts))
@@ -396,8 +396,8 @@ def _coarsest(classes: list[dict], runs: list[SweepRun]) -> CoarsestCheck:
     high = [r for r in runs if r.tau_star >= COARSEST_SHEAR - 1e-9]
     ratios, moving = [], 0
     for r in high:
-        c = r.summary["classes"][-1]
-        am = float(formulas.ashida_michiue_class_rate(c["tau_star_i"], c["d_over_dm"]))
+        c = r.summary.classes[-1]
+        am = float(formulas.ashida_michiue_class_rate(c.tau_star_i, c.d_over_dm))
         q, det = c.get("q_star"), c.get("q_star_detection")
         if q is not None and det is not None and q > det:
             moving += 1
@@ -448,27 +448,27 @@ class HardlyMoving:
 def hardly_moving(graded: list[SweepRun]) -> list[HardlyMoving]:
     """The classes that move in at most 1/HARDLY_MOVES of the runs."""
     out = []
-    for i in range(len(graded[0].summary["classes"]) if graded else 0):
-        moving = sum(1 for r in graded if moves(r.summary["classes"][i].get("q_star") or 0,
-                                                 r.summary["classes"][i].get("q_star_se") or 0))
+    for i in range(len(graded[0].summary.classes) if graded else 0):
+        moving = sum(1 for r in graded if moves(r.summary.classes[i].get("q_star") or 0,
+                                                 r.summary.classes[i].get("q_star_se") or 0))
         if moving <= len(graded) // HARDLY_MOVES:
             out.append(HardlyMoving(i + 1, moving, len(graded),
-                                    max(r.summary["classes"][i]["tau_star_i"] for r in graded)))
+                                    max(r.summary.classes[i].tau_star_i for r in graded)))
     return out
 
 
 def high_shear_ratios(graded: list[SweepRun]) -> dict[int, float]:
     """Per class (numbered from 1): the geometric mean of q*_Bi / A-M over the runs at
     tau*_m >= HIGH_SHEAR where both are positive; classes without such a run left out."""
-    n = len(graded[0].summary["classes"]) if graded else 0
+    n = len(graded[0].summary.classes) if graded else 0
     high = {i: [] for i in range(n)}
     for r in graded:
         if r.tau_star < HIGH_SHEAR:
             continue
-        for i, c in enumerate(r.summary["classes"]):
-            am = float(formulas.ashida_michiue_class_rate(c["tau_star_i"], c["d_over_dm"]))
-            if c.get("q_star") and c["q_star"] > 0 and am > 0:
-                high[i].append(c["q_star"] / am)
+        for i, c in enumerate(r.summary.classes):
+            am = float(formulas.ashida_michiue_class_rate(c.tau_star_i, c.d_over_dm))
+            if c.get("q_star") and c.q_star > 0 and am > 0:
+                high[i].append(c.q_star / am)
     return {i + 1: geometric_mean(v) for i, v in high.items() if v}
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from mbs.io.records import SweepRecord
 from mbs.io.rundir import SweepDir
 from mbs.post.sweep import SweepRun, load_sweep
 from mbs.workflow import config as cfg
@@ -32,7 +33,7 @@ def load_runs(sweep_dir: Path) -> list[SweepRun]:
 
 
 def analysed(runs: list[SweepRun]) -> list[SweepRun]:
-    return [r for r in runs if r.summary.get("ok")]
+    return [r for r in runs if r.summary.ok]
 
 
 def sweep_modes(record: dict, part: str) -> list[str]:
@@ -50,8 +51,8 @@ def variant_mode(name: str) -> str | None:
 
 def graded_alpha_cn(out_dir: Path, mode: str) -> float | None:
     """alpha_cn of the graded sweep of a flow mode's config, as the sweep recorded it."""
-    record = json_or_empty(SweepDir(Path(out_dir) / "graded" / mode).record)
-    return (record.get("config") or {}).get("material", {}).get("alpha_cn")
+    record = SweepRecord.from_json(json_or_empty(SweepDir(Path(out_dir) / "graded" / mode).record))
+    return (record.config or {}).get("material", {}).get("alpha_cn")
 
 
 def sweeps_of(record: dict, part: str) -> list[str]:

@@ -62,8 +62,8 @@ def calibration(out_dir: Path, record: dict) -> list[str]:
     for name in names:
         c = analysed(load_runs(out_dir / name))
         curves[(variant_mode(name) or "—", float(name.split("_")[-1]))] = [
-            (r.tau_star, r.summary["classes"][0].get("q_star"),
-             r.summary["classes"][0].get("q_star_se")) for r in c]
+            (r.tau_star, r.summary.classes[0].get("q_star"),
+             r.summary.classes[0].get("q_star_se")) for r in c]
     order = {m: k for k, m in enumerate(FLUID_MODES)}
     curves = dict(sorted(curves.items(), key=lambda kv: (order.get(kv[0][0], len(order)), kv[0][1])))
     fits = [cr.calibration_fit(mode, alpha, pts) for (mode, alpha), pts in curves.items()]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mbs.io.rundir import RunDir, SweepDir, read_json
+from mbs.io.records import RunRecord, read_record
+from mbs.io.rundir import RunDir, SweepDir
 
 NO_REVISION = "no git revision"     # a run made outside a git checkout
 
@@ -19,7 +20,7 @@ def revisions(out_dir: Path) -> dict[str, int]:
     reproduction can mix revisions)."""
     counts: dict[str, int] = {}
     for run_json in Path(out_dir).glob(f"**/{SweepDir.RUNS}/{RunDir.RECORD}"):
-        revision = (read_json(run_json) or {}).get("git_revision") or NO_REVISION
+        revision = (read_record(run_json, RunRecord) or RunRecord()).git_revision or NO_REVISION
         counts[revision] = counts.get(revision, 0) + 1
     return counts
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from mbs.io.records import ResolvedBed
 from mbs.workflow import render
 from mbs.workflow.packing import PACK_SECONDS_PER_GRAIN
 
@@ -202,13 +203,14 @@ class PlanCost:
                 f"{self.beds} bed(s) ~ {self.pack_seconds / 60:.1f} min")
 
 
-def plan_cost(plan: SweepPlan, config: dict, ranks: int) -> PlanCost:
-    """The cost of a sweep from its config (overrides applied, dt the stability check's)."""
-    beds = config["run"]["replicates"]
+def plan_cost(plan: SweepPlan, bed: ResolvedBed, ranks: int) -> PlanCost:
+    """The cost of a sweep from its resolved config (overrides applied, dt the stability
+    check's)."""
+    beds = bed.run.replicates
     runs = len(plan.tau_stars) * beds
-    steps = render.run_schedule(config)["total_steps"]
-    grains = sum(c["n"] for c in config["bed"]["classes"])
-    fluid = config["flow"]["fluid"]
+    steps = render.run_schedule(bed)["total_steps"]
+    grains = bed.n_grains
+    fluid = bed.flow.fluid
     return PlanCost(runs, steps, grains, fluid, beds,
                     estimated_cost(grains, steps, runs, ranks, fluid),
                     PACK_SECONDS_PER_GRAIN * grains * beds)

@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 
+from mbs.io.records import MixtureRate
 from mbs.post import formulas
 from mbs.post.defaults import DETECTION_SIGMAS, REFERENCE_W_STAR
 from mbs.post.onset import reference_bracket
@@ -332,7 +333,7 @@ def profiles_why(verdict: cr.ProfileMark | None) -> str:
 def exchange_layer(runs: list[SweepRun], verdict: cr.ExchangeMark) -> list[str]:
     lines = ["| tau* | exchange layer / d_m | note |", "|---|---|---|"]
     for r in runs:
-        ex = r.summary.get("exchange_layer") or {}
+        ex = r.summary.exchange_layer or {}
         lines.append(f"| {r.tau_star:g} | {num(ex.get('thickness_over_dm'))} | {ex.get('note') or ''} |")
     if verdict.exponent is None:
         return lines + ["", f"Fewer than {cr.EXCHANGE_MIN_RUNS} runs with a positive thickness: "
@@ -365,24 +366,24 @@ def open_choices(choices: dict[str, list[SweepRun]], graded: dict[str, list[Swee
             base.setdefault(round(r.tau_star, 6), r)
         for r in runs:
             b = base.get(round(r.tau_star, 6))
-            if not r.summary.get("ok"):
+            if not r.summary.ok:
                 lines.append(f"| {name.split('/')[-1]} | {mode} | {r.tau_star:g} | not analysed "
                              "| | | |")
                 continue
-            tv, tb = r.summary.get("total") or {}, ((b.summary.get("total") or {}) if b else {})
+            tv, tb = r.summary.total or {}, ((b.summary.total or {}) if b else {})
             q, qb = tv.get("q_star"), tb.get("q_star")
             ratio, err = None, None
             if q and qb:
                 ratio = q / qb
                 err = ratio * math.hypot((tv.get("q_star_se") or 0) / q, (tb.get("q_star_se") or 0) / qb)
             if q is None:
-                why = next((m["reason"] for m in r.summary.get("missing", [])
+                why = next((m["reason"] for m in (r.summary.missing or [])
                             if "mixture" in m.get("quantity", "")), "no mixture rate")
                 q_text = f"— ({why[:90]})"
             else:
                 q_text = pm(q, tv.get("q_star_se"))
-            ev = (r.summary.get("exchange_layer") or {}).get("thickness_over_dm")
-            eb = (b.summary.get("exchange_layer") or {}).get("thickness_over_dm") if b else None
+            ev = (r.summary.exchange_layer or {}).get("thickness_over_dm")
+            eb = (b.summary.exchange_layer or {}).get("thickness_over_dm") if b else None
             lines.append(f"| {name.split('/')[-1]} | {mode} | {r.tau_star:g} | {q_text} | "
                          f"{pm(qb, tb.get('q_star_se'))} | {pm(ratio, err)} | {num(ev)}, {num(eb)} |")
     return lines
@@ -398,15 +399,15 @@ def contact_modes(runs: dict[str, dict[float, SweepRun]], dts: dict) -> list[str
              "|---|---|---|---|---|---|"]
     for mode, by_tau in runs.items():
         for tau, r in sorted(by_tau.items()):
-            t = r.summary.get("total") or {}
+            t = r.summary.total or MixtureRate()
             q, e = t.get("q_star"), t.get("q_star_se")
-            b = (base.get(tau).summary.get("total") or {}) if base.get(tau) else {}
+            b = (base.get(tau).summary.total or MixtureRate()) if base.get(tau) else MixtureRate()
             ratio = err = None
             if q and b.get("q_star"):
-                ratio = q / b["q_star"]
-                err = ratio * math.hypot((e or 0) / q, (b.get("q_star_se") or 0) / b["q_star"])
+                ratio = q / b.q_star
+                err = ratio * math.hypot((e or 0) / q, (b.get("q_star_se") or 0) / b.q_star)
             classes = ", ".join(pm(c.get("q_star"), c.get("q_star_se"))
-                                for c in r.summary["classes"])
+                                for c in r.summary.classes)
             lines.append(f"| {mode} | {num(dts.get((mode, tau)), 2)} | {tau:g} | {pm(q, e)} | "
                          f"{pm(ratio, err)} | {classes} |")
     return lines
@@ -428,8 +429,8 @@ def cost(record: dict, graded: dict[str, list[SweepRun]]) -> list[str]:
     lines += ["", f"Total wall time: **{total / 60:.1f} min** on {record.get('np', 1)} MPI rank(s) "
               "(sum over the sweeps, including their reports)."]
     for mode, runs in graded.items():
-        totals = [(r, r.summary.get("total") or {}) for r in runs]
-        rel = [t["q_star_se"] / t["q_star"] for r, t in totals
+        totals = [(r, r.summary.total or MixtureRate()) for r in runs]
+        rel = [t.q_star_se / t.q_star for r, t in totals
                if t.get("q_star") and t.get("q_star_se") is not None and r.tau_star >= 0.1]
         if rel:
             lines.append(f"- flow {mode}: relative standard error of the mixture rate q*_m at "
@@ -447,8 +448,8 @@ def departures(graded: list[SweepRun]) -> list[str]:
         first = graded[0].summary
         surface = (first.get("surface") or {}).get("composition_initial")
         if surface:
-            cells = ", ".join(f"class {c['class']} {frac:.3f} (bed {c['f0']:.3f})"
-                              for c, frac in zip(first["classes"], surface))
+            cells = ", ".join(f"class {c.index} {frac:.3f} (bed {c.f0:.3f})"
+                              for c, frac in zip(first.classes, surface))
             lines.append(f"- **Surface of the bed.** Area fraction of each class in the surface "
                          f"band at the first frame of the lowest-shear run (tau* = "
                          f"{graded[0].tau_star:g}, after its spin-up; bed fraction in brackets): "

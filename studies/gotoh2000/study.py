@@ -9,11 +9,13 @@ from dataclasses import asdict
 from pathlib import Path
 
 from mbs import installation
+from mbs.io.records import RunRecord, read_record
 from mbs.io.rundir import PackDir, RunDir, SweepDir, read_json, write_json_atomic
 from mbs.post.report import make_report
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
-from mbs.workflow import stability
+from mbs.io.records import ResolvedBed
+from mbs.workflow import packing
 from mbs.workflow.config import ConfigError
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.sweep import sweep
@@ -26,15 +28,20 @@ def _inputs_dir() -> Path:
     return INPUTS_DIR
 
 
+def plan_bed(plan) -> ResolvedBed:
+    """The sweep's config, its file with its overrides, resolved (dt the stability check's)."""
+    path = _inputs_dir() / plan.config
+    return packing.resolve(cfg.load(path, plan.overrides), str(path))
+
+
 def plan_config(plan) -> dict:
     """The sweep's config: its file with its overrides, dt the stability check's."""
-    path = _inputs_dir() / plan.config
-    return stability.with_stable_dt(cfg.load(path, plan.overrides), str(path))[0]
+    return plan_bed(plan).config
 
 
 def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
     """The estimated cost of every sweep of the schedule on `ranks` ranks, by sweep name."""
-    return {plan.name: plan_cost(plan, plan_config(plan), ranks) for plan in schedule.sweeps}
+    return {plan.name: plan_cost(plan, plan_bed(plan), ranks) for plan in schedule.sweeps}
 
 
 def write_page(out_dir: Path, say=print) -> int:
@@ -58,14 +65,14 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
                          f"'{schedule.label}' schedule ({', '.join(p.name for p in schedule.sweeps)})")
     plans = [p for p in schedule.sweeps if not only or p.name in only]
     # every config is checked before the first run starts
-    configs = {}
+    configs, beds = {}, {}
     for plan in plans:
         path = _inputs_dir() / plan.config
         configs[plan.name] = cfg.load(path, plan.overrides)
-        stability.with_stable_dt(configs[plan.name], str(path))
+        beds[plan.name] = packing.resolve(configs[plan.name], str(path))
     total = 0.0
     for plan in plans:
-        estimate = plan_cost(plan, stability.with_stable_dt(configs[plan.name])[0], ranks)
+        estimate = plan_cost(plan, beds[plan.name], ranks)
         total += estimate.seconds
         say(f"[reproduce] cost of {estimate.line(plan.name, ranks)}")
     say(f"[reproduce] estimated total: {total / 60:.1f} min on {ranks} rank(s), packing included "
@@ -145,9 +152,9 @@ def _run_costs(sweep_dir: Path) -> list[dict]:
     """Per run: tau*, simulated time, steps, wall time (from run.json)."""
     rows = []
     for run_json in sorted(sweep_dir.glob(f"{SweepDir.RUNS}/{RunDir.RECORD}")):
-        r = read_json(run_json) or {}
+        r = read_record(run_json, RunRecord) or RunRecord()
         rows.append({"run": run_json.parent.name, "tau_star": r.get("tau_star"),
                      "status": r.get("status"), "dt": r.get("dt"),
-                     "simulated_time": (r.get("spinup_time") or 0) + (r.get("run_time") or 0),
+                     "simulated_time": (r.spinup_time or 0) + (r.run_time or 0),
                      "steps": r.get("total_steps"), "wall_time": r.get("wall_time")})
     return rows

@@ -12,10 +12,12 @@ from pathlib import Path
 
 from mbs import installation
 from mbs.io.rundir import PackDir, RunDir, Status, SweepDir, read_json, write_json_atomic
-from mbs.post import composition_figures, post_run
+from mbs.post import composition_figures
+from mbs.post.summary import analyse_run
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
-from mbs.workflow import render, stability
+from mbs.io.records import ResolvedBed
+from mbs.workflow import packing, render
 from mbs.workflow.packing import PACK_SECONDS_PER_GRAIN
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.sweep import WorkflowError, directory_lock, execute_runs, prepare_sweep
@@ -75,17 +77,22 @@ def inputs_dir() -> Path:
     return INPUTS_DIR
 
 
+def case_bed(case: Case, extra: tuple[str, ...] = ()) -> ResolvedBed:
+    """The case's config (its overrides, then `extra`), checked and resolved."""
+    path = inputs_dir() / case.config
+    return packing.resolve(cfg.load(path, (*case.overrides, *extra)), str(path))
+
+
 def case_config(case: Case, extra: tuple[str, ...] = ()) -> dict:
     """The case's config (its overrides, then `extra`), checked, at the stability check's dt."""
-    path = inputs_dir() / case.config
-    return stability.with_stable_dt(cfg.load(path, (*case.overrides, *extra)), str(path))[0]
+    return case_bed(case, extra).config
 
 
-def case_cost(case: Case, config: dict, packs: bool = True) -> CaseCost:
+def case_cost(case: Case, bed: ResolvedBed, packs: bool = True) -> CaseCost:
     """packs: the case packs its bed (the first case of its directory)."""
-    grains = sum(c["n"] for c in config["bed"]["classes"])
-    steps = render.run_schedule(config)["total_steps"]
-    dim, fluid = config["domain"]["dimension"], config["flow"]["fluid"]
+    grains = bed.n_grains
+    steps = render.run_schedule(bed)["total_steps"]
+    dim, fluid = bed.dimension, bed.flow.fluid
     per_step = STEP_SECONDS_3D * grains if dim == 3 else step_seconds(fluid, grains)
     return CaseCost(case.name, grains, steps, dim, fluid, per_step * steps,
                     PACK_SECONDS_PER_GRAIN * grains if packs else 0.0)
@@ -107,7 +114,7 @@ def estimate(cases: list[Case], ranks: int, extra: tuple[str, ...] = (),
     first = {}
     for c in cases:
         first.setdefault(c.sweep_dir, c.name)
-    costs = [case_cost(c, case_config(c, extra), first[c.sweep_dir] == c.name) for c in cases]
+    costs = [case_cost(c, case_bed(c, extra), first[c.sweep_dir] == c.name) for c in cases]
     for c in costs:
         say(f"[{label}] cost of {c.line()}")
     total = ensemble_seconds(costs, ranks)
@@ -152,8 +159,8 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
         raise WorkflowError(f"{out_dir}: runs not finished: {', '.join(failed)} (run the same "
                             "command again to resume)")
     for name, run_dir in runs.items():
-        data = post_run(run_dir)
-        say(f"[{label}] post {name}: " + ("ok" if data.get("ok") else f"not ok, see {RunDir.SUMMARY}"))
+        summary = analyse_run(run_dir)
+        say(f"[{label}] post {name}: " + ("ok" if summary.ok else f"not ok, see {RunDir.SUMMARY}"))
     return runs
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from mbs.io.records import RunRecord, read_run
 from mbs.io.rundir import RunDir, read_json
 from mbs.post.segregation import read_descent, verdicts
 from mbs.workflow import config as cfg
@@ -97,7 +98,7 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
     config = case_config(the_cases[0], tuple(record.get("extra_overrides") or ()))
     rows = []
     for case, d in zip(the_cases, found):
-        run = read_json(RunDir(d.run_dir).record) or {}
+        run = read_run(d.run_dir) or RunRecord()
         v = "—" if d.velocity is None else f"{d.velocity * 1e3:.3g}"
         r2 = "—" if d.r_squared is None else f"{d.r_squared:.3f}"
         rows.append(f"| {case.name} | {d.size_ratio:g} | {d.n_fine} | {case.tau_star:g} | "

@@ -23,6 +23,7 @@ import json
 import shutil
 from pathlib import Path
 
+from mbs.io.records import Summary
 from mbs.io.rundir import RunDir, read_json
 from mbs.post import composition_figures as figures
 from mbs.post.composition import change_depth, half_time, read_series
@@ -52,13 +53,13 @@ def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
     and how deep."""
 
     run = load_run_info(run_dir)
-    summary = json.loads(RunDir(run_dir).summary.read_text())
-    block = summary.get("composition")
+    summary = Summary.from_json(json.loads(RunDir(run_dir).summary.read_text()))
+    block = summary.composition
     if not block:
         return [f"## tau*_m = {case.tau_star:g}", "", f"No composition in {run_dir} "
                 "(shorter than 20 frames over 1 s?).", ""]
     series = read_series(run_dir, run)
-    layer = summary.get("exchange_layer") or {}
+    layer = summary.exchange_layer or {}
     thickness = layer.get("thickness_over_dm")
     flux = block.get("exchange_flux") or {}
     out = dest / case.name

@@ -12,7 +12,7 @@ import pytest
 
 from mbs import physics
 from mbs.io.rundir import RunDir
-from mbs.workflow import config, contacts, packing, render, stability
+from mbs.workflow import config, contacts, packing, render
 
 from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
 
@@ -25,13 +25,12 @@ LAMMPS_ONLY = ("plugin ", "colname", "ternary(", "wall/reflect", "atom_style    
 def _render(tmp_path, path, mode) -> tuple[dict, str]:
     tmp_path.mkdir(parents=True, exist_ok=True)
     cfg = short_config(path, mode)
-    stable, report = stability.with_stable_dt(cfg)
-    geom = packing.geometry(stable)
-    types, positions = packing.random_placement(stable, geom)
-    packing.write_data(tmp_path / RunDir.BED, stable, geom, types, positions)
-    deck = render.render_run(stable, report, geom, 0.1, str(path), engine_name="liggghts")
+    bed = packing.resolve(cfg)
+    types, positions = packing.random_placement(bed.config, bed.box)
+    packing.write_data(tmp_path / RunDir.BED, bed.config, bed.box, types, positions)
+    deck = render.render_run(bed, 0.1, str(path), engine_name="liggghts")
     (tmp_path / RunDir.DECK).write_text(deck)
-    return stable, deck
+    return bed.config, deck
 
 
 def _table(deck: str, name: str) -> np.ndarray:
@@ -83,11 +82,10 @@ def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, 
     so both engines give the same bed level and the same grain positions, to rounding."""
     from mbs.engines import liggghts
     cfg, _ = _render(tmp_path / "lig", path, mode)
-    stable, report = stability.with_stable_dt(cfg)
     (tmp_path / "lmp").mkdir()
     shutil.copy(tmp_path / "lig" / RunDir.BED, tmp_path / "lmp" / RunDir.BED)
     (tmp_path / "lmp" / RunDir.DECK).write_text(
-        render.render_run(stable, report, packing.geometry(stable), 0.1, str(path)))
+        render.render_run(packing.resolve(cfg), 0.1, str(path)))
     proc = subprocess.run(liggghts.command(RunDir.DECK, 1, None, "log.liggghts"),
                           cwd=tmp_path / "lig", env=liggghts.environment(), capture_output=True,
                           text=True, timeout=300)

@@ -3,9 +3,11 @@ of the config, the config's path and every command-line argument that reaches a 
 refused before anything is written, or spelled as a number. A `shell touch FILE` payload never
 creates FILE."""
 
+from dataclasses import replace
+
 import pytest
 
-from mbs.workflow import config, packing, render, stability
+from mbs.workflow import config, packing, render
 
 from mbs_cli import cli_in_process, QUICK, run_mbs
 
@@ -80,20 +82,20 @@ def test_installed_command_refuses_a_newline_path(tmp_path):
 def test_the_renderer_itself_refuses(tmp_path):
     """A config changed after validation (library use) still cannot inject: the one rendering
     function checks every string of the context, the config path included."""
-    cfg = config.load(QUICK)
-    stable, report = stability.with_stable_dt(cfg)
-    geom = packing.geometry(stable)
+    bed = packing.resolve(config.load(QUICK))
+    stable = bed.config
     for engine_name in ("lammps", "liggghts"):
-        bad = dict(stable, bed=dict(stable["bed"], description="x\nshell touch F"))
+        bad = replace(bed, config=dict(stable, bed=dict(stable["bed"],
+                                                        description="x\nshell touch F")))
         with pytest.raises(render.DeckTextError, match="bed.description"):
-            render.render_pack(bad, report, geom, "", engine_name)
+            render.render_pack(bad, "", engine_name)
         with pytest.raises(render.DeckTextError, match="bed.description"):
-            render.render_run(bad, report, geom, 0.1, "", engine_name)
+            render.render_run(bad, 0.1, "", engine_name)
         with pytest.raises(render.DeckTextError, match="config path"):
-            render.render_run(stable, report, geom, 0.1, "a\nshell touch F", engine_name)
+            render.render_run(bed, 0.1, "a\nshell touch F", engine_name)
         with pytest.raises(render.DeckTextError, match="flow.shelter"):
-            render.render_run(dict(stable, flow=dict(stable["flow"], shelter="none\nshell x")),
-                              report, geom, 0.1, "", engine_name)
+            render.render_run(replace(bed, config=dict(stable, flow=dict(
+                stable["flow"], shelter="none\nshell x"))), 0.1, "", engine_name)
 
 
 def test_shipped_text_passes():
@@ -122,9 +124,7 @@ def test_every_template_branch_passes_the_rule():
                                                     config.SHELTER_RULES):
         cfg = config.load(QUICK, [f'contacts.mode="{mode}"', f'flow.surface="{surface}"',
                                   f'flow.shelter="{shelter}"', 'contacts.dt_policy="shorten"'])
-        stable, report = stability.with_stable_dt(cfg)
-        geom = packing.geometry(stable)
+        bed = packing.resolve(cfg)
         for engine_name in ("lammps", "liggghts"):
-            assert "mbs_flow" in render.render_run(stable, report, geom, 0.1, str(QUICK),
-                                                   engine_name)
-            assert render.render_pack(stable, report, geom, str(QUICK), engine_name)
+            assert "mbs_flow" in render.render_run(bed, 0.1, str(QUICK), engine_name)
+            assert render.render_pack(bed, str(QUICK), engine_name)

@@ -6,7 +6,7 @@ import pytest
 
 from mbs import installation, physics
 from mbs.io.rundir import PackDir, RunDir
-from mbs.workflow import config, packing, render, stability
+from mbs.workflow import config, packing, render
 
 from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
 
@@ -17,11 +17,10 @@ MODES = config.CONTACT_MODES
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
     cfg = short_config(path, mode)
-    stable, report = stability.with_stable_dt(cfg)
-    geom = packing.geometry(stable)
-    types, positions = packing.random_placement(stable, geom)
-    packing.write_data(tmp_path / RunDir.BED, stable, geom, types, positions)
-    deck = render.render_run(stable, report, geom, 0.1, str(path))
+    bed = packing.resolve(cfg)
+    types, positions = packing.random_placement(bed.config, bed.box)
+    packing.write_data(tmp_path / RunDir.BED, bed.config, bed.box, types, positions)
+    deck = render.render_run(bed, 0.1, str(path))
     (tmp_path / RunDir.DECK).write_text(deck)
 
     # every number is spelled out: no template syntax left, the contract's lines are there
@@ -61,11 +60,11 @@ def test_rendered_pack_deck_states_its_settling_limit(tmp_path, path):
     record = packing.prepare_pack(cfg, tmp_path, str(path))
     deck = (tmp_path / PackDir.DECK).read_text()
     assert "fix             flow mobile mbs_flow ustar 0 " in deck and "turbulence no" in deck
-    assert f"variable        ke_tolerance equal {record['ke_tolerance']:.8g}" in deck
+    assert f"variable        ke_tolerance equal {record.ke_tolerance:.8g}" in deck
     # the test is on every grain (max over grains of KE / (W d)), not on the mean
     assert "compute         ke_ratio mobile reduce max v_grain_ke_ratio" in deck
     assert 'if "${ke_ratio_max} < ${ke_tolerance}"' in deck
     atoms = packing.read_data_atoms(tmp_path / PackDir.PLACEMENT)
     n = len(cfg["bed"]["classes"])
     assert (atoms["type"] <= n).sum() == sum(c["n"] for c in cfg["bed"]["classes"])
-    assert (atoms["type"] == n + 1).sum() == record["geometry"]["bottom"]["n"]
+    assert (atoms["type"] == n + 1).sum() == record.geometry["bottom"]["n"]

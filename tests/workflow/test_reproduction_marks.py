@@ -141,7 +141,9 @@ def test_the_calibration_picks_the_alpha_closest_to_meyer_peter_mueller():
 def test_a_class_that_never_beats_its_errors_hardly_moves():
     runs = [_run(t) for t in (0.05, 0.1, 0.2, 0.4)]
     for r in runs:
-        r.summary["classes"][2]["q_star"] = 1e-4         # within 2 s.e. (1e-4) of zero
+        classes = list(r.summary.classes)
+        classes[2] = classes[2].with_fields(q_star=1e-4)  # within 2 s.e. (1e-4) of zero
+        r.summary = r.summary.with_fields(classes=tuple(classes))
     assert [h.number for h in cr.hardly_moving(runs)] == [3]
     ratios = cr.high_shear_ratios(runs)                  # the run at tau*_m 0.4 only
     assert ratios[1] == pytest.approx(1.0) and cr.rate_groups(ratios)["within a factor 2"][:2] == [1, 2]

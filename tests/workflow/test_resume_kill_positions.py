@@ -49,13 +49,13 @@ def _killed_copy(reference_dir, record, tmp_path, kill_step, frames_until):
     for step, path in RunDir(killed).restart_files():
         if step > kill_step:
             path.unlink()
-    dump = killed / record["dump_file"]
+    dump = killed / record.dump_file
     kept = [text for step, text in _frames(dump.read_text()) if step <= frames_until]
     if kept:
         dump.write_text("".join(kept))
     else:
         dump.unlink()
-    (killed / "run.json").write_text(json.dumps(dict(record, started=True)))
+    (killed / "run.json").write_text(json.dumps(record.with_fields(started=True).to_json()))
     return killed
 
 
@@ -82,11 +82,11 @@ def test_resume_keeps_every_frame(reference, tmp_path, kill_step, frames_until):
     reference_dir, record = reference
     killed = _killed_copy(reference_dir, record, tmp_path, kill_step, frames_until)
     run_mbs("run", QUICK, *[a for s in SETS for a in ("--set", s)], "--tau-star", TAU,
-            "--bed", record["bed_source"], "-o", killed)
+            "--bed", record.bed_source, "-o", killed)
     resumed = json.loads((killed / "run.json").read_text())
     assert resumed["status"] == "finished"
     assert resumed["resumed_from"] == f"run.{kill_step}.restart"
-    whole = (reference_dir / record["dump_file"]).read_text()
-    again = (killed / record["dump_file"]).read_text()
+    whole = (reference_dir / record.dump_file).read_text()
+    again = (killed / record.dump_file).read_text()
     assert [s for s, _ in _frames(again)] == [s for s, _ in _frames(whole)]
     assert again == whole

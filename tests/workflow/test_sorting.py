@@ -92,7 +92,7 @@ def _free_fall_speeds(tmp_path, method: str) -> tuple[dict, dict]:
                               "packing.max_time=0.2"])
     record = packing.prepare_pack(cfg, tmp_path)
     stable, _ = stability.with_stable_dt(cfg)
-    geom = record["geometry"]
+    geom = record.geometry
     classes = config.class_table(stable)
     types = np.array([c["type"] for c in classes])
     # far apart, high in the box: 0.2 s at < 0.4 m/s falls < 80 mm, the column top is above that
@@ -112,7 +112,7 @@ def _free_fall_speeds(tmp_path, method: str) -> tuple[dict, dict]:
 
 def test_settling_alike_gives_every_class_one_terminal_speed(tmp_path):
     speeds, cfg = _free_fall_speeds(tmp_path / "alike", "alike")
-    alike = render.settle_alike(cfg)
+    alike = render.settle_alike(packing.resolve(cfg))
     # v(t) = v_t (1 - exp(-rate t)) from rest, the same for every class
     expected = alike["speed"] * (1.0 - math.exp(-alike["rate"] * 0.2))
     assert alike["speed"] == pytest.approx(physics.settling_velocity(1.5e-3))

@@ -14,7 +14,7 @@ from mbs.io.rundir import LOG_FILES, RunDir, SweepDir
 from mbs.post.composition_pass import post_composition
 from mbs.post.movie import MovieRequestError, make_movie
 from mbs.post.runinfo import RunInfoError
-from mbs.post.summary import WindowError, post_run
+from mbs.post.summary import WindowError, analyse_run
 
 
 def _post(args: argparse.Namespace) -> int:
@@ -27,7 +27,7 @@ def _post(args: argparse.Namespace) -> int:
     if args.composition:
         return _composition(args)
     try:
-        data = post_run(Path(args.run_dir), reader=args.reader, window=window)
+        summary = analyse_run(Path(args.run_dir), reader=args.reader, window=window)
     except WindowError as exc:
         print(f"mbs post: error: {exc}", file=sys.stderr)
         return 2
@@ -35,18 +35,18 @@ def _post(args: argparse.Namespace) -> int:
         print(f"mbs post: error: {os_error_text(exc)}", file=sys.stderr)
         return 1
     out = RunDir(args.run_dir).summary
-    for text in data["messages"]:
+    for text in summary.messages:
         print(f"mbs post: note: {text}", file=sys.stderr)
-    for item in data["missing"]:
+    for item in summary.missing:
         print(f"mbs post: missing {item['quantity']}: {item['reason']}", file=sys.stderr)
-    if not data.get("ok", False):
+    if not summary.ok:
         print(f"mbs post: {args.run_dir}: could not analyse the run; see {out}", file=sys.stderr)
         return 1
     print(f"{'class':>5} {'d [mm]':>7} {'f0':>7} {'q* ':>11} {'+-':>9}")
-    for row in data["classes"]:
+    for row in summary.classes:
         q, se = row.get("q_star"), row.get("q_star_se")
         qs = f"{q:11.4g} {se:9.2g}" if q is not None else f"{'--':>11} {'':>9}"
-        print(f"{row['class']:>5} {row['d'] * 1e3:7.3f} {row['f0']:7.4f} {qs}")
+        print(f"{row.index:>5} {row.d * 1e3:7.3f} {row.f0:7.4f} {qs}")
     print(f"wrote {out}")
     return 0
 

@@ -15,7 +15,7 @@ from mbs.engines import ENGINES
 from mbs.errors import reported
 from mbs.io.rundir import LOG_FILES, PackDir, RunDir, State, SweepDir
 from mbs.post.movie import make_movie
-from mbs.workflow import config, render, slurm, sorting, stability
+from mbs.workflow import config, packing, render, slurm, sorting, stability
 from mbs.workflow.config import ConfigError, check_tau_star, keys_markdown
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.runner import check_dump_volume
@@ -152,7 +152,7 @@ def cmd_sweep(args) -> int:
 
 def _say_dump_volume(cfg: dict, out: Path, n_runs: int) -> None:
     """Refuse runs whose dumps would fill the disk; say it when they are large."""
-    warning = check_dump_volume(cfg, out, n_runs)
+    warning = check_dump_volume(packing.resolve(cfg, "<config>"), out, n_runs)
     if warning:
         print(f"[mbs] warning: {warning}", file=sys.stderr)
 

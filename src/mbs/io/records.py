@@ -1,0 +1,460 @@
+"""The records the stages hand each other, as frozen dataclasses: a run's run.json (RunRecord),
+a packed bed's pack.json (PackRecord), a sweep's sweep.json (SweepRecord, one SweepEntry per
+run) and a run's summary.json (Summary, one ClassRate per size class).
+
+Each reads its file with from_json and writes it with to_json, field for field as the file
+holds it: a key the file lacks (a record written before the key existed) stays absent, a key no
+field names is kept in `extra`, and the keys keep the order the file gave them (a new key goes
+last, as it did when the records were dicts updated in place). Field names are the files' keys,
+except where the key is a Python keyword (JSON_NAMES).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from .rundir import LOG_FILES, PackDir, RunDir, SweepDir, read_json, write_json_atomic
+
+
+class _Absent:
+    """A key the record's file does not hold."""
+
+    def __repr__(self) -> str:
+        return "ABSENT"
+
+    def __bool__(self) -> bool:
+        return False
+
+
+ABSENT: Any = _Absent()
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Record:
+    """to_json / from_json for a flat record: its fields in declaration order, `extra` after."""
+    extra: dict = field(default_factory=dict, repr=False)
+    # the keys' order, as read or as set (with_fields); empty: the fields' order
+    keys_read: tuple = field(default=(), compare=False, repr=False)
+
+    JSON_NAMES: ClassVar[dict] = {}     # field -> key, where the key is not a Python name
+
+    @classmethod
+    def _fields(cls) -> list[tuple[str, str]]:
+        """(field, JSON key) of the record's own fields, in order."""
+        return [(f.name, cls.JSON_NAMES.get(f.name, f.name)) for f in dataclasses.fields(cls)
+                if f.name not in ("extra", "keys_read")]
+
+    @classmethod
+    def _value_from_json(cls, name: str, value):
+        return value
+
+    def _value_to_json(self, name: str, value):
+        return value
+
+    @classmethod
+    def from_json(cls, data: dict):
+        known = {key: name for name, key in cls._fields()}
+        values = {known[k]: cls._value_from_json(known[k], v) for k, v in data.items() if k in known}
+        extra = {k: v for k, v in data.items() if k not in known}
+        return cls(**values, extra=extra, keys_read=tuple(data))
+
+    @classmethod
+    def of(cls, parts: dict):
+        """The record of `parts`, keyed as the file is, each value already of its field's type
+        (a stage's typed parts); the file's keys in the order of `parts`."""
+        known = {key: name for name, key in cls._fields()}
+        return cls(**{known[k]: v for k, v in parts.items() if k in known},
+                   extra={k: v for k, v in parts.items() if k not in known}, keys_read=tuple(parts))
+
+    def to_json(self) -> dict:
+        out = {key: self._value_to_json(name, getattr(self, name)) for name, key in self._fields()
+               if getattr(self, name) is not ABSENT}
+        out.update(self.extra)
+        if not self.keys_read:
+            return out
+        first = {k: out[k] for k in self.keys_read if k in out}
+        return {**first, **{k: v for k, v in out.items() if k not in first}}
+
+    def get(self, key: str, default=None):
+        """The value of a key (a field's or an extra one), `default` where absent."""
+        names = {k: n for n, k in self._fields()}
+        value = getattr(self, names[key]) if key in names else self.extra.get(key, ABSENT)
+        return default if value is ABSENT else value
+
+    def with_fields(self, **changes):
+        """A copy with `changes`: a field's key sets the field, any other key goes to `extra`
+        (where a key already there keeps its place); a value ABSENT removes the key."""
+        names = {k: n for n, k in self._fields()}
+        fields = {names[k]: v for k, v in changes.items() if k in names}
+        extra = dict(self.extra)
+        for key, value in changes.items():
+            if key not in names:
+                if value is ABSENT:
+                    extra.pop(key, None)
+                else:
+                    extra[key] = value
+        # the keys in the order a dict updated in place would hold them: those there keep
+        # their place, a new one (or one removed and set again) goes last
+        order = [k for k in self.to_json() if changes.get(k, None) is not ABSENT]
+        order += [k for k, v in changes.items() if v is not ABSENT and k not in order]
+        return dataclasses.replace(self, **fields, extra=extra, keys_read=tuple(order))
+
+    def number(self, key: str) -> float:
+        """A number of the record as a float, NaN where it is missing (None or absent)."""
+        value = self.get(key)
+        return math.nan if value is None else float(value)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Outcome(_Record):
+    """A record of a job that runs: its status (mbs.io.rundir.Status) and error first."""
+    status: str = ABSENT
+    error: str | None = ABSENT
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunRecord(_Outcome):
+    """run.json: what a transport run is (its bed, flow, schedule, engine, provenance) and how
+    far it got. The status goes running -> finished | failed (mbs.io.rundir.Status)."""
+    started: bool = ABSENT              # the engine has run the deck (a resume uses its restarts)
+    tau_star: float | None = ABSENT
+    ustar: float | None = ABSENT        # m/s, as the deck spells it
+    seed: int = ABSENT                  # flow.seed (turbulence)
+    d_m: float = ABSENT                 # m
+    classes: list = ABSENT              # [{type, d, n, f0}], diameters ascending
+    domain: dict = ABSENT               # {length, dimension[, width]}
+    dt: float = ABSENT                  # s, the step the run uses
+    dt_requested: float = ABSENT        # s, the config's step
+    dump_interval: int = ABSENT         # steps
+    spinup_time: float = ABSENT         # s
+    run_time: float = ABSENT            # s, the averaging window
+    spinup_steps: int = ABSENT
+    total_steps: int = ABSENT
+    thermo_interval: int = ABSENT
+    restart_interval: int = ABSENT
+    turbulence_interval: int = ABSENT
+    material: dict = ABSENT
+    contact_mode: str = ABSENT
+    stability: str = ABSENT             # the stability check's summary line
+    bed_surface_shares: list = ABSENT
+    deck: str = ABSENT
+    bed_file: str = ABSENT
+    bed_source: str = ABSENT
+    bed_pack: dict | None = ABSENT      # the bed's own pack.json provenance
+    dump_file: str = ABSENT
+    log_file: str = ABSENT
+    engine: str = ABSENT
+    lammps_version: str | None = ABSENT
+    plugin: str | None = ABSENT
+    plugin_version: str = ABSENT
+    git_revision: str = ABSENT
+    wall_time: float = ABSENT           # s, summed over resumes
+    config: dict = ABSENT
+    config_file: str = ABSENT
+    # written as the run goes
+    resumed_from: str | None = ABSENT   # the restart file of the last start (None: from the start)
+    exit_status: int = ABSENT           # a crashed engine process's return code
+    log_tail: list = ABSENT             # a failed run's last log lines
+    final_step: int = ABSENT
+    validity: str = ABSENT              # valid | suspect (mbs.io.validity)
+    validity_reasons: list = ABSENT
+
+    @property
+    def engine_name(self) -> str:
+        """The engine that runs the deck (LAMMPS for a record older than the choice)."""
+        return self.engine or "lammps"
+
+    @property
+    def log_name(self) -> str:
+        return self.log_file or LOG_FILES[self.engine_name]
+
+    @property
+    def dimension(self) -> int:
+        return (self.domain or {}).get("dimension", 2)
+
+    @property
+    def flow(self) -> dict:
+        """The run's [flow] config section ({} for a run recorded without one)."""
+        return (self.config or {}).get("flow") or {}
+
+
+@dataclass(frozen=True, kw_only=True)
+class PackRecord(_Outcome):
+    """pack.json: how a bed was placed and settled, and the settled bed's numbers."""
+    seed: int = ABSENT                  # packing.seed
+    dt: float = ABSENT
+    stability: str = ABSENT
+    ke_tolerance: float = ABSENT
+    settle: dict = ABSENT               # the settling criterion (render.settle_criterion)
+    geometry: dict = ABSENT             # the box and the bottom layer
+    data_file: str = ABSENT
+    picture: str = ABSENT
+    deck: str = ABSENT
+    log_file: str = ABSENT
+    engine: str = ABSENT
+    config: dict = ABSENT
+    config_file: str = ABSENT
+    # written when the bed has settled
+    wall_time: float = ABSENT
+    settle_time: float = ABSENT         # s simulated
+    settle_steps: int = ABSENT
+    ke_per_grain: float = ABSENT
+    ke_ratio_max: float = ABSENT
+    lammps_version: str | None = ABSENT
+    liggghts_version: str | None = ABSENT
+    bed: dict = ABSENT                  # surface and thickness (packing.bed_statistics)
+    surface_shares: list = ABSENT       # each class's share of the surface and of the bed
+
+    @property
+    def engine_name(self) -> str:
+        return self.engine or "lammps"
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepEntry(_Record):
+    """One run of sweep.json: its tau*, replicate, directory name and last known status."""
+    tau_star: float = ABSENT
+    replicate: int = ABSENT
+    dir: str = ABSENT
+    status: str = ABSENT
+
+
+@dataclass(frozen=True, kw_only=True)
+class SweepRecord(_Record):
+    """sweep.json: the sweep's config, its tau* and beds, and each run's status."""
+    config: dict = ABSENT
+    config_file: str = ABSENT
+    tau_star: list = ABSENT
+    engine: str = ABSENT
+    pack_dir: str = ABSENT
+    pack_dirs: list = ABSENT
+    replicates: int = ABSENT
+    runs: tuple = ABSENT                # SweepEntry
+
+    @classmethod
+    def _value_from_json(cls, name: str, value):
+        if name == "runs" and isinstance(value, list):
+            return tuple(SweepEntry.from_json(r) if isinstance(r, dict) else r for r in value)
+        return value
+
+    def _value_to_json(self, name: str, value):
+        if name == "runs":
+            return [r.to_json() if isinstance(r, SweepEntry) else r for r in value]
+        return value
+
+
+@dataclass(frozen=True, kw_only=True)
+class ClassRate(_Record):
+    """One size class of summary.json: its grains, Shields number and transport rate over the
+    steady window (None where it could not be measured; summary.json's `missing` says why)."""
+    index: int = ABSENT                 # 1-based class number ("class" in the file)
+    type: int = ABSENT
+    d: float = ABSENT                   # m
+    d_over_dm: float = ABSENT
+    f0: float = ABSENT
+    n_run: int = ABSENT                 # grains the run was built with
+    tau_star_i: float | None = ABSENT
+    n_grains: int = ABSENT              # grains of the class in the dump
+    q: float | None = ABSENT            # m^2/s
+    q_se: float | None = ABSENT
+    q_star: float | None = ABSENT
+    q_star_se: float | None = ABSENT
+    q_star_detection: float | None = ABSENT
+    n_blocks: int | None = ABSENT
+
+    JSON_NAMES: ClassVar[dict] = {"index": "class"}
+
+
+@dataclass(frozen=True, kw_only=True)
+class MixtureRate(_Record):
+    """summary.json's `total`: the mixture's transport over the steady window."""
+    q: float | None = ABSENT
+    q_se: float | None = ABSENT
+    q_star: float | None = ABSENT
+    q_star_se: float | None = ABSENT
+    n_blocks: int | None = ABSENT
+    q_star_detection: float | None = ABSENT
+
+
+@dataclass(frozen=True, kw_only=True)
+class Summary(_Record):
+    """summary.json: a run analysed by `mbs post`. A number that could not be computed is None,
+    with the reason in `missing`; `ok` is false when the run's numbers are not a result."""
+    run_dir: str = ABSENT
+    ok: bool = ABSENT
+    missing: list = ABSENT              # [{quantity, reason}]
+    messages: list = ABSENT
+    status: str = ABSENT                # run.json's
+    tau_star: float | None = ABSENT
+    ustar: float | None = ABSENT
+    d_m: float = ABSENT
+    seed: int | None = ABSENT
+    reader: str = ABSENT
+    classes: tuple = ABSENT             # ClassRate
+    n_frames: int = ABSENT
+    dump_truncated: bool = ABSENT
+    length: float = ABSENT
+    dimension: int = ABSENT
+    width: float | None = ABSENT
+    bed: dict = ABSENT                  # bed levels: initial, final, the flow's over the window
+    dump_checks: dict = ABSENT
+    validity: dict = ABSENT
+    window: dict = ABSENT               # the steady window (post/steady.py)
+    total: MixtureRate | None = ABSENT
+    exchange_layer: dict = ABSENT
+    composition: dict | None = ABSENT
+    profiles: dict = ABSENT
+    surface: dict = ABSENT
+    files: list = ABSENT
+
+    @classmethod
+    def _value_from_json(cls, name: str, value):
+        if name == "classes" and isinstance(value, list):
+            return tuple(ClassRate.from_json(c) for c in value)
+        if name == "total" and isinstance(value, dict):
+            return MixtureRate.from_json(value)
+        return value
+
+    def _value_to_json(self, name: str, value):
+        if name == "classes":
+            return [c.to_json() for c in value]
+        if name == "total" and isinstance(value, MixtureRate):
+            return value.to_json()
+        return value
+
+    @property
+    def n_classes(self) -> int:
+        return len(self.classes or ())
+
+    def unreadable(self) -> str | None:
+        """Why the run could not be analysed at all (run.json missing or garbled), or None."""
+        return next((m["reason"] for m in self.missing or [] if m.get("quantity") == "everything"),
+                    None)
+
+
+def read_record(path, kind: type):
+    """The record of class `kind` in the JSON file at path; None if there is none (or it is
+    not a JSON object)."""
+    data = read_json(path)
+    return kind.from_json(data) if isinstance(data, dict) else None
+
+
+def write_record(path, record: _Record) -> None:
+    """Write a record atomically (mbs.io.rundir.write_json_atomic)."""
+    write_json_atomic(path, record.to_json())
+
+
+class Section(Mapping):
+    """A section of a validated config, read-only, its keys also attributes (bed.flow.depth):
+    the keys are config.SCHEMA's, every one present after validation."""
+
+    def __init__(self, values: Mapping):
+        object.__setattr__(self, "_values", dict(values))
+
+    def __getattr__(self, name: str):
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError("a config section is read-only")
+
+    def __getitem__(self, key):
+        return self._values[key]
+
+    def __iter__(self):
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __repr__(self) -> str:
+        return f"Section({self._values!r})"
+
+    def as_dict(self) -> dict:
+        return dict(self._values)
+
+
+@dataclass(frozen=True)
+class BedClass:
+    """A size class of a bed as the decks and the analyses use it."""
+    type: int           # LAMMPS atom type (1-based, diameters ascending)
+    d: float            # m
+    n: int              # grains
+    f0: float           # initial fraction: by area n d^2 (2-D) or volume n d^3 (3-D)
+    mass: float         # inertial mass, grain plus added mass (mbs.physics.inertial_mass), kg
+
+    def as_dict(self) -> dict:
+        """run.json's entry of the class."""
+        return {"type": self.type, "d": self.d, "n": self.n, "f0": self.f0}
+
+
+@dataclass(frozen=True)
+class ResolvedBed:
+    """A validated config resolved once for a stage (packing, preparing runs): its classes, d_m,
+    the box, the time step the stability check chose and the check's report. `config` is the
+    config with that step (the decks' numbers); `requested` the config as given, which the
+    records keep."""
+    config: dict
+    requested: dict
+    source: str                     # the config file, or "<config>"
+    classes: tuple                  # BedClass, diameters ascending
+    d_m: float                      # m, sum f0_i d_i
+    box: dict                       # the box and the bottom layer (workflow geometry)
+    dt: float                       # s, the step the run uses
+    stability: Any                  # the stability check's report (workflow.stability)
+
+    @property
+    def dimension(self) -> int:
+        return self.box["dimension"]
+
+    def _section(self, name: str) -> Section:
+        return Section(self.config[name])
+
+    # the config's sections (with the stable dt in contacts)
+    bed = property(lambda self: self._section("bed"))
+    material = property(lambda self: self._section("material"))
+    domain = property(lambda self: self._section("domain"))
+    contacts = property(lambda self: self._section("contacts"))
+    packing = property(lambda self: self._section("packing"))
+    flow = property(lambda self: self._section("flow"))
+    run = property(lambda self: self._section("run"))
+
+    @property
+    def bottom_type(self) -> int:
+        """Atom type of the frozen bottom layer: one past the last class."""
+        return len(self.classes) + 1
+
+    @property
+    def d_min(self) -> float:
+        return self.classes[0].d
+
+    @property
+    def d_max(self) -> float:
+        return self.classes[-1].d
+
+    @property
+    def n_grains(self) -> int:
+        return sum(c.n for c in self.classes)
+
+    def class_table(self) -> list[dict]:
+        """run.json's classes."""
+        return [c.as_dict() for c in self.classes]
+
+
+def read_run(run_dir) -> RunRecord | None:
+    """A run directory's run.json, None if it has none (or it is not a JSON object)."""
+    return read_record(RunDir(run_dir).record, RunRecord)
+
+
+def read_pack(pack_dir) -> PackRecord | None:
+    return read_record(PackDir(pack_dir).record, PackRecord)
+
+
+def read_sweep(sweep_dir) -> SweepRecord | None:
+    return read_record(SweepDir(sweep_dir).record, SweepRecord)
