@@ -22,7 +22,7 @@ from pathlib import Path
 from mbs.io.rundir import PackDir
 from mbs.workflow import config as cfg
 from mbs.workflow import render
-from mbs.workflow.packing import resolve
+from mbs.workflow.bed.box import resolve
 
 from bed_cache import cached_pack
 from bed_throughput import bare_deck

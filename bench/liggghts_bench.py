@@ -19,7 +19,7 @@ from mbs import installation
 from mbs.io.rundir import PackDir, RunDir
 from mbs.workflow import config as cfg
 from mbs.workflow import render
-from mbs.workflow.packing import resolve
+from mbs.workflow.bed.box import resolve
 
 from bed_cache import cached_pack
 from chute import chute_dir

@@ -1,4 +1,4 @@
-"""Random placement time per grain (mbs.workflow.packing.random_placement on the graded_3d
+"""Random placement time per grain (mbs.workflow.placement.random_placement on the graded_3d
 classes scaled to n grains), and a large bed that is placed, written and started in LAMMPS:
 the pack deck of bench/configs/million_3d.toml (10^6 grains) runs its first KE checks, giving
 LAMMPS's steps/s and its memory on that bed.
@@ -21,6 +21,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != REPO]
 
+from mbs.workflow.bed import box, placement
 from mbs.io.thermo import thermo_rows  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
 from mbs.workflow import packing  # noqa: E402
@@ -47,9 +48,9 @@ def placement_rows(sizes) -> list[dict]:
     rows = []
     for n in sizes:
         config = scaled(base, n)
-        geom = packing.geometry(config)
+        geom = box.box(config)
         started = time.perf_counter()
-        types, _ = packing.random_placement(config, geom)
+        types, _ = placement.random_placement(config, geom)
         seconds = time.perf_counter() - started
         rows.append({"n_grains": len(types), "seconds": seconds,
                      "us_per_grain": 1e6 * seconds / len(types)})

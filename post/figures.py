@@ -10,10 +10,9 @@ from pathlib import Path
 import matplotlib
 import matplotlib.ticker
 import numpy as np
-from matplotlib.collections import EllipseCollection
 from matplotlib.lines import Line2D
 
-from mbs import physics
+from mbs import drawing, physics
 from mbs.io.rundir import RunDir
 
 from . import defaults, formulas
@@ -128,13 +127,8 @@ def fig2_bed(out_dir: Path, frames: list[tuple[str, object]], class_of: np.ndarr
                                               + 0.7), squeeze=False)
     colours = np.array([class_colour(i, n_classes) for i in range(n_classes)])
     for ax, (title, frame) in zip(axes.flat, frames):
-        x = (frame.x - frame.box_lo[0]) * 1e3
-        y = frame.height * 1e3
-        d = frame.diameter * 1e3
-        ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy",
-                                            offsets=np.column_stack([x, y]),
-                                            transOffset=ax.transData,
-                                            facecolors=colours[class_of], edgecolors="none"))
+        drawing.discs(ax, (frame.x - frame.box_lo[0]) * 1e3, frame.height * 1e3,
+                      frame.diameter * 1e3, facecolors=colours[class_of], edgecolors="none")
         if y_b0 is not None:
             ax.axhline(y_b0 * 1e3, color="C3", lw=0.9, ls="--")
         ax.set_xlim(0, length)

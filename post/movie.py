@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mbs.geometry import plane_section
+from mbs import drawing
 from mbs.io.rundir import RunDir
 from mbs.io.thermo import LogError, read_thermo
 
@@ -65,14 +65,13 @@ def _slice(frame) -> tuple[np.ndarray, np.ndarray]:
     at mid-width cuts, drawn as their sections."""
     if frame.dimension == 2:
         return np.ones(len(frame.x), dtype=bool), frame.diameter
-    return plane_section(frame.y - 0.5 * (frame.box_lo[1] + frame.box_hi[1]), frame.diameter)
+    return drawing.mid_width_section(frame.y, frame.diameter, frame.box_lo[1], frame.box_hi[1])
 
 
 def make_movie(run_dir: str | Path, out: str | Path | None = None, colour: str = "class",
                max_frames: int = 80, dpi: int = 80) -> Path:
     """Write the animation of run_dir's dump (at most max_frames, evenly strided) to out."""
     from matplotlib import animation
-    from matplotlib.collections import EllipseCollection
     from matplotlib.figure import Figure
 
     out = Path(out) if out else RunDir(run_dir).movie
@@ -100,9 +99,7 @@ def make_movie(run_dir: str | Path, out: str | Path | None = None, colour: str =
     ax.set_ylabel(f"{'yz'[run.dimension - 2]} (vertical) [mm]")
     view = "" if run.dimension == 2 else ", section at y = W/2"
     title = ax.set_title("")
-    grains = EllipseCollection([], [], [], units="xy", offsets=np.zeros((0, 2)),
-                               transOffset=ax.transData, edgecolors="none")
-    ax.add_collection(grains)
+    grains = drawing.discs(ax, [], [], [], edgecolors="none")
     (level,) = ax.plot([], [], color="C3", lw=1.0, ls="--", label="bed level y_b (log)")
     if bed is not None:
         ax.legend(loc="upper right", fontsize=7)
@@ -116,14 +113,10 @@ def make_movie(run_dir: str | Path, out: str | Path | None = None, colour: str =
 
     def draw(frame):
         shown, d = _slice(frame)
-        d = d * 1e3
-        grains.set_offsets(np.column_stack([(frame.x[shown] - frame.box_lo[0]) * 1e3,
-                                            frame.height[shown] * 1e3]))
-        grains.set_widths(d)
-        grains.set_heights(d)
-        grains.set_angles(np.zeros_like(d))
-        grains.set_facecolors(colours[class_of[shown]] if colour == "class"
-                              else cmap(norm(np.abs(frame.vx[shown]))))
+        drawing.move_discs(grains, (frame.x[shown] - frame.box_lo[0]) * 1e3,
+                           frame.height[shown] * 1e3, d * 1e3,
+                           colours[class_of[shown]] if colour == "class"
+                           else cmap(norm(np.abs(frame.vx[shown]))))
         text = f"t = {frame.time:.4g} s"
         if bed is not None:
             y_b = float(np.interp(frame.time, *bed))

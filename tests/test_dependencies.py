@@ -17,6 +17,7 @@ ROOTS = {REPO / "src" / "mbs": "mbs", REPO / "workflow": "mbs.workflow", REPO / 
 LAYERS = [
     ("mbs.physics", 0),
     ("mbs.geometry", 0),          # plane sections of spheres, for drawing
+    ("mbs.drawing", 0),           # grains drawn in side view (bed.png, Fig. 2, the movie)
     ("mbs.surface_shares", 0),    # each class's share of a bed's surface (packing and post)
     ("mbs.errors", 0),            # how a command reports what it refuses
     ("mbs.installation", 1),      # where the binaries are

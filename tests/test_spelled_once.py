@@ -73,3 +73,33 @@ def test_file_names_and_statuses_are_spelled_in_rundir_alone():
     bad = [f"{name}:{line} {text!r}" for name, path in modules().items() if name not in OWNERS
            for line, text in spelled(path.read_text())]
     assert not bad, "spell these through mbs.io.rundir:\n" + "\n".join(bad)
+
+
+SECTIONS = {"bed", "grading", "material", "domain", "contacts", "packing", "flow", "run"}
+CONFIG_OWNERS = {"mbs.workflow.config", "mbs.io.records"}
+
+
+def _names_a_config(node: ast.AST) -> bool:
+    """An expression that names a config: config, cfg, stable, self.config, record.config ..."""
+    name = node.id if isinstance(node, ast.Name) else (
+        node.attr if isinstance(node, ast.Attribute) else "")
+    return "config" in name or "cfg" in name or name == "stable"
+
+
+def raw_config_reads(source: str) -> list[int]:
+    """Lines that index a config by a section name (config["flow"], cfg["bed"]["name"])
+    rather than through mbs.io.records.Settings."""
+    return sorted({node.lineno for node in ast.walk(ast.parse(source))
+                   if isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Constant)
+                   and node.slice.value in SECTIONS and _names_a_config(node.value)})
+
+
+def test_a_raw_config_read_is_found():
+    assert raw_config_reads('a = config["flow"]["depth"]\nb = Settings(cfg).flow.depth\n'
+                            'c = summary.data["bed"]\nd = self.config["run"]\n') == [1, 4]
+
+
+def test_the_config_is_read_through_its_sections_outside_the_config_module():
+    bad = [f"{name}:{line}" for name, path in modules().items() if name not in CONFIG_OWNERS
+           for line in raw_config_reads(path.read_text())]
+    assert not bad, "read these through mbs.io.records.Settings:\n" + "\n".join(bad)

@@ -650,3 +650,13 @@ def bottom_diameter(config: dict) -> float:
 def bottom_type(config: dict) -> int:
     """Atom type of the frozen bottom layer: one past the last class."""
     return len(config["bed"]["classes"]) + 1
+
+
+def with_values(config: dict, values: dict[str, object]) -> dict:
+    """A copy of a config with {"section.key": value, ...} set (the copy shares nothing with
+    the config, so the config itself is never changed)."""
+    out = copy.deepcopy(config)
+    for dotted, value in values.items():
+        section, key = dotted.split(".", 1)
+        out[section][key] = value
+    return out

@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 from mbs import physics
+from mbs.io.records import Settings
 
 # solid sphere (fix nve/sphere): I = 0.4 m r^2, so a tangential force at the contact point
 # accelerates the relative surface velocity by (1 + r^2 m / I) / m_eff = 3.5 / m_eff
@@ -98,25 +99,27 @@ class PairContact:
 
 def reference_constants(config: dict) -> ContactConstants:
     """The paper's set: eqs. 8-11 for the largest grain at contacts.constants_dt."""
-    material, contacts = config["material"], config["contacts"]
-    d_max = config["bed"]["classes"][-1]["d"]
+    settings = Settings(config)
+    material, contacts = settings.material, settings.contacts
+    d_max = settings.bed.classes[-1]["d"]
     return constants_from_timestep(
-        d_max, contacts["constants_dt"] or contacts["dt"], alpha_cn=material["alpha_cn"],
-        s=material["s"], c_m=material["c_m"], rho=material["rho"], nu=material["nu"])
+        d_max, contacts.constants_dt or contacts.dt, alpha_cn=material.alpha_cn,
+        s=material.s, c_m=material.c_m, rho=material.rho, nu=material.nu)
 
 
 def pair_table(config: dict) -> list[PairContact]:
     """Every pair of atom types (classes 1..n and the frozen bottom n+1) with its contact law."""
-    material = config["material"]
-    mode = config["contacts"]["mode"]
+    settings = Settings(config)
+    material, contacts = settings.material, settings.contacts
+    mode = contacts.mode
     ref = reference_constants(config)
     m_ref_eff = reduced_mass(ref.mass, ref.mass)          # the largest-largest pair
     gamma_n = ref.eta_n / m_ref_eff                       # hooke_history: 1/s
     gamma_s = ref.eta_t / m_ref_eff
 
-    classes = config["bed"]["classes"]
-    masses = [physics.inertial_mass(c["d"], s=material["s"], c_m=material["c_m"],
-                                    rho=material["rho"]) for c in classes]
+    classes = settings.bed.classes
+    masses = [physics.inertial_mass(c["d"], s=material.s, c_m=material.c_m,
+                                    rho=material.rho) for c in classes]
     names = [f"class {i + 1} ({c['d'] * 1e3:.3g} mm)" for i, c in enumerate(classes)]
     n = len(classes)
     pairs = []
@@ -128,12 +131,12 @@ def pair_table(config: dict) -> list[PairContact]:
                 eta_n, eta_t = ref.eta_n, ref.eta_t
             elif mode == "scaled":
                 # eta = alpha 2 sqrt(2 m_eff k_n): the paper's ratio at every pair
-                eta_n = material["alpha_cn"] * 2.0 * math.sqrt(2.0 * m_eff * ref.k_n)
-                eta_t = eta_n / math.sqrt(2.0 * (1.0 + material["nu"]))
+                eta_n = material.alpha_cn * 2.0 * math.sqrt(2.0 * m_eff * ref.k_n)
+                eta_t = eta_n / math.sqrt(2.0 * (1.0 + material.nu))
             else:  # hooke_history: force = -m_eff gamma v
                 eta_n, eta_t = gamma_n * m_eff, gamma_s * m_eff
             label = f"{names[i]} - {'frozen bottom' if frozen else names[j]}"
-            eta_t *= config["contacts"]["tangential_damping"]
+            eta_t *= contacts.tangential_damping
             pairs.append(PairContact(i + 1, j + 1, label, m_eff, ref.k_n, ref.k_t, eta_n, eta_t))
     return pairs
 
@@ -143,7 +146,7 @@ def hooke_history_coefficients(config: dict) -> dict:
     ref = reference_constants(config)
     m_ref_eff = reduced_mass(ref.mass, ref.mass)
     return {"k_n": ref.k_n, "k_t": ref.k_t, "gamma_n": ref.eta_n / m_ref_eff,
-            "gamma_t": config["contacts"]["tangential_damping"] * ref.eta_t / m_ref_eff}
+            "gamma_t": Settings(config).contacts.tangential_damping * ref.eta_t / m_ref_eff}
 
 
 def type_pair_matrices(config: dict) -> dict[str, list[list[float]]]:
@@ -156,10 +159,11 @@ def type_pair_matrices(config: dict) -> dict[str, list[list[float]]]:
     class's bottom values because LIGGGHTS wants a full matrix.
     """
     pairs = pair_table(config)
-    n_types = len(config["bed"]["classes"]) + 1
+    settings = Settings(config)
+    n_types = len(settings.bed.classes) + 1
     by_types = {(p.type_i, p.type_j): p for p in pairs}
     by_types[(n_types, n_types)] = by_types[(n_types - 1, n_types)]
-    mu = config["material"]["mu"]
+    mu = settings.material.mu
     values = {"kn": lambda p: p.k_n, "kt": lambda p: p.k_t, "gamman_abs": lambda p: p.eta_n,
               "gammat_abs": lambda p: p.eta_t, "coefficientFriction": lambda p: mu}
     return {name: [[get(by_types[(min(i, j), max(i, j))]) for j in range(1, n_types + 1)]

@@ -29,7 +29,7 @@ from mbs.io.rundir import PackDir, RunDir, Status, config_hash, release_space, r
 from mbs.io.thermo import truncate_log
 
 from . import render, sorting
-from .packing import resolve
+from .bed.box import resolve
 
 
 # ---------------------------------------------------------------- one transport run
@@ -256,7 +256,7 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
                 config_file: str = "", retry_failed: bool = False,
                 engine_name: str = "lammps", resolved: ResolvedBed | None = None) -> RunRecord:
     """Render in.run for the engine (lammps or liggghts), copy the packed bed and write run.json
-    (status running, not started). `resolved`: the config already resolved (packing.resolve),
+    (status running, not started). `resolved`: the config already resolved (bed.box.resolve),
     as a sweep does once for all its runs.
 
     A run that has started (or finished) is left as it is, so a repeated command resumes it

@@ -32,10 +32,10 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from mbs.io.records import RunRecord, read_pack, read_run, read_sweep, write_record
+from mbs.io.records import RunRecord, Settings, read_pack, read_run, read_sweep, write_record
 from mbs.io.rundir import RunDir, State, Status, SweepDir, write_json_atomic
 
-from . import packing
+from .bed import box
 from .progress import RunProgress
 from .sweep import directory_lock, execute_runs
 
@@ -140,18 +140,18 @@ class Preparation:
 def preparation(config: dict, sweep_dir: Path, tau_stars: list[float],
                 bed_dir: Path | None) -> Preparation:
     """The cost of preparing the sweep in sweep_dir (a finished bed there is reused)."""
-    n = config["run"]["replicates"]
-    grains = sum(c["n"] for c in config["bed"]["classes"])
+    settings = Settings(config)
+    n, grains = settings.run.replicates, settings.n_grains
     sweep = SweepDir(sweep_dir)
     beds = 0 if bed_dir is not None else sum(
         getattr(read_pack(sweep.pack(k, n).path), "status", None) != Status.FINISHED
         for k in range(1, n + 1))
     runs = sum(not sweep.run(t, k, n).is_run() for t in tau_stars for k in range(1, n + 1))
-    size = (beds * (packing.PACK_DIR_BYTES[0] + packing.PACK_DIR_BYTES[1] * grains)
-            + runs * (packing.RUN_DIR_BYTES[0] + packing.RUN_DIR_BYTES[1] * grains))
+    size = (beds * (box.PACK_DIR_BYTES[0] + box.PACK_DIR_BYTES[1] * grains)
+            + runs * (box.RUN_DIR_BYTES[0] + box.RUN_DIR_BYTES[1] * grains))
     existing = next(p for p in [Path(sweep_dir).resolve(), *Path(sweep_dir).resolve().parents]
                     if p.exists())
-    return Preparation(beds, grains, runs, packing.PACK_SECONDS_PER_GRAIN * grains * beds,
+    return Preparation(beds, grains, runs, box.PACK_SECONDS_PER_GRAIN * grains * beds,
                        size, shutil.disk_usage(existing).free)
 
 

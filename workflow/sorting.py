@@ -21,6 +21,7 @@ import logging
 
 import numpy as np
 
+from mbs.io.records import Settings
 from mbs.surface_shares import solid_shares, top_shares
 
 log = logging.getLogger(__name__)
@@ -32,15 +33,16 @@ class SortedBed(RuntimeError):
 
 def bed_shares(config: dict, atoms: np.ndarray) -> list[dict]:
     """Per class: d, top, band and bulk shares of a packed bed (atoms as read_data_atoms)."""
-    dim = config["domain"]["dimension"]
-    classes = config["bed"]["classes"]
+    settings = Settings(config)
+    domain, dim = settings.domain, settings.dimension
+    classes = settings.bed.classes
     n = len(classes)
     vert = "y" if dim == 2 else "z"
     mobile = atoms[atoms["type"] <= n]
     axes = ("x", vert) if dim == 2 else ("x", "y", vert)
     positions = np.column_stack([mobile[a] for a in axes])
     top = top_shares(mobile["type"], mobile["diameter"], positions, n,
-                     config["domain"]["length"], config["domain"]["width"] if dim == 3 else 0.0)
+                     domain.length, domain.width if dim == 3 else 0.0)
     band_sel = mobile[vert] >= mobile[vert].max() - classes[-1]["d"]
     band = solid_shares(mobile["type"][band_sel], mobile["diameter"][band_sel], n, dim)
     bulk = solid_shares(mobile["type"], mobile["diameter"], n, dim)
@@ -71,15 +73,15 @@ def check_sorting(config: dict, shares: list[dict] | None, where: str) -> list[d
     """Warn (packing.on_sorted = warn) or refuse (refuse) a bed whose surface is sorted."""
     if not shares:
         return []
-    packing = config["packing"]
-    found = sorted_classes(shares, packing["sorted_factor"], packing["sorted_share"])
+    packing = Settings(config).packing
+    found = sorted_classes(shares, packing.sorted_factor, packing.sorted_share)
     if found and packing.get("layout", "mixed") == "layered":      # older records: mixed
         log.info("%s: layered bed (packing.layout = layered), sorted by design: %s", where,
                  describe(found))
     elif found:
-        message = (f"{where}: sorted bed surface ({packing['sorted_share']} share off bulk by more "
-                   f"than {packing['sorted_factor']:g}x): {describe(found)}")
-        if packing["on_sorted"] == "refuse":
+        message = (f"{where}: sorted bed surface ({packing.sorted_share} share off bulk by more "
+                   f"than {packing.sorted_factor:g}x): {describe(found)}")
+        if packing.on_sorted == "refuse":
             raise SortedBed(message + " (packing.on_sorted = refuse)")
         log.warning(message)
     return found

@@ -26,11 +26,12 @@ smallest pair tiny; this module finds it.
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
 
-from .config import ConfigError
+from mbs.io.records import Settings
+
+from .config import ConfigError, with_values
 from .contacts import PairContact, pair_table
 
 
@@ -69,14 +70,14 @@ def pair_bounds(pair: PairContact, network: float = 1.0) -> list[Bound]:
 
 def critical_bound(config: dict) -> Bound:
     """The smallest bound over all pairs and mechanisms, in a packed bed."""
-    network = NETWORK_FACTOR[config["domain"]["dimension"]]
+    network = NETWORK_FACTOR[Settings(config).dimension]
     return min((b for pair in pair_table(config) for b in pair_bounds(pair, network)),
                key=lambda b: b.dt_max)
 
 
 def largest_stable_dt(config: dict) -> float:
     """margin x the critical bound, rounded down to two significant digits."""
-    raw = config["contacts"]["stability_margin"] * critical_bound(config).dt_max
+    raw = Settings(config).contacts.stability_margin * critical_bound(config).dt_max
     exponent = math.floor(math.log10(raw)) - 1
     return math.floor(raw / 10.0 ** exponent) * 10.0 ** exponent
 
@@ -106,18 +107,18 @@ def check(config: dict, source: str = "<config>") -> StabilityReport:
 
     Raises UnstableTimestep naming the worst pair and the largest stable dt.
     """
-    contacts = config["contacts"]
-    dt = contacts["dt"]
-    margin = contacts["stability_margin"]
+    contacts = Settings(config).contacts
+    dt = contacts.dt
+    margin = contacts.stability_margin
     critical = critical_bound(config)
     if dt <= margin * critical.dt_max:
         return StabilityReport(dt, dt, critical, shortened=False)
     dt_ok = largest_stable_dt(config)
-    if contacts["dt_policy"] == "shorten":
+    if contacts.dt_policy == "shorten":
         return StabilityReport(dt_ok, dt, critical, shortened=True)
     raise UnstableTimestep(
         source, "contacts.dt",
-        f"dt = {dt:.3g} s is unstable in mode '{contacts['mode']}' for the pair "
+        f"dt = {dt:.3g} s is unstable in mode '{contacts.mode}' for the pair "
         f"{critical.pair.label} ({critical.mechanism}: bound {critical.dt_max:.3g} s, "
         f"margin {margin}); the largest stable dt is {dt_ok:.3g} s "
         f"(set contacts.dt <= {dt_ok:.3g} or contacts.dt_policy = \"shorten\")")
@@ -129,9 +130,9 @@ def with_stable_dt(config: dict, source: str = "<config>") -> tuple[dict, Stabil
     constants_dt keeps the step the constants came from, so shortening dt never changes them.
     """
     report = check(config, source)
-    stable = copy.deepcopy(config)
-    stable["contacts"]["constants_dt"] = config["contacts"]["constants_dt"] or config["contacts"]["dt"]
-    stable["contacts"]["dt"] = report.dt
+    contacts = Settings(config).contacts
+    stable = with_values(config, {"contacts.constants_dt": contacts.constants_dt or contacts.dt,
+                                  "contacts.dt": report.dt})
     return stable, report
 
 

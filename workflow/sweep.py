@@ -16,7 +16,6 @@ directory of its own with the bed in DIR/pack, or a bed given by the user.
 from __future__ import annotations
 
 import contextlib
-import copy
 import errno
 import fcntl
 import logging
@@ -26,11 +25,14 @@ from pathlib import Path
 from mbs import engines
 from mbs.errors import Failed, Refused
 from mbs.io import validity
-from mbs.io.records import (PackRecord, RunRecord, SweepEntry, SweepRecord, read_pack, read_run,
-                            read_sweep, write_record)
+from mbs.io.records import (PackRecord, RunRecord, Settings, SweepEntry, SweepRecord, read_pack,
+                            read_run, read_sweep, write_record)
 from mbs.io.rundir import LOCK_FILE, WORKER_LOG, PackDir, RunDir, Status, SweepDir
 
+from . import config as cfg
 from . import packing
+from .bed.box import resolve
+from .bed.check import check_bed
 from .launch import run_pool, run_worker
 from .progress import ProgressMonitor, RunProgress
 from .runner import prepare_run, record_worker_death
@@ -91,10 +93,9 @@ def check_run_dir_names(tau_stars: list[float]) -> None:
 def replicate_config(config: dict, replicate: int) -> dict:
     """Replicate k (1..N): an independent bed and turbulence, packing.seed and flow.seed each
     raised by k - 1 (replicate 1 is the config itself)."""
-    out = copy.deepcopy(config)
-    out["packing"]["seed"] += replicate - 1
-    out["flow"]["seed"] += replicate - 1
-    return out
+    settings = Settings(config)
+    return cfg.with_values(config, {"packing.seed": settings.packing.seed + replicate - 1,
+                                    "flow.seed": settings.flow.seed + replicate - 1})
 
 
 @contextlib.contextmanager
@@ -130,7 +131,7 @@ def _check_bed_dir(config: dict, bed_dir: Path) -> None:
     """A --bed holds a packed bed of this config (before anything is written)."""
     if not PackDir(bed_dir).bed.is_file():
         raise WorkflowError(f"--bed {bed_dir}: no {PackDir.BED} there (pack it with mbs pack)")
-    packing.check_bed(config, bed_dir)
+    check_bed(config, bed_dir)
 
 
 def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
@@ -146,7 +147,7 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
             raise WorkflowError(f"{pack_dir} holds a bed packed from another config")
         say(f"[mbs] packed bed reused: {pack_dir} (settled by {record.engine_name})")
         return record
-    say(f"[mbs] packing {sum(c['n'] for c in config['bed']['classes'])} grains in {pack_dir} "
+    say(f"[mbs] packing {Settings(config).n_grains} grains in {pack_dir} "
         f"with {engine_name} ...")
     packing.prepare_pack(config, pack_dir, config_file, engine_name)
     if engines.get(engine_name).in_process:
@@ -236,7 +237,7 @@ def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name
                             f"not {engine_name}; use a fresh directory")
     if bed_dir is not None:
         _check_bed_dir(config, bed_dir)
-    n = config["run"]["replicates"]
+    n = Settings(config).run.replicates
     if bed_dir is not None and n > 1:
         raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
                             f"(run.replicates = {n})")
@@ -255,7 +256,7 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     bed_dir's) and every run directory with its deck; (run directories, sweep record inputs)."""
     sweep_dir = SweepDir(out_dir)
     existing = check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
-    n = config["run"]["replicates"]
+    n = Settings(config).run.replicates
     if bed_dir is not None:
         pack_dirs, pack_names = [Path(bed_dir)], [str(Path(bed_dir).resolve())]
     else:
@@ -270,7 +271,7 @@ def prepare_sweep(config: dict, out_dir: Path, tau_stars: list[float], config_fi
     if bed_dir is None:
         for k, pack_dir in enumerate(pack_dirs):
             ensure_pack(configs[k], pack_dir, config_file, say=say, engine_name=engine_name)
-    beds = [packing.resolve(c, config_file or "<config>") for c in configs]
+    beds = [resolve(c, config_file or "<config>") for c in configs]
     runs = {}
     for tau in tau_stars:
         for k in range(1, n + 1):
@@ -294,7 +295,7 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
         # the bed and every run directory too, before anything is written there: a command
         # started on one of them alone (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X, a Slurm
         # array task) is refused while the sweep runs
-        n = config["run"]["replicates"]
+        n = Settings(config).run.replicates
         if bed_dir is not None:
             held.enter_context(directory_lock(Path(bed_dir), shared=True))
         else:

@@ -13,9 +13,10 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from mbs.workflow.bed import box
 from mbs import physics
 from mbs.workflow import config as cfg
-from mbs.workflow import contacts, packing, stability
+from mbs.workflow import contacts, stability
 
 HERE = Path(__file__).resolve().parent
 CONFIG = HERE.parent / "configs" / "uniform_6mm_3d.toml"
@@ -82,7 +83,7 @@ def yade_spec(config: dict, schedule: Schedule) -> dict:
     mass = physics.inertial_mass(d, s=material["s"], c_m=material["c_m"], rho=material["rho"])
     hh = contacts.hooke_history_coefficients(stable)
     pair_mass = contacts.reduced_mass(mass, mass)       # gran/hooke/history: force = m_eff gamma v
-    geom = packing.geometry(stable)
+    geom = box.box(stable)
     pack = stable["packing"]
     return {
         "grain": {"d": d, "n": grain["n"], "length": geom["length"], "width": geom["width"],

@@ -11,7 +11,7 @@ from mbs.io.records import SweepRecord
 from mbs.io.rundir import SweepDir
 from mbs.post.sweep import SweepRun, load_sweep
 from mbs.workflow import config as cfg
-from mbs.workflow import stability
+from mbs.workflow.bed.box import resolve
 from mbs.workflow.render import INPUTS_DIR
 
 from .schedule import FLUID_MODES, GRADED_CONFIG
@@ -64,8 +64,7 @@ def paper_mode_cost() -> tuple[float, float, str, float]:
     """(dt of contact mode paper, dt and mode of the graded config, its smallest diameter): the
     stability check's answer for the graded bed, which the page quotes."""
     path = INPUTS_DIR / GRADED_CONFIG
-    graded, _ = stability.with_stable_dt(cfg.load(path), str(path))
-    paper, _ = stability.with_stable_dt(
-        cfg.load(path, ['contacts.mode="paper"', 'contacts.dt_policy="shorten"']), str(path))
-    return (paper["contacts"]["dt"], graded["contacts"]["dt"], graded["contacts"]["mode"],
-            graded["bed"]["classes"][0]["d"])
+    graded = resolve(cfg.load(path), str(path))
+    paper = resolve(cfg.load(path, ['contacts.mode="paper"', 'contacts.dt_policy="shorten"']),
+                    str(path))
+    return paper.dt, graded.dt, graded.contacts.mode, graded.d_min

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from mbs.io.records import ResolvedBed
 from mbs.workflow import render
-from mbs.workflow.packing import PACK_SECONDS_PER_GRAIN
+from mbs.workflow.bed.box import PACK_SECONDS_PER_GRAIN
 
 CALIBRATION_CONFIG = "uniform_5mm.toml"
 GRADED_CONFIG = "paper_table1.toml"

@@ -15,7 +15,7 @@ from mbs.post.report import make_report
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
 from mbs.io.records import ResolvedBed
-from mbs.workflow import packing
+from mbs.workflow.bed.box import resolve
 from mbs.workflow.config import ConfigError
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.sweep import sweep
@@ -31,7 +31,7 @@ def _inputs_dir() -> Path:
 def plan_bed(plan) -> ResolvedBed:
     """The sweep's config, its file with its overrides, resolved (dt the stability check's)."""
     path = _inputs_dir() / plan.config
-    return packing.resolve(cfg.load(path, plan.overrides), str(path))
+    return resolve(cfg.load(path, plan.overrides), str(path))
 
 
 def plan_config(plan) -> dict:
@@ -69,7 +69,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
     for plan in plans:
         path = _inputs_dir() / plan.config
         configs[plan.name] = cfg.load(path, plan.overrides)
-        beds[plan.name] = packing.resolve(configs[plan.name], str(path))
+        beds[plan.name] = resolve(configs[plan.name], str(path))
     total = 0.0
     for plan in plans:
         estimate = plan_cost(plan, beds[plan.name], ranks)

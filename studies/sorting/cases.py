@@ -17,8 +17,8 @@ from mbs.post.summary import analyse_run
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
 from mbs.io.records import ResolvedBed
-from mbs.workflow import packing, render
-from mbs.workflow.packing import PACK_SECONDS_PER_GRAIN
+from mbs.workflow import render
+from mbs.workflow.bed.box import PACK_SECONDS_PER_GRAIN, resolve
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.sweep import WorkflowError, directory_lock, execute_runs, prepare_sweep
 
@@ -80,7 +80,7 @@ def inputs_dir() -> Path:
 def case_bed(case: Case, extra: tuple[str, ...] = ()) -> ResolvedBed:
     """The case's config (its overrides, then `extra`), checked and resolved."""
     path = inputs_dir() / case.config
-    return packing.resolve(cfg.load(path, (*case.overrides, *extra)), str(path))
+    return resolve(cfg.load(path, (*case.overrides, *extra)), str(path))
 
 
 def case_config(case: Case, extra: tuple[str, ...] = ()) -> dict:

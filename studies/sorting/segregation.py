@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from mbs.io.records import RunRecord, read_run
+from mbs.io.records import RunRecord, Settings, read_run
 from mbs.io.rundir import RunDir, read_json
 from mbs.post.segregation import read_descent, verdicts
 from mbs.workflow import config as cfg
@@ -44,7 +44,7 @@ def cases() -> list[Case]:
     out = []
     for name, path in CONFIGS.items():
         config = cfg.load(inputs_dir() / path)
-        d_coarse = config["bed"]["classes"][-1]["d"]
+        d_coarse = Settings(config).bed.classes[-1]["d"]
         tau = round(COARSE_SHIELDS * d_coarse / cfg.mean_diameter(config), 6)
         out.append(Case(name, path, tau, RUN, f"fines over coarse, {name}"))
     return out
@@ -114,7 +114,7 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
         f"{provenance_text(made_by) or 'no runs'}"
         + ("" if from_one_clean_commit(made_by) else
            " — **not one clean commit: rerun from a clean checkout before citing**")
-        + f", LAMMPS {record.get('lammps_version')}, flow `{config['flow']['fluid']}`. Cost: "
+        + f", LAMMPS {record.get('lammps_version')}, flow `{Settings(config).flow.fluid}`. Cost: "
         f"estimated {record.get('estimated_seconds', 0) / 60:.1f} min, took "
         f"{record.get('wall_time', 0) / 60:.1f} min of wall time on {record.get('np', 1)} "
         "rank(s).",

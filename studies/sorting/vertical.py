@@ -23,7 +23,7 @@ import json
 import shutil
 from pathlib import Path
 
-from mbs.io.records import Summary
+from mbs.io.records import Settings, Summary
 from mbs.io.rundir import RunDir, read_json
 from mbs.post import composition_figures as figures
 from mbs.post.composition import change_depth, half_time, read_series
@@ -113,8 +113,8 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
     dest.mkdir(parents=True, exist_ok=True)
     record = read_json(out_dir / CASES_JSON) or {}
     made_by = revisions(out_dir)
-    config = case_config(the_cases[0], tuple(record.get("extra_overrides") or ()))
-    bed, classes = config["bed"], config["bed"]["classes"]
+    settings = Settings(case_config(the_cases[0], tuple(record.get("extra_overrides") or ())))
+    bed, classes = settings.bed, settings.bed.classes
     grains = sum(c["n"] for c in classes)
     body = []
     for case in the_cases:
@@ -130,13 +130,13 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
         f"{record.get('estimated_seconds', 0) / 60:.1f} min, took "
         f"{record.get('wall_time', 0) / 60:.1f} min on {record.get('np', 1)} rank(s).",
         "",
-        f"{bed['description']} (`inputs/{the_cases[0].config}`, {grains} grains of "
+        f"{bed.description} (`inputs/{the_cases[0].config}`, {grains} grains of "
         f"{classes[0]['d'] * 1e3:.3g}-{classes[-1]['d'] * 1e3:.3g} mm, "
-        f"{config['domain']['length'] * 1e3:g} mm long), "
-        f"{', '.join(f'tau*_m {c.tau_star:g}' for c in the_cases)}, {config['run']['run_time']:g}"
-        f" s from rest, a frame every {config['run']['dump_time']:g} s; shares by "
-        f"{'area (2-D)' if config['domain']['dimension'] == 2 else 'volume (3-D)'}, flow "
-        f"`{config['flow']['fluid']}`. The box is periodic along the flow: there is no "
+        f"{settings.domain.length * 1e3:g} mm long), "
+        f"{', '.join(f'tau*_m {c.tau_star:g}' for c in the_cases)}, {settings.run.run_time:g}"
+        f" s from rest, a frame every {settings.run.dump_time:g} s; shares by "
+        f"{'area (2-D)' if settings.dimension == 2 else 'volume (3-D)'}, flow "
+        f"`{settings.flow.fluid}`. The box is periodic along the flow: there is no "
         "supply deficit and the bed neither aggrades nor degrades, so what is shown is "
         "vertical sorting under equilibrium transport, not armouring by degradation below a "
         "dam. In such a box a Hirano-type model (one active layer of the measured "

@@ -10,9 +10,12 @@ import subprocess
 import numpy as np
 import pytest
 
+from mbs.workflow.bed import box, placement
+from mbs.io.datafile import write_data
+from mbs.workflow.bed.box import bottom_positions
 from mbs import physics
 from mbs.io.rundir import RunDir
-from mbs.workflow import config, contacts, packing, render
+from mbs.workflow import config, contacts, render
 
 from mbs_cli import SHIPPED, lmp_by_hand, read_dump, read_thermo, short_config
 
@@ -25,9 +28,9 @@ LAMMPS_ONLY = ("plugin ", "colname", "ternary(", "wall/reflect", "atom_style    
 def _render(tmp_path, path, mode) -> tuple[dict, str]:
     tmp_path.mkdir(parents=True, exist_ok=True)
     cfg = short_config(path, mode)
-    bed = packing.resolve(cfg)
-    types, positions = packing.random_placement(bed.config, bed.box)
-    packing.write_data(tmp_path / RunDir.BED, bed.config, bed.box, types, positions)
+    bed = box.resolve(cfg)
+    types, positions = placement.random_placement(bed.config, bed.box)
+    write_data(tmp_path / RunDir.BED, bed, types, positions, bottom_positions(bed.box))
     deck = render.render_run(bed, 0.1, str(path), engine_name="liggghts")
     (tmp_path / RunDir.DECK).write_text(deck)
     return bed.config, deck
@@ -85,7 +88,7 @@ def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, 
     (tmp_path / "lmp").mkdir()
     shutil.copy(tmp_path / "lig" / RunDir.BED, tmp_path / "lmp" / RunDir.BED)
     (tmp_path / "lmp" / RunDir.DECK).write_text(
-        render.render_run(packing.resolve(cfg), 0.1, str(path)))
+        render.render_run(box.resolve(cfg), 0.1, str(path)))
     proc = subprocess.run(liggghts.command(RunDir.DECK, 1, None, "log.liggghts"),
                           cwd=tmp_path / "lig", env=liggghts.environment(), capture_output=True,
                           text=True, timeout=300)

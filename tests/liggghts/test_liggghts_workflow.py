@@ -11,8 +11,9 @@ import time
 import numpy as np
 import pytest
 
+from mbs.io.datafile import read_data_atoms
 from mbs import physics
-from mbs.workflow import config, packing
+from mbs.workflow import config
 from mbs.io.rundir import PackDir, RunDir, read_json
 from mbs.workflow.runner import prepare_run
 from mbs.workflow.sweep import execute_runs
@@ -66,7 +67,7 @@ def test_liggghts_packs_the_bed_with_every_grain_settled(tmp_path):
     record = read_json(out / PackDir.RECORD)
     assert record["status"] == "finished" and record["engine"] == "liggghts"
     assert record["ke_ratio_max"] < record["ke_tolerance"]      # every grain, not the mean
-    atoms = packing.read_data_atoms(out / RunDir.BED)       # LIGGGHTS's write_data
+    atoms = read_data_atoms(out / RunDir.BED)       # LIGGGHTS's write_data
     for c in config.class_table(quick):
         sel = atoms[atoms["type"] == c["type"]]
         assert len(sel) == c["n"] and np.allclose(sel["diameter"], c["d"], rtol=1e-12)

@@ -3,7 +3,8 @@ layer, dimension and box; any difference is refused before anything is written."
 
 import pytest
 
-from mbs.workflow import config, packing
+from mbs.workflow.bed import check
+from mbs.workflow import config
 
 from mbs_cli import QUICK, run_mbs
 
@@ -21,16 +22,16 @@ MISMATCHES = {
 
 
 def test_the_bed_of_its_own_config_passes(quick_bed):
-    packing.check_bed(config.load(QUICK), quick_bed)
+    check.check_bed(config.load(QUICK), quick_bed)
     # another packing seed or flow setting packs the same grains: reusable
-    packing.check_bed(config.load(QUICK, ["packing.seed=8", "flow.seed=3"]), quick_bed)
+    check.check_bed(config.load(QUICK, ["packing.seed=8", "flow.seed=3"]), quick_bed)
 
 
 @pytest.mark.parametrize("case", list(MISMATCHES))
 def test_a_bed_of_another_config_is_refused(quick_bed, case):
     overrides, message = MISMATCHES[case]
-    with pytest.raises(packing.BedMismatchError, match="not a bed of this config") as info:
-        packing.check_bed(config.load(QUICK, overrides), quick_bed)
+    with pytest.raises(check.BedMismatchError, match="not a bed of this config") as info:
+        check.check_bed(config.load(QUICK, overrides), quick_bed)
     assert message in str(info.value)
 
 

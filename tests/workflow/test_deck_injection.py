@@ -7,7 +7,8 @@ from dataclasses import replace
 
 import pytest
 
-from mbs.workflow import config, packing, render
+from mbs.workflow.bed import box
+from mbs.workflow import config, render
 
 from mbs_cli import cli_in_process, QUICK, run_mbs
 
@@ -82,7 +83,7 @@ def test_installed_command_refuses_a_newline_path(tmp_path):
 def test_the_renderer_itself_refuses(tmp_path):
     """A config changed after validation (library use) still cannot inject: the one rendering
     function checks every string of the context, the config path included."""
-    bed = packing.resolve(config.load(QUICK))
+    bed = box.resolve(config.load(QUICK))
     stable = bed.config
     for engine_name in ("lammps", "liggghts"):
         bad = replace(bed, config=dict(stable, bed=dict(stable["bed"],
@@ -124,7 +125,7 @@ def test_every_template_branch_passes_the_rule():
                                                     config.SHELTER_RULES):
         cfg = config.load(QUICK, [f'contacts.mode="{mode}"', f'flow.surface="{surface}"',
                                   f'flow.shelter="{shelter}"', 'contacts.dt_policy="shorten"'])
-        bed = packing.resolve(cfg)
+        bed = box.resolve(cfg)
         for engine_name in ("lammps", "liggghts"):
             assert "mbs_flow" in render.render_run(bed, 0.1, str(QUICK), engine_name)
             assert render.render_pack(bed, str(QUICK), engine_name)

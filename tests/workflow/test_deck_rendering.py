@@ -4,6 +4,9 @@ import re
 
 import pytest
 
+from mbs.workflow.bed import box, placement
+from mbs.io.datafile import read_data_atoms, write_data
+from mbs.workflow.bed.box import bottom_positions
 from mbs import installation, physics
 from mbs.io.rundir import PackDir, RunDir
 from mbs.workflow import config, packing, render
@@ -17,9 +20,9 @@ MODES = config.CONTACT_MODES
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_rendered_run_deck_runs_by_hand(tmp_path, path, mode):
     cfg = short_config(path, mode)
-    bed = packing.resolve(cfg)
-    types, positions = packing.random_placement(bed.config, bed.box)
-    packing.write_data(tmp_path / RunDir.BED, bed.config, bed.box, types, positions)
+    bed = box.resolve(cfg)
+    types, positions = placement.random_placement(bed.config, bed.box)
+    write_data(tmp_path / RunDir.BED, bed, types, positions, bottom_positions(bed.box))
     deck = render.render_run(bed, 0.1, str(path))
     (tmp_path / RunDir.DECK).write_text(deck)
 
@@ -64,7 +67,7 @@ def test_rendered_pack_deck_states_its_settling_limit(tmp_path, path):
     # the test is on every grain (max over grains of KE / (W d)), not on the mean
     assert "compute         ke_ratio mobile reduce max v_grain_ke_ratio" in deck
     assert 'if "${ke_ratio_max} < ${ke_tolerance}"' in deck
-    atoms = packing.read_data_atoms(tmp_path / PackDir.PLACEMENT)
+    atoms = read_data_atoms(tmp_path / PackDir.PLACEMENT)
     n = len(cfg["bed"]["classes"])
     assert (atoms["type"] <= n).sum() == sum(c["n"] for c in cfg["bed"]["classes"])
     assert (atoms["type"] == n + 1).sum() == record.geometry["bottom"]["n"]

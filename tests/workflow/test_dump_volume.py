@@ -4,8 +4,9 @@ regression cannot dump for hours."""
 
 import pytest
 
+from mbs.workflow.bed import box
 from mbs.io.dump import estimated_size, scan_dump
-from mbs.workflow import config, packing, runner
+from mbs.workflow import config, runner
 
 from mbs_cli import QUICK, run_mbs
 
@@ -16,7 +17,7 @@ def test_the_estimate_is_the_frames_of_the_window_times_their_size(tmp_path, qui
     """A real 0.02 s run of the quick bed, a frame every 0.002 s: 11 frames of 170 grains, and
     the estimate within 10 % of the file."""
     cfg = config.load(QUICK, ["run.spinup_time=0", "run.run_time=0.02", "run.dump_time=0.002"])
-    frames, size = runner.dump_estimate(packing.resolve(cfg))
+    frames, size = runner.dump_estimate(box.resolve(cfg))
     assert frames == 11 and size == estimated_size(170, 11, 2) == 11 * (300 + 170 * 89)
     out = tmp_path / "run"
     run_mbs("run", QUICK, "--tau-star", "0.1", "--set", "run.spinup_time=0", "--set",
@@ -30,16 +31,16 @@ def test_the_estimate_is_the_frames_of_the_window_times_their_size(tmp_path, qui
 def test_warned_above_a_gibibyte_refused_above_the_free_space():
     # every step of a 3 s window at dt 2e-5: 150 001 frames of 170 grains, 2.2 GiB
     cfg = config.load(QUICK, [*EVERY_STEP, "run.run_time=3.0"])
-    frames, size = runner.dump_estimate(packing.resolve(cfg))
+    frames, size = runner.dump_estimate(box.resolve(cfg))
     assert frames == 150_001 and size == 150_001 * (300 + 170 * 89)
-    warning = runner.check_dump_volume(packing.resolve(cfg), "out", free=10 * size)
+    warning = runner.check_dump_volume(box.resolve(cfg), "out", free=10 * size)
     assert warning == "the dump of 150001 frames, 2.16 GiB (run.dump_time = 1e-09 s)"
     with pytest.raises(ValueError, match=r"5 dumps of 150001 frames, 10.8 GiB, would not fit in "
                                          r"the 4.31 GiB free in out"):
-        runner.check_dump_volume(packing.resolve(cfg), "out", n_runs=5,
+        runner.check_dump_volume(box.resolve(cfg), "out", n_runs=5,
                                   free=2 * size)
     small = config.load(QUICK)
-    assert runner.check_dump_volume(packing.resolve(small), "out", free=10**12) is None
+    assert runner.check_dump_volume(box.resolve(small), "out", free=10**12) is None
 
 
 @pytest.mark.parametrize("command", [["run", "--tau-star", "0.1"], ["sweep", "--tau-star", "0.1,0.2"]])

@@ -7,9 +7,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from mbs.io.datafile import read_data_atoms
 from mbs import installation, physics
 from mbs.post.surface import packed_top
-from mbs.workflow import config, packing
+from mbs.workflow import config
 from mbs.io.rundir import PackDir, RunDir, read_json
 from mbs.workflow.runner import prepare_run
 from mbs.workflow.sweep import execute_runs
@@ -28,7 +29,7 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
     assert record["ke_ratio_max"] < record["ke_tolerance"]      # every grain, not the mean
     # at rest, the fix's packed-bed surface lies within the surface band below the paper's
     # y_top (the highest centre): a mixed surface may hold a grain perched above the packed strips
-    bed = packing.read_data_atoms(quick_bed / RunDir.BED)
+    bed = read_data_atoms(quick_bed / RunDir.BED)
     mobile = bed[bed["type"] <= len(quick_config["bed"]["classes"])]
     frame = SimpleNamespace(box_lo=np.zeros(3),
                             box_hi=np.array([0.0, record["geometry"]["top"], 0.0]),
@@ -39,7 +40,7 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
     y_packed = packed_top(frame, d_max, quick_config["flow"]["packed_fraction"])
     assert frame.height.max() - d_max < y_packed <= frame.height.max()
     assert (quick_bed / PackDir.PICTURE).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    atoms = packing.read_data_atoms(quick_bed / RunDir.BED)
+    atoms = read_data_atoms(quick_bed / RunDir.BED)
     n = len(quick_config["bed"]["classes"])
     for c in config.class_table(quick_config):         # class i is type i, all grains kept
         sel = atoms[atoms["type"] == c["type"]]
@@ -57,9 +58,9 @@ def test_packed_bed_is_settled_dense_and_pictured(quick_bed, quick_config):
 def test_same_seed_gives_the_same_bed_and_another_seed_another(tmp_path, quick_bed):
     run_mbs("pack", QUICK, "-o", tmp_path / "again")
     run_mbs("pack", QUICK, "--set", "packing.seed=8", "-o", tmp_path / "other")
-    first = packing.read_data_atoms(quick_bed / RunDir.BED)
-    again = packing.read_data_atoms(tmp_path / "again" / RunDir.BED)
-    other = packing.read_data_atoms(tmp_path / "other" / RunDir.BED)
+    first = read_data_atoms(quick_bed / RunDir.BED)
+    again = read_data_atoms(tmp_path / "again" / RunDir.BED)
+    other = read_data_atoms(tmp_path / "other" / RunDir.BED)
     assert np.array_equal(first, again)
     assert not np.allclose(first["y"], other["y"])
 
@@ -129,9 +130,9 @@ def test_a_lammps_error_fails_that_run_only(tmp_path, quick_bed, quick_config):
 def test_seeds_pack_one_bed_per_seed_and_tabulate_their_surfaces(tmp_path, quick_bed, quick_config):
     seed = quick_config["packing"]["seed"]
     proc = run_mbs("pack", QUICK, "--seeds", f"{seed},{seed + 1}", "-o", tmp_path)
-    first = packing.read_data_atoms(quick_bed / RunDir.BED)
-    same = packing.read_data_atoms(tmp_path / f"seed_{seed}" / RunDir.BED)
-    other = packing.read_data_atoms(tmp_path / f"seed_{seed + 1}" / RunDir.BED)
+    first = read_data_atoms(quick_bed / RunDir.BED)
+    same = read_data_atoms(tmp_path / f"seed_{seed}" / RunDir.BED)
+    other = read_data_atoms(tmp_path / f"seed_{seed + 1}" / RunDir.BED)
     assert np.array_equal(first, same) and not np.allclose(first["y"], other["y"])
     table = (tmp_path / "seeds.md").read_text()
     assert table.strip() in proc.stdout

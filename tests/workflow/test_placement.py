@@ -10,7 +10,8 @@ import json
 import numpy as np
 import pytest
 
-from mbs.workflow import config, packing
+from mbs.workflow.bed import box, placement
+from mbs.workflow import config
 from mbs.workflow.render import INPUTS_DIR
 
 
@@ -29,8 +30,8 @@ def overlaps(pos, radius, period):
 @pytest.mark.parametrize("name", ["quick3d.toml", "paper_table1.toml"])
 def test_placement_has_no_overlaps_and_stays_in_the_column(name):
     cfg = config.load(INPUTS_DIR / name)
-    geom = packing.geometry(cfg)
-    types, pos = packing.random_placement(cfg, geom)
+    geom = box.box(cfg)
+    types, pos = placement.random_placement(cfg, geom)
     d = {c["type"]: c["d"] for c in config.class_table(cfg)}
     radius = 0.5 * np.array([d[t] for t in types])
     dim = cfg["domain"]["dimension"]
@@ -39,7 +40,7 @@ def test_placement_has_no_overlaps_and_stays_in_the_column(name):
     vert = 1 if dim == 2 else 2
     assert np.all(pos[:, vert] - radius >= geom["loose_bottom"] - 1e-15)
     assert np.all(pos[:, vert] + radius <= geom["loose_top"] + 1e-15)
-    again = packing.random_placement(cfg, geom)
+    again = placement.random_placement(cfg, geom)
     assert np.array_equal(again[1], pos)
 
 
@@ -58,7 +59,7 @@ def one_at_a_time(cfg, geom):
     for k, d in enumerate(diameters):
         r = 0.5 * d
         lo, hi = column[d]          # the loose column, or the class's own in a layered bed
-        for _ in range(packing.PLACEMENT_ATTEMPTS):
+        for _ in range(placement.PLACEMENT_ATTEMPTS):
             p = np.zeros(3)
             p[0] = rng.uniform(0.0, geom["length"])
             if dim == 3:
@@ -79,31 +80,31 @@ def one_at_a_time(cfg, geom):
                                         ("quick3d.toml", ['packing.layout="layered"'])])
 def test_blocked_placement_is_the_one_at_a_time_placement(name, sets):
     cfg = config.load(INPUTS_DIR / name, sets)
-    geom = packing.geometry(cfg)
-    _, pos = packing.random_placement(cfg, geom)
+    geom = box.box(cfg)
+    _, pos = placement.random_placement(cfg, geom)
     assert np.array_equal(pos, one_at_a_time(cfg, geom))
 
 
 def test_a_column_too_full_fails_at_the_grain_one_at_a_time_placement_fails_at(monkeypatch):
-    monkeypatch.setattr(packing, "PLACEMENT_ATTEMPTS", 300)     # fewer tries: a quicker failure
+    monkeypatch.setattr(placement, "PLACEMENT_ATTEMPTS", 300)     # fewer tries: a quicker failure
     cfg = config.load(INPUTS_DIR / "quick3d.toml", ["packing.loose_fraction=0.45"])
-    geom = packing.geometry(cfg)
+    geom = box.box(cfg)
     grain = one_at_a_time(cfg, geom)
     assert isinstance(grain, int)
     with pytest.raises(RuntimeError, match=f"could not place grain {grain} of 440 .* after 300 tries"):
-        packing.random_placement(cfg, geom)
+        placement.random_placement(cfg, geom)
 
 
 def test_a_bed_beyond_the_machine_memory_is_refused_with_its_estimate():
     cfg = config.load(INPUTS_DIR / "quick3d.toml")
-    est = packing.resource_estimate(cfg)
-    assert est["bytes"] == est["n_grains"] * packing.BYTES_PER_GRAIN
+    est = box.resource_estimate(cfg)
+    assert est["bytes"] == est["n_grains"] * box.BYTES_PER_GRAIN
     huge = dict(cfg, bed=dict(cfg["bed"], classes=[{"d": 1e-3, "n": 10 ** 10}]))
     with pytest.raises(config.ConfigError, match="GiB") as err:
-        packing.check_resources(huge)
+        box.check_resources(huge)
     assert err.value.key == "bed.classes"
     million = dict(cfg, bed=dict(cfg["bed"], classes=[{"d": 1e-3, "n": 10 ** 6}]))
-    assert packing.check_resources(million)["bytes"] < est["machine_bytes"]
+    assert box.check_resources(million)["bytes"] < est["machine_bytes"]
 
 
 LAYERED = INPUTS_DIR / "sorting" / "segregation_r1.5_n1.toml"
@@ -114,8 +115,8 @@ LAYERED = INPUTS_DIR / "sorting" / "segregation_r1.5_n1.toml"
                                         ("sorting/segregation_r1.5_n1.toml", [])])
 def test_a_layered_placement_stacks_the_classes_finest_on_top(name, sets):
     cfg = config.load(INPUTS_DIR / name, sets)
-    geom = packing.geometry(cfg)
-    types, pos = packing.random_placement(cfg, geom)
+    geom = box.box(cfg)
+    types, pos = placement.random_placement(cfg, geom)
     d = {c["type"]: c["d"] for c in config.class_table(cfg)}
     radius = 0.5 * np.array([d[t] for t in types])
     dim = cfg["domain"]["dimension"]
@@ -128,9 +129,9 @@ def test_a_layered_placement_stacks_the_classes_finest_on_top(name, sets):
     assert geom["class_columns"][0][1] == geom["loose_top"]
     assert geom["class_columns"][-1][0] == geom["loose_bottom"]
     # the same seed gives the same bed, another seed another
-    assert np.array_equal(packing.random_placement(cfg, geom)[1], pos)
+    assert np.array_equal(placement.random_placement(cfg, geom)[1], pos)
     other = config.load(INPUTS_DIR / name, sets + ["packing.seed=2"])
-    assert not np.array_equal(packing.random_placement(other, geom)[1], pos)
+    assert not np.array_equal(placement.random_placement(other, geom)[1], pos)
 
 
 def test_a_layered_bed_settles_fines_over_coarse_and_the_same_seed_packs_it_again(tmp_path):

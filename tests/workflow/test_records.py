@@ -10,11 +10,12 @@ from pathlib import Path
 
 import pytest
 
+from mbs.workflow.bed import box
 from mbs.io.records import (ABSENT, ClassRate, PackRecord, RunRecord, Summary, SweepRecord,
                             read_run, read_sweep)
 from mbs.io.rundir import PackDir, RunDir, Status, SweepDir
 from mbs.post import post_run
-from mbs.workflow import config, packing
+from mbs.workflow import config
 
 from mbs_cli import QUICK, run_mbs
 
@@ -83,11 +84,11 @@ def test_a_class_rate_names_its_number_class_and_reads_a_missing_rate_as_nan():
 
 def test_the_resolved_bed_is_the_config_once_resolved():
     cfg = config.load(QUICK)
-    bed = packing.resolve(cfg, str(QUICK))
+    bed = box.resolve(cfg, str(QUICK))
     assert bed.requested is cfg and bed.config["contacts"]["dt"] == bed.dt == bed.stability.dt
     assert [c.as_dict() for c in bed.classes] == config.class_table(bed.config)
     assert bed.d_m == config.mean_diameter(cfg) and bed.bottom_type == len(bed.classes) + 1
-    assert bed.box == packing.geometry(bed.config)
+    assert bed.box == box.box(bed.config)
     assert bed.flow.seed == cfg["flow"]["seed"] and bed.run.run_time == cfg["run"]["run_time"]
     with pytest.raises(AttributeError):
         bed.flow.seed = 2

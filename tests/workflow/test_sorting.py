@@ -7,9 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from mbs.workflow.bed import box
+from mbs.io.datafile import write_data
 from mbs import physics
 from mbs.io.rundir import PackDir
-from mbs.workflow import config, packing, render, stability
+from mbs.workflow import config, packing, render
 from mbs.surface_shares import solid_shares, top_shares
 from mbs.workflow.sorting import SortedBed, bed_shares, check_sorting, sorted_classes
 
@@ -90,15 +92,15 @@ def _free_fall_speeds(tmp_path, method: str) -> tuple[dict, dict]:
     pack deck, and the config it ran with."""
     cfg = config.load(QUICK, [f'packing.settle="{method}"', "packing.check_time=0.1",
                               "packing.max_time=0.2"])
-    record = packing.prepare_pack(cfg, tmp_path)
-    stable, _ = stability.with_stable_dt(cfg)
-    geom = record.geometry
+    packing.prepare_pack(cfg, tmp_path)
+    bed = box.resolve(cfg)
+    stable, geom = bed.config, bed.box
     classes = config.class_table(stable)
     types = np.array([c["type"] for c in classes])
     # far apart, high in the box: 0.2 s at < 0.4 m/s falls < 80 mm, the column top is above that
     positions = np.array([[(0.2 + 0.3 * k) * geom["length"], geom["top"] - 0.01, 0.0]
                           for k in range(len(classes))])
-    packing.write_data(tmp_path / PackDir.PLACEMENT, stable, geom, types, positions)
+    write_data(tmp_path / PackDir.PLACEMENT, bed, types, positions, box.bottom_positions(geom))
     packing.execute_pack(tmp_path)
     speeds = {}
     lines = (tmp_path / PackDir.BED).read_text().splitlines()
@@ -112,7 +114,7 @@ def _free_fall_speeds(tmp_path, method: str) -> tuple[dict, dict]:
 
 def test_settling_alike_gives_every_class_one_terminal_speed(tmp_path):
     speeds, cfg = _free_fall_speeds(tmp_path / "alike", "alike")
-    alike = render.settle_alike(packing.resolve(cfg))
+    alike = render.settle_alike(box.resolve(cfg))
     # v(t) = v_t (1 - exp(-rate t)) from rest, the same for every class
     expected = alike["speed"] * (1.0 - math.exp(-alike["rate"] * 0.2))
     assert alike["speed"] == pytest.approx(physics.settling_velocity(1.5e-3))

@@ -5,7 +5,8 @@ import json
 
 import numpy as np
 
-from mbs.workflow import config, packing
+from mbs.io.datafile import read_data_atoms
+from mbs.workflow import config
 from mbs.io.rundir import RunDir, SweepDir
 from mbs.workflow.sweep import replicate_config
 
@@ -30,7 +31,7 @@ def test_two_replicates_are_two_beds_and_one_reported_point(tmp_path):
     sweep = json.loads((out / "sweep.json").read_text())
     assert [r["dir"] for r in sweep["runs"]] == ["tau_0.1000_r1", "tau_0.1000_r2"]
     assert all(r["status"] == "finished" for r in sweep["runs"])
-    beds = [packing.read_data_atoms(out / f"pack_r{k}" / RunDir.BED) for k in (1, 2)]
+    beds = [read_data_atoms(out / f"pack_r{k}" / RunDir.BED) for k in (1, 2)]
     assert not np.allclose(beds[0]["y"], beds[1]["y"])          # independent beds
     seeds = [json.loads((out / f"tau_0.1000_r{k}" / "run.json").read_text())["seed"]
              for k in (1, 2)]

@@ -13,9 +13,11 @@ from pathlib import Path
 from mbs import engines, installation
 from mbs.engines import ENGINES
 from mbs.errors import reported
+from mbs.io.records import Settings
 from mbs.io.rundir import LOG_FILES, PackDir, RunDir, State, SweepDir
 from mbs.post.movie import make_movie
-from mbs.workflow import config, packing, render, slurm, sorting, stability
+from mbs.workflow import config, render, slurm, sorting, stability
+from mbs.workflow.bed.box import resolve
 from mbs.workflow.config import ConfigError, check_tau_star, keys_markdown
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.runner import check_dump_volume
@@ -54,7 +56,7 @@ def _engine(args) -> str:
 @reported
 def cmd_pack(args) -> int:
     cfg = _load(args, unused=PACK_UNUSED)
-    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / SweepDir.pack_name())
+    out = Path(args.output or DEFAULT_RUNS_DIR / Settings(cfg).bed.name / SweepDir.pack_name())
     seeds = parse_seeds(args.seeds) if args.seeds else []
     # each seed's config passes the config's checks (packing.seed's range) before any bed packs
     beds = [(_load(args, (f"packing.seed={s}",), PACK_UNUSED), out / f"seed_{s}")
@@ -67,7 +69,7 @@ def cmd_pack(args) -> int:
             with directory_lock(bed_dir):
                 record = ensure_pack(bed_cfg, bed_dir, str(args.config),
                                      engine_name=_engine(args))
-            seed = bed_cfg["packing"]["seed"]
+            seed = Settings(bed_cfg).packing.seed
             shares[seed] = record.get("surface_shares")
             # a run checks its bed before it starts; a bed packed on its own is checked here,
             # since a packing worker's warning goes to its log (an engine subprocess packs in
@@ -118,7 +120,8 @@ def cmd_run(args) -> int:
     _check_ranks(args)
     check_tau_star(args.tau_star)
     cfg = _load(args)
-    out = Path(args.output or DEFAULT_RUNS_DIR / cfg["bed"]["name"] / SweepDir.run_name(args.tau_star))
+    out = Path(args.output or DEFAULT_RUNS_DIR / Settings(cfg).bed.name
+               / SweepDir.run_name(args.tau_star))
     _say_dump_volume(cfg, out, 1)
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
@@ -136,9 +139,10 @@ def cmd_sweep(args) -> int:
     if args.replicates is not None:
         if args.replicates < 1:
             raise ValueError(f"--replicates must be >= 1, got {args.replicates}")
-        cfg["run"]["replicates"] = args.replicates
-    out = Path(args.output or DEFAULT_RUNS_DIR / f"{cfg['bed']['name']}-sweep")
-    _say_dump_volume(cfg, out, len(taus) * cfg["run"]["replicates"])
+        cfg = config.with_values(cfg, {"run.replicates": args.replicates})
+    settings = Settings(cfg)
+    out = Path(args.output or DEFAULT_RUNS_DIR / f"{settings.bed.name}-sweep")
+    _say_dump_volume(cfg, out, len(taus) * settings.run.replicates)
     if args.slurm:
         return _sweep_on_slurm(args, cfg, taus, out)
     if args.submit or args.partition is not None or args.time is not None or \
@@ -152,7 +156,7 @@ def cmd_sweep(args) -> int:
 
 def _say_dump_volume(cfg: dict, out: Path, n_runs: int) -> None:
     """Refuse runs whose dumps would fill the disk; say it when they are large."""
-    warning = check_dump_volume(packing.resolve(cfg, "<config>"), out, n_runs)
+    warning = check_dump_volume(resolve(cfg, "<config>"), out, n_runs)
     if warning:
         print(f"[mbs] warning: {warning}", file=sys.stderr)
 
@@ -162,7 +166,7 @@ def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
     # every value and path of the scripts is checked before anything is packed or written
     options = slurm.SlurmOptions(partition=args.partition, time=args.time,
                                  ranks_per_run=args.ranks_per_run, nodes=args.nodes,
-                                 job_name=f"mbs-{cfg['bed']['name']}")
+                                 job_name=f"mbs-{Settings(cfg).bed.name}")
     slurm.check_paths(out)
     check_sweep(cfg, out, taus, _engine(args), args.bed)   # before the lock makes -o
     cost = slurm.preparation(cfg, out, taus, args.bed)

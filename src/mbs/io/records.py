@@ -395,35 +395,45 @@ class BedClass:
 
 
 @dataclass(frozen=True)
-class ResolvedBed:
-    """A validated config resolved once for a stage (packing, preparing runs): its classes, d_m,
-    the box, the time step the stability check chose and the check's report. `config` is the
-    config with that step (the decks' numbers); `requested` the config as given, which the
-    records keep."""
+class Settings:
+    """A validated config (workflow/config.py), read through its sections: read-only, their
+    keys also attributes (settings.flow.depth, settings.bed.classes)."""
     config: dict
-    requested: dict
-    source: str                     # the config file, or "<config>"
-    classes: tuple                  # BedClass, diameters ascending
-    d_m: float                      # m, sum f0_i d_i
-    box: dict                       # the box and the bottom layer (workflow geometry)
-    dt: float                       # s, the step the run uses
-    stability: Any                  # the stability check's report (workflow.stability)
-
-    @property
-    def dimension(self) -> int:
-        return self.box["dimension"]
 
     def _section(self, name: str) -> Section:
         return Section(self.config[name])
 
-    # the config's sections (with the stable dt in contacts)
     bed = property(lambda self: self._section("bed"))
+    grading = property(lambda self: self._section("grading"))
     material = property(lambda self: self._section("material"))
     domain = property(lambda self: self._section("domain"))
     contacts = property(lambda self: self._section("contacts"))
     packing = property(lambda self: self._section("packing"))
     flow = property(lambda self: self._section("flow"))
     run = property(lambda self: self._section("run"))
+
+    @property
+    def dimension(self) -> int:
+        return self.domain.dimension
+
+    @property
+    def n_grains(self) -> int:
+        return sum(c["n"] for c in self.bed.classes)
+
+
+@dataclass(frozen=True)
+class ResolvedBed(Settings):
+    """A validated config resolved once for a stage (packing, preparing runs): its classes, d_m,
+    the box, the time step the stability check chose and the check's report. `config` is the
+    config with that step (the decks' numbers; its sections read as Settings'); `requested` the
+    config as given, which the records keep."""
+    requested: dict
+    source: str                     # the config file, or "<config>"
+    classes: tuple                  # BedClass, diameters ascending
+    d_m: float                      # m, sum f0_i d_i
+    box: dict                       # the box and the bottom layer (workflow/bed/box.py)
+    dt: float                       # s, the step the run uses
+    stability: Any                  # the stability check's report (workflow.stability)
 
     @property
     def bottom_type(self) -> int:
@@ -437,10 +447,6 @@ class ResolvedBed:
     @property
     def d_max(self) -> float:
         return self.classes[-1].d
-
-    @property
-    def n_grains(self) -> int:
-        return sum(c.n for c in self.classes)
 
     def class_table(self) -> list[dict]:
         """run.json's classes."""
