@@ -1,4 +1,4 @@
-"""Random placement time per grain (mbs.workflow.placement.random_placement on the graded_3d
+"""Random placement time per grain (mbs.workflow.bed.placement.random_placement on the graded_3d
 classes scaled to n grains), and a large bed that is placed, written and started in LAMMPS:
 the pack deck of bench/configs/million_3d.toml (10^6 grains) runs its first KE checks, giving
 LAMMPS's steps/s and its memory on that bed.
@@ -21,7 +21,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != REPO]
 
-from mbs.workflow.bed import box, placement
+from mbs.workflow.bed import box, placement  # noqa: E402
 from mbs.io.thermo import thermo_rows  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
 from mbs.workflow import packing  # noqa: E402
