@@ -40,9 +40,9 @@ execute_process(
 find_path(MPI_INCLUDE_DIR mpi.h PATHS "${PY_PREFIX}/include" NO_DEFAULT_PATH REQUIRED)
 find_library(MPI_LIBRARY NAMES mpi PATHS "${PY_PREFIX}/lib" NO_DEFAULT_PATH REQUIRED)
 
-add_library(mbsflowplugin MODULE
-  fixes/plugin/mbs_flow_plugin.cpp
-  fixes/src/fix_mbs_flow.cpp)
+# every source of fixes/src, the folder a user copies into LAMMPS or LIGGGHTS
+file(GLOB MBS_FLOW_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fixes/src/*.cpp")
+add_library(mbsflowplugin MODULE fixes/plugin/mbs_flow_plugin.cpp ${MBS_FLOW_SOURCES})
 target_include_directories(mbsflowplugin PRIVATE fixes/src "${LAMMPS_INCLUDE_DIR}" "${MPI_INCLUDE_DIR}")
 target_compile_definitions(mbsflowplugin PRIVATE LAMMPS_SMALLBIG)
 target_compile_options(mbsflowplugin PRIVATE -Wall -Wextra -O2)

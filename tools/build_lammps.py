@@ -8,8 +8,8 @@ against:
   1. obtains the source: LAMMPS_SOURCE=<tarball or directory> if given, else the upstream tarball
      of Debian bookworm's `lammps` source package (20220106 git snapshot = LAMMPS 29 Sep 2021
      Update 2; `apt-get source --download-only lammps`, adding a deb-src entry if none exists);
-  2. copies fixes/src/fix_mbs_flow.{h,cpp} into src/GRANULAR/ (the package its pair styles live
-     in), so `fix mbs_flow` is a built-in style;
+  2. copies the files of fixes/src (fix_mbs_flow.{h,cpp} and the mbs_flow_* parts it uses) into
+     src/GRANULAR/ (the package its pair styles live in), so `fix mbs_flow` is a built-in style;
   3. builds `lmp` with LAMMPS's CMake: GRANULAR on, MPI on, C++ exceptions, everything else off;
   4. installs it into $MBS_CACHE/lammps-<version>-<key>/bin/ and records it in
      $MBS_CACHE/lammps.json ({"path", "mpirun", "srun_mpi", ...}).

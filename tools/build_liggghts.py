@@ -9,7 +9,8 @@ do with their own fixes. This script
      under /etc/apt/sources.list.d/ if none exists). Only the orig tarball is used: the Debian
      patch tarball is not needed (and not always served);
   2. applies the compile fixes g++ >= 11 needs (PATCHES below) and leaves out dump_mesh_vtk.*;
-  3. copies fixes/src/fix_mbs_flow.{h,cpp} into src/;
+  3. copies the files of fixes/src (fix_mbs_flow.{h,cpp} and the mbs_flow_* parts it uses) into
+     src/;
   4. installs missing build dependencies with apt-get (cmake, g++, make, mpi-default-dev =
      Open MPI), running `apt-get update` once first;
   5. builds the `liggghts` binary with cmake + make -j2 (LIGGGHTS_JOBS to change);

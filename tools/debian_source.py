@@ -19,7 +19,9 @@ import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-FIX_FILES = [REPO / "fixes" / "src" / "fix_mbs_flow.h", REPO / "fixes" / "src" / "fix_mbs_flow.cpp"]
+# every file of fixes/src: the fix and the LAMMPS-free parts it is built from, the one folder a
+# user copies into LAMMPS or LIGGGHTS
+FIX_FILES = sorted(p for p in (REPO / "fixes" / "src").iterdir() if p.suffix in (".h", ".cpp"))
 
 _tag = "build"
 

@@ -10,18 +10,20 @@
         `band` below y_top; y_b = their mean centre height, k_s = their mean
         diameter (two or three MPI reductions);
      2. mean flow: rough-wall log law U(z) = u* (ln(z/k_s)/kappa + A_r),
-        z = y - y_b, U = 0 where the law is not positive;
+        z = y - y_b, U = 0 below z0 where the law reaches zero;
      3. turbulence: Gaussian u', v' with Nezu's rms 2.30 and 1.27 u* exp(-z/h),
         standard normals held for `interval` steps;
-     4. sheltering of grains in the bed (keyword shelter);
-     5. force: quadratic drag 0.5 rho C_D |w| w A2 d^2 on the relative
-        velocity w, plus the submerged weight rho (s-1) A3 d^3 g.
+     4. force: quadratic drag 0.5 rho C_D |w| w on the relative velocity w,
+        by the rule `drag`: integrated over the grain's frontal area at each
+        height (frontal, mbs_flow_drag.h), at its centre with the sheltering
+        rule `shelter` (centre), or on U averaged over its volume (volume);
+        plus the submerged weight rho (s-1) A3 d^3 g.
    The inertial mass (added mass included) is the atom's rmass, set by the
    deck through the particle density rho (s + C_M).
 
-   fluid rans replaces steps 1-4: the mean flow is solved on a 1-D vertical
-   grid from the grains' solid fraction and drag (two-way coupling, see the
-   block "fluid rans" below); fluctuations scale with the local shear velocity.
+   fluid rans replaces steps 1-3: the mean flow is solved on a 1-D vertical
+   grid (mbs_flow_column.h) from the grains' solid fraction and drag (two-way
+   coupling); fluctuations scale with the local shear velocity.
 ------------------------------------------------------------------------- */
 
 #include "fix_mbs_flow.h"
@@ -46,60 +48,33 @@
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
+using namespace MbsFlow;
 
 namespace {
 
-// constants of the model (model.md s2, s5); the keywords' defaults
-constexpr double PI = 3.14159265358979323846;
+// constants of the model (model.md s2, s5)
 constexpr double A2 = PI / 4.0;              // projected area = A2 d^2
 constexpr double A3 = PI / 6.0;              // volume = A3 d^3
 constexpr double NEZU_U = 2.30;              // u'_rms / u* at the bed (Nezu 1977)
 constexpr double NEZU_V = 1.27;              // v'_rms / u* at the bed
 constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass check
 
-const char *const KEYWORDS =
-    "rho, s, cd, cm, kappa, ar, depth, g, turbulence, interval, seed, band, shelter, surface, "
-    "packed_fraction, surface_every, fluid, nu, phi_max, grid, coupling_every, hindrance, "
-    "mixing_length, bottom, roughness";
 constexpr double STRIPS_PER_BAND = 4.0;    // strip height of the solid-fraction profile = band / 4
 constexpr double MAX_STRIPS = 1.0e6;       // a profile larger than this is refused
-constexpr double NO_LEVEL = -1.0e300;      // "no grain": below any height
 
 // fluid rans (fixes/README.md, "fluid rans")
-constexpr double NU_WATER = 1.0e-6;          // kinematic viscosity of water near 20 C, m^2/s
-constexpr double PHI_MAX_2D = 0.82;          // random disc packing, measured on this project's beds
-constexpr double PHI_MAX_3D = 0.60;          // random loose sphere packing
-constexpr double GRID_FRACTION = 0.25;       // default cell height / smallest diameter
-constexpr double GRID_FRACTION_MAX = 0.5;    // coarser cells blur the bed's phi profile
+constexpr double PHI_MAX_2D = 0.82;    // random disc packing, measured on this project's beds
+constexpr double PHI_MAX_3D = 0.60;    // random loose sphere packing
 constexpr double MAX_CELLS = 1.0e6;
 constexpr double SPINUP_TOLERANCE = 1.0e-6;    // steady residual / total driving force
 constexpr int SPINUP_MAX_ITERATIONS = 2000;
 constexpr double SPINUP_STEP = 0.5;    // longest pseudo-time step / (depth / (kappa u*))
 constexpr int RESTART_HEADER = 9;      // doubles before the per-cell fluid state
 
-// fraction of a sphere's volume below height u (in radii from its centre)
-inline double sphere_below(double u)
-{
-  if (u <= -1.0) return 0.0;
-  if (u >= 1.0) return 1.0;
-  return 0.25 * (2.0 + 3.0 * u - u * u * u);
-}
-
 // fraction of a grain's solid below height u: a sphere's volume in 3-D, a disc's area in 2-D
 // (the exact overlaps with slabs and strips)
 inline double solid_below(double u, bool three_d)
-{
-  if (three_d || u <= -1.0 || u >= 1.0) return sphere_below(u);
-  return 0.5 + (u * std::sqrt(1.0 - u * u) + std::asin(u)) / PI;
-}
-
-// index of the strip holding height t (in strip heights above the box floor), floor(t)
-// without the libm call; exact for |t| < 2^31
-inline int strip_of(double t)
-{
-  const int k = static_cast<int>(t);
-  return (t < k) ? k - 1 : k;
-}
+{ return three_d ? sphere_below(u) : disc_below(u); }
 
 /* Counter-based random numbers: a draw is a pure function of (seed, atom ID,
    draw number), so the forcing is the same on any number of ranks, needs no
@@ -152,16 +127,12 @@ std::string num(double value)
 /* ---------------------------------------------------------------------- */
 
 FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), rho(1000.0), s(2.65), cd(0.4), cm(0.5),
-    kappa(0.4), ar(8.5), depth(0.20), g(9.81), turbulence(1), interval(100), seed(12345),
-    seed_given(0), band(0.0), band_given(0), shelter(SHELTER_EXPOSED), surface(SURFACE_PACKED),
-    packed_fraction(0.2), surface_every(10), packed_level(0.0), packed_valid(0),
-    roughness_rule(ROUGHNESS_FRACTION), vertical(1), fluid(FLUID_LOGLAW), nu(NU_WATER),
-    phi_max(0.0), grid_fraction(GRID_FRACTION), coupling_every(10), hindrance(0.0),
-    mixing_length(1), bottom_given(NO_LEVEL), grid(), fluid_ready(0), coupled_step(-1.0),
-    bed_stress_fluid(0.0), bed_stress_total(0.0), bed_level(0.0), roughness(0.0), top_level(0.0),
-    ustar_now(0.0), n_surface(0.0), flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr),
-    nmax(0), mass_checked(0)
+    Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), seed(0), band_given(false),
+    packed_level(0.0), packed_valid(0), vertical(1), fluid_ready(0), coupled_step(-1.0),
+    bed_stress_fluid(0.0), bed_stress_total(0.0), slice_first(nullptr), slice_count(nullptr),
+    slice_start(nullptr), slice_tag(nullptr), slice_dry(nullptr), slice_max(0), bed_level(0.0),
+    roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0), flow(nullptr), xi(nullptr),
+    xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
 {
   if (narg < 5 || strcmp(arg[3], "ustar") != 0)
     fail("Illegal fix mbs_flow command: expected 'fix ID group mbs_flow ustar U [keyword value "
@@ -171,98 +142,17 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     ustar_var = arg[4] + 2;
     if (ustar_var.empty()) fail("fix mbs_flow ustar: empty variable name in 'v_'");
   } else {
-    ustar_const = parse_number("ustar", arg[4]);
-    check_positive("ustar", ustar_const, true);
+    char *end = nullptr;
+    ustar_const = strtod(arg[4], &end);
+    if (end == arg[4] || *end != '\0' || !std::isfinite(ustar_const))
+      fail(std::string("fix mbs_flow ustar: expected a number, got '") + arg[4] + "'");
+    if (ustar_const < 0.0) fail("fix mbs_flow ustar must be >= 0, got " + num(ustar_const));
   }
 
-  int iarg = 5;
-  while (iarg < narg) {
-    const char *key = arg[iarg];
-    if (iarg + 1 >= narg) fail(std::string("fix mbs_flow keyword '") + key + "' needs a value");
-    const char *value = arg[iarg + 1];
-    if (strcmp(key, "rho") == 0) {
-      rho = parse_number(key, value);
-      check_positive(key, rho, false);
-    } else if (strcmp(key, "s") == 0) {
-      s = parse_number(key, value);
-      if (s <= 1.0) fail("fix mbs_flow s must be > 1 (grains denser than water), got " + num(s));
-    } else if (strcmp(key, "cd") == 0) {
-      cd = parse_number(key, value);
-      check_positive(key, cd, true);
-    } else if (strcmp(key, "cm") == 0) {
-      cm = parse_number(key, value);
-      check_positive(key, cm, true);
-    } else if (strcmp(key, "kappa") == 0) {
-      kappa = parse_number(key, value);
-      check_positive(key, kappa, false);
-    } else if (strcmp(key, "ar") == 0) {
-      ar = parse_number(key, value);
-      check_positive(key, ar, true);
-    } else if (strcmp(key, "depth") == 0) {
-      depth = parse_number(key, value);
-      check_positive(key, depth, false);
-    } else if (strcmp(key, "g") == 0) {
-      g = parse_number(key, value);
-      check_positive(key, g, true);
-    } else if (strcmp(key, "turbulence") == 0) {
-      turbulence = parse_yes_no(key, value);
-    } else if (strcmp(key, "interval") == 0) {
-      interval = parse_steps(key, value);
-    } else if (strcmp(key, "seed") == 0) {
-      const int value_int = parse_int(key, value);
-      if (value_int < 1)
-        fail("fix mbs_flow seed must be a positive integer, got " + std::string(value));
-      seed = static_cast<uint64_t>(value_int);
-      seed_given = 1;
-    } else if (strcmp(key, "band") == 0) {
-      band = parse_number(key, value);
-      check_positive(key, band, false);
-      band_given = 1;
-    } else if (strcmp(key, "shelter") == 0) {
-      shelter = parse_choice(key, value, {"none", "below", "exposed"});
-    } else if (strcmp(key, "surface") == 0) {
-      surface = parse_choice(key, value, {"highest", "packed"});
-    } else if (strcmp(key, "surface_every") == 0) {
-      surface_every = parse_steps(key, value);
-    } else if (strcmp(key, "packed_fraction") == 0) {
-      packed_fraction = parse_number(key, value);
-      if (!(packed_fraction > 0.0 && packed_fraction < 1.0))
-        fail("fix mbs_flow packed_fraction must be between 0 and 1, got " + std::string(value));
-    } else if (strcmp(key, "roughness") == 0) {
-      roughness_rule = parse_choice(key, value, {"fraction", "number"});
-    } else if (strcmp(key, "fluid") == 0) {
-      fluid = parse_choice(key, value, {"loglaw", "rans"});
-    } else if (strcmp(key, "nu") == 0) {
-      nu = parse_number(key, value);
-      check_positive(key, nu, false);
-    } else if (strcmp(key, "phi_max") == 0) {
-      if (strcmp(value, "measured") == 0)
-        phi_max = -1.0;
-      else {
-        phi_max = parse_number(key, value);
-        if (!(phi_max > 0.0 && phi_max < 1.0))
-          fail("fix mbs_flow phi_max must be between 0 and 1 or 'measured', got " +
-               std::string(value));
-      }
-    } else if (strcmp(key, "grid") == 0) {
-      grid_fraction = parse_number(key, value);
-      if (!(grid_fraction > 0.0 && grid_fraction <= GRID_FRACTION_MAX))
-        fail("fix mbs_flow grid (cell height / smallest diameter) must be > 0 and <= " +
-             num(GRID_FRACTION_MAX) + ", got " + std::string(value));
-    } else if (strcmp(key, "coupling_every") == 0) {
-      coupling_every = parse_steps(key, value);
-    } else if (strcmp(key, "hindrance") == 0) {
-      hindrance = parse_number(key, value);
-      check_positive(key, hindrance, true);
-    } else if (strcmp(key, "mixing_length") == 0) {
-      mixing_length = parse_yes_no(key, value);
-    } else if (strcmp(key, "bottom") == 0) {
-      bottom_given = parse_number(key, value);
-    } else {
-      fail(std::string("Unknown fix mbs_flow keyword '") + key + "' (allowed: " + KEYWORDS + ")");
-    }
-    iarg += 2;
-  }
+  const std::string error = parse_keywords(narg - 5, arg + 5, settings);
+  if (!error.empty()) fail(error);
+  seed = static_cast<uint64_t>(settings.seed);
+  band_given = settings.was_given("band");
 
   if (!atom->radius_flag || !atom->rmass_flag)
     fail("fix mbs_flow requires per-atom radius and rmass (atom_style sphere)");
@@ -284,19 +174,28 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
 
   // fluid rans: the grid is laid over the bed as it is now (a restart file's grid replaces it),
   // so that its size is known to fix ave/time and other consumers of the global array
-  if (fluid == FLUID_RANS) {
-    if (phi_max == 0.0) phi_max = (vertical == 2) ? PHI_MAX_3D : PHI_MAX_2D;
+  if (settings.fluid == FLUID_RANS) {
+    if (settings.phi_max == 0.0) settings.phi_max = (vertical == 2) ? PHI_MAX_3D : PHI_MAX_2D;
+    ColumnParameters parameters;
+    parameters.rho = settings.rho;
+    parameters.nu = settings.nu;
+    parameters.kappa = settings.kappa;
+    parameters.phi_max = settings.phi_max;
+    parameters.hindrance = settings.hindrance;
+    parameters.mixing_length = settings.mixing_length != 0;
+    column.set_parameters(parameters);
     lay_grid();
     array_flag = 1;
-    size_array_rows = grid.n;
+    size_array_rows = column.n;
     size_array_cols = 5;
     extarray = 0;
   }
 }
 
 /* ----------------------------------------------------------------------
-   per-atom arrays follow atom->nmax; they are recomputed every step, so
-   they need no migration with their atoms (the draw cache checks IDs)
+   per-atom arrays follow atom->nmax; they are recomputed every step (or, the
+   frontal slices, every fluid step), so they need no migration with their
+   atoms: the draw cache and the slices check atom IDs
 ------------------------------------------------------------------------- */
 
 void FixMbsFlow::grow_per_atom()
@@ -316,6 +215,21 @@ void FixMbsFlow::grow_per_atom()
   array_atom = flow;
 }
 
+// the slices' per-atom records keep their contents when they grow (the next fluid step reads
+// them); a new record belongs to no atom
+void FixMbsFlow::grow_slices()
+{
+  const int want = atom->nmax > 0 ? atom->nmax : 1;
+  if (want <= slice_max) return;
+  memory->grow(slice_first, want, "mbs_flow:slice_first");
+  memory->grow(slice_count, want, "mbs_flow:slice_count");
+  memory->grow(slice_start, want, "mbs_flow:slice_start");
+  memory->grow(slice_tag, want, "mbs_flow:slice_tag");
+  memory->grow(slice_dry, want, "mbs_flow:slice_dry");
+  for (int i = slice_max; i < want; i++) slice_tag[i] = -1;
+  slice_max = want;
+}
+
 /* ---------------------------------------------------------------------- */
 
 FixMbsFlow::~FixMbsFlow()
@@ -324,6 +238,11 @@ FixMbsFlow::~FixMbsFlow()
   memory->destroy(xi);
   memory->destroy(xi_key);
   memory->destroy(xi_window);
+  memory->destroy(slice_first);
+  memory->destroy(slice_count);
+  memory->destroy(slice_start);
+  memory->destroy(slice_tag);
+  memory->destroy(slice_dry);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -358,7 +277,7 @@ void FixMbsFlow::init()
   }
 
   // default band: the largest diameter in the group (model.md s5)
-  if (!band_given) band = largest_diameter();
+  if (!band_given) settings.band = largest_diameter();
 
   if (!mass_checked) check_added_mass();
   mass_checked = 1;
@@ -383,7 +302,7 @@ double FixMbsFlow::largest_diameter()
 
 void FixMbsFlow::check_added_mass()
 {
-  const double density = rho * (s + cm);
+  const double density = settings.rho * (settings.s + settings.cm);
   double bad_local = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
@@ -406,7 +325,8 @@ void FixMbsFlow::check_added_mass()
 
 void FixMbsFlow::setup(int vflag)
 {
-  packed_valid = 0;    // a run (or a resumed run) profiles the bed at its first step
+  packed_valid = 0;    // a run (or a resumed run) profiles the bed at its first step ...
+  for (int i = 0; i < slice_max; i++) slice_tag[i] = -1;    // ... and lays the grains' slices
   post_force(vflag);
 }
 
@@ -439,21 +359,21 @@ void FixMbsFlow::detect_bed()
 
   // surface packed: the packed bed's top moves slowly, so it is profiled every surface_every
   // steps and at each setup; if no strip is packed (a few loose grains) the highest centre
-  if (surface == SURFACE_PACKED && (!packed_valid || update->ntimestep % surface_every == 0)) {
+  const bool packed = (settings.surface == SURFACE_PACKED);
+  if (packed && (!packed_valid || update->ntimestep % settings.surface_every == 0)) {
     const Strips strips = strip_geometry();
     profile_solid(strips);
     packed_level = highest_centre(&strips);
     packed_valid = 1;
   }
-  top_level = (surface == SURFACE_PACKED && packed_level > NO_LEVEL) ? packed_level
-                                                                     : highest_centre(nullptr);
+  top_level = (packed && packed_level > NO_LEVEL) ? packed_level : highest_centre(nullptr);
 
   // branch-free loop: the test below is unpredictable in a bed, and this runs every step
-  const double floor_level = top_level - band;
+  const double floor_level = top_level - settings.band;
   // k_s weights each grain by its share of the bed: d^2 (disc area) in 2-D, d^3 (volume) in
   // 3-D, so k_s = sum d^3 / sum d^2 or sum d^4 / sum d^3 (the paper's d_m = sum f_i d_i); or
   // the plain number mean (roughness number). y_b is the number mean of the centre heights.
-  const bool by_fraction = (roughness_rule == ROUGHNESS_FRACTION);
+  const bool by_fraction = (settings.roughness == ROUGHNESS_FRACTION);
   const bool three_d = (vert == 2);
   double count = 0.0, sum_y = 0.0, sum_d = 0.0, sum_w = 0.0, sum_wd = 0.0;
   for (int i = 0; i < nlocal; i++) {
@@ -491,7 +411,7 @@ FixMbsFlow::Strips FixMbsFlow::strip_geometry()
   const int vert = vertical;
   Strips strips;
   strips.lo = domain->boxlo[vert];
-  strips.h = band / STRIPS_PER_BAND;
+  strips.h = settings.band / STRIPS_PER_BAND;
   strips.inv_h = 1.0 / strips.h;
   const double n_strips = ceil(domain->prd[vert] / strips.h);
   if (n_strips > MAX_STRIPS)
@@ -527,8 +447,8 @@ void FixMbsFlow::profile_solid(const Strips &strips)
     const double y = x[i][vert];
     const double solid = three_d ? 4.0 / 3.0 * PI * r * r * r : PI * r * r;
     const double inv_r = 1.0 / r;
-    int k = strip_of((y - r - strips.lo) * strips.inv_h);
-    const int k_last = strip_of((y + r - strips.lo) * strips.inv_h);
+    int k = floor_index((y - r - strips.lo) * strips.inv_h);
+    const int k_last = floor_index((y + r - strips.lo) * strips.inv_h);
     double below = 0.0;    // cumulative fraction of the grain below the current strip's top
     for (; k <= k_last; k++) {
       const double strip_top = strips.lo + (k + 1) * strips.h;
@@ -555,7 +475,7 @@ double FixMbsFlow::highest_centre(const Strips *packed)
   const int nlocal = atom->nlocal;
   const int vert = vertical;
   const int bit = groupbit;
-  const double packed_solid = packed ? packed_fraction * packed->size : 0.0;
+  const double packed_solid = packed ? settings.packed_fraction * packed->size : 0.0;
 
   // branch-free: the tests are unpredictable in a bed
   double top_local = NO_LEVEL;
@@ -563,7 +483,7 @@ double FixMbsFlow::highest_centre(const Strips *packed)
     const double y = x[i][vert];
     bool in = (mask[i] & bit) != 0;
     if (packed) {
-      int k = strip_of((y - packed->lo) * packed->inv_h);
+      int k = floor_index((y - packed->lo) * packed->inv_h);
       k = (k < 0) ? 0 : ((k >= packed->n) ? packed->n - 1 : k);
       in = in && strip_solid[k] >= packed_solid;
     }
@@ -595,7 +515,7 @@ void FixMbsFlow::post_force(int /*vflag*/)
 {
   grow_per_atom();
   ustar_now = current_ustar();
-  if (fluid == FLUID_RANS)
+  if (settings.fluid == FLUID_RANS)
     post_force_rans();
   else
     post_force_loglaw();
@@ -604,7 +524,7 @@ void FixMbsFlow::post_force(int /*vflag*/)
 /* ----------------------------------------------------------------------
    grain i in a fluid moving at (u_fluid, v_fluid): the quadratic drag on the
    relative velocity (times `factor`, the hindrance) and the submerged weight
-   added to its force, and its per-atom output
+   added to its force, and its per-atom output (drag centre and volume)
 ------------------------------------------------------------------------- */
 
 inline void FixMbsFlow::apply_fluid_force(int i, double u_fluid, double v_fluid, double factor)
@@ -617,16 +537,35 @@ inline void FixMbsFlow::apply_fluid_force(int i, double u_fluid, double v_fluid,
   const double wu = u_fluid - v[i][0];
   const double wv = v_fluid - v[i][vert];
   const double wl = three_d ? -v[i][1] : 0.0;    // lateral (3-D): relative motion only
-  const double c = 0.5 * rho * cd * A2 * d * d * sqrt(wu * wu + wv * wv + wl * wl) * factor;
+  const double c =
+      0.5 * settings.rho * settings.cd * A2 * d * d * sqrt(wu * wu + wv * wv + wl * wl) * factor;
 
   f[i][0] += c * wu;
-  f[i][vert] += c * wv - rho * (s - 1.0) * A3 * g * d * d * d;
+  f[i][vert] += c * wv - settings.rho * (settings.s - 1.0) * A3 * settings.g * d * d * d;
   if (three_d) f[i][1] += c * wl;
 
   flow[i][0] = u_fluid;
   flow[i][1] = v_fluid;
   flow[i][2] = c * wu;
   flow[i][3] = c * wv;
+}
+
+/* grain i: the frontal integral of its drag (drag frontal) and the submerged weight */
+
+inline void FixMbsFlow::apply_drag(int i, const DragIntegral &drag)
+{
+  double **f = atom->f;
+  const int vert = vertical;
+  const double d = 2.0 * atom->radius[i];
+  const double c = 0.5 * settings.rho * settings.cd;
+  f[i][0] += c * drag.x;
+  f[i][vert] += c * drag.y - settings.rho * (settings.s - 1.0) * A3 * settings.g * d * d * d;
+  if (vert == 2) f[i][1] += c * drag.lateral;
+
+  flow[i][0] = drag.u_fluid;
+  flow[i][1] = drag.v_fluid;
+  flow[i][2] = c * drag.x;
+  flow[i][3] = c * drag.y;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -636,20 +575,25 @@ void FixMbsFlow::post_force_loglaw()
   detect_bed();
 
   double **x = atom->x;
+  double **v = atom->v;
   double *radius = atom->radius;
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int vert = vertical;
+  const bool three_d = (vert == 2);
+  const double kappa = settings.kappa;
 
   const double ks = roughness;
-  const double z0 = ks * exp(-kappa * ar);    // where the log law reaches zero
+  const double z0 = ks * exp(-kappa * settings.ar);    // where the log law reaches zero
   const double log_offset =
-      ar - log(ks > 0.0 ? ks : 1.0) / kappa;    // U = u* (ln z / kappa + this)
+      settings.ar - log(ks > 0.0 ? ks : 1.0) / kappa;    // U = u* (ln z / kappa + this)
   const double inv_kappa = 1.0 / kappa;
-  const double inv_depth = 1.0 / depth;
-  const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
-  const bool fluctuate = turbulence && ustar_now > 0.0;
+  const double inv_depth = 1.0 / settings.depth;
+  const int64_t window = static_cast<int64_t>(update->ntimestep / settings.interval);
+  const bool fluctuate = settings.turbulence && ustar_now > 0.0;
   const double u_rms0 = NEZU_U * ustar_now, v_rms0 = NEZU_V * ustar_now;
+  const int shelter = settings.shelter;
+  const LogLaw law = {ustar_now, inv_kappa, log_offset, z0};
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -657,7 +601,29 @@ void FixMbsFlow::post_force_loglaw()
     const double d = 2.0 * r;
     const double z = x[i][vert] - bed_level;
 
-    // exposure: the fraction of the grain's height above y_b, or a step (shelter below), or 1
+    if (settings.drag != DRAG_CENTRE) {
+      // water at rest below z0: a grain wholly below it skips the draw and the quadrature
+      double u_prime = 0.0, v_prime = 0.0;
+      if (fluctuate && z + r > z0) {
+        draw_normals(i, window);
+        const double decay = (z > 0.0) ? exp(-z * inv_depth) : 1.0;    // Nezu's profile, z >= 0
+        u_prime = u_rms0 * decay * xi[i][0];
+        v_prime = v_rms0 * decay * xi[i][1];
+      }
+      const double lateral = three_d ? v[i][1] : 0.0;
+      if (settings.drag == DRAG_FRONTAL) {
+        apply_drag(i,
+                   frontal_integral(z, r, z0, law, u_prime, v_prime, v[i][0], v[i][vert], lateral));
+      } else {
+        double wet = 0.0;
+        const double u_mean = volume_average(z, r, z0, law, wet);
+        apply_fluid_force(i, u_mean + wet * u_prime, wet * v_prime, 1.0);
+      }
+      continue;
+    }
+
+    // drag centre: the flow at the centre times the exposure, the fraction of the grain's
+    // height above y_b, or a step (shelter below), or 1
     double exposure = 1.0;
     if (shelter != SHELTER_NONE) {
       if (z <= -r)
@@ -685,13 +651,10 @@ void FixMbsFlow::post_force_loglaw()
 }
 
 /* ======================================================================
-   fluid rans: horizontally averaged streamwise momentum of the fluid on a
-   1-D vertical grid (fixes/README.md, "fluid rans"; Revil-Baudard &
-   Chauchat 2013, Maurin et al. 2015):
-     rho eps dU/dt = d/dz[rho eps (nu + nu_t) dU/dz] + rho eps G - F_p,
-     eps = 1 - phi, nu_t = l_m^2 |dU/dz|, l_m = kappa int (phi_max - phi)/phi_max dz,
-   U = 0 at the grid bottom, dU/dz = 0 at the free surface. Finite volumes:
-   U, phi, F_p per cell, nu_t and the shear stress per face.
+   fluid rans: the fix's side of the coupling (the column itself is
+   mbs_flow_column.h): the grid laid over the bed, the grains' solid and
+   drag profiled into the column's cells and summed over the ranks, the
+   spin-up's drag, and the fluid's forces on the grains.
    ====================================================================== */
 
 /* ----------------------------------------------------------------------
@@ -704,7 +667,7 @@ void FixMbsFlow::lay_grid()
 {
   if (group->count(igroup) == 0)
     fail("fix mbs_flow fluid rans: the group has no atoms; define the fix after the grains");
-  if (!band_given) band = largest_diameter();
+  if (!band_given) settings.band = largest_diameter();
   detect_bed();
   if (n_surface <= 0.0) fail("fix mbs_flow fluid rans: no surface grains to set the bed level");
 
@@ -717,119 +680,68 @@ void FixMbsFlow::lay_grid()
   MPI_Allreduce(&low_local, &low, 1, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(&dmin_local, &dmin, 1, MPI_DOUBLE, MPI_MIN, world);
 
-  grid.bed = bed_level;
-  grid.surface = grid.bed + depth;
-  grid.bottom = (bottom_given > NO_LEVEL) ? bottom_given : low;
-  if (!(grid.surface > grid.bottom))
-    fail("fix mbs_flow bottom: the grid bottom " + num(grid.bottom) +
-         " m is not below the free surface " + num(grid.surface) + " m");
-  const double cells = ceil((grid.surface - grid.bottom) / (grid_fraction * dmin));
-  if (cells > MAX_CELLS)
-    fail("fix mbs_flow grid: " + num(cells) + " cells of " + num(grid_fraction) +
-         " smallest diameters over the depth; raise grid");
-  grid.n = static_cast<int>(cells);
-  grid.h = (grid.surface - grid.bottom) / grid.n;    // the top face is the free surface
-  make_grid();
+  const double bed = bed_level, surface = bed + settings.depth;
+  const double bottom = settings.was_given("bottom") ? settings.bottom : low;
+  if (!(surface > bottom))
+    fail("fix mbs_flow bottom: the grid bottom " + num(bottom) +
+         " m is not below the free surface " + num(surface) + " m");
+  const double width = (vertical == 2) ? domain->prd[1] : 1.0;
+  if (column.lay(bottom, bed, settings.depth, settings.grid * dmin, domain->prd[0], width,
+                 MAX_CELLS) == 0)
+    fail("fix mbs_flow grid: " + num(ceil((surface - bottom) / (settings.grid * dmin))) +
+         " cells of " + num(settings.grid) + " smallest diameters over the depth; raise grid");
+  cell_sum.assign(3 * static_cast<size_t>(column.n), 0.0);
   fluid_ready = 0;
-}
-
-/* per-cell and per-face storage for grid.n cells; U starts at rest */
-
-void FixMbsFlow::make_grid()
-{
-  const size_t n = static_cast<size_t>(grid.n);
-  grid.inv_h = 1.0 / grid.h;
-  grid.cell_size = grid.h * domain->prd[0] * ((vertical == 2) ? domain->prd[1] : 1.0);
-  u_cell.assign(n, 0.0);
-  phi_cell.assign(n, 0.0);
-  drag_cell.assign(n, 0.0);
-  jac_cell.assign(n, 0.0);
-  hinder_cell.assign(n, 1.0);
-  nut_face.assign(n + 1, 0.0);
-  ushear_face.assign(n + 1, 0.0);
-  lm_face.assign(n + 1, 0.0);
-  tau_face.assign(n + 1, 0.0);
-  moment_cell.assign(3 * (n + 1), 0.0);
-  cell_local.assign(3 * n, 0.0);
-  cell_sum.assign(3 * n, 0.0);
-  tri_c.assign(n, 0.0);
-  tri_d.assign(n, 0.0);
-}
-
-/* ---------------------------------------------------------------------- */
-
-inline int FixMbsFlow::cell_of(double y) const
-{
-  int k = strip_of((y - grid.bottom) * grid.inv_h);
-  return (k < 0) ? 0 : ((k >= grid.n) ? grid.n - 1 : k);
-}
-
-/* ----------------------------------------------------------------------
-   the fluid velocity a grain of radius r centred at y sees: U averaged over
-   the grain's volume with the sphere's slice weights (3/4)(1 - u^2) du. U is
-   0 below the bottom and the top cell's above the free surface. Averaging,
-   rather than sampling U at the centre, makes every cell's U act on the
-   drag of the solid in it: sampled at centres, the cells between two rows of
-   centres decouple from the grains and the profile oscillates cell to cell
-   inside the bed. The weight is a quadratic in height and U is constant per
-   cell, so the average is a combination of the first three moments of U
-   over the grain, read from prefix sums in O(1) (a big grain spans tens of
-   cells of the smallest grain's grid).
-------------------------------------------------------------------------- */
-
-inline double FixMbsFlow::grain_velocity(double y, double r) const
-{
-  const double inv_h = grid.inv_h;
-  const double c = (y - grid.bottom) * inv_h, rho = r * inv_h;    // in cell heights
-  double hi[3], lo[3];
-  velocity_moments(c + rho, hi);
-  velocity_moments(c - rho, lo);
-  const double m0 = hi[0] - lo[0], m1 = hi[1] - lo[1], m2 = hi[2] - lo[2];
-  const double a2 = 1.0 / (rho * rho);
-  // (3 / 4 rho) int U (1 - (s - c)^2 / rho^2) ds over [c - rho, c + rho]
-  return 0.75 / rho * ((1.0 - c * c * a2) * m0 + 2.0 * c * a2 * m1 - a2 * m2);
-}
-
-/* int_0^t U(s) s^p ds, p = 0, 1, 2, in cell heights s from the bottom */
-
-inline void FixMbsFlow::velocity_moments(double t, double *moment) const
-{
-  const int n = grid.n;
-  if (t <= 0.0) {
-    moment[0] = moment[1] = moment[2] = 0.0;
-    return;
-  }
-  int k = static_cast<int>(t);
-  if (k > n) k = n;
-  const double u = u_cell[(k < n) ? k : n - 1];
-  const double t2 = t * t, k1 = k, k2 = k1 * k1;
-  moment[0] = moment_cell[3 * k] + u * (t - k1);
-  moment[1] = moment_cell[3 * k + 1] + u * (t2 - k2) * 0.5;
-  moment[2] = moment_cell[3 * k + 2] + u * (t2 * t - k2 * k1) * (1.0 / 3.0);
-}
-
-/* local shear velocity sqrt(nu_t |dU/dz|) = l_m |dU/dz|, linear between faces */
-
-inline double FixMbsFlow::shear_velocity_at(double y) const
-{
-  const double t = (y - grid.bottom) * grid.inv_h;
-  if (t <= 0.0 || t >= grid.n) return 0.0;
-  const int f = static_cast<int>(t);
-  return ushear_face[f] + (t - f) * (ushear_face[f + 1] - ushear_face[f]);
 }
 
 inline double FixMbsFlow::driving_acceleration() const
 {
-  return ustar_now * ustar_now / depth;    // shear rho u*^2 at the initial bed level in clear water
+  // shear rho u*^2 at the initial bed level in clear water
+  return ustar_now * ustar_now / settings.depth;
+}
+
+/* ----------------------------------------------------------------------
+   the frontal areas of grain i per cell (drag frontal), from its position
+   now: the exact disc-strip overlaps of its frontal disc, the part below
+   the grid bottom apart (it faces the wall, U = 0), the part above the free
+   surface in the top cell
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::lay_slices(int i)
+{
+  const double r = atom->radius[i];
+  const double y = atom->x[i][vertical];
+  const double area = PI * r * r, inv_r = 1.0 / r;
+  const int k_first = column.cell_of(y - r), k_last = column.cell_of(y + r);
+  double below = disc_below((column.bottom + k_first * column.h - y) * inv_r);
+  slice_first[i] = k_first;
+  slice_count[i] = k_last - k_first + 1;
+  slice_start[i] = static_cast<int>(slice_area.size());
+  slice_tag[i] = static_cast<int64_t>(atom->tag[i]);
+  slice_dry[i] = (k_first == 0) ? area * below : 0.0;
+  for (int k = k_first; k <= k_last; k++) {
+    const double above =
+        (k == column.n - 1) ? 1.0 : disc_below((column.bottom + (k + 1) * column.h - y) * inv_r);
+    slice_area.push_back(area * (above - below));
+    below = above;
+  }
 }
 
 /* ----------------------------------------------------------------------
    solid fraction phi, drag per unit volume F_p and its derivative in U per
-   cell, from the grains' drag at the current profile (summed over ranks in
-   one reduction). A grain's share of a cell is its exact overlap (disc and
-   strip in 2-D, sphere and slab in 3-D); F_p is the grain's drag per unit
-   grain volume times that share of solid, so in 2-D the grains are spheres
-   in a slab as thick as their volume per disc area, consistently with phi.
+   cell, from the grains' drag at the current profile, summed over ranks in
+   one reduction. A grain's solid in a cell is its exact overlap (disc and
+   strip in 2-D, sphere and slab in 3-D). F_p is the grain's drag per unit
+   grain volume times its share in the cell, so in 2-D the grains are
+   spheres in a slab as thick as their volume per disc area, consistently
+   with phi. The share is by the rule `drag`:
+   - frontal: the drag of each slice of the frontal disc, on that cell's U
+     and hindrance; its derivative in that U is the cell's Jacobian;
+   - volume: the grain's drag on U averaged over its volume, c (sum_k w_k U_k
+     + u' - u_p) with the slice weights w_k of the volume average: cell k
+     takes w_k c (U_k + u' - u_p), linear in its own U_k;
+   - centre: the drag on the centre cell's U, spread with the volume weights;
+     only the centre cell's U enters its derivative.
 ------------------------------------------------------------------------- */
 
 void FixMbsFlow::profile_fluid(bool fluctuate)
@@ -841,176 +753,92 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
   const int nlocal = atom->nlocal;
   const int vert = vertical;
   const bool three_d = (vert == 2);
-  const int n = grid.n;
-  const double drag_coeff = 0.5 * rho * cd * A2;
-  const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
-  fluctuate = fluctuate && turbulence && ustar_now > 0.0;
+  const int n = column.n;
+  const double drag_coeff = 0.5 * settings.rho * settings.cd * A2;
+  const double half_rho_cd = 0.5 * settings.rho * settings.cd;
+  const int64_t window = static_cast<int64_t>(update->ntimestep / settings.interval);
+  fluctuate = fluctuate && settings.turbulence && ustar_now > 0.0;
+  const int rule = settings.drag;
+  const double *u_cell = column.u_cell.data();
+  const double *hinder = column.hinder_cell.data();
+  if (rule == DRAG_FRONTAL) {
+    grow_slices();
+    slice_area.clear();
+  }
 
-  std::fill(cell_local.begin(), cell_local.end(), 0.0);
-  double *solid = cell_local.data(), *drag = solid + n, *jac = drag + n;
+  column.clear_sources();
+  double *solid = column.sources.data(), *drag = solid + n, *jac = drag + n;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double r = radius[i];
     const double d = 2.0 * r;
     const double y = x[i][vert];
-    if (y + r <= grid.bottom || y - r >= grid.surface) continue;
+    if (rule == DRAG_FRONTAL) lay_slices(i);
+    if (y + r <= column.bottom || y - r >= column.surface) continue;
 
     double u_prime = 0.0, v_fluid = 0.0;
     if (fluctuate) {
       draw_normals(i, window);
-      const double u_shear = shear_velocity_at(y);
+      const double u_shear = column.shear_velocity_at(y);
       u_prime = NEZU_U * u_shear * xi[i][0];
       v_fluid = NEZU_V * u_shear * xi[i][1];
     }
-    const double wu = grain_velocity(y, r) + u_prime - v[i][0];
+    const double grain_solid = three_d ? A3 * d * d * d : PI * r * r;    // sphere, or disc area
+    const double per_volume = grain_solid / (A3 * d * d * d);
+    const double inv_r = 1.0 / r;
+    const int k_first = column.cell_of(y - r), k_last = column.cell_of(y + r);
+    const double u_first = (column.bottom + k_first * column.h - y) * inv_r;
+    double below = solid_below(u_first, three_d);
+
+    if (rule == DRAG_FRONTAL) {
+      const double *area = &slice_area[slice_start[i]];
+      const double wx0 = u_prime - v[i][0], wy = v_fluid - v[i][vert];
+      const double wl = three_d ? -v[i][1] : 0.0;
+      const double cross = wy * wy + wl * wl;
+      for (int k = k_first; k <= k_last; k++) {
+        const double u_top = (column.bottom + (k + 1) * column.h - y) * inv_r;
+        const double above = solid_below(u_top, three_d);
+        solid[k] += grain_solid * (above - below);
+        below = above;
+        const double wx = u_cell[k] + wx0, w2 = wx * wx + cross;
+        const double c = half_rho_cd * area[k - k_first] * hinder[k] * sqrt(w2) * per_volume;
+        drag[k] += c * wx;
+        jac[k] += (w2 > 0.0) ? c * (1.0 + wx * wx / w2) : 0.0;
+      }
+      continue;
+    }
+
+    const double u_grain = (rule == DRAG_VOLUME) ? column.volume_velocity(y, r)
+                                                 : column.velocity_at(y);
+    const double wu = u_grain + u_prime - v[i][0];
     const double wv = v_fluid - v[i][vert];
     const double wl = three_d ? -v[i][1] : 0.0;
     const double w2 = wu * wu + wv * wv + wl * wl;
-    const double c = drag_coeff * d * d * sqrt(w2) * hinder_cell[cell_of(y)];
+    const int k_centre = column.cell_of(y);
+    const double c = drag_coeff * d * d * sqrt(w2) * hinder[k_centre];
     // d(c wu)/dU for the quadratic drag: c (1 + wu^2/|w|^2)
     const double dc = (w2 > 0.0) ? c * (1.0 + wu * wu / w2) : 0.0;
 
-    // the grain's drag is c (sum_k w_k U_k + u' - u_p) with the slice weights w_k of
-    // grain_velocity; cell k takes the part w_k c (U_k + u' - u_p), linear in its own U_k, so
-    // the cells sum to the grain's drag and each cell's U acts on the drag in it
-    const double grain_solid = three_d ? A3 * d * d * d : PI * r * r;    // sphere, or disc area
-    const double per_volume = grain_solid / (A3 * d * d * d);
     const double slip = u_prime - v[i][0];
-    const double inv_r = 1.0 / r;
-    const int k_first = cell_of(y - r), k_last = cell_of(y + r);
-    const double u_first = (grid.bottom + k_first * grid.h - y) * inv_r;
-    double below = solid_below(u_first, three_d), below_weight = sphere_below(u_first);
+    double below_weight = sphere_below(u_first);
     for (int k = k_first; k <= k_last; k++) {
-      const double u_top = (grid.bottom + (k + 1) * grid.h - y) * inv_r;
+      const double u_top = (column.bottom + (k + 1) * column.h - y) * inv_r;
       const double above = solid_below(u_top, three_d), above_weight = sphere_below(u_top);
       const double weight = (above_weight - below_weight) * per_volume;
       solid[k] += grain_solid * (above - below);
-      drag[k] += weight * c * (u_cell[k] + slip);
-      jac[k] += weight * dc;
+      if (rule == DRAG_VOLUME) {
+        drag[k] += weight * c * (u_cell[k] + slip);
+        jac[k] += weight * dc;
+      } else {
+        drag[k] += weight * c * wu;
+        if (k == k_centre) jac[k] += weight * dc;
+      }
       below = above;
       below_weight = above_weight;
     }
   }
-  MPI_Allreduce(cell_local.data(), cell_sum.data(), 3 * n, MPI_DOUBLE, MPI_SUM, world);
-  const double inv_size = 1.0 / grid.cell_size;
-  for (int k = 0; k < n; k++) {
-    phi_cell[k] = cell_sum[k] * inv_size;
-    drag_cell[k] = cell_sum[n + k] * inv_size;
-    jac_cell[k] = cell_sum[2 * n + k] * inv_size;
-  }
-}
-
-/* ----------------------------------------------------------------------
-   mixing length and hindrance from phi; eddy viscosity, local shear velocity
-   and shear stress per face from U. phi counts as phi_max below the highest
-   cell that reaches phi_max: turbulence is fully damped in the packed bed.
-   `changed` says what moved since the last call: a coupled step changes phi
-   first (the mixing length, the hindrance), then U (its prefix moments).
-------------------------------------------------------------------------- */
-
-void FixMbsFlow::update_closure(int changed)
-{
-  const int n = grid.n;
-  const double h = grid.h;
-  if (changed & CHANGED_PHI) {
-    int packed_top = -1;
-    for (int k = 0; k < n; k++)
-      if (phi_cell[k] >= phi_max) packed_top = k;
-    lm_face[0] = 0.0;
-    for (int k = 0; k < n; k++) {
-      const double phi = (k <= packed_top) ? phi_max : phi_cell[k];
-      lm_face[k + 1] = lm_face[k] + (mixing_length ? kappa * (phi_max - phi) / phi_max * h : 0.0);
-      const double eps = 1.0 - phi_cell[k];
-      hinder_cell[k] = (hindrance > 0.0 && eps > 0.0) ? pow(eps, -hindrance) : 1.0;
-    }
-  }
-  // prefix moments of U for grain_velocity: int_0^k U s^p ds, s in cell heights
-  if (changed & CHANGED_U) {
-    moment_cell[0] = moment_cell[1] = moment_cell[2] = 0.0;
-    for (int k = 0; k < n; k++) {
-      const double k1 = k, k2 = k1 * k1, j1 = k + 1.0, j2 = j1 * j1;
-      moment_cell[3 * k + 3] = moment_cell[3 * k] + u_cell[k];
-      moment_cell[3 * k + 4] = moment_cell[3 * k + 1] + u_cell[k] * (j2 - k2) * 0.5;
-      moment_cell[3 * k + 5] =
-          moment_cell[3 * k + 2] + u_cell[k] * (j2 * j1 - k2 * k1) * (1.0 / 3.0);
-    }
-  }
-  nut_face[0] = nut_face[n] = ushear_face[0] = ushear_face[n] = tau_face[n] = 0.0;
-  tau_face[0] = rho * (1.0 - phi_cell[0]) * nu * u_cell[0] / (0.5 * h);
-  for (int f = 1; f < n; f++) {
-    const double gradient = (u_cell[f] - u_cell[f - 1]) / h;
-    const double lm = lm_face[f];
-    nut_face[f] = lm * lm * fabs(gradient);
-    ushear_face[f] = lm * fabs(gradient);
-    const double eps = 1.0 - 0.5 * (phi_cell[f - 1] + phi_cell[f]);
-    tau_face[f] = rho * eps * (nu + nut_face[f]) * gradient;
-  }
-}
-
-/* ----------------------------------------------------------------------
-   one implicit step of dt_fluid (backward Euler; dt_fluid <= 0: the steady
-   equation). The drag is linearised about the current profile with its
-   derivative in U (implicit drag), the eddy viscosity is lagged and
-   linearised about the current profile (Newton's flux
-   rho eps [(nu + 2 nu_t) dU_new/dz - nu_t dU_old/dz], which converges where
-   plain lagging oscillates). One tridiagonal solve (Thomas algorithm).
-   Returns the largest change of U.
-------------------------------------------------------------------------- */
-
-double FixMbsFlow::advance_fluid(double dt_fluid, double G)
-{
-  const int n = grid.n;
-  const double h = grid.h;
-  std::vector<double> &c = tri_c, &d = tri_d;
-
-  double below_coeff = rho * (1.0 - phi_cell[0]) * nu / (0.5 * h), below_explicit = 0.0;
-  for (int k = 0; k < n; k++) {
-    const double eps = 1.0 - phi_cell[k];
-    double above_coeff = 0.0, above_explicit = 0.0;
-    if (k < n - 1) {
-      const double eps_face = 1.0 - 0.5 * (phi_cell[k] + phi_cell[k + 1]);
-      const double nut = nut_face[k + 1];
-      above_coeff = rho * eps_face * (nu + 2.0 * nut) / h;
-      above_explicit = rho * eps_face * nut * (u_cell[k + 1] - u_cell[k]) / h;
-    }
-    const double mass = (dt_fluid > 0.0) ? rho * eps * h / dt_fluid : 0.0;
-    const double diag = mass + below_coeff + above_coeff + jac_cell[k] * h;
-    const double rhs = mass * u_cell[k] +
-        h * (rho * eps * G - drag_cell[k] + jac_cell[k] * u_cell[k]) - above_explicit +
-        below_explicit;
-    const double lower = (k > 0) ? -below_coeff : 0.0;
-    const double denom = diag - ((k > 0) ? lower * c[k - 1] : 0.0);    // forward sweep
-    c[k] = -above_coeff / denom;
-    d[k] = (rhs - ((k > 0) ? lower * d[k - 1] : 0.0)) / denom;
-    below_coeff = above_coeff;
-    below_explicit = above_explicit;
-  }
-  double change = 0.0;
-  for (int k = n - 1; k >= 0; k--) {
-    const double u_new = d[k] - ((k < n - 1) ? c[k] * u_cell[k + 1] : 0.0);
-    const double du = u_new - u_cell[k];
-    drag_cell[k] += jac_cell[k] * du;    // F_p at the new profile, as the solve balanced it
-    change = (fabs(du) > change) ? fabs(du) : change;    // fmax, without the libm call
-    u_cell[k] = u_new;
-  }
-  update_closure(CHANGED_U);
-  return change;
-}
-
-/* ----------------------------------------------------------------------
-   residual of the steady equation at the current profile, summed |R_k| over
-   the cells, relative to the total driving force rho G int eps dz
-------------------------------------------------------------------------- */
-
-double FixMbsFlow::steady_residual(double G)
-{
-  double residual = 0.0, forcing = 0.0;
-  for (int k = 0; k < grid.n; k++) {
-    const double source = rho * (1.0 - phi_cell[k]) * G * grid.h;
-    residual += fabs(tau_face[k + 1] - tau_face[k] + source - drag_cell[k] * grid.h);
-    forcing += source;
-  }
-  return (forcing > 0.0) ? residual / forcing : 0.0;
+  MPI_Allreduce(column.sources.data(), cell_sum.data(), 3 * n, MPI_DOUBLE, MPI_SUM, world);
+  column.set_sources(cell_sum.data());
 }
 
 /* ----------------------------------------------------------------------
@@ -1022,34 +850,39 @@ double FixMbsFlow::steady_residual(double G)
 void FixMbsFlow::spin_up()
 {
   const double G = driving_acceleration();
-  std::fill(u_cell.begin(), u_cell.end(), 0.0);
-  profile_fluid(false);
-  update_closure();
-  if (G <= 0.0) return;
   // pseudo-time steps up to a fraction of the outer flow's relaxation time depth / (kappa u*):
   // longer ones overshoot (the drag's derivative vanishes where the water is still)
-  const double dt_max = SPINUP_STEP * depth / (kappa * ustar_now);
-  double dt_pseudo = 1.0e-3 * dt_max;
-  double residual = steady_residual(G), last = residual;
-  int iteration = 0;
-  for (; iteration < SPINUP_MAX_ITERATIONS && residual > SPINUP_TOLERANCE; iteration++) {
-    advance_fluid(dt_pseudo, G);
-    profile_fluid(false);    // drag at the new profile
-    update_closure();
-    residual = steady_residual(G);
-    dt_pseudo = (residual < last) ? fmin(2.0 * dt_pseudo, dt_max) : 0.5 * dt_pseudo;
-    last = residual;
-  }
+  const double dt_max = SPINUP_STEP * settings.depth / (settings.kappa * ustar_now);
+  SpinUpDrag grains(this);
+  int steps = 0;
+  const double residual =
+      column.spin_up(G, dt_max, SPINUP_TOLERANCE, SPINUP_MAX_ITERATIONS, grains, steps);
+  check_column();
+  if (G <= 0.0) return;
   if (comm->me == 0) {
     const std::string report = "fix mbs_flow fluid rans: clear-water profile over " +
-        std::to_string(grid.n) + " cells, steady residual " + num(residual) + " after " +
-        std::to_string(iteration) + " pseudo-time steps";
+        std::to_string(column.n) + " cells, steady residual " + num(residual) + " after " +
+        std::to_string(steps) + " pseudo-time steps";
     if (residual > SPINUP_TOLERANCE)
       error->warning(FLERR, (report + " (not converged)").c_str());
     else if (screen)
       fprintf(screen, "%s\n", report.c_str());
     if (logfile) fprintf(logfile, "%s\n", report.c_str());
   }
+}
+
+/* a column that is not finite stops the run with its likeliest cause, before the grains
+   carry it into the engine (a NaN position crashes the neighbour lists) */
+
+void FixMbsFlow::check_column()
+{
+  if (column.finite()) return;
+  double factor = 1.0;
+  for (int k = 0; k < column.n; k++) factor = fmax(factor, column.hinder_cell[k]);
+  fail("fix mbs_flow fluid rans: the fluid velocity is not finite at step " +
+       std::to_string(static_cast<long long>(update->ntimestep)) + "; the drag factor (1 - phi)^-" +
+       num(settings.hindrance) + " of keyword hindrance reaches " + num(factor) +
+       " in the bed (lower hindrance)");
 }
 
 /* ----------------------------------------------------------------------
@@ -1059,60 +892,45 @@ void FixMbsFlow::spin_up()
 
 void FixMbsFlow::measure_phi_max()
 {
-  double sum = 0.0;
-  int count = 0;
-  for (int k = 0; k < grid.n; k++) {
-    const double z = grid.bottom + (k + 0.5) * grid.h;
-    if (z < grid.bottom + band || z > grid.bed - band) continue;
-    sum += phi_cell[k];
-    count++;
-  }
-  if (count == 0 || !(sum > 0.0))
-    fail("fix mbs_flow phi_max measured: the bed is less than two bands (" + num(2.0 * band) +
-         " m) deep; give phi_max a value");
-  phi_max = fmin(sum / count, 0.99);
-}
-
-/* ----------------------------------------------------------------------
-   fluid shear stress at the initial bed level (faces interpolated), and the
-   total: plus the drag on the grains above that level
-------------------------------------------------------------------------- */
-
-void FixMbsFlow::bed_stresses()
-{
-  const double t = (grid.bed - grid.bottom) / grid.h;
-  const int f = (t < 0.0) ? 0 : ((t >= grid.n) ? grid.n - 1 : static_cast<int>(t));
-  const double part = fmin(fmax(t - f, 0.0), 1.0);
-  bed_stress_fluid = tau_face[f] + part * (tau_face[f + 1] - tau_face[f]);
-  double drag_above = drag_cell[f] * (1.0 - part) * grid.h;
-  for (int k = f + 1; k < grid.n; k++) drag_above += drag_cell[k] * grid.h;
-  bed_stress_total = bed_stress_fluid + drag_above;
+  if (!column.measure_phi_max(settings.band))
+    fail("fix mbs_flow phi_max measured: the bed is less than two bands (" +
+         num(2.0 * settings.band) + " m) deep; give phi_max a value");
+  settings.phi_max = column.parameters().phi_max;
 }
 
 /* ----------------------------------------------------------------------
    fluid rans, per step: every coupling_every steps the fluid is advanced by
    coupling_every * dt from the grains' drag at the current profile, then
-   every grain gets the (new) profile at its centre. A step is coupled once:
-   the setup of a later run at the same step (or of a resumed run) only
-   applies the forces.
+   every grain gets the (new) profile by the rule `drag`. A step is coupled
+   once: the setup of a later run at the same step (or of a resumed run)
+   only applies the forces.
 ------------------------------------------------------------------------- */
 
 void FixMbsFlow::post_force_rans()
 {
   if (!fluid_ready) {
     profile_fluid(false);
-    if (phi_max < 0.0) measure_phi_max();
+    if (settings.phi_max < 0.0) measure_phi_max();
     spin_up();
     fluid_ready = 1;
   }
   const bigint step = update->ntimestep;
-  if (step % coupling_every == 0 && static_cast<double>(step) != coupled_step) {
+  if (step % settings.coupling_every == 0 && static_cast<double>(step) != coupled_step) {
     detect_bed();    // the bed outputs follow the grains at the coupled steps
     profile_fluid(true);
-    update_closure(CHANGED_PHI);    // the prefix moments of U are those of the last fluid step
-    advance_fluid(coupling_every * update->dt, driving_acceleration());
-    bed_stresses();
+    // the prefix moments of U are those of the last fluid step
+    column.update_closure(Column::CHANGED_PHI);
+    column.advance(settings.coupling_every * update->dt, driving_acceleration());
+    check_column();
+    column.bed_stresses(bed_stress_fluid, bed_stress_total);
     coupled_step = static_cast<double>(step);
+  }
+
+  const int64_t window = static_cast<int64_t>(update->ntimestep / settings.interval);
+  const bool fluctuate = settings.turbulence && ustar_now > 0.0;
+  if (settings.drag == DRAG_FRONTAL) {
+    rans_frontal_forces(fluctuate, window);
+    return;
   }
 
   double **x = atom->x;
@@ -1120,8 +938,7 @@ void FixMbsFlow::post_force_rans()
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int vert = vertical;
-  const int64_t window = static_cast<int64_t>(update->ntimestep / interval);
-  const bool fluctuate = turbulence && ustar_now > 0.0;
+  const bool volume = (settings.drag == DRAG_VOLUME);
 
   // two passes, the fluid velocity at each grain, then the forces: shorter loop bodies, whose
   // grains the processor overlaps better than one long chain per grain
@@ -1129,20 +946,78 @@ void FixMbsFlow::post_force_rans()
     if (!(mask[i] & groupbit)) continue;
     const double r = radius[i];
     const double y = x[i][vert];
-    double u_fluid = grain_velocity(y, r), v_fluid = 0.0;
+    double u_fluid = volume ? column.volume_velocity(y, r) : column.velocity_at(y), v_fluid = 0.0;
     if (fluctuate) {
       draw_normals(i, window);
-      const double u_shear = shear_velocity_at(y);
+      const double u_shear = column.shear_velocity_at(y);
       u_fluid += NEZU_U * u_shear * xi[i][0];
       v_fluid = NEZU_V * u_shear * xi[i][1];
     }
     flow[i][0] = u_fluid;
     flow[i][1] = v_fluid;
   }
+  const bool hinder = settings.hindrance > 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double factor = (hindrance > 0.0) ? hinder_cell[cell_of(x[i][vert])] : 1.0;
+    const double factor = hinder ? column.hinder_cell[column.cell_of(x[i][vert])] : 1.0;
     apply_fluid_force(i, flow[i][0], flow[i][1], factor);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   drag frontal: every grain's drag from its slices (laid at the last fluid
+   step, or now for a grain that has none: a run's first step, or an atom
+   that changed its local index), each slice on its cell's U and hindrance,
+   the part below the grid bottom on still water
+------------------------------------------------------------------------- */
+
+void FixMbsFlow::rans_frontal_forces(bool fluctuate, int64_t window)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  int *mask = atom->mask;
+  tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  const int vert = vertical;
+  const bool three_d = (vert == 2);
+  const double *u_cell = column.u_cell.data();
+  const double *hinder = column.hinder_cell.data();
+  grow_slices();
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    if (slice_tag[i] != static_cast<int64_t>(tag[i])) lay_slices(i);
+    const double y = x[i][vert];
+    double u_prime = 0.0, v_prime = 0.0;
+    if (fluctuate) {
+      draw_normals(i, window);
+      const double u_shear = column.shear_velocity_at(y);
+      u_prime = NEZU_U * u_shear * xi[i][0];
+      v_prime = NEZU_V * u_shear * xi[i][1];
+    }
+    const double vx = v[i][0], vy = v[i][vert], vl = three_d ? v[i][1] : 0.0;
+    const double wx0 = u_prime - vx, wy = v_prime - vy, cross = wy * wy + vl * vl;
+    const double *area = &slice_area[slice_start[i]];
+    const int first = slice_first[i], count = slice_count[i];
+    double ix = 0.0, im = 0.0, iu = 0.0, wet = 0.0;
+    for (int j = 0; j < count; j++) {
+      const double u = u_cell[first + j], wx = u + wx0;
+      const double m = area[j] * hinder[first + j] * sqrt(wx * wx + cross);
+      ix += m * wx;
+      im += m;
+      iu += area[j] * u;
+      wet += area[j];
+    }
+    DragIntegral drag;
+    const double dry = slice_dry[i];
+    const double m_dry = dry * sqrt(vx * vx + vy * vy + vl * vl);
+    drag.x = ix - m_dry * vx;
+    drag.y = im * wy - m_dry * vy;
+    drag.lateral = -im * vl - m_dry * vl;
+    const double total = wet + dry;
+    drag.u_fluid = (iu + wet * u_prime) / total;
+    drag.v_fluid = wet * v_prime / total;
+    apply_drag(i, drag);
   }
 }
 
@@ -1153,18 +1028,18 @@ void FixMbsFlow::post_force_rans()
 
 double FixMbsFlow::compute_array(int i, int j)
 {
-  if (fluid != FLUID_RANS || i < 0 || i >= grid.n) return 0.0;
+  if (settings.fluid != FLUID_RANS || i < 0 || i >= column.n) return 0.0;
   switch (j) {
     case 0:
-      return grid.bottom + (i + 0.5) * grid.h;
+      return column.bottom + (i + 0.5) * column.h;
     case 1:
-      return u_cell[i];
+      return column.u_cell[i];
     case 2:
-      return phi_cell[i];
+      return column.phi_cell[i];
     case 3:
-      return drag_cell[i];
+      return column.drag_cell[i];
     default:
-      return 0.5 * (nut_face[i] + nut_face[i + 1]);
+      return 0.5 * (column.nut_face[i] + column.nut_face[i + 1]);
   }
 }
 
@@ -1188,7 +1063,7 @@ double FixMbsFlow::compute_vector(int n)
     case 6:
       return bed_stress_total;
     default:
-      return (fluid == FLUID_RANS) ? grid.bed : 0.0;
+      return (settings.fluid == FLUID_RANS) ? column.bed : 0.0;
   }
 }
 
@@ -1197,7 +1072,9 @@ double FixMbsFlow::compute_vector(int n)
 double FixMbsFlow::memory_usage()
 {
   return nmax * (6.0 * sizeof(double) + 2.0 * sizeof(int64_t)) +
-      2.0 * strip_solid.size() * sizeof(double) + 19.0 * u_cell.size() * sizeof(double);
+      slice_max * (3.0 * sizeof(int) + sizeof(int64_t) + sizeof(double)) +
+      slice_area.capacity() * sizeof(double) + 2.0 * strip_solid.size() * sizeof(double) +
+      22.0 * column.n * sizeof(double);
 }
 
 /* ----------------------------------------------------------------------
@@ -1210,15 +1087,16 @@ double FixMbsFlow::memory_usage()
 void FixMbsFlow::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  std::vector<double> list = {static_cast<double>(seed), static_cast<double>(interval),
-                              static_cast<double>(fluid)};
-  if (fluid == FLUID_RANS) {
+  std::vector<double> list = {static_cast<double>(seed), static_cast<double>(settings.interval),
+                              static_cast<double>(settings.fluid)};
+  if (settings.fluid == FLUID_RANS) {
     const double header[RESTART_HEADER - 3] = {
-        static_cast<double>(grid.n), grid.h, grid.bottom, grid.bed, coupled_step, phi_max};
+        static_cast<double>(column.n), column.h, column.bottom, column.bed, coupled_step,
+        column.parameters().phi_max};
     list.insert(list.end(), header, header + RESTART_HEADER - 3);
-    list.insert(list.end(), u_cell.begin(), u_cell.end());
-    list.insert(list.end(), phi_cell.begin(), phi_cell.end());
-    list.insert(list.end(), drag_cell.begin(), drag_cell.end());
+    list.insert(list.end(), column.u_cell.begin(), column.u_cell.end());
+    list.insert(list.end(), column.phi_cell.begin(), column.phi_cell.end());
+    list.insert(list.end(), column.drag_cell.begin(), column.drag_cell.end());
   }
   int size = static_cast<int>(list.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
@@ -1231,7 +1109,7 @@ void FixMbsFlow::restart(char *buf)
   memcpy(list, buf, sizeof(list));
   const uint64_t saved_seed = static_cast<uint64_t>(list[0]);
   const int saved_interval = static_cast<int>(list[1]);
-  if (!seed_given)
+  if (!settings.was_given("seed"))
     seed = saved_seed;
   else if (seed != saved_seed && comm->me == 0)
     error->warning(FLERR,
@@ -1239,13 +1117,13 @@ void FixMbsFlow::restart(char *buf)
                     " differs from the restart file's " + std::to_string(saved_seed) +
                     "; the turbulence sequence does not continue")
                        .c_str());
-  if (saved_interval != interval && comm->me == 0)
+  if (saved_interval != settings.interval && comm->me == 0)
     error->warning(FLERR,
-                   ("fix mbs_flow: interval " + std::to_string(interval) +
+                   ("fix mbs_flow: interval " + std::to_string(settings.interval) +
                     " differs from the restart file's " + std::to_string(saved_interval))
                        .c_str());
 
-  if (fluid != FLUID_RANS) return;
+  if (settings.fluid != FLUID_RANS) return;
   if (static_cast<int>(list[2]) != FLUID_RANS) {
     if (comm->me == 0)
       error->warning(FLERR,
@@ -1255,84 +1133,28 @@ void FixMbsFlow::restart(char *buf)
   }
   double header[RESTART_HEADER];
   memcpy(header, buf, sizeof(header));
-  grid.n = static_cast<int>(header[3]);
-  grid.h = header[4];
-  grid.bottom = header[5];
-  grid.bed = header[6];
-  grid.surface = grid.bed + depth;
+  const int n = static_cast<int>(header[3]);
+  const double h = header[4], bottom = header[5], bed = header[6];
+  const double depth = settings.depth;
   coupled_step = header[7];
-  phi_max = header[8];
-  const double saved_surface = grid.bottom + grid.n * grid.h;
-  if (fabs(saved_surface - grid.surface) > 1.0e-9 * (fabs(saved_surface) + depth))
+  const double saved_surface = bottom + n * h;
+  if (fabs(saved_surface - (bed + depth)) > 1.0e-9 * (fabs(saved_surface) + depth))
     fail("fix mbs_flow depth " + num(depth) + " differs from the restart file's " +
-         num(saved_surface - grid.bed) + ": its fluid grid ends at the free surface");
-  const int n = grid.n;
+         num(saved_surface - bed) + ": its fluid grid ends at the free surface");
+  ColumnParameters parameters = column.parameters();
+  parameters.phi_max = settings.phi_max = header[8];
+  column.set_parameters(parameters);
   std::vector<double> state(3 * static_cast<size_t>(n));
   memcpy(state.data(), buf + sizeof(header), state.size() * sizeof(double));
-  make_grid();    // buffers for the saved size; keeps the saved geometry
-  u_cell.assign(state.begin(), state.begin() + n);
-  phi_cell.assign(state.begin() + n, state.begin() + 2 * n);
-  drag_cell.assign(state.begin() + 2 * n, state.end());
+  // the saved geometry, buffers for its size
+  column.make(n, h, bottom, bed, depth, domain->prd[0], (vertical == 2) ? domain->prd[1] : 1.0);
+  cell_sum.assign(3 * static_cast<size_t>(n), 0.0);
+  column.u_cell.assign(state.begin(), state.begin() + n);
+  column.phi_cell.assign(state.begin() + n, state.begin() + 2 * n);
+  column.drag_cell.assign(state.begin() + 2 * n, state.end());
   size_array_rows = n;
-  update_closure();
+  column.update_closure();
   fluid_ready = 1;
-}
-
-/* ----------------------------------------------------------------------
-   argument helpers: our own parsing, so that an error names the keyword
-   and the same code compiles in LAMMPS and LIGGGHTS
-------------------------------------------------------------------------- */
-
-double FixMbsFlow::parse_number(const char *keyword, const char *value)
-{
-  char *end = nullptr;
-  const double result = strtod(value, &end);
-  if (end == value || *end != '\0' || !std::isfinite(result))
-    fail(std::string("fix mbs_flow ") + keyword + ": expected a number, got '" + value + "'");
-  return result;
-}
-
-int FixMbsFlow::parse_int(const char *keyword, const char *value)
-{
-  char *end = nullptr;
-  const long result = strtol(value, &end, 10);
-  if (end == value || *end != '\0' || result > 2147483647L || result < -2147483647L)
-    fail(std::string("fix mbs_flow ") + keyword + ": expected an integer, got '" + value + "'");
-  return static_cast<int>(result);
-}
-
-// a step count >= 1
-int FixMbsFlow::parse_steps(const char *keyword, const char *value)
-{
-  const int steps = parse_int(keyword, value);
-  if (steps < 1)
-    fail(std::string("fix mbs_flow ") + keyword + " must be >= 1 step, got " +
-         std::to_string(steps));
-  return steps;
-}
-
-int FixMbsFlow::parse_yes_no(const char *keyword, const char *value)
-{ return 1 - parse_choice(keyword, value, {"yes", "no"}); }
-
-// the index of value among the keyword's words (the enums follow their order)
-int FixMbsFlow::parse_choice(const char *keyword, const char *value,
-                             const std::vector<const char *> &choices)
-{
-  std::string allowed;
-  for (size_t k = 0; k < choices.size(); k++) {
-    if (strcmp(value, choices[k]) == 0) return static_cast<int>(k);
-    allowed +=
-        std::string(k == 0 ? "'" : (k + 1 < choices.size() ? ", '" : " or '")) + choices[k] + "'";
-  }
-  fail(std::string("fix mbs_flow ") + keyword + " must be " + allowed + ", got '" + value + "'");
-  return 0;
-}
-
-void FixMbsFlow::check_positive(const char *keyword, double value, bool allow_zero)
-{
-  if (value < 0.0 || (!allow_zero && value == 0.0))
-    fail(std::string("fix mbs_flow ") + keyword + " must be " + (allow_zero ? ">= 0" : "> 0") +
-         ", got " + num(value));
 }
 
 void FixMbsFlow::fail(const std::string &message)

@@ -2,9 +2,10 @@
    fix mbs_flow: fluid forcing of the movable-bed simulator
    (Gotoh, Harada & Sakai 2000). Documentation: fixes/README.md.
 
-   One source pair (this header and fix_mbs_flow.cpp) builds three ways:
-   as a LAMMPS plugin (fixes/plugin), in-tree in LAMMPS src/GRANULAR/, and
-   in-tree in LIGGGHTS 3.8 src/ (detected through version_liggghts.h).
+   The files of fixes/src (this fix, and the LAMMPS-free keyword table,
+   drag geometry and fluid column it uses) build three ways: as a LAMMPS
+   plugin (fixes/plugin), in-tree in LAMMPS src/GRANULAR/, and in-tree in
+   LIGGGHTS 3.8 src/ (detected through version_liggghts.h).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -17,6 +18,9 @@ FixStyle(mbs_flow,FixMbsFlow)
 #define LMP_FIX_MBS_FLOW_H
 
 #include "fix.h"
+#include "mbs_flow_column.h"
+#include "mbs_flow_drag.h"
+#include "mbs_flow_keywords.h"
 
 #include <cstdint>
 #include <string>
@@ -50,62 +54,33 @@ class FixMbsFlow : public Fix {
   void write_restart(FILE *) MBS_OVERRIDE;
   void restart(char *) MBS_OVERRIDE;
 
-  enum Shelter { SHELTER_NONE, SHELTER_BELOW, SHELTER_EXPOSED };
-  enum Surface { SURFACE_HIGHEST, SURFACE_PACKED };
-  enum Fluid { FLUID_LOGLAW, FLUID_RANS };
-  enum Roughness { ROUGHNESS_FRACTION, ROUGHNESS_NUMBER };
-
  private:
-  // flow and material parameters (SI units); defaults are the paper's
-  double ustar_const;       // shear velocity u* when given as a number
-  std::string ustar_var;    // name of an equal-style variable for u*, else empty
+  MbsFlow::Settings settings;    // the keywords (mbs_flow_keywords.h); defaults are the paper's
+  double ustar_const;            // shear velocity u* when given as a number
+  std::string ustar_var;         // name of an equal-style variable for u*, else empty
   int ustar_ivar;
-  double rho, s, cd, cm, kappa, ar, depth, g;
-  int turbulence;    // 1 = Monte-Carlo fluctuations on
-  int interval;      // steps a turbulence draw is held
   uint64_t seed;
-  int seed_given;    // 1 if the deck named the seed (wins over a restart file's)
-  double band;       // thickness of the surface band below y_top
-  int band_given;
-  int shelter;
-  int surface;               // what y_top is: the highest centre, or that of the packed bed
-  double packed_fraction;    // solid fraction that counts as packed bed (surface packed)
-  int surface_every;         // steps between profiles of the packed bed
-  double packed_level;       // y_top of the packed bed at the last profile
+  bool band_given;
+  double packed_level;    // y_top of the packed bed at the last profile (surface packed)
   int packed_valid;
   std::vector<double> strip_local, strip_solid;    // solid per horizontal strip
-  int roughness_rule;    // k_s: size-fraction-weighted (default) or number mean diameter
 
   int vertical;    // index of the vertical axis: 1 in 2-D, 2 in 3-D
 
-  // fluid rans: 1-D mixing-length RANS on a vertical grid, two-way coupled
-  int fluid;
-  double nu;               // kinematic viscosity, m^2/s
-  double phi_max;          // packed solid fraction of the mixing length (< 0: measure at setup)
-  double grid_fraction;    // cell height / smallest diameter
-  int coupling_every;      // DEM steps per fluid step
-  double hindrance;        // exponent xi of the drag factor (1 - phi)^-xi
-  int mixing_length;       // 0: laminar (nu_t = 0)
-  double bottom_given;     // grid bottom from the deck (NO_LEVEL: the group's lowest point)
-  struct FluidGrid {
-    int n;               // cells
-    double h;            // cell height, m
-    double inv_h;        // 1 / h
-    double bottom;       // grid bottom (U = 0), m
-    double bed;          // initial bed level y_b (paper's rule on the bed at rest), m
-    double surface;      // free surface bed + depth (dU/dz = 0), m
-    double cell_size;    // a cell's area (2-D, m^2) or volume (3-D, m^3)
-  } grid;
+  // fluid rans: the 1-D column (mbs_flow_column.h), two-way coupled to the grains
+  MbsFlow::Column column;
   int fluid_ready;        // 1 once the clear-water profile is converged (or read from a restart)
   double coupled_step;    // last step the fluid was advanced (a double, for the restart list)
-  std::vector<double> u_cell, phi_cell, drag_cell, jac_cell;    // per cell: U, phi, F_p, dF_p/dU
-  std::vector<double> hinder_cell;                              // per cell: (1 - phi)^-xi
-  std::vector<double> nut_face, ushear_face;    // per face: nu_t, sqrt(nu_t |dU/dz|)
-  std::vector<double> lm_face, tau_face;        // per face: l_m, fluid shear stress
-  std::vector<double> moment_cell;              // prefix moments of U, 3 per face (grain_velocity)
-  std::vector<double> cell_local, cell_sum;     // reduction buffers (3 per cell)
-  std::vector<double> tri_c, tri_d;             // Thomas algorithm scratch
+  std::vector<double> cell_sum;                 // the column's sources summed over ranks
   double bed_stress_fluid, bed_stress_total;    // at the initial bed level, Pa
+
+  // fluid rans, drag frontal: each grain's frontal area per cell, laid at the fluid steps (and
+  // at the setup of a run) and used at every step until the next one
+  std::vector<double> slice_area;
+  int *slice_first, *slice_count, *slice_start;    // first cell, cells, offset into slice_area
+  int64_t *slice_tag;                              // the atom the slices belong to
+  double *slice_dry;                               // frontal area below the grid bottom
+  int slice_max;
 
   // bed state of the current step (global vector output)
   double bed_level, roughness, top_level, ustar_now, n_surface;
@@ -117,13 +92,6 @@ class FixMbsFlow : public Fix {
   int nmax;
   int mass_checked;    // the added-mass warning is given once
 
-  double parse_number(const char *keyword, const char *value);
-  int parse_int(const char *keyword, const char *value);
-  int parse_steps(const char *keyword, const char *value);
-  int parse_yes_no(const char *keyword, const char *value);
-  int parse_choice(const char *keyword, const char *value,
-                   const std::vector<const char *> &choices);
-  void check_positive(const char *keyword, double value, bool allow_zero);
   [[noreturn]] void fail(const std::string &message);
   double current_ustar();
   void detect_bed();
@@ -139,24 +107,28 @@ class FixMbsFlow : public Fix {
   double largest_diameter();
   void post_force_loglaw();
   void apply_fluid_force(int i, double u_fluid, double v_fluid, double factor);
+  void apply_drag(int i, const MbsFlow::DragIntegral &drag);
   void post_force_rans();
+  void rans_frontal_forces(bool fluctuate, int64_t window);
   void lay_grid();
-  void make_grid();
   void measure_phi_max();
   void profile_fluid(bool fluctuate);
-  enum { CHANGED_PHI = 1, CHANGED_U = 2 };
-  void update_closure(int changed = CHANGED_PHI | CHANGED_U);
-  double advance_fluid(double dt_fluid, double G);
-  double steady_residual(double G);
+  void lay_slices(int i);
   void spin_up();
-  void bed_stresses();
+  void check_column();
   double driving_acceleration() const;
-  double grain_velocity(double y, double r) const;
-  void velocity_moments(double t, double *moment) const;
-  double shear_velocity_at(double y) const;
-  int cell_of(double y) const;
   void grow_per_atom();
+  void grow_slices();
   void draw_normals(int i, int64_t window);
+
+  class SpinUpDrag : public MbsFlow::Column::Sources {    // the grains' drag in the spin-up
+   public:
+    explicit SpinUpDrag(FixMbsFlow *fix) : fix(fix) {}
+    void profile(MbsFlow::Column &) override { fix->profile_fluid(false); }
+
+   private:
+    FixMbsFlow *fix;
+  };
 };
 
 }    // namespace LAMMPS_NS

@@ -1,5 +1,6 @@
-"""Drag on grains held still above a fixed bed, against 0.5 rho C_D |U| U A2 d^2 with U from the
-log law at the bed level and roughness the fix reports; and the sheltering rules."""
+"""drag centre: drag on grains held still above a fixed bed, against 0.5 rho C_D |U| U A2 d^2 with
+U from the log law at the centre over the bed level and roughness the fix reports; and the
+sheltering rules (which apply with this rule only)."""
 
 import math
 
@@ -24,7 +25,7 @@ def bed_and_probes(probes, shelter="exposed", turbulence="no"):
     for x, y, d in probes:
         deck += grain(x, y, d)
     # surface highest: the paper's rule, so the probes count in the surface band
-    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest
+    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest drag centre
 timestep 1.0e-5
 {thermo_fix_vector(1)}{dump_fix_outputs(1)}run 0
 """

@@ -191,7 +191,8 @@ def test_momentum_balance_with_moving_grains(lammps, tmp_path):
 
 def test_hindrance_multiplies_the_drag_by_the_local_porosity_power(lammps, tmp_path):
     xi = 3.1
-    deck = clear_water_deck().replace("turbulence no", f"turbulence no hindrance {xi}")
+    # drag volume: one velocity per grain, the factor of its centre's cell
+    deck = clear_water_deck().replace("turbulence no", f"turbulence no hindrance {xi} drag volume")
     deck = deck.replace("run 1\n", "dump d all custom 1 dump.txt id y vx f_flow[1] f_flow[3]\n"
                         "dump_modify d sort id format float %.17g\nrun 1\n")
     lammps(deck)

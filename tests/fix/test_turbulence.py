@@ -1,5 +1,6 @@
 """Monte-Carlo turbulence: Gaussian u', v' with Nezu's rms 2.30 u* and 1.27 u* times exp(-z/h),
-mean zero, held for `interval` steps and redrawn exactly at multiples of it."""
+mean zero, held for `interval` steps and redrawn exactly at multiples of it (read at the grains'
+centres: drag centre, no sheltering; under the other rules the same draw enters the drag)."""
 
 import numpy as np
 import pytest
@@ -15,7 +16,7 @@ N_GRAINS = 2000
 N_DRAWS = 4
 
 
-def probe_deck(n_grains: int, steps: int, dump_every: int) -> str:
+def probe_deck(n_grains: int, steps: int, dump_every: int, drag: str = "centre") -> str:
     """Grains held still at heights spread over 0.3 m; all of them form the 'surface' (band 1 m),
     so y_b is their mean height and the heights above it span about -0.15..0.15 m."""
     rng = np.random.default_rng(11)
@@ -23,7 +24,7 @@ def probe_deck(n_grains: int, steps: int, dump_every: int) -> str:
     heights = rng.uniform(0.02, 0.32, n_grains)
     for k, h in enumerate(heights):
         deck += grain((k + 0.5) / n_grains, float(h), 1.0e-3)
-    deck += no_contacts(1e-4) + f"""fix flow all mbs_flow ustar {USTAR} interval {INTERVAL} band 1.0 shelter none seed 2024
+    deck += no_contacts(1e-4) + f"""fix flow all mbs_flow ustar {USTAR} interval {INTERVAL} band 1.0 shelter none seed 2024 drag {drag}
 timestep 1.0e-5
 {thermo_fix_vector(dump_every)}{dump_fix_outputs(dump_every)}run {steps}
 """
@@ -64,9 +65,10 @@ def test_fluctuations_have_nezu_rms_profile_and_zero_mean(lammps, tmp_path):
     assert kurtosis == pytest.approx(3.0, abs=0.25)
 
 
-def test_draws_change_exactly_every_interval_steps(lammps, tmp_path):
+@pytest.mark.parametrize("drag", ["centre", "volume", "frontal"])
+def test_draws_change_exactly_every_interval_steps(lammps, tmp_path, drag):
     steps = 4 * INTERVAL
-    lammps(probe_deck(20, steps, 1))
+    lammps(probe_deck(20, steps, 1, drag))
     frames = read_dump(tmp_path / "run" / "dump.txt")
     for step in range(1, steps + 1):
         changed = not np.array_equal(frames[step]["f_flow[2]"], frames[step - 1]["f_flow[2]"])

@@ -1,0 +1,144 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   fix mbs_flow: the geometry of a grain's drag, free of LAMMPS (C++11).
+   A grain is a sphere for its forces also in 2-D (frontal area A2 d^2,
+   volume A3 d^3). Heights u are in radii from the grain's centre.
+
+   The frontal rule integrates the quadratic drag over the grain's frontal
+   disc, dF = 0.5 rho C_D |w(z)| w(z) dA, dA = w(z) dz, w(z) = 2 sqrt(r^2 -
+   (z - z_c)^2), with w the relative velocity at each height; for a uniform
+   w it is the paper's drag 0.5 rho C_D |w| w A2 d^2 exactly.
+------------------------------------------------------------------------- */
+
+#ifndef MBS_FLOW_DRAG_H
+#define MBS_FLOW_DRAG_H
+
+#include <cmath>
+
+namespace MbsFlow {
+
+constexpr double PI = 3.14159265358979323846;
+
+// fraction of a sphere's volume below height u
+inline double sphere_below(double u)
+{
+  if (u <= -1.0) return 0.0;
+  if (u >= 1.0) return 1.0;
+  return 0.25 * (2.0 + 3.0 * u - u * u * u);
+}
+
+// fraction of a disc's area below height u: a disc's overlap with a strip in 2-D, and the
+// frontal area of a sphere's slice in both
+inline double disc_below(double u)
+{
+  if (u <= -1.0) return 0.0;
+  if (u >= 1.0) return 1.0;
+  return 0.5 + (u * std::sqrt(1.0 - u * u) + std::asin(u)) / PI;
+}
+
+// the rough-wall log law over the bed level: U = u* (ln(z)/kappa + offset) above z0, else 0
+struct LogLaw {
+  double ustar, inv_kappa, log_offset, z0;
+  double operator()(double z) const { return ustar * (std::log(z) * inv_kappa + log_offset); }
+};
+
+// Gauss-Legendre nodes and weights on [-1, 1] (6 points: the frontal integral of a log law over
+// a grain within 1e-3, tests/fix/column_test.cpp)
+constexpr int NODES = 6;
+static const double GAUSS_X[NODES] = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
+                                      0.2386191860831969,  0.6612093864662645,  0.9324695142031521};
+static const double GAUSS_W[NODES] = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
+                                      0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
+
+// the drag integral of one grain in units of 0.5 rho C_D (m^4/s^2 per velocity component), and
+// the fluid velocity averaged over its frontal area
+struct DragIntegral {
+  double x, y, lateral;    // int |w| w dA, per component
+  double u_fluid, v_fluid;
+};
+
+/* ----------------------------------------------------------------------
+   The frontal integral over a grain of radius r centred at height t, in a
+   profile U(z) of moving water above z_wet and water at rest below it:
+   w = (U(z) + up - vx, vp - vy, -vl) above z_wet (the grain's one draw
+   (up, vp) added at every height where there is flow), (-vx, -vy, -vl)
+   below. The part below z_wet takes the closed form; the part above, 6
+   Gauss-Legendre nodes in height whose weights are rescaled to the exact
+   frontal area of that part, so that a uniform w gives the closed form to
+   round-off. A grain wholly below z_wet takes no quadrature.
+------------------------------------------------------------------------- */
+
+template <class Profile>
+inline DragIntegral frontal_integral(double t, double r, double z_wet, const Profile &U, double up,
+                                     double vp, double vx, double vy, double vl)
+{
+  const double area = PI * r * r;
+  const double lo = (z_wet - t) / r;
+  DragIntegral out = {0.0, 0.0, 0.0, 0.0, 0.0};
+  double dry = area;
+  if (lo < 1.0) {
+    const double u0 = (lo > -1.0) ? lo : -1.0;
+    const double wet = (lo > -1.0) ? area * (1.0 - disc_below(u0)) : area;
+    double weight[NODES], height[NODES], sum = 0.0;
+    for (int j = 0; j < NODES; j++) {
+      const double u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
+      height[j] = t + r * u;
+      weight[j] = GAUSS_W[j] * std::sqrt(1.0 - u * u);
+      sum += weight[j];
+    }
+    const double scale = wet / sum;
+    const double wy = vp - vy, cross = wy * wy + vl * vl;
+    double ix = 0.0, im = 0.0, iu = 0.0;
+    for (int j = 0; j < NODES; j++) {
+      const double a = weight[j] * scale;
+      const double u_flow = U(height[j]);
+      const double wx = u_flow + up - vx;
+      const double m = a * std::sqrt(wx * wx + cross);
+      ix += m * wx;
+      im += m;
+      iu += a * u_flow;
+    }
+    out.x = ix;
+    out.y = im * wy;
+    out.lateral = -im * vl;
+    out.u_fluid = (iu + wet * up) / area;
+    out.v_fluid = wet * vp / area;
+    dry = area - wet;
+  }
+  if (dry > 0.0) {
+    const double m = dry * std::sqrt(vx * vx + vy * vy + vl * vl);
+    out.x -= m * vx;
+    out.y -= m * vy;
+    out.lateral -= m * vl;
+  }
+  return out;
+}
+
+/* ----------------------------------------------------------------------
+   The profile averaged over the volume of a grain of radius r centred at t,
+   U = 0 below z_wet (the same nodes, weights (1 - u^2) rescaled to the
+   exact volume fraction above z_wet); `wet` returns that fraction.
+------------------------------------------------------------------------- */
+
+template <class Profile>
+inline double volume_average(double t, double r, double z_wet, const Profile &U, double &wet)
+{
+  const double lo = (z_wet - t) / r;
+  wet = 0.0;
+  if (lo >= 1.0) return 0.0;
+  const double u0 = (lo > -1.0) ? lo : -1.0;
+  wet = 1.0 - sphere_below(u0);
+  double weight[NODES], height[NODES], sum = 0.0;
+  for (int j = 0; j < NODES; j++) {
+    const double u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
+    height[j] = t + r * u;
+    weight[j] = GAUSS_W[j] * (1.0 - u * u);
+    sum += weight[j];
+  }
+  double mean = 0.0;
+  for (int j = 0; j < NODES; j++) mean += weight[j] * U(height[j]);
+  return mean * wet / sum;
+}
+
+}    // namespace MbsFlow
+
+#endif

@@ -1,0 +1,259 @@
+/* ----------------------------------------------------------------------
+   fix mbs_flow: the keyword table and its parser (mbs_flow_keywords.h)
+------------------------------------------------------------------------- */
+
+#include "mbs_flow_keywords.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace MbsFlow {
+
+// clang-format off
+// name, kind, lower bound, upper bound, words, unit, meaning, default, derived default, member
+const Keyword KEYWORDS[] = {
+  {"rho", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "kg/m^3", "water density", "1000.0", false,
+   &Settings::rho, nullptr},
+  {"s", REAL, OPEN, 1.0, NO_BOUND, 0.0, "", "", "specific gravity of the grains sigma/rho",
+   "2.65", false, &Settings::s, nullptr},
+  {"cd", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "", "drag coefficient C_D", "0.4", false,
+   &Settings::cd, nullptr},
+  {"cm", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "",
+   "added-mass coefficient C_M (only for the mass check, see below)", "0.5", false,
+   &Settings::cm, nullptr},
+  {"kappa", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "", "von Karman constant", "0.4", false,
+   &Settings::kappa, nullptr},
+  {"ar", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "", "rough-wall log-law constant A_r", "8.5",
+   false, &Settings::ar, nullptr},
+  {"depth", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "m", "flow depth h in Nezu's turbulence profiles",
+   "0.20", false, &Settings::depth, nullptr},
+  {"g", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "m/s^2", "gravitational acceleration", "9.81",
+   false, &Settings::g, nullptr},
+  {"turbulence", SWITCH, NO_BOUND, 0.0, NO_BOUND, 0.0, "", "", "Monte-Carlo velocity fluctuations",
+   "yes", false, nullptr, &Settings::turbulence},
+  {"interval", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "", "steps a turbulence draw is held", "100",
+   false, nullptr, &Settings::interval},
+  {"seed", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "", "seed of the counter-based generator",
+   "12345", false, nullptr, &Settings::seed},
+  {"band", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "m", "thickness of the surface band below `y_top`",
+   "largest diameter in the group", true, &Settings::band, nullptr},
+  {"shelter", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "none|below|exposed", "",
+   "sheltering rule for grains in the bed (`drag centre` only)", "exposed", false, nullptr,
+   &Settings::shelter},
+  {"surface", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "highest|packed", "",
+   "what `y_top` is: the highest grain centre (the paper's rule), or the highest centre in the "
+   "packed bed", "packed", false, nullptr, &Settings::surface},
+  {"packed_fraction", REAL, OPEN, 0.0, OPEN, 1.0, "", "",
+   "solid fraction of a strip that counts as packed bed (`surface packed`)", "0.2", false,
+   &Settings::packed_fraction, nullptr},
+  {"surface_every", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "",
+   "steps between solid-fraction profiles (`surface packed`)", "10", false, nullptr,
+   &Settings::surface_every},
+  {"roughness", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "fraction|number", "",
+   "weighting of `k_s` over the surface grains: by size fraction (area in 2-D, volume in 3-D) or "
+   "plain number mean", "fraction", false, nullptr, &Settings::roughness},
+  {"fluid", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "loglaw|rans", "",
+   "imposed log-law mean flow, or the 1-D fluid solved from the grains", "loglaw", false,
+   nullptr, &Settings::fluid},
+  {"drag", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "frontal|centre|volume", "",
+   "the flow a grain's drag is taken from: integrated over its frontal area, at its centre, or "
+   "averaged over its volume", "frontal", false, nullptr, &Settings::drag},
+  {"nu", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "m^2/s", "kinematic viscosity (`fluid rans`)",
+   "1.0e-6", false, &Settings::nu, nullptr},
+  {"phi_max", REAL, OPEN, 0.0, OPEN, 1.0, "measured", "",
+   "packed solid fraction of the mixing length (`fluid rans`)", "0.82 in 2-D, 0.60 in 3-D", true,
+   &Settings::phi_max, nullptr},
+  {"grid", REAL, OPEN, 0.0, CLOSED, 0.5, "", "",
+   "cell height of the fluid grid / smallest diameter in the group (`fluid rans`)", "0.25", false,
+   &Settings::grid, nullptr},
+  {"coupling_every", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "",
+   "DEM steps per fluid step (`fluid rans`)", "10", false, nullptr, &Settings::coupling_every},
+  {"hindrance", REAL, CLOSED, 0.0, CLOSED, 10.0, "", "",
+   "exponent xi of the drag factor (1 - phi)^-xi (`fluid rans`)", "0", false,
+   &Settings::hindrance, nullptr},
+  {"mixing_length", SWITCH, NO_BOUND, 0.0, NO_BOUND, 0.0, "", "",
+   "eddy viscosity on, or a laminar fluid (`fluid rans`)", "yes", false, nullptr,
+   &Settings::mixing_length},
+  {"bottom", LEVEL, NO_BOUND, 0.0, NO_BOUND, 0.0, "", "m",
+   "height of the fluid grid's bottom, where U = 0 (`fluid rans`)",
+   "lowest point of the group's grains", true, &Settings::bottom, nullptr},
+};
+// clang-format on
+
+const int N_KEYWORDS = static_cast<int>(sizeof(KEYWORDS) / sizeof(KEYWORDS[0]));
+
+namespace {
+
+  std::string num(double value)
+  {
+    char buf[32];
+    snprintf(buf, sizeof(buf), "%g", value);
+    return buf;
+  }
+
+  // the "|"-separated words of a choice
+  std::vector<std::string> words_of(const Keyword &keyword)
+  {
+    std::vector<std::string> words;
+    const char *start = keyword.words;
+    while (*start) {
+      const char *end = strchr(start, '|');
+      if (!end) end = start + strlen(start);
+      words.push_back(std::string(start, end));
+      start = *end ? end + 1 : end;
+    }
+    return words;
+  }
+
+  std::string bounds_text(const Keyword &keyword)
+  {
+    if (keyword.lower == OPEN && keyword.upper == OPEN)
+      return "between " + num(keyword.lo) + " and " + num(keyword.hi);
+    std::string text;
+    if (keyword.lower != NO_BOUND)
+      text = std::string(keyword.lower == OPEN ? "> " : ">= ") + num(keyword.lo);
+    if (keyword.upper != NO_BOUND)
+      text += std::string(text.empty() ? "" : " and ") + (keyword.upper == OPEN ? "< " : "<= ") +
+          num(keyword.hi);
+    return text;
+  }
+
+  bool within(const Keyword &keyword, double value)
+  {
+    if (keyword.lower == OPEN && !(value > keyword.lo)) return false;
+    if (keyword.lower == CLOSED && !(value >= keyword.lo)) return false;
+    if (keyword.upper == OPEN && !(value < keyword.hi)) return false;
+    if (keyword.upper == CLOSED && !(value <= keyword.hi)) return false;
+    return true;
+  }
+
+  std::string must_be(const Keyword &keyword, const char *value)
+  {
+    return std::string("fix mbs_flow ") + keyword.name + " must be " +
+        (keyword.kind == COUNT ? "an " : "") + value_text(keyword, '\'', false) + ", got '" +
+        value + "'";
+  }
+
+}    // namespace
+
+Settings::Settings() :
+    rho(0.0), s(0.0), cd(0.0), cm(0.0), kappa(0.0), ar(0.0), depth(0.0), g(0.0), turbulence(0),
+    interval(0), seed(0), band(0.0), shelter(0), surface(0), packed_fraction(0.0), surface_every(0),
+    roughness(0), fluid(0), drag(0), nu(0.0), phi_max(0.0), grid(0.0), coupling_every(0),
+    hindrance(0.0), mixing_length(0), bottom(NO_LEVEL), given(N_KEYWORDS, false)
+{
+  // the defaults are the table's, through the parser that reads the deck
+  for (int k = 0; k < N_KEYWORDS; k++)
+    if (!KEYWORDS[k].derived_default) parse_value(KEYWORDS[k], KEYWORDS[k].default_value, *this);
+  given.assign(N_KEYWORDS, false);
+}
+
+bool Settings::was_given(const char *name) const
+{
+  const Keyword *keyword = find_keyword(name);
+  return keyword && given[keyword - KEYWORDS];
+}
+
+const Keyword *find_keyword(const char *name)
+{
+  for (int k = 0; k < N_KEYWORDS; k++)
+    if (strcmp(KEYWORDS[k].name, name) == 0) return &KEYWORDS[k];
+  return nullptr;
+}
+
+std::string keyword_names()
+{
+  std::string names;
+  for (int k = 0; k < N_KEYWORDS; k++) names += std::string(k ? ", " : "") + KEYWORDS[k].name;
+  return names;
+}
+
+std::string value_text(const Keyword &keyword, char quote, bool with_unit)
+{
+  const std::string q(1, quote);
+  std::string text;
+  switch (keyword.kind) {
+    case REAL:
+      text = bounds_text(keyword);
+      if (*keyword.words) text += ", or " + q + keyword.words + q;
+      break;
+    case LEVEL:
+      text = "number";
+      break;
+    case COUNT:
+      text = "integer " + bounds_text(keyword);
+      break;
+    case SWITCH:
+      text = q + "yes" + q + " or " + q + "no" + q;
+      break;
+    case CHOICE: {
+      const std::vector<std::string> words = words_of(keyword);
+      for (size_t k = 0; k < words.size(); k++)
+        text += (k == 0 ? "" : (k + 1 < words.size() ? ", " : " or ")) + q + words[k] + q;
+      break;
+    }
+  }
+  if (with_unit && *keyword.unit) text += std::string(" (") + keyword.unit + ")";
+  return text;
+}
+
+std::string parse_value(const Keyword &keyword, const char *value, Settings &settings)
+{
+  const std::string name = std::string("fix mbs_flow ") + keyword.name;
+  switch (keyword.kind) {
+    case REAL:
+    case LEVEL: {
+      if (keyword.kind == REAL && *keyword.words && strcmp(value, keyword.words) == 0) {
+        settings.*keyword.real = MEASURED;
+        break;
+      }
+      char *end = nullptr;
+      const double number = strtod(value, &end);
+      if (end == value || *end != '\0' || !std::isfinite(number))
+        return name + ": expected a number, got '" + value + "'";
+      if (!within(keyword, number)) return must_be(keyword, value);
+      settings.*keyword.real = number;
+      break;
+    }
+    case COUNT: {
+      char *end = nullptr;
+      const long number = strtol(value, &end, 10);
+      if (end == value || *end != '\0' || number > 2147483647L || number < -2147483647L)
+        return name + ": expected an integer, got '" + value + "'";
+      if (!within(keyword, static_cast<double>(number))) return must_be(keyword, value);
+      settings.*keyword.integer = static_cast<int>(number);
+      break;
+    }
+    case SWITCH:
+    case CHOICE: {
+      const std::vector<std::string> words =
+          (keyword.kind == SWITCH) ? std::vector<std::string>{"no", "yes"} : words_of(keyword);
+      size_t k = 0;
+      while (k < words.size() && words[k] != value) k++;
+      if (k == words.size()) return must_be(keyword, value);
+      settings.*keyword.integer = static_cast<int>(k);
+      break;
+    }
+  }
+  settings.given[&keyword - KEYWORDS] = true;
+  return "";
+}
+
+std::string parse_keywords(int narg, char **arg, Settings &settings)
+{
+  for (int iarg = 0; iarg < narg; iarg += 2) {
+    const Keyword *keyword = find_keyword(arg[iarg]);
+    if (!keyword)
+      return std::string("Unknown fix mbs_flow keyword '") + arg[iarg] +
+          "' (allowed: " + keyword_names() + ")";
+    if (iarg + 1 >= narg)
+      return std::string("fix mbs_flow keyword '") + arg[iarg] + "' needs a value";
+    const std::string error = parse_value(*keyword, arg[iarg + 1], settings);
+    if (!error.empty()) return error;
+  }
+  return "";
+}
+
+}    // namespace MbsFlow
