@@ -1,8 +1,8 @@
 # Two commands on a fresh Debian machine (python3, cmake, g++, make):
 #   make demo    set up .venv, build and install the fix plugin, run a short bed under flow
-#   make test    the same setup, the linter (ruff, as the pre-commit hook), then the test suite
-#                on real LAMMPS
-# Other targets: make install (setup only), make bench, make clean.
+#   make test    the same setup, the linter (ruff, as the pre-commit hook), the C++ unit tests of
+#                the fix's fluid column (ctest), then the test suite on real LAMMPS
+# Other targets: make install (setup only), make fix-tests, make bench, make clean.
 
 PYTHON ?= python3
 VENV   ?= .venv
@@ -19,12 +19,12 @@ SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post inputs f
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
 # C++ sources checked against LAMMPS's own style (fixes/.clang-format, from the LAMMPS source)
-CXX_SOURCES  := $(wildcard fixes/src/*.h fixes/src/*.cpp fixes/plugin/*.cpp)
+CXX_SOURCES  := $(wildcard fixes/src/*.h fixes/src/*.cpp fixes/plugin/*.cpp fixes/tests/*.cpp)
 CLANG_FORMAT := 23.1.5
 # root and apt-get: this machine can build LIGGGHTS and the in-tree LAMMPS, so a failure is real
 CAN_APT := [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null
 
-.PHONY: install demo test lint bench clean liggghts lammps-in-tree
+.PHONY: install demo test lint bench clean liggghts lammps-in-tree fix-tests
 
 install: $(STAMP)
 
@@ -65,7 +65,15 @@ test: $(STAMP) lint
 	    echo "in-tree LAMMPS build failed on a machine that can build it:"; tail -20 $(VENV)/lammps-build.log; exit 1; \
 	  else echo "in-tree LAMMPS not built (no root or apt; see $(VENV)/lammps-build.log): tests/cluster skip"; fi; \
 	fi
+	$(MAKE) fix-tests
 	$(VENV)/bin/pytest -ra tests
+
+# C++ unit tests of the fix's LAMMPS-free parts (fluid column, drag geometry, keyword table),
+# built alone by fixes/tests/CMakeLists.txt (no LAMMPS, no MPI) and run by ctest
+fix-tests:
+	cmake -S fixes/tests -B build/fix-tests -DCMAKE_BUILD_TYPE=Release > /dev/null
+	cmake --build build/fix-tests > /dev/null
+	ctest --test-dir build/fix-tests --output-on-failure
 
 # the pre-commit hook's check (.pre-commit-config.yaml), from the venv; a venv made before ruff
 # was a build dependency gets it here

@@ -700,31 +700,14 @@ inline double FixMbsFlow::driving_acceleration() const
   return ustar_now * ustar_now / settings.depth;
 }
 
-/* ----------------------------------------------------------------------
-   the frontal areas of grain i per cell (drag frontal), from its position
-   now: the exact disc-strip overlaps of its frontal disc, the part below
-   the grid bottom apart (it faces the wall, U = 0), the part above the free
-   surface in the top cell
-------------------------------------------------------------------------- */
+/* grain i's frontal slices from its position now (drag frontal, mbs_flow_drag.h) */
 
 void FixMbsFlow::lay_slices(int i)
 {
-  const double r = atom->radius[i];
-  const double y = atom->x[i][vertical];
-  const double area = PI * r * r, inv_r = 1.0 / r;
-  const int k_first = column.cell_of(y - r), k_last = column.cell_of(y + r);
-  double below = disc_below((column.bottom + k_first * column.h - y) * inv_r);
-  slice_first[i] = k_first;
-  slice_count[i] = k_last - k_first + 1;
   slice_start[i] = static_cast<int>(slice_area.size());
   slice_tag[i] = static_cast<int64_t>(atom->tag[i]);
-  slice_dry[i] = (k_first == 0) ? area * below : 0.0;
-  for (int k = k_first; k <= k_last; k++) {
-    const double above =
-        (k == column.n - 1) ? 1.0 : disc_below((column.bottom + (k + 1) * column.h - y) * inv_r);
-    slice_area.push_back(area * (above - below));
-    below = above;
-  }
+  lay_frontal_slices(column, atom->x[i][vertical], atom->radius[i], slice_area, slice_first[i],
+                     slice_count[i], slice_dry[i]);
 }
 
 /* ----------------------------------------------------------------------
@@ -791,20 +774,14 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
     double below = solid_below(u_first, three_d);
 
     if (rule == DRAG_FRONTAL) {
-      const double *area = &slice_area[slice_start[i]];
-      const double wx0 = u_prime - v[i][0], wy = v_fluid - v[i][vert];
-      const double wl = three_d ? -v[i][1] : 0.0;
-      const double cross = wy * wy + wl * wl;
       for (int k = k_first; k <= k_last; k++) {
-        const double u_top = (column.bottom + (k + 1) * column.h - y) * inv_r;
-        const double above = solid_below(u_top, three_d);
+        const double above = solid_below((column.bottom + (k + 1) * column.h - y) * inv_r, three_d);
         solid[k] += grain_solid * (above - below);
         below = above;
-        const double wx = u_cell[k] + wx0, w2 = wx * wx + cross;
-        const double c = half_rho_cd * area[k - k_first] * hinder[k] * sqrt(w2) * per_volume;
-        drag[k] += c * wx;
-        jac[k] += (w2 > 0.0) ? c * (1.0 + wx * wx / w2) : 0.0;
       }
+      slice_drag<true>(column, &slice_area[slice_start[i]], slice_first[i], slice_count[i],
+                       slice_dry[i], u_prime, v_fluid, v[i][0], v[i][vert], three_d ? v[i][1] : 0.0,
+                       half_rho_cd * per_volume, drag, jac);
       continue;
     }
 
@@ -980,8 +957,6 @@ void FixMbsFlow::rans_frontal_forces(bool fluctuate, int64_t window)
   const int nlocal = atom->nlocal;
   const int vert = vertical;
   const bool three_d = (vert == 2);
-  const double *u_cell = column.u_cell.data();
-  const double *hinder = column.hinder_cell.data();
   grow_slices();
 
   for (int i = 0; i < nlocal; i++) {
@@ -995,29 +970,10 @@ void FixMbsFlow::rans_frontal_forces(bool fluctuate, int64_t window)
       u_prime = NEZU_U * u_shear * xi[i][0];
       v_prime = NEZU_V * u_shear * xi[i][1];
     }
-    const double vx = v[i][0], vy = v[i][vert], vl = three_d ? v[i][1] : 0.0;
-    const double wx0 = u_prime - vx, wy = v_prime - vy, cross = wy * wy + vl * vl;
-    const double *area = &slice_area[slice_start[i]];
-    const int first = slice_first[i], count = slice_count[i];
-    double ix = 0.0, im = 0.0, iu = 0.0, wet = 0.0;
-    for (int j = 0; j < count; j++) {
-      const double u = u_cell[first + j], wx = u + wx0;
-      const double m = area[j] * hinder[first + j] * sqrt(wx * wx + cross);
-      ix += m * wx;
-      im += m;
-      iu += area[j] * u;
-      wet += area[j];
-    }
-    DragIntegral drag;
-    const double dry = slice_dry[i];
-    const double m_dry = dry * sqrt(vx * vx + vy * vy + vl * vl);
-    drag.x = ix - m_dry * vx;
-    drag.y = im * wy - m_dry * vy;
-    drag.lateral = -im * vl - m_dry * vl;
-    const double total = wet + dry;
-    drag.u_fluid = (iu + wet * u_prime) / total;
-    drag.v_fluid = wet * v_prime / total;
-    apply_drag(i, drag);
+    apply_drag(i,
+               slice_drag<false>(column, &slice_area[slice_start[i]], slice_first[i],
+                                 slice_count[i], slice_dry[i], u_prime, v_prime, v[i][0],
+                                 v[i][vert], three_d ? v[i][1] : 0.0, 0.0, nullptr, nullptr));
   }
 }
 

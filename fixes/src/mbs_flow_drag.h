@@ -12,7 +12,10 @@
 #ifndef MBS_FLOW_DRAG_H
 #define MBS_FLOW_DRAG_H
 
+#include "mbs_flow_column.h"
+
 #include <cmath>
+#include <vector>
 
 namespace MbsFlow {
 
@@ -42,7 +45,7 @@ struct LogLaw {
 };
 
 // Gauss-Legendre nodes and weights on [-1, 1] (6 points: the frontal integral of a log law over
-// a grain within 1e-3, tests/fix/column_test.cpp)
+// a grain within 1e-3, fixes/tests/mbs_flow_column_test.cpp)
 constexpr int NODES = 6;
 static const double GAUSS_X[NODES] = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
                                       0.2386191860831969,  0.6612093864662645,  0.9324695142031521};
@@ -137,6 +140,71 @@ inline double volume_average(double t, double r, double z_wet, const Profile &U,
   double mean = 0.0;
   for (int j = 0; j < NODES; j++) mean += weight[j] * U(height[j]);
   return mean * wet / sum;
+}
+
+/* ----------------------------------------------------------------------
+   The frontal areas of a grain of radius r centred at y in the cells of a
+   column (fluid rans): the exact disc-strip overlaps of its frontal disc,
+   appended to `areas` for the cells first .. first + count - 1; the part
+   below the grid bottom apart in `dry` (it faces the wall, U = 0), the part
+   above the free surface in the top cell.
+------------------------------------------------------------------------- */
+
+inline void lay_frontal_slices(const Column &column, double y, double r, std::vector<double> &areas,
+                               int &first, int &count, double &dry)
+{
+  const double area = PI * r * r, inv_r = 1.0 / r;
+  const int k_first = column.cell_of(y - r), k_last = column.cell_of(y + r);
+  double below = disc_below((column.bottom + k_first * column.h - y) * inv_r);
+  first = k_first;
+  count = k_last - k_first + 1;
+  dry = (k_first == 0) ? area * below : 0.0;
+  for (int k = k_first; k <= k_last; k++) {
+    const double above =
+        (k == column.n - 1) ? 1.0 : disc_below((column.bottom + (k + 1) * column.h - y) * inv_r);
+    areas.push_back(area * (above - below));
+    below = above;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   The drag integral of a grain over its slices (fluid rans): each slice
+   on its cell's U and hindrance, w_k = (U_k + up - vx, vp - vy, -vl), the
+   dry part on w = (-vx, -vy, -vl). With SINKS, each slice's streamwise
+   force times sink_scale (0.5 rho C_D per unit grain volume) is added to
+   its cell's drag, and its derivative in that cell's U to the cell's
+   Jacobian: the cells receive what the grain feels (action = reaction).
+------------------------------------------------------------------------- */
+
+template <bool SINKS>
+inline DragIntegral slice_drag(const Column &column, const double *area, int first, int count,
+                               double dry, double up, double vp, double vx, double vy, double vl,
+                               double sink_scale, double *drag, double *jac)
+{
+  const double *u_cell = column.u_cell.data() + first;
+  const double *hinder = column.hinder_cell.data() + first;
+  const double wx0 = up - vx, wy = vp - vy, cross = wy * wy + vl * vl;
+  double ix = 0.0, im = 0.0, iu = 0.0, wet = 0.0;
+  for (int j = 0; j < count; j++) {
+    const double wx = u_cell[j] + wx0, w2 = wx * wx + cross;
+    const double m = area[j] * hinder[j] * std::sqrt(w2);
+    ix += m * wx;
+    im += m;
+    iu += area[j] * u_cell[j];
+    wet += area[j];
+    if (SINKS) {
+      drag[first + j] += sink_scale * m * wx;
+      jac[first + j] += (w2 > 0.0) ? sink_scale * m * (1.0 + wx * wx / w2) : 0.0;
+    }
+  }
+  const double m_dry = dry * std::sqrt(vx * vx + vy * vy + vl * vl);
+  DragIntegral out;
+  out.x = ix - m_dry * vx;
+  out.y = im * wy - m_dry * vy;
+  out.lateral = -im * vl - m_dry * vl;
+  out.u_fluid = (iu + wet * up) / (wet + dry);
+  out.v_fluid = wet * vp / (wet + dry);
+  return out;
 }
 
 }    // namespace MbsFlow
