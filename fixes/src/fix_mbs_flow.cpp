@@ -857,9 +857,10 @@ void FixMbsFlow::check_column()
   double factor = 1.0;
   for (int k = 0; k < column.n; k++) factor = fmax(factor, column.hinder_cell[k]);
   fail("fix mbs_flow fluid rans: the fluid velocity is not finite at step " +
-       std::to_string(static_cast<long long>(update->ntimestep)) + "; the drag factor (1 - phi)^-" +
-       num(settings.hindrance) + " of keyword hindrance reaches " + num(factor) +
-       " in the bed (lower hindrance)");
+       std::to_string(static_cast<long long>(update->ntimestep)) +
+       "; the largest drag factor (1 - phi)^-hindrance in the column is " + num(factor) +
+       " (hindrance " + num(settings.hindrance) + "), the other coefficients are nu " +
+       num(settings.nu) + ", kappa " + num(settings.kappa) + ", cd " + num(settings.cd));
 }
 
 /* ----------------------------------------------------------------------

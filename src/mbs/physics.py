@@ -81,6 +81,28 @@ def log_law_velocity(z: float, ustar: float, ks: float, kappa: float = KARMAN,
     return max(u, 0.0)
 
 
+def frontal_drag(z_c: float, r: float, velocity, cd: float = DRAG_COEFF, rho: float = RHO_WATER,
+                 points: int = 4000) -> tuple[float, float]:
+    """Streamwise drag on a grain at rest in a sheared flow, integrated over its frontal disc.
+
+    F = 0.5 rho C_D int |U(z)| U(z) w(z) dz over the grain's height, w(z) = 2 sqrt(r^2 - (z -
+    z_c)^2) (a sphere's frontal width, also in 2-D), by a midpoint sum of `points` slices;
+    `velocity(z)` is the mean flow at height z. For a uniform U it is the paper's drag
+    0.5 rho C_D U^2 A2 d^2 (Wiberg & Smith 1987, Water Resour. Res. 23, 1471, built their
+    critical-shear model on this integral). Returns the force and its moment about the centre,
+    int (z - z_c) dF (N m), the torque a distributed drag would add.
+    """
+    force = moment = 0.0
+    dz = 2.0 * r / points
+    for k in range(points):
+        offset = -r + (k + 0.5) * dz
+        u = velocity(z_c + offset)
+        slice_force = 0.5 * rho * cd * abs(u) * u * 2.0 * math.sqrt(r * r - offset * offset) * dz
+        force += slice_force
+        moment += offset * slice_force
+    return force, moment
+
+
 def shields_number(ustar: float, d: float, s: float = SPECIFIC_GRAVITY,
                    g: float = GRAVITY) -> float:
     """tau* = u*^2 / ((s - 1) g d)."""

@@ -207,3 +207,46 @@ def test_hindrance_multiplies_the_drag_by_the_local_porosity_power(lammps, tmp_p
     np.testing.assert_allclose(frame["f_flow[3]"][moving] / plain[moving],
                                (1.0 - phi[cell[moving]]) ** -xi, rtol=1e-9)
     assert np.all((1.0 - phi[cell[moving]]) ** -xi > 1.5)    # the bed's cells: a real factor
+
+
+def test_hindrance_at_its_limit_converges_over_a_packed_bed(lammps, tmp_path):
+    """The largest accepted exponent (10: Richardson-Zaki's are 2.4-4.65) over the touching
+    rows, where phi reaches about 0.9 and the factor (1 - phi)^-10 about 1e10: a finite profile
+    (1000 overflowed the factor to inf and the NaN profile crashed the engine; now refused)."""
+    proc = lammps(clear_water_deck().replace("turbulence no", "turbulence no hindrance 10"))
+    assert spinup_residual(proc.stdout) < STEADY
+    z, u, phi, fp, nut = last_block(tmp_path / "run" / "prof.txt").T
+    assert np.all(np.isfinite(u)) and u.max() > 0.0
+    assert np.max((1.0 - phi[phi < 1.0]) ** -10.0) > 1.0e6
+
+
+def disc_below(u):
+    """Fraction of a disc's area below height u (in radii from its centre)."""
+    u = np.clip(u, -1.0, 1.0)
+    return 0.5 + (u * np.sqrt(1.0 - u * u) + np.arcsin(u)) / math.pi
+
+
+def test_frontal_drag_sums_the_drag_of_each_slice_on_its_cell(lammps, tmp_path):
+    """drag frontal: each grain's drag is 0.5 rho C_D sum_k a_k |U_k| U_k over the cells it
+    crosses, a_k its frontal disc's overlap with cell k (grains at rest, no fluctuation), and the
+    cells' drag is the grains' (action = reaction: they differ only by the solve's linearised
+    update of F_p within the step)."""
+    deck = clear_water_deck().replace("turbulence no", "turbulence no drag frontal")
+    deck = deck.replace("run 1\n", "dump d all custom 1 dump.txt id y radius f_flow[1] f_flow[3]\n"
+                        "dump_modify d sort id format float %.17g\nrun 1\n")
+    lammps(deck)
+    from lammps_output import read_dump
+    frame = read_dump(tmp_path / "run" / "dump.txt")[1]
+    z, u, phi, fp, nut = last_block(tmp_path / "run" / "prof.txt").T
+    h = z[1] - z[0]
+    faces = np.concatenate([z - h / 2, [z[-1] + h / 2]])
+    expected = []
+    for y, r in zip(frame["y"], frame["radius"]):
+        area = math.pi * r * r * np.diff(disc_below((faces - y) / r))
+        expected.append(0.5 * RHO * 0.4 * np.sum(area * np.abs(u) * u))
+    np.testing.assert_allclose(frame["f_flow[3]"], expected, rtol=1e-9, atol=1e-15)
+    # the frontal mean of U is what the grain reports as its fluid velocity
+    assert np.all(frame["f_flow[1]"] >= 0.0)
+    # the cells' drag per unit volume (2-D: per grain slab of 4 r / 3) sums to the grains' drag
+    slab = np.sum(np.array(expected) * 0.75 / frame["radius"])
+    assert np.sum(fp) * h * COLUMNS * D == pytest.approx(slab, rel=1e-6)
