@@ -23,6 +23,7 @@ DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
 SURFACE_RULES = ("packed", "highest")
 FLUID_MODELS = ("loglaw", "rans")
+DRAG_RULES = ("frontal", "centre", "volume")
 ROUGHNESS_RULES = ("fraction", "number")
 SETTLE_METHODS = ("alike", "drag")
 SORTED_SHARES = ("band", "top")
@@ -171,7 +172,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "turbulence_interval": Key(int, 0, _non_negative,
                                    "steps a draw is held (0: 1/(50 Hz dt))"),
         "shelter": Key(str, "exposed", _one_of(SHELTER_RULES),
-                       "sheltering rule of fix mbs_flow: none, below or exposed"),
+                       "sheltering rule of fix mbs_flow: none, below or exposed (drag = centre "
+                       "only)"),
         "surface": Key(str, "packed", _one_of(SURFACE_RULES),
                        "y_top of fix mbs_flow: packed (highest centre in the packed bed) or "
                        "highest (the paper's literal rule)"),
@@ -185,12 +187,19 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "roughness": Key(str, "fraction", _one_of(ROUGHNESS_RULES),
                          "k_s of fix mbs_flow: fraction (mean diameter weighted by area in 2-D, "
                          "volume in 3-D, the paper's d_m) or number (number mean)"),
-        # loglaw by default: over a 2-D bed the solved fluid's mixing length starts from zero at
-        # the crests, so the top row sees almost no flow and the flow above is a smooth wall's
-        # (the quick bed does not move at tau*_m 0.2; docs/model.md s9)
+        # loglaw by default, the paper's model. Over packed random beds (the project's packing,
+        # frozen, clear water) the solved fluid is a rough wall's above the crests: U/u* 6.9, 9.6,
+        # 12.4 (2-D) and 8.5, 11.0, 13.7 (3-D) at 1, 3 and 10 d above the crest envelope with the
+        # volume rule, inside the rough-wall band (the smooth wall once measured was a property
+        # of a test bed of touching hexagonal rows); the modes differ in what the top row feels,
+        # which flow.drag = frontal takes from the flow at each height (docs/model.md s9)
         "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
                      "mean flow of fix mbs_flow: loglaw (imposed over y_b, the paper's) or rans "
                      "(1-D mixing-length fluid solved from the grains, two-way coupled)"),
+        "drag": Key(str, "frontal", _one_of(DRAG_RULES),
+                    "drag rule of fix mbs_flow: frontal (integrated over the grain's frontal "
+                    "area, the flow at each height), centre (the flow at its centre, with "
+                    "shelter) or volume (the flow averaged over its volume)"),
         "phi_max": Key(float, 0.0, _non_negative,
                        "fluid rans: packed solid fraction of the mixing length (0: the fix's "
                        "default, 0.82 in 2-D, 0.6 in 3-D)"),

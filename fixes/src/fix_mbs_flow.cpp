@@ -594,6 +594,8 @@ void FixMbsFlow::post_force_loglaw()
   const double u_rms0 = NEZU_U * ustar_now, v_rms0 = NEZU_V * ustar_now;
   const int shelter = settings.shelter;
   const LogLaw law = {ustar_now, inv_kappa, log_offset, z0};
+  // still water (u* = 0, as in the packing) is one uniform region: every grain in closed form
+  const double z_wet = (ustar_now > 0.0) ? z0 : HUGE_VAL;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -604,7 +606,7 @@ void FixMbsFlow::post_force_loglaw()
     if (settings.drag != DRAG_CENTRE) {
       // water at rest below z0: a grain wholly below it skips the draw and the quadrature
       double u_prime = 0.0, v_prime = 0.0;
-      if (fluctuate && z + r > z0) {
+      if (fluctuate && z + r > z_wet) {
         draw_normals(i, window);
         const double decay = (z > 0.0) ? exp(-z * inv_depth) : 1.0;    // Nezu's profile, z >= 0
         u_prime = u_rms0 * decay * xi[i][0];
@@ -612,11 +614,11 @@ void FixMbsFlow::post_force_loglaw()
       }
       const double lateral = three_d ? v[i][1] : 0.0;
       if (settings.drag == DRAG_FRONTAL) {
-        apply_drag(i,
-                   frontal_integral(z, r, z0, law, u_prime, v_prime, v[i][0], v[i][vert], lateral));
+        apply_drag(
+            i, frontal_integral(z, r, z_wet, law, u_prime, v_prime, v[i][0], v[i][vert], lateral));
       } else {
         double wet = 0.0;
-        const double u_mean = volume_average(z, r, z0, law, wet);
+        const double u_mean = volume_average(z, r, z_wet, law, wet);
         apply_fluid_force(i, u_mean + wet * u_prime, wet * v_prime, 1.0);
       }
       continue;

@@ -65,10 +65,11 @@ def test_same_seed_gives_the_same_bed_and_another_seed_another(tmp_path, quick_b
 
 def test_run_without_turbulence_applies_the_log_law(tmp_path, quick_bed, quick_config):
     """tau* = 0.3 on d_m: u* in the log is physics.shear_velocity, and every grain's fluid
-    velocity is the exposed fraction of the rough-wall log law at its height."""
+    velocity is the exposed fraction of the rough-wall log law at its height (flow.drag = centre,
+    the rule that reads the law at the centre)."""
     out = tmp_path / "run"
     run_mbs("run", QUICK, "--tau-star", "0.3", "--bed", quick_bed, "--set", "flow.turbulence=false",
-            "--set", "flow.fluid=loglaw", "-o", out)
+            "--set", "flow.fluid=loglaw", "--set", "flow.drag=centre", "-o", out)
     record = json.loads((out / RUN_JSON).read_text())
     assert RUN_KEYS <= set(record)
     assert record["status"] == "finished" and record["error"] is None
