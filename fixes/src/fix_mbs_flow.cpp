@@ -725,8 +725,10 @@ void FixMbsFlow::lay_slices(int i)
    - volume: the grain's drag on U averaged over its volume, c (sum_k w_k U_k
      + u' - u_p) with the slice weights w_k of the volume average: cell k
      takes w_k c (U_k + u' - u_p), linear in its own U_k;
-   - centre: the drag on the centre cell's U, spread with the volume weights;
-     only the centre cell's U enters its derivative.
+   - centre: the drag on the centre cell's U, all of it in that cell (spread
+     over the grain's cells, it would depend on a U the implicit step cannot
+     take: the spin-up diverged). The cells between rows of centres then carry
+     no drag, and U oscillates from cell to cell inside a packed bed.
 ------------------------------------------------------------------------- */
 
 void FixMbsFlow::profile_fluid(bool fluctuate)
@@ -808,12 +810,13 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
       if (rule == DRAG_VOLUME) {
         drag[k] += weight * c * (u_cell[k] + slip);
         jac[k] += weight * dc;
-      } else {
-        drag[k] += weight * c * wu;
-        if (k == k_centre) jac[k] += weight * dc;
       }
       below = above;
       below_weight = above_weight;
+    }
+    if (rule == DRAG_CENTRE) {
+      drag[k_centre] += per_volume * c * wu;
+      jac[k_centre] += per_volume * dc;
     }
   }
   MPI_Allreduce(column.sources.data(), cell_sum.data(), 3 * n, MPI_DOUBLE, MPI_SUM, world);
