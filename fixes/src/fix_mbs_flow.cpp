@@ -130,9 +130,10 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), seed(0), band_given(false),
     packed_level(0.0), packed_valid(0), vertical(1), fluid_ready(0), coupled_step(-1.0),
     bed_stress_fluid(0.0), bed_stress_total(0.0), slice_first(nullptr), slice_count(nullptr),
-    slice_start(nullptr), slice_tag(nullptr), slice_dry(nullptr), slice_max(0), bed_level(0.0),
-    roughness(0.0), top_level(0.0), ustar_now(0.0), n_surface(0.0), flow(nullptr), xi(nullptr),
-    xi_key(nullptr), xi_window(nullptr), nmax(0), mass_checked(0)
+    slice_start(nullptr), slice_tag(nullptr), slice_dry(nullptr), slice_wet(nullptr),
+    slice_moving(nullptr), slice_max(0), bed_level(0.0), roughness(0.0), top_level(0.0),
+    ustar_now(0.0), n_surface(0.0), flow(nullptr), xi(nullptr), xi_key(nullptr), xi_window(nullptr),
+    nmax(0), mass_checked(0)
 {
   if (narg < 5 || strcmp(arg[3], "ustar") != 0)
     fail("Illegal fix mbs_flow command: expected 'fix ID group mbs_flow ustar U [keyword value "
@@ -226,6 +227,8 @@ void FixMbsFlow::grow_slices()
   memory->grow(slice_start, want, "mbs_flow:slice_start");
   memory->grow(slice_tag, want, "mbs_flow:slice_tag");
   memory->grow(slice_dry, want, "mbs_flow:slice_dry");
+  memory->grow(slice_wet, want, "mbs_flow:slice_wet");
+  memory->grow(slice_moving, want, "mbs_flow:slice_moving");
   for (int i = slice_max; i < want; i++) slice_tag[i] = -1;
   slice_max = want;
 }
@@ -243,6 +246,8 @@ FixMbsFlow::~FixMbsFlow()
   memory->destroy(slice_start);
   memory->destroy(slice_tag);
   memory->destroy(slice_dry);
+  memory->destroy(slice_wet);
+  memory->destroy(slice_moving);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -702,14 +707,37 @@ inline double FixMbsFlow::driving_acceleration() const
   return ustar_now * ustar_now / settings.depth;
 }
 
-/* grain i's frontal slices from its position now (drag frontal, mbs_flow_drag.h) */
+/* grain i's frontal slices from its position now, and their compact form for the per-step force
+   on the column as it is (drag frontal, mbs_flow_drag.h); none if the grain lies below the
+   packed bed's top: it takes the volume rule */
 
 void FixMbsFlow::lay_slices(int i)
 {
-  slice_start[i] = static_cast<int>(slice_area.size());
+  const int start = static_cast<int>(slice_area.size());
+  const double y = atom->x[i][vertical], r = atom->radius[i];
+  slice_start[i] = start;
   slice_tag[i] = static_cast<int64_t>(atom->tag[i]);
-  lay_frontal_slices(column, atom->x[i][vertical], atom->radius[i], slice_area, slice_first[i],
-                     slice_count[i], slice_dry[i]);
+  if (y + r <= column.packed_level()) {
+    slice_count[i] = 0;
+    return;
+  }
+  lay_frontal_slices(column, y, r, slice_area, slice_first[i], slice_count[i], slice_dry[i]);
+  slice_flow.resize(2 * slice_area.size());
+  compact_slices(column, slice_area.data() + start, slice_first[i], slice_count[i],
+                 slice_flow.data() + 2 * start, slice_wet[i], slice_moving[i]);
+}
+
+/* the compact slices of every grain after a fluid step: U and the hindrance moved */
+
+void FixMbsFlow::refresh_slices()
+{
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || slice_tag[i] != static_cast<int64_t>(atom->tag[i])) continue;
+    const int start = slice_start[i];
+    compact_slices(column, slice_area.data() + start, slice_first[i], slice_count[i],
+                   slice_flow.data() + 2 * start, slice_wet[i], slice_moving[i]);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -751,6 +779,7 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
   if (rule == DRAG_FRONTAL) {
     grow_slices();
     slice_area.clear();
+    slice_flow.clear();
   }
 
   column.clear_sources();
@@ -777,20 +806,31 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
     const double u_first = (column.bottom + k_first * column.h - y) * inv_r;
     double below = solid_below(u_first, three_d);
 
-    if (rule == DRAG_FRONTAL) {
-      for (int k = k_first; k <= k_last; k++) {
+    if (rule == DRAG_FRONTAL && slice_count[i] > 0) {
+      const double *area = slice_area.data() + slice_start[i];
+      int k = k_first;
+      if (!three_d) {
+        // in 2-D the solid in a cell is the grain's frontal slice there (the same disc overlap),
+        // but in the top cell, whose slice also holds the part above the free surface
+        const int k_end = (k_last < n - 1) ? k_last + 1 : k_last;
+        for (; k < k_end; k++) solid[k] += area[k - k_first];
+        if (k <= k_last) below = disc_below((column.bottom + k * column.h - y) * inv_r);
+      }
+      for (; k <= k_last; k++) {
         const double above = solid_below((column.bottom + (k + 1) * column.h - y) * inv_r, three_d);
         solid[k] += grain_solid * (above - below);
         below = above;
       }
-      slice_drag<true>(column, &slice_area[slice_start[i]], slice_first[i], slice_count[i],
-                       slice_dry[i], u_prime, v_fluid, v[i][0], v[i][vert], three_d ? v[i][1] : 0.0,
-                       half_rho_cd * per_volume, drag, jac);
+      const int start = slice_start[i];
+      slice_drag<true>(slice_flow.data() + 2 * start, slice_first[i], slice_count[i], slice_dry[i],
+                       slice_wet[i], slice_moving[i], u_prime, v_fluid, v[i][0], v[i][vert],
+                       three_d ? v[i][1] : 0.0, half_rho_cd * per_volume, drag, jac);
       continue;
     }
 
-    const double u_grain = (rule == DRAG_VOLUME) ? column.volume_velocity(y, r)
-                                                 : column.velocity_at(y);
+    // drag frontal: a grain below the packed bed's top takes the volume rule (the pore flow)
+    const bool by_volume = (rule != DRAG_CENTRE);
+    const double u_grain = by_volume ? column.volume_velocity(y, r) : column.velocity_at(y);
     const double wu = u_grain + u_prime - v[i][0];
     const double wv = v_fluid - v[i][vert];
     const double wl = three_d ? -v[i][1] : 0.0;
@@ -807,7 +847,7 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
       const double above = solid_below(u_top, three_d), above_weight = sphere_below(u_top);
       const double weight = (above_weight - below_weight) * per_volume;
       solid[k] += grain_solid * (above - below);
-      if (rule == DRAG_VOLUME) {
+      if (by_volume) {
         drag[k] += weight * c * (u_cell[k] + slip);
         jac[k] += weight * dc;
       }
@@ -906,6 +946,7 @@ void FixMbsFlow::post_force_rans()
     column.advance(settings.coupling_every * update->dt, driving_acceleration());
     check_column();
     column.bed_stresses(bed_stress_fluid, bed_stress_total);
+    if (settings.drag == DRAG_FRONTAL) refresh_slices();
     coupled_step = static_cast<double>(step);
   }
 
@@ -963,6 +1004,7 @@ void FixMbsFlow::rans_frontal_forces(bool fluctuate, int64_t window)
   const int nlocal = atom->nlocal;
   const int vert = vertical;
   const bool three_d = (vert == 2);
+  const bool hinder = settings.hindrance > 0.0;
   grow_slices();
 
   for (int i = 0; i < nlocal; i++) {
@@ -976,10 +1018,17 @@ void FixMbsFlow::rans_frontal_forces(bool fluctuate, int64_t window)
       u_prime = NEZU_U * u_shear * xi[i][0];
       v_prime = NEZU_V * u_shear * xi[i][1];
     }
+    if (slice_count[i] == 0) {    // below the packed bed's top: the volume rule
+      const double factor = hinder ? column.hinder_cell[column.cell_of(y)] : 1.0;
+      apply_fluid_force(i, column.volume_velocity(y, atom->radius[i]) + u_prime, v_prime, factor);
+      continue;
+    }
+    const int start = slice_start[i];
     apply_drag(i,
-               slice_drag<false>(column, &slice_area[slice_start[i]], slice_first[i],
-                                 slice_count[i], slice_dry[i], u_prime, v_prime, v[i][0],
-                                 v[i][vert], three_d ? v[i][1] : 0.0, 0.0, nullptr, nullptr));
+               slice_drag<false>(slice_flow.data() + 2 * start, slice_first[i], slice_count[i],
+                                 slice_dry[i], slice_wet[i], slice_moving[i], u_prime, v_prime,
+                                 v[i][0], v[i][vert], three_d ? v[i][1] : 0.0, 0.0, nullptr,
+                                 nullptr));
   }
 }
 

@@ -76,10 +76,13 @@ class FixMbsFlow : public Fix {
 
   // fluid rans, drag frontal: each grain's frontal area per cell, laid at the fluid steps (and
   // at the setup of a run) and used at every step until the next one
-  std::vector<double> slice_area;
+  std::vector<double> slice_area;    // per slice: its frontal area
+  std::vector<double> slice_flow;    // per slice: U and area x hindrance (compact_slices)
   int *slice_first, *slice_count, *slice_start;    // first cell, cells, offset into slice_area
   int64_t *slice_tag;                              // the atom the slices belong to
   double *slice_dry;                               // frontal area below the grid bottom
+  double *slice_wet;                               // frontal area in the grid
+  double *slice_moving;                            // sum of area x U over the slices
   int slice_max;
 
   // bed state of the current step (global vector output)
@@ -114,6 +117,7 @@ class FixMbsFlow : public Fix {
   void measure_phi_max();
   void profile_fluid(bool fluctuate);
   void lay_slices(int i);
+  void refresh_slices();
   void spin_up();
   void check_column();
   double driving_acceleration() const;

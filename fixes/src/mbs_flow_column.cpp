@@ -11,7 +11,7 @@ using namespace MbsFlow;
 
 Column::Column() :
     n(0), h(0.0), inv_h(0.0), bottom(0.0), bed(0.0), surface(0.0), cell_size(0.0), par(),
-    finite_u(true)
+    finite_u(true), packed_top(-1)
 {
 }
 
@@ -56,6 +56,7 @@ void Column::make(int cells, double height, double bottom_level, double bed_leve
   tri_c.assign(count, 0.0);
   tri_d.assign(count, 0.0);
   finite_u = true;
+  packed_top = -1;
 }
 
 void Column::clear_sources()
@@ -84,7 +85,7 @@ void Column::update_closure(int changed)
   const double rho = par.rho, nu = par.nu, kappa = par.kappa, phi_max = par.phi_max;
   const double hindrance = par.hindrance;
   if (changed & CHANGED_PHI) {
-    int packed_top = -1;
+    packed_top = -1;
     for (int k = 0; k < n; k++)
       if (phi_cell[k] >= phi_max) packed_top = k;
     lm_face[0] = 0.0;

@@ -16,6 +16,14 @@
 
 #include <vector>
 
+// the per-grain helpers run for every grain and step: inlined, also where the compiler would not
+// (in a plugin, a shared library, a call that is not inlined goes through the PLT)
+#if defined(__GNUC__)
+#define MBS_INLINE inline __attribute__((always_inline))
+#else
+#define MBS_INLINE inline
+#endif
+
 namespace MbsFlow {
 
 struct ColumnParameters {
@@ -73,6 +81,9 @@ class Column {
   void bed_stresses(double &fluid, double &total) const;
   // every U finite (a column that is not stops the run rather than the grains)
   bool finite() const;
+  // the top of the packed bed: the top face of the highest cell that reaches phi_max (below it
+  // the closure has no eddy viscosity), or the bottom if there is none
+  double packed_level() const { return bottom + (packed_top + 1) * h; }
 
   // the caller profiles the grains' solid and drag into `sources` at the current U
   class Sources {
@@ -94,6 +105,7 @@ class Column {
  private:
   ColumnParameters par;
   bool finite_u;                       // every U finite after the last step
+  int packed_top;                      // the highest cell at phi_max, -1 if none
   std::vector<double> moment_cell;     // prefix moments of U, 3 per face (volume_velocity)
   std::vector<double> tri_c, tri_d;    // Thomas algorithm scratch
   inline void velocity_moments(double t, double *moment) const;
@@ -106,13 +118,13 @@ inline int floor_index(double t)
   return (t < k) ? k - 1 : k;
 }
 
-inline int Column::cell_of(double y) const
+MBS_INLINE int Column::cell_of(double y) const
 {
   int k = floor_index((y - bottom) * inv_h);
   return (k < 0) ? 0 : ((k >= n) ? n - 1 : k);
 }
 
-inline double Column::velocity_at(double y) const
+MBS_INLINE double Column::velocity_at(double y) const
 { return (y <= bottom) ? 0.0 : u_cell[cell_of(y)]; }
 
 /* ----------------------------------------------------------------------
@@ -123,7 +135,7 @@ inline double Column::velocity_at(double y) const
    moments of U over the grain, read from prefix sums in O(1).
 ------------------------------------------------------------------------- */
 
-inline double Column::volume_velocity(double y, double r) const
+MBS_INLINE double Column::volume_velocity(double y, double r) const
 {
   const double c = (y - bottom) * inv_h, rho = r * inv_h;    // in cell heights
   double hi[3], lo[3];
@@ -137,7 +149,7 @@ inline double Column::volume_velocity(double y, double r) const
 
 /* int_0^t U(s) s^p ds, p = 0, 1, 2, in cell heights s from the bottom */
 
-inline void Column::velocity_moments(double t, double *moment) const
+MBS_INLINE void Column::velocity_moments(double t, double *moment) const
 {
   if (!(t > 0.0)) {
     moment[0] = moment[1] = moment[2] = 0.0;
@@ -153,7 +165,7 @@ inline void Column::velocity_moments(double t, double *moment) const
 
 /* local shear velocity sqrt(nu_t |dU/dz|) = l_m |dU/dz|, linear between faces */
 
-inline double Column::shear_velocity_at(double y) const
+MBS_INLINE double Column::shear_velocity_at(double y) const
 {
   const double t = (y - bottom) * inv_h;
   if (!(t > 0.0) || t >= n) return 0.0;

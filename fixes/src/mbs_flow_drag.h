@@ -71,8 +71,8 @@ struct DragIntegral {
 ------------------------------------------------------------------------- */
 
 template <class Profile>
-inline DragIntegral frontal_integral(double t, double r, double z_wet, const Profile &U, double up,
-                                     double vp, double vx, double vy, double vl)
+MBS_INLINE DragIntegral frontal_integral(double t, double r, double z_wet, const Profile &U,
+                                         double up, double vp, double vx, double vy, double vl)
 {
   const double area = PI * r * r;
   const double lo = (z_wet - t) / r;
@@ -123,7 +123,7 @@ inline DragIntegral frontal_integral(double t, double r, double z_wet, const Pro
 ------------------------------------------------------------------------- */
 
 template <class Profile>
-inline double volume_average(double t, double r, double z_wet, const Profile &U, double &wet)
+MBS_INLINE double volume_average(double t, double r, double z_wet, const Profile &U, double &wet)
 {
   const double lo = (z_wet - t) / r;
   wet = 0.0;
@@ -168,41 +168,60 @@ inline void lay_frontal_slices(const Column &column, double y, double r, std::ve
 }
 
 /* ----------------------------------------------------------------------
-   The drag integral of a grain over its slices (fluid rans): each slice
-   on its cell's U and hindrance, w_k = (U_k + up - vx, vp - vy, -vl), the
-   dry part on w = (-vx, -vy, -vl). With SINKS, each slice's streamwise
-   force times sink_scale (0.5 rho C_D per unit grain volume) is added to
-   its cell's drag, and its derivative in that cell's U to the cell's
-   Jacobian: the cells receive what the grain feels (action = reaction).
+   A grain's slices in the form the force reads them (fluid rans): per
+   slice, U_k and a_k (1 - phi_k)^-xi from the column as it is; `wet` is the
+   slices' area and `moving` their sum of a_k U_k. Refreshed after each
+   fluid step: between fluid steps U and the hindrance are fixed.
+------------------------------------------------------------------------- */
+
+inline void compact_slices(const Column &column, const double *area, int first, int count,
+                           double *flow, double &wet, double &moving)
+{
+  wet = moving = 0.0;
+  for (int j = 0; j < count; j++) {
+    const double u = column.u_cell[first + j];
+    flow[2 * j] = u;
+    flow[2 * j + 1] = area[j] * column.hinder_cell[first + j];
+    wet += area[j];
+    moving += area[j] * u;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   The drag integral of a grain over its slices (fluid rans): each slice on
+   its cell's U and hindrance, w_k = (U_k + up - vx, vp - vy, -vl), the dry
+   part (below the grid bottom) on w = (-vx, -vy, -vl). With SINKS, each
+   slice's streamwise force times sink_scale (0.5 rho C_D per unit grain
+   volume) is added to the drag of its cell (first + its index), and its
+   derivative in that cell's U to the cell's Jacobian: the cells receive
+   what the grain feels (action = reaction). Two partial sums, so that the
+   slices' square roots overlap (the loop runs for every grain and step).
 ------------------------------------------------------------------------- */
 
 template <bool SINKS>
-inline DragIntegral slice_drag(const Column &column, const double *area, int first, int count,
-                               double dry, double up, double vp, double vx, double vy, double vl,
-                               double sink_scale, double *drag, double *jac)
+MBS_INLINE DragIntegral slice_drag(const double *flow, int first, int count, double dry, double wet,
+                                   double moving, double up, double vp, double vx, double vy,
+                                   double vl, double sink_scale, double *drag, double *jac)
 {
-  const double *u_cell = column.u_cell.data() + first;
-  const double *hinder = column.hinder_cell.data() + first;
   const double wx0 = up - vx, wy = vp - vy, cross = wy * wy + vl * vl;
-  double ix = 0.0, im = 0.0, iu = 0.0, wet = 0.0;
+  double ix[2] = {0.0, 0.0}, im[2] = {0.0, 0.0};
   for (int j = 0; j < count; j++) {
-    const double wx = u_cell[j] + wx0, w2 = wx * wx + cross;
-    const double m = area[j] * hinder[j] * std::sqrt(w2);
-    ix += m * wx;
-    im += m;
-    iu += area[j] * u_cell[j];
-    wet += area[j];
+    const double wx = flow[2 * j] + wx0, w2 = wx * wx + cross;
+    const double m = flow[2 * j + 1] * std::sqrt(w2);
+    ix[j & 1] += m * wx;
+    im[j & 1] += m;
     if (SINKS) {
       drag[first + j] += sink_scale * m * wx;
       jac[first + j] += (w2 > 0.0) ? sink_scale * m * (1.0 + wx * wx / w2) : 0.0;
     }
   }
+  const double sx = ix[0] + ix[1], sm = im[0] + im[1];
   const double m_dry = dry * std::sqrt(vx * vx + vy * vy + vl * vl);
   DragIntegral out;
-  out.x = ix - m_dry * vx;
-  out.y = im * wy - m_dry * vy;
-  out.lateral = -im * vl - m_dry * vl;
-  out.u_fluid = (iu + wet * up) / (wet + dry);
+  out.x = sx - m_dry * vx;
+  out.y = sm * wy - m_dry * vy;
+  out.lateral = -sm * vl - m_dry * vl;
+  out.u_fluid = (moving + wet * up) / (wet + dry);
   out.v_fluid = wet * vp / (wet + dry);
   return out;
 }

@@ -186,6 +186,23 @@ void test_frontal_integral()
   }
 }
 
+// a grain's drag from its slices on the column as it is (lay_frontal_slices, compact_slices)
+DragIntegral drag_from_slices(const Column &column, double y, double r, const double *motion,
+                              double sink_scale, double *drag, double *jac)
+{
+  std::vector<double> areas;
+  int first = 0, count = 0;
+  double dry = 0.0, wet = 0.0, moving = 0.0;
+  lay_frontal_slices(column, y, r, areas, first, count, dry);
+  std::vector<double> flow(2 * areas.size());
+  compact_slices(column, areas.data(), first, count, flow.data(), wet, moving);
+  if (drag)
+    return slice_drag<true>(flow.data(), first, count, dry, wet, moving, motion[0], motion[1],
+                            motion[2], motion[3], motion[4], sink_scale, drag, jac);
+  return slice_drag<false>(flow.data(), first, count, dry, wet, moving, motion[0], motion[1],
+                           motion[2], motion[3], motion[4], 0.0, nullptr, nullptr);
+}
+
 void test_slices()
 {
   // a column of 10 cells of 1 mm from 0.01 m; grains across the bottom, inside, across the top
@@ -199,6 +216,9 @@ void test_slices()
   }
   const double r = 1.7e-3;
   const double centres[] = {0.0095, 0.0102, 0.0143, 0.0187, 0.0199, 0.025};
+  // (up, vp, vx, vy, vl): the draw and the grain's velocity
+  const double motion[5] = {0.02, -0.01, 0.05, 0.01, 0.003};
+  const double vx = motion[2], vy = motion[3], vl = motion[4];
   for (double y : centres) {
     std::vector<double> areas;
     int first = 0, count = 0;
@@ -208,12 +228,16 @@ void test_slices()
     for (double a : areas) sum += a;
     near(sum, PI * r * r, 1.0e-15 * PI * r * r, "slices sum to the frontal disc");
 
-    // action = reaction: the cells' sinks sum to the grain's streamwise drag, and each cell's
-    // Jacobian is the derivative of its sink in its own U
+    // action = reaction: the cells' sinks sum to the grain's streamwise drag (less the dry
+    // part's, which the wall takes), each cell's Jacobian is its sink's derivative in its own U,
+    // and the per-step force (no sinks) is the same integral
     std::vector<double> drag(column.n, 0.0), jac(column.n, 0.0);
-    const double up = 0.02, vp = -0.01, vx = 0.05, vy = 0.01, vl = 0.003, scale = 7.0;
-    const DragIntegral force = slice_drag<true>(column, areas.data(), first, count, dry, up, vp, vx,
-                                                vy, vl, scale, drag.data(), jac.data());
+    const double scale = 7.0;
+    const DragIntegral force =
+        drag_from_slices(column, y, r, motion, scale, drag.data(), jac.data());
+    const DragIntegral plain = drag_from_slices(column, y, r, motion, 0.0, nullptr, nullptr);
+    check(force.x == plain.x && force.y == plain.y && force.lateral == plain.lateral,
+          "the per-step force is the profile's, to the bit");
     const double dry_part = -dry * std::sqrt(vx * vx + vy * vy + vl * vl) * vx;
     double sinks = 0.0;
     for (double f : drag) sinks += f;
@@ -224,8 +248,7 @@ void test_slices()
       const double du = 1.0e-7;
       std::vector<double> bumped(column.n, 0.0), jac_unused(column.n, 0.0);
       column.u_cell[k] += du;
-      slice_drag<true>(column, areas.data(), first, count, dry, up, vp, vx, vy, vl, scale,
-                       bumped.data(), jac_unused.data());
+      drag_from_slices(column, y, r, motion, scale, bumped.data(), jac_unused.data());
       column.u_cell[k] -= du;
       near((bumped[k] - drag[k]) / du, jac[k], 1.0e-5 * std::fabs(jac[k]) + 1.0e-12,
            "the Jacobian of cell " + std::to_string(k));
@@ -233,13 +256,10 @@ void test_slices()
   }
   // a uniform column and no hindrance: the slices give the paper's drag to round-off
   for (int k = 0; k < column.n; k++) column.u_cell[k] = 0.2, column.hinder_cell[k] = 1.0;
-  std::vector<double> areas;
-  int first = 0, count = 0;
-  double dry = 0.0;
-  lay_frontal_slices(column, 0.0151, r, areas, first, count, dry);
-  const DragIntegral force = slice_drag<false>(column, areas.data(), first, count, dry, 0.0, 0.0,
-                                               0.0, 0.0, 0.0, 0.0, nullptr, nullptr);
+  const double still[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  const DragIntegral force = drag_from_slices(column, 0.0151, r, still, 0.0, nullptr, nullptr);
   near(force.x, PI * r * r * 0.2 * 0.2, 1.0e-15 * PI * r * r * 0.04, "uniform column");
+  near(force.u_fluid, 0.2, 1.0e-15, "uniform column, mean fluid velocity");
 }
 
 void test_keywords()

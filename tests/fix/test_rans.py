@@ -226,11 +226,18 @@ def disc_below(u):
     return 0.5 + (u * np.sqrt(1.0 - u * u) + np.arcsin(u)) / math.pi
 
 
+def sphere_below(u):
+    """Fraction of a sphere's volume below height u (in radii from its centre)."""
+    u = np.clip(u, -1.0, 1.0)
+    return 0.25 * (2.0 + 3.0 * u - u ** 3)
+
+
 def test_frontal_drag_sums_the_drag_of_each_slice_on_its_cell(lammps, tmp_path):
-    """drag frontal: each grain's drag is 0.5 rho C_D sum_k a_k |U_k| U_k over the cells it
-    crosses, a_k its frontal disc's overlap with cell k (grains at rest, no fluctuation), and the
-    cells' drag is the grains' (action = reaction: they differ only by the solve's linearised
-    update of F_p within the step)."""
+    """drag frontal: a grain reaching above the packed bed's top (the highest cell at phi_max)
+    feels 0.5 rho C_D sum_k a_k |U_k| U_k over the cells it crosses, a_k its frontal disc's
+    overlap with cell k (grains at rest, no fluctuation); a grain below it the drag of U
+    averaged over its volume; and the cells' drag is the grains' (action = reaction: they
+    differ only by the solve's linearised update of F_p within the step)."""
     deck = clear_water_deck().replace("turbulence no", "turbulence no drag frontal")
     deck = deck.replace("run 1\n", "dump d all custom 1 dump.txt id y radius f_flow[1] f_flow[3]\n"
                         "dump_modify d sort id format float %.17g\nrun 1\n")
@@ -240,13 +247,17 @@ def test_frontal_drag_sums_the_drag_of_each_slice_on_its_cell(lammps, tmp_path):
     z, u, phi, fp, nut = last_block(tmp_path / "run" / "prof.txt").T
     h = z[1] - z[0]
     faces = np.concatenate([z - h / 2, [z[-1] + h / 2]])
-    expected = []
-    for y, r in zip(frame["y"], frame["radius"]):
-        area = math.pi * r * r * np.diff(disc_below((faces - y) / r))
-        expected.append(0.5 * RHO * 0.4 * np.sum(area * np.abs(u) * u))
+    packed_level = faces[np.max(np.nonzero(phi >= PHI_MAX)[0]) + 1]
+    expected, exposed = [], frame["y"] + frame["radius"] > packed_level
+    for y, r, up in zip(frame["y"], frame["radius"], exposed):
+        if up:
+            area = math.pi * r * r * np.diff(disc_below((faces - y) / r))
+            expected.append(0.5 * RHO * 0.4 * np.sum(area * np.abs(u) * u))
+        else:
+            mean = np.sum(np.diff(sphere_below((faces - y) / r)) * u)
+            expected.append(0.5 * RHO * 0.4 * abs(mean) * mean * math.pi * r * r)
+    assert 0 < exposed.sum() < exposed.size          # the top row reaches above it, the rest not
     np.testing.assert_allclose(frame["f_flow[3]"], expected, rtol=1e-9, atol=1e-15)
-    # the frontal mean of U is what the grain reports as its fluid velocity
-    assert np.all(frame["f_flow[1]"] >= 0.0)
     # the cells' drag per unit volume (2-D: per grain slab of 4 r / 3) sums to the grains' drag
     slab = np.sum(np.array(expected) * 0.75 / frame["radius"])
     assert np.sum(fp) * h * COLUMNS * D == pytest.approx(slab, rel=1e-6)
