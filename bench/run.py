@@ -9,7 +9,9 @@ Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute
 32 000-grain 3-D bed with and without the fix; LIGGGHTS rows when `make liggghts` built it;
 YADE side by side on the uniform 6 mm 3-D beds, bench/yade_compare.py, YADE installed by apt);
 strong scaling of the large beds on 1 and 2 MPI ranks and on 1 rank x 2 OpenMP threads; the
-fix's share of the step; peak resident memory per grain; a 4-run sweep of inputs/quick.toml on
+fix's share of the step and a `fluid rans` step over a `fluid loglaw` step on the Table-1 bed;
+the crest grains' drag velocity per drag rule and flow mode on the frozen clear-water beds
+(bench/drag_velocity.py); peak resident memory per grain; a 4-run sweep of inputs/quick.toml on
 2 ranks against 1; post-processing frames/s; random placement per grain and, in a full run, a
 10^6-grain 3-D bed placed, written and started in LAMMPS (bench/placement.py). Each target is reported met or missed; a full run
 also profiles the beds with `perf` (if installed; --no-profile skips it, --profile adds it to
@@ -36,6 +38,7 @@ from mbs import installation  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
 
 import bed_throughput  # noqa: E402
+import drag_velocity  # noqa: E402
 import ensemble  # noqa: E402
 import large_beds  # noqa: E402
 import liggghts_bench  # noqa: E402
@@ -49,6 +52,7 @@ from chute import run_chute  # noqa: E402
 FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
 FIX_SHARE_RANS_TARGET = 0.15   # with `fluid rans` (the 1-D fluid solved every coupling_every steps)
 RANS_SHARE = "Table-1 bed, moving, fluid rans"
+RANS_STEP_TARGET = 1.3         # a `fluid rans` step at most 1.3 x a `fluid loglaw` step (Table-1 bed)
 BED_VS_CHUTE_TARGET = 0.5      # the 870-grain bed at least half of chute's grain-steps/s
 EFFICIENCY_TARGET = 0.85       # 2-rank parallel efficiency of the large beds
 ENSEMBLE_TARGET = 1.8          # 4-run sweep on 2 ranks at least 1.8x faster than on 1
@@ -227,6 +231,12 @@ def main(argv: list[str] | None = None) -> int:
               "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest"),
               RANS_SHARE: bed_throughput.fix_share(bed, "moving", "rans")}
 
+    rans_step = (bed["moving_rans"].loop_time / bed["moving_rans"].steps) / \
+        (bed["moving_fix"].loop_time / bed["moving_fix"].steps)
+
+    say("drag velocity of the crest grains per rule and mode, frozen clear-water beds (bench/drag_velocity.py) ...")
+    top_row = drag_velocity.measure(workdir / "drag_velocity", say=lambda text: None)
+
     tiles_2d = sizes["tiles_2d"]
     say(f"2-D bed: the moving Table-1 bed replicated {tiles_2d[0]} x, {sizes['steps_2d']} steps "
         "on 1 rank, 2 ranks, 2 threads ...")
@@ -345,6 +355,14 @@ def main(argv: list[str] | None = None) -> int:
                           f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
                           f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)}); of all samples "
                           f"{prof['fix_mbs_flow']:.1f} %, the packed-bed strip profile {prof['fix_mbs_flow_packed_top']:.1f} %"))
+    extra.append(("Table-1 bed, moving: fluid rans step / fluid loglaw step",
+                  f"{rans_step:.2f}  (target <= {RANS_STEP_TARGET}: "
+                  f"{verdict(rans_step, RANS_STEP_TARGET, higher_is_better=False)})"))
+    for dimension in drag_velocity.BEDS:
+        means = {(r["fluid"], r["drag"]): r["mean"] for r in top_row if r["dimension"] == dimension}
+        extra.append((f"crest grains' drag velocity / u*, {dimension}-D packed bed, tau* {drag_velocity.TAU_STAR} "
+                      "(loglaw | rans)", "; ".join(f"{rule} {means[('loglaw', rule)]:.2f} | "
+                                                   f"{means[('rans', rule)]:.2f}" for rule in drag_velocity.RULES)))
     extra.append(("Table-1 bed with fix / chute, 1 core",
                   f"{bed_ratio:.2f}  (target >= {BED_VS_CHUTE_TARGET}: {verdict(bed_ratio, BED_VS_CHUTE_TARGET)})"))
     for case, eff in effs.items():
@@ -400,7 +418,9 @@ def main(argv: list[str] | None = None) -> int:
             print("  " + perf_profile.summary(name, prof))
     result = {"machine": machine(), "quick": args.quick, "load_average_before": list(load_before),
               "rows": rows, "fix_share": {k: round(v, 4) for k, v in shares.items()},
+              "rans_step_over_loglaw": round(rans_step, 3), "drag_velocity": top_row,
               "targets": {"fix_share_max": FIX_SHARE_TARGET, "fix_share_rans_max": FIX_SHARE_RANS_TARGET,
+                          "rans_step_max": RANS_STEP_TARGET,
                           "bed_vs_chute_min": BED_VS_CHUTE_TARGET,
                           "efficiency_min": EFFICIENCY_TARGET, "ensemble_min": ENSEMBLE_TARGET},
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
