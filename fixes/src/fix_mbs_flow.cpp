@@ -53,8 +53,8 @@ using namespace MbsFlow;
 namespace {
 
 // constants of the model (model.md s2, s5)
-constexpr double A2 = PI / 4.0;              // projected area = A2 d^2
-constexpr double A3 = PI / 6.0;              // volume = A3 d^3
+constexpr double A2 = PI_CONST / 4.0;        // projected area = A2 d^2
+constexpr double A3 = PI_CONST / 6.0;        // volume = A3 d^3
 constexpr double NEZU_U = 2.30;              // u'_rms / u* at the bed (Nezu 1977)
 constexpr double NEZU_V = 1.27;              // v'_rms / u* at the bed
 constexpr double MASS_TOLERANCE = 1.0e-6;    // relative, for the added-mass check
@@ -98,8 +98,8 @@ inline void gaussian_pair(uint64_t seed, uint64_t id, uint64_t draw, double &n1,
   const double u1 = unit_open(mix64(key ^ 0x9e3779b97f4a7c15ULL));
   const double u2 = unit_open(mix64(key ^ 0x3c6ef372fe94f82aULL));
   const double r = std::sqrt(-2.0 * std::log(u1));
-  n1 = r * std::cos(2.0 * PI * u2);
-  n2 = r * std::sin(2.0 * PI * u2);
+  n1 = r * std::cos(2.0 * PI_CONST * u2);
+  n2 = r * std::sin(2.0 * PI_CONST * u2);
 }
 
 // a new draw into an atom's cache; out of line so that the per-step check inlines
@@ -312,7 +312,7 @@ void FixMbsFlow::check_added_mass()
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     const double r = atom->radius[i];
-    const double expected = density * 4.0 / 3.0 * PI * r * r * r;
+    const double expected = density * 4.0 / 3.0 * PI_CONST * r * r * r;
     if (fabs(atom->rmass[i] - expected) > MASS_TOLERANCE * expected) bad_local += 1.0;
   }
   double bad = 0.0;
@@ -450,7 +450,7 @@ void FixMbsFlow::profile_solid(const Strips &strips)
     if (!(mask[i] & groupbit)) continue;
     const double r = radius[i];
     const double y = x[i][vert];
-    const double solid = three_d ? 4.0 / 3.0 * PI * r * r * r : PI * r * r;
+    const double solid = three_d ? 4.0 / 3.0 * PI_CONST * r * r * r : PI_CONST * r * r;
     const double inv_r = 1.0 / r;
     int k = floor_index((y - r - strips.lo) * strips.inv_h);
     const int k_last = floor_index((y + r - strips.lo) * strips.inv_h);
@@ -749,7 +749,8 @@ void FixMbsFlow::refresh_slices()
    spheres in a slab as thick as their volume per disc area, consistently
    with phi. The share is by the rule `drag`:
    - frontal: the drag of each slice of the frontal disc, on that cell's U
-     and hindrance; its derivative in that U is the cell's Jacobian;
+     and hindrance; its derivative in that U is the cell's Jacobian. A grain
+     below the packed bed's top (the slow pore flow) takes the volume rule;
    - volume: the grain's drag on U averaged over its volume, c (sum_k w_k U_k
      + u' - u_p) with the slice weights w_k of the volume average: cell k
      takes w_k c (U_k + u' - u_p), linear in its own U_k;
@@ -757,6 +758,7 @@ void FixMbsFlow::refresh_slices()
      over the grain's cells, it would depend on a U the implicit step cannot
      take: the spin-up diverged). The cells between rows of centres then carry
      no drag, and U oscillates from cell to cell inside a packed bed.
+   The slices of drag frontal are laid here, at the grains' positions now.
 ------------------------------------------------------------------------- */
 
 void FixMbsFlow::profile_fluid(bool fluctuate)
@@ -799,7 +801,8 @@ void FixMbsFlow::profile_fluid(bool fluctuate)
       u_prime = NEZU_U * u_shear * xi[i][0];
       v_fluid = NEZU_V * u_shear * xi[i][1];
     }
-    const double grain_solid = three_d ? A3 * d * d * d : PI * r * r;    // sphere, or disc area
+    const double grain_solid = three_d ? A3 * d * d * d
+                                       : PI_CONST * r * r;    // sphere, or disc area
     const double per_volume = grain_solid / (A3 * d * d * d);
     const double inv_r = 1.0 / r;
     const int k_first = column.cell_of(y - r), k_last = column.cell_of(y + r);
@@ -1000,7 +1003,7 @@ void FixMbsFlow::rans_frontal_forces(bool fluctuate, int64_t window)
   double **x = atom->x;
   double **v = atom->v;
   int *mask = atom->mask;
-  tagint *tag = atom->tag;
+  auto *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int vert = vertical;
   const bool three_d = (vert == 2);

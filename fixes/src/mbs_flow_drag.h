@@ -19,7 +19,7 @@
 
 namespace MbsFlow {
 
-constexpr double PI = 3.14159265358979323846;
+constexpr double PI_CONST = 3.14159265358979323846;
 
 // fraction of a sphere's volume below height u
 inline double sphere_below(double u)
@@ -35,7 +35,7 @@ inline double disc_below(double u)
 {
   if (u <= -1.0) return 0.0;
   if (u >= 1.0) return 1.0;
-  return 0.5 + (u * std::sqrt(1.0 - u * u) + std::asin(u)) / PI;
+  return 0.5 + (u * std::sqrt(1.0 - u * u) + std::asin(u)) / PI_CONST;
 }
 
 // the rough-wall log law over the bed level: U = u* (ln(z)/kappa + offset) above z0, else 0
@@ -74,7 +74,7 @@ template <class Profile>
 MBS_INLINE DragIntegral frontal_integral(double t, double r, double z_wet, const Profile &U,
                                          double up, double vp, double vx, double vy, double vl)
 {
-  const double area = PI * r * r;
+  const double area = PI_CONST * r * r;
   const double lo = (z_wet - t) / r;
   DragIntegral out = {0.0, 0.0, 0.0, 0.0, 0.0};
   double dry = area;
@@ -153,7 +153,7 @@ MBS_INLINE double volume_average(double t, double r, double z_wet, const Profile
 inline void lay_frontal_slices(const Column &column, double y, double r, std::vector<double> &areas,
                                int &first, int &count, double &dry)
 {
-  const double area = PI * r * r, inv_r = 1.0 / r;
+  const double area = PI_CONST * r * r, inv_r = 1.0 / r;
   const int k_first = column.cell_of(y - r), k_last = column.cell_of(y + r);
   double below = disc_below((column.bottom + k_first * column.h - y) * inv_r);
   first = k_first;

@@ -14,69 +14,69 @@ namespace MbsFlow {
 // clang-format off
 // name, kind, lower bound, upper bound, words, unit, meaning, default, derived default, member
 const Keyword KEYWORDS[] = {
-  {"rho", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "kg/m^3", "water density", "1000.0", false,
+  {"rho", KIND_REAL, BOUND_OPEN, 0.0, BOUND_NONE, 0.0, "", "kg/m^3", "water density", "1000.0", false,
    &Settings::rho, nullptr},
-  {"s", REAL, OPEN, 1.0, NO_BOUND, 0.0, "", "", "specific gravity of the grains sigma/rho",
+  {"s", KIND_REAL, BOUND_OPEN, 1.0, BOUND_NONE, 0.0, "", "", "specific gravity of the grains sigma/rho",
    "2.65", false, &Settings::s, nullptr},
-  {"cd", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "", "drag coefficient C_D", "0.4", false,
+  {"cd", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_NONE, 0.0, "", "", "drag coefficient C_D", "0.4", false,
    &Settings::cd, nullptr},
-  {"cm", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "",
+  {"cm", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_NONE, 0.0, "", "",
    "added-mass coefficient C_M (only for the mass check, see below)", "0.5", false,
    &Settings::cm, nullptr},
-  {"kappa", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "", "von Karman constant", "0.4", false,
+  {"kappa", KIND_REAL, BOUND_OPEN, 0.0, BOUND_NONE, 0.0, "", "", "von Karman constant", "0.4", false,
    &Settings::kappa, nullptr},
-  {"ar", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "", "rough-wall log-law constant A_r", "8.5",
+  {"ar", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_NONE, 0.0, "", "", "rough-wall log-law constant A_r", "8.5",
    false, &Settings::ar, nullptr},
-  {"depth", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "m", "flow depth h in Nezu's turbulence profiles",
+  {"depth", KIND_REAL, BOUND_OPEN, 0.0, BOUND_NONE, 0.0, "", "m", "flow depth h in Nezu's turbulence profiles",
    "0.20", false, &Settings::depth, nullptr},
-  {"g", REAL, CLOSED, 0.0, NO_BOUND, 0.0, "", "m/s^2", "gravitational acceleration", "9.81",
+  {"g", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_NONE, 0.0, "", "m/s^2", "gravitational acceleration", "9.81",
    false, &Settings::g, nullptr},
-  {"turbulence", SWITCH, NO_BOUND, 0.0, NO_BOUND, 0.0, "", "", "Monte-Carlo velocity fluctuations",
+  {"turbulence", KIND_SWITCH, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "", "", "Monte-Carlo velocity fluctuations",
    "yes", false, nullptr, &Settings::turbulence},
-  {"interval", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "", "steps a turbulence draw is held", "100",
+  {"interval", KIND_COUNT, BOUND_CLOSED, 1.0, BOUND_NONE, 0.0, "", "", "steps a turbulence draw is held", "100",
    false, nullptr, &Settings::interval},
-  {"seed", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "", "seed of the counter-based generator",
+  {"seed", KIND_COUNT, BOUND_CLOSED, 1.0, BOUND_NONE, 0.0, "", "", "seed of the counter-based generator",
    "12345", false, nullptr, &Settings::seed},
-  {"band", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "m", "thickness of the surface band below `y_top`",
+  {"band", KIND_REAL, BOUND_OPEN, 0.0, BOUND_NONE, 0.0, "", "m", "thickness of the surface band below `y_top`",
    "largest diameter in the group", true, &Settings::band, nullptr},
-  {"shelter", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "none|below|exposed", "",
+  {"shelter", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "none|below|exposed", "",
    "sheltering rule for grains in the bed (`drag centre` only)", "exposed", false, nullptr,
    &Settings::shelter},
-  {"surface", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "highest|packed", "",
+  {"surface", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "highest|packed", "",
    "what `y_top` is: the highest grain centre (the paper's rule), or the highest centre in the "
    "packed bed", "packed", false, nullptr, &Settings::surface},
-  {"packed_fraction", REAL, OPEN, 0.0, OPEN, 1.0, "", "",
+  {"packed_fraction", KIND_REAL, BOUND_OPEN, 0.0, BOUND_OPEN, 1.0, "", "",
    "solid fraction of a strip that counts as packed bed (`surface packed`)", "0.2", false,
    &Settings::packed_fraction, nullptr},
-  {"surface_every", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "",
+  {"surface_every", KIND_COUNT, BOUND_CLOSED, 1.0, BOUND_NONE, 0.0, "", "",
    "steps between solid-fraction profiles (`surface packed`)", "10", false, nullptr,
    &Settings::surface_every},
-  {"roughness", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "fraction|number", "",
+  {"roughness", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "fraction|number", "",
    "weighting of `k_s` over the surface grains: by size fraction (area in 2-D, volume in 3-D) or "
    "plain number mean", "fraction", false, nullptr, &Settings::roughness},
-  {"fluid", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "loglaw|rans", "",
+  {"fluid", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "loglaw|rans", "",
    "imposed log-law mean flow, or the 1-D fluid solved from the grains", "loglaw", false,
    nullptr, &Settings::fluid},
-  {"drag", CHOICE, NO_BOUND, 0.0, NO_BOUND, 0.0, "frontal|centre|volume", "",
+  {"drag", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "frontal|centre|volume", "",
    "the flow a grain's drag is taken from: integrated over its frontal area, at its centre, or "
    "averaged over its volume", "frontal", false, nullptr, &Settings::drag},
-  {"nu", REAL, OPEN, 0.0, NO_BOUND, 0.0, "", "m^2/s", "kinematic viscosity (`fluid rans`)",
+  {"nu", KIND_REAL, BOUND_OPEN, 0.0, BOUND_NONE, 0.0, "", "m^2/s", "kinematic viscosity (`fluid rans`)",
    "1.0e-6", false, &Settings::nu, nullptr},
-  {"phi_max", REAL, OPEN, 0.0, OPEN, 1.0, "measured", "",
+  {"phi_max", KIND_REAL, BOUND_OPEN, 0.0, BOUND_OPEN, 1.0, "measured", "",
    "packed solid fraction of the mixing length (`fluid rans`)", "0.82 in 2-D, 0.60 in 3-D", true,
    &Settings::phi_max, nullptr},
-  {"grid", REAL, OPEN, 0.0, CLOSED, 0.5, "", "",
+  {"grid", KIND_REAL, BOUND_OPEN, 0.0, BOUND_CLOSED, 0.5, "", "",
    "cell height of the fluid grid / smallest diameter in the group (`fluid rans`)", "0.25", false,
    &Settings::grid, nullptr},
-  {"coupling_every", COUNT, CLOSED, 1.0, NO_BOUND, 0.0, "", "",
+  {"coupling_every", KIND_COUNT, BOUND_CLOSED, 1.0, BOUND_NONE, 0.0, "", "",
    "DEM steps per fluid step (`fluid rans`)", "10", false, nullptr, &Settings::coupling_every},
-  {"hindrance", REAL, CLOSED, 0.0, CLOSED, 10.0, "", "",
+  {"hindrance", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_CLOSED, 10.0, "", "",
    "exponent xi of the drag factor (1 - phi)^-xi (`fluid rans`)", "0", false,
    &Settings::hindrance, nullptr},
-  {"mixing_length", SWITCH, NO_BOUND, 0.0, NO_BOUND, 0.0, "", "",
+  {"mixing_length", KIND_SWITCH, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "", "",
    "eddy viscosity on, or a laminar fluid (`fluid rans`)", "yes", false, nullptr,
    &Settings::mixing_length},
-  {"bottom", LEVEL, NO_BOUND, 0.0, NO_BOUND, 0.0, "", "m",
+  {"bottom", KIND_LEVEL, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "", "m",
    "height of the fluid grid's bottom, where U = 0 (`fluid rans`)",
    "lowest point of the group's grains", true, &Settings::bottom, nullptr},
 };
@@ -109,30 +109,30 @@ namespace {
 
   std::string bounds_text(const Keyword &keyword)
   {
-    if (keyword.lower == OPEN && keyword.upper == OPEN)
+    if (keyword.lower == BOUND_OPEN && keyword.upper == BOUND_OPEN)
       return "between " + num(keyword.lo) + " and " + num(keyword.hi);
     std::string text;
-    if (keyword.lower != NO_BOUND)
-      text = std::string(keyword.lower == OPEN ? "> " : ">= ") + num(keyword.lo);
-    if (keyword.upper != NO_BOUND)
-      text += std::string(text.empty() ? "" : " and ") + (keyword.upper == OPEN ? "< " : "<= ") +
-          num(keyword.hi);
+    if (keyword.lower != BOUND_NONE)
+      text = std::string(keyword.lower == BOUND_OPEN ? "> " : ">= ") + num(keyword.lo);
+    if (keyword.upper != BOUND_NONE)
+      text += std::string(text.empty() ? "" : " and ") +
+          (keyword.upper == BOUND_OPEN ? "< " : "<= ") + num(keyword.hi);
     return text;
   }
 
   bool within(const Keyword &keyword, double value)
   {
-    if (keyword.lower == OPEN && !(value > keyword.lo)) return false;
-    if (keyword.lower == CLOSED && !(value >= keyword.lo)) return false;
-    if (keyword.upper == OPEN && !(value < keyword.hi)) return false;
-    if (keyword.upper == CLOSED && !(value <= keyword.hi)) return false;
+    if (keyword.lower == BOUND_OPEN && !(value > keyword.lo)) return false;
+    if (keyword.lower == BOUND_CLOSED && !(value >= keyword.lo)) return false;
+    if (keyword.upper == BOUND_OPEN && !(value < keyword.hi)) return false;
+    if (keyword.upper == BOUND_CLOSED && !(value <= keyword.hi)) return false;
     return true;
   }
 
   std::string must_be(const Keyword &keyword, const char *value)
   {
     return std::string("fix mbs_flow ") + keyword.name + " must be " +
-        (keyword.kind == COUNT ? "an " : "") + value_text(keyword, '\'', false) + ", got '" +
+        (keyword.kind == KIND_COUNT ? "an " : "") + value_text(keyword, '\'', false) + ", got '" +
         value + "'";
   }
 
@@ -175,20 +175,20 @@ std::string value_text(const Keyword &keyword, char quote, bool with_unit)
   const std::string q(1, quote);
   std::string text;
   switch (keyword.kind) {
-    case REAL:
+    case KIND_REAL:
       text = bounds_text(keyword);
       if (*keyword.words) text += ", or " + q + keyword.words + q;
       break;
-    case LEVEL:
+    case KIND_LEVEL:
       text = "number";
       break;
-    case COUNT:
+    case KIND_COUNT:
       text = "integer " + bounds_text(keyword);
       break;
-    case SWITCH:
+    case KIND_SWITCH:
       text = q + "yes" + q + " or " + q + "no" + q;
       break;
-    case CHOICE: {
+    case KIND_CHOICE: {
       const std::vector<std::string> words = words_of(keyword);
       for (size_t k = 0; k < words.size(); k++)
         text += (k == 0 ? "" : (k + 1 < words.size() ? ", " : " or ")) + q + words[k] + q;
@@ -203,9 +203,9 @@ std::string parse_value(const Keyword &keyword, const char *value, Settings &set
 {
   const std::string name = std::string("fix mbs_flow ") + keyword.name;
   switch (keyword.kind) {
-    case REAL:
-    case LEVEL: {
-      if (keyword.kind == REAL && *keyword.words && strcmp(value, keyword.words) == 0) {
+    case KIND_REAL:
+    case KIND_LEVEL: {
+      if (keyword.kind == KIND_REAL && *keyword.words && strcmp(value, keyword.words) == 0) {
         settings.*keyword.real = MEASURED;
         break;
       }
@@ -217,7 +217,7 @@ std::string parse_value(const Keyword &keyword, const char *value, Settings &set
       settings.*keyword.real = number;
       break;
     }
-    case COUNT: {
+    case KIND_COUNT: {
       char *end = nullptr;
       const long number = strtol(value, &end, 10);
       if (end == value || *end != '\0' || number > 2147483647L || number < -2147483647L)
@@ -226,10 +226,10 @@ std::string parse_value(const Keyword &keyword, const char *value, Settings &set
       settings.*keyword.integer = static_cast<int>(number);
       break;
     }
-    case SWITCH:
-    case CHOICE: {
+    case KIND_SWITCH:
+    case KIND_CHOICE: {
       const std::vector<std::string> words =
-          (keyword.kind == SWITCH) ? std::vector<std::string>{"no", "yes"} : words_of(keyword);
+          (keyword.kind == KIND_SWITCH) ? std::vector<std::string>{"no", "yes"} : words_of(keyword);
       size_t k = 0;
       while (k < words.size() && words[k] != value) k++;
       if (k == words.size()) return must_be(keyword, value);

@@ -44,13 +44,13 @@ struct Settings {
 };
 
 enum Kind {
-  REAL,      // a number within the range; `words` may name one word that stands for MEASURED
-  LEVEL,     // any finite number (a height)
-  COUNT,     // an integer within the range
-  SWITCH,    // yes (1) or no (0)
-  CHOICE,    // one of `words`, "|"-separated; the value is its index
+  KIND_REAL,      // a number within the range; `words` may name one word that stands for MEASURED
+  KIND_LEVEL,     // any finite number (a height)
+  KIND_COUNT,     // an integer within the range
+  KIND_SWITCH,    // yes (1) or no (0)
+  KIND_CHOICE,    // one of `words`, "|"-separated; the value is its index
 };
-enum Bound { NO_BOUND, OPEN, CLOSED };    // > or <, >= or <=
+enum Bound { BOUND_NONE, BOUND_OPEN, BOUND_CLOSED };    // > or <, >= or <=
 
 struct Keyword {
   const char *name;

@@ -145,7 +145,7 @@ struct Uniform {
 
 void test_frontal_integral()
 {
-  const double r = 1.0e-3, area = PI * r * r;
+  const double r = 1.0e-3, area = PI_CONST * r * r;
   // a uniform relative velocity gives the paper's drag |w| w A2 d^2, dry or wet, to round-off
   const double vx = 0.03, vy = -0.02, vl = 0.01;
   const double heights[] = {-2.0 * r, -0.5 * r, 0.0, 0.3 * r, 0.99 * r, 3.0 * r};
@@ -226,7 +226,7 @@ void test_slices()
     lay_frontal_slices(column, y, r, areas, first, count, dry);
     double sum = dry;
     for (double a : areas) sum += a;
-    near(sum, PI * r * r, 1.0e-15 * PI * r * r, "slices sum to the frontal disc");
+    near(sum, PI_CONST * r * r, 1.0e-15 * PI_CONST * r * r, "slices sum to the frontal disc");
 
     // action = reaction: the cells' sinks sum to the grain's streamwise drag (less the dry
     // part's, which the wall takes), each cell's Jacobian is its sink's derivative in its own U,
@@ -258,7 +258,7 @@ void test_slices()
   for (int k = 0; k < column.n; k++) column.u_cell[k] = 0.2, column.hinder_cell[k] = 1.0;
   const double still[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
   const DragIntegral force = drag_from_slices(column, 0.0151, r, still, 0.0, nullptr, nullptr);
-  near(force.x, PI * r * r * 0.2 * 0.2, 1.0e-15 * PI * r * r * 0.04, "uniform column");
+  near(force.x, PI_CONST * r * r * 0.2 * 0.2, 1.0e-15 * PI_CONST * r * r * 0.04, "uniform column");
   near(force.u_fluid, 0.2, 1.0e-15, "uniform column, mean fluid velocity");
 }
 

@@ -46,23 +46,23 @@ def number(text: str) -> str:
 def value_text(keyword: dict) -> str:
     """The allowed values as the fix words them (value_text in mbs_flow_keywords.cpp)."""
     def bounds():
-        if keyword["lower"] == keyword["upper"] == "OPEN":
+        if keyword["lower"] == keyword["upper"] == "BOUND_OPEN":
             return f"between {number(keyword['lo'])} and {number(keyword['hi'])}"
         parts = []
-        if keyword["lower"] != "NO_BOUND":
-            parts.append((">" if keyword["lower"] == "OPEN" else ">=") + " " + number(keyword["lo"]))
-        if keyword["upper"] != "NO_BOUND":
-            parts.append(("<" if keyword["upper"] == "OPEN" else "<=") + " " + number(keyword["hi"]))
+        if keyword["lower"] != "BOUND_NONE":
+            parts.append((">" if keyword["lower"] == "BOUND_OPEN" else ">=") + " " + number(keyword["lo"]))
+        if keyword["upper"] != "BOUND_NONE":
+            parts.append(("<" if keyword["upper"] == "BOUND_OPEN" else "<=") + " " + number(keyword["hi"]))
         return " and ".join(parts)
 
     kind = keyword["kind"]
-    if kind == "REAL":
+    if kind == "KIND_REAL":
         text = bounds() + (f", or `{keyword['words']}`" if keyword["words"] else "")
-    elif kind == "LEVEL":
+    elif kind == "KIND_LEVEL":
         text = "number"
-    elif kind == "COUNT":
+    elif kind == "KIND_COUNT":
         text = "integer " + bounds()
-    elif kind == "SWITCH":
+    elif kind == "KIND_SWITCH":
         text = "`yes` or `no`"
     else:
         words = [f"`{w}`" for w in keyword["words"].split("|")]
