@@ -188,9 +188,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
                          "k_s of fix mbs_flow: fraction (mean diameter weighted by area in 2-D, "
                          "volume in 3-D, the paper's d_m) or number (number mean)"),
         # loglaw by default, the paper's model. Over packed random beds (the project's packing,
-        # frozen, clear water) the solved fluid is a rough wall's above the crests: U/u* 6.9, 9.6,
-        # 12.4 (2-D) and 8.5, 11.0, 13.7 (3-D) at 1, 3 and 10 d above the crest envelope with the
-        # volume rule, inside the rough-wall band (the smooth wall once measured was a property
+        # frozen, clear water) the solved fluid is a rough wall's above the crests: U/u* 6.9, 9.5,
+        # 12.3 (2-D) and 8.5, 11.0, 13.6 (3-D) at 1, 3 and 10 d above the crest envelope with the
+        # volume rule (6.4, 9.0, 11.8 and 7.8, 10.2, 12.9 frontal), inside the rough-wall band (the smooth wall once measured was a property
         # of a test bed of touching hexagonal rows); the modes differ in what the top row feels,
         # which flow.drag = frontal takes from the flow at each height (docs/model.md s9)
         "fluid": Key(str, "loglaw", _one_of(FLUID_MODELS),
