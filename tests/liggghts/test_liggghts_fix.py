@@ -76,7 +76,7 @@ comm_modify vel yes
         k += 1
         deck += add(k, x, y, d)
     deck += ("pair_style zero 0.01\npair_coeff * *\n" if lammps else no_contacts())
-    deck += f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest
+    deck += f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest drag centre
 timestep 1.0e-5
 {thermo_fix_vector(1)}"""
     if lammps:
@@ -149,7 +149,7 @@ def test_fluctuations_have_nezu_rms_profile_and_zero_mean(liggghts, tmp_path):
     for k, h in enumerate(heights):
         deck += grain(k + 1, (k + 0.5) / N_GRAINS, float(h), 1.0e-3)
     steps = INTERVAL * (N_DRAWS - 1)
-    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR_T} interval {INTERVAL} band 1.0 shelter none seed 2024
+    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR_T} interval {INTERVAL} band 1.0 shelter none seed 2024 drag centre
 timestep 1.0e-5
 {thermo_fix_vector(INTERVAL)}{dump_fix_outputs(INTERVAL)}run {steps}
 """
