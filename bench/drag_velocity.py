@@ -25,14 +25,14 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(REPO / "tests"))
-sys.path.insert(0, str(REPO / "tests" / "fix"))
+sys.path.insert(0, str(REPO / "tests" / "fix"))      # the frozen-bed deck of the clear-water test
 
 from mbs import physics  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
 
 from bed_cache import cached_pack  # noqa: E402
 from frozen_bed import frozen_run  # noqa: E402
+from lammps_timing import launch  # noqa: E402
 
 BEDS = {2: REPO / "inputs" / "uniform_5mm.toml", 3: HERE / "configs" / "uniform_6mm_3d.toml"}
 MODES = ("loglaw", "rans")
@@ -60,7 +60,7 @@ def measure(workdir: Path, say=print) -> list[dict]:
                 d = cfg.load(config_path)["bed"]["classes"][0]["d"]
                 ustar = physics.shear_velocity(TAU_STAR, d)
                 run = frozen_run(pack, workdir / f"{dimension}d_{fluid}_{rule}", dimension, ustar,
-                                 fluid, rule)
+                                 fluid, rule, run=launch)
                 crest = run.crest_grains
                 drag = run.grains["f_flow[3]"][crest]
                 area = physics.A2 * d * d

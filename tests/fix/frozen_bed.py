@@ -5,14 +5,14 @@ Nothing is integrated; turbulence is off."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from conftest import run_lammps
 from lammps_output import read_ave_time_vector, read_dump, read_thermo
-from mbs import geometry
+from mbs import geometry, installation
 from mbs.io.datafile import read_data_atoms
 
 DEPTH = 0.2      # flow depth, m: the workflow's default (flow.depth)
@@ -45,7 +45,7 @@ atom_style sphere
 atom_modify map array
 boundary {boundary}
 read_data {bed_data}
-plugin load {{plugin}}
+plugin load {installation.plugin_path()}
 comm_modify vel yes
 group mobile type 1
 pair_style zero 0.01
@@ -61,13 +61,14 @@ run 1
 """
 
 
-def frozen_run(bed_dir: Path, workdir: Path, dimension: int, ustar: float, fluid: str,
-               drag: str) -> FrozenRun:
-    """Run the frozen bed of `bed_dir` (bed.data of `mbs pack`) and read what it reports."""
+def frozen_run(bed_dir: Path, workdir: Path, dimension: int, ustar: float, fluid: str, drag: str,
+               run: Callable[[str, Path], object]) -> FrozenRun:
+    """Run the frozen bed of `bed_dir` (bed.data of `mbs pack`) with `run(deck, workdir)` (lmp
+    on the deck in that folder, log.lammps there) and read what it reports."""
     atoms = read_data_atoms(bed_dir / "bed.data")
     mobile = atoms[atoms["type"] == 1]
     d = float(mobile["diameter"][0])
-    run_lammps(deck(bed_dir / "bed.data", dimension, ustar, fluid, drag), workdir)
+    run(deck(bed_dir / "bed.data", dimension, ustar, fluid, drag), workdir)
     grains = read_dump(workdir / "dump.txt")[1]
     vertical = "y" if dimension == 2 else "z"
     top = grains[vertical] + grains["radius"]

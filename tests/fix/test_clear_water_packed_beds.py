@@ -44,8 +44,9 @@ def test_the_band_at_1_3_and_10_diameters():
 
 
 @pytest.mark.parametrize("dimension", [2, 3])
-def test_clear_water_over_a_packed_bed_is_a_rough_wall(packed_beds, tmp_path, dimension):
-    run = frozen_run(packed_beds[dimension], tmp_path, dimension, USTAR, "rans", "frontal")
+def test_clear_water_over_a_packed_bed_is_a_rough_wall(lammps, packed_beds, tmp_path, dimension):
+    run = frozen_run(packed_beds[dimension], tmp_path / "run", dimension, USTAR, "rans", "frontal",
+                     run=lambda deck, folder: lammps(deck, name=folder.name))
     assert len(run.crest_grains) == (20 if dimension == 2 else 100)    # one per bin
     for height in HEIGHTS:
         low, high = rough_wall_band(height)
