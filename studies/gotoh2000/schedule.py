@@ -109,6 +109,11 @@ _UNIFORM_TAUS = (0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
 # rans: 0.04 and 0.06 bracket Ashida-Michiue's points (and the probe's still bed), 0.08 is the
 # done-when's upper tau*_cm, 0.12 and 0.2 bracket the reference points rans puts above, 0.2
 # and 0.4 the 4.47 mm class's rate at tau*_m >= 0.1.
+# Probes with the frontal drag rule (flow.drag's default; the 50 mm bed, one bed, 0.4 s spin-up +
+# 0.8 s window at tau*_m 0.01, 0.02, 0.04, 0.08, 0.15, 0.3) put the onsets where the schedule
+# already had them: under rans no class beyond 2 s.e. at 0.04, the 0.92 mm class at 0.08 (q*
+# 0.24 +- 0.06), every class but the 4.47 mm one at 0.15; under loglaw the fines at 0.01 (0.078
+# +- 0.024) and classes 1-4 at 0.04 (q* 0.3-2.8). So both sweeps keep their six shears.
 _RANS_TAUS = (0.04, 0.06, 0.08, 0.12, 0.2, 0.4)
 # loglaw: its reference points lie between 0.005 (a probe with a 0.4 s window: no class beyond
 # its detection limit, W* limits 1.5-32) and 0.05: 0.005-0.04 log-spaced by 2 bracket them,
