@@ -112,13 +112,15 @@ _UNIFORM_TAUS = (0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
 # Probes with the frontal drag rule (flow.drag's default; the 50 mm bed, one bed, 0.4 s spin-up +
 # 0.8 s window at tau*_m 0.01, 0.02, 0.04, 0.08, 0.15, 0.3) put the onsets where the schedule
 # already had them: under rans no class beyond 2 s.e. at 0.04, the 0.92 mm class at 0.08 (q*
-# 0.24 +- 0.06), every class but the 4.47 mm one at 0.15; under loglaw the fines at 0.01 (0.078
-# +- 0.024) and classes 1-4 at 0.04 (q* 0.3-2.8). So both sweeps keep their six shears.
+# 0.24 +- 0.06), every class but the 4.47 mm one at 0.15 (the 50 mm bed of seed 2000 has no
+# 4.47 mm grain at its surface): rans keeps its six shears.
 _RANS_TAUS = (0.04, 0.06, 0.08, 0.12, 0.2, 0.4)
-# loglaw: its reference points lie between 0.005 (a probe with a 0.4 s window: no class beyond
-# its detection limit, W* limits 1.5-32) and 0.05: 0.005-0.04 log-spaced by 2 bracket them,
-# 0.1 and 0.2 give the 4.47 mm class's rate.
-_LOGLAW_TAUS = (0.005, 0.01, 0.02, 0.04, 0.1, 0.2)
+# loglaw with the frontal rule: on the 150 mm bed (one bed, 0.4 s + 1.2 s) no class beyond its
+# detection limit at 0.01, the fines at 0.02 (q* 0.60 +- 0.05), classes 2-4 by 0.04 and the 4.47
+# mm class between 0.04 (0.0014 +- 0.0013, limit 0.0026) and 0.08 (0.036 +- 0.006), where the
+# centre rule had moved every class by 0.02: 0.01-0.04 bracket classes 1-4, 0.04-0.1 the 4.47 mm
+# class (Ashida-Michiue's 0.063), 0.2 its rate well above.
+_LOGLAW_TAUS = (0.01, 0.02, 0.04, 0.06, 0.1, 0.2)
 GRADED_TAUS = {"rans": _RANS_TAUS, "loglaw": _LOGLAW_TAUS}
 
 FULL = Schedule("full", True, (
