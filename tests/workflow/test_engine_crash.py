@@ -100,7 +100,11 @@ def test_worker_killed_while_it_runs_a_deck(quick_bed, tmp_path, sig, status):
         assert record["exit_status"] == -11
         assert record["error"].startswith("the engine process was killed by SIGSEGV (signal 11): "
                                           "Fatal Python error: Segmentation fault")
-        assert "Step" in " ".join(record["log_tail"])
+        # the log's last non-empty lines as the run left them (the worker may have printed
+        # several thermo rows after the header before it was killed)
+        written = [line.rstrip() for line in (out / "log.lammps").read_text().splitlines()
+                   if line.strip()]
+        assert record["log_tail"] and record["log_tail"] == written[-len(record["log_tail"]):]
         assert "run tau* = 0.1: failed: the engine process was killed by SIGSEGV" in stdout
     else:
         assert record["error"] is None and "run tau* = 0.1: interrupted" in stdout
