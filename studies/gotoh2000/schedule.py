@@ -145,7 +145,7 @@ FULL = Schedule("full", True, (
               (_fluid("loglaw"), "flow.surface=highest", *_CHOICE_RUN),
               "bed level: the paper's literal highest-grain rule (vs packed)"),
     # the three contact modes side by side where the paper's own mode is affordable: the quick
-    # bed (1.5-3 mm) runs mode paper at 3.9e-6 s; under the log law (the default), because under
+    # bed (1.5-3 mm) runs mode paper at 3.9e-6 s; under the log law (the paper's), because under
     # rans this bed does not move at tau* 0.1 (docs/model.md s9) and the comparison would be empty
     *(SweepPlan(f"{CONTACT_MODES_DIR}/loglaw/{mode}", QUICK_CONFIG, (0.1, 0.3),
                 (_fluid("loglaw"), f"contacts.mode={mode}", "contacts.dt_policy=shorten",

@@ -6,15 +6,14 @@ fast and how deep, against the exchange-layer thickness of the same runs.
 The box is periodic along the flow: no supply deficit, no degradation, so this is vertical
 sorting under equilibrium transport, not armouring below a dam.
 
-Shields numbers. Ashida-Michiue (tau*_cm 0.05 with its hiding correction) puts the 4.47 mm
-class's threshold at tau*_m = 0.063 (schedule.py): TAU_STARS holds one run near it (0.06) and
-one well above (0.2, three times it). The reproduction measured the model's own thresholds far
-from that in both flow modes (under loglaw every class moves by tau*_m 0.02; under rans the
-4.47 mm class hardly moves at 0.4): once the flow model of the coupling change lands, its
-thresholds decide, and `mbs sorting vertical --tau-star A,B` runs other values.
+Shields numbers, from the reproduction under the default `fluid rans` (results/paper): the
+4.47 mm class's threshold is tau*_ci = 0.055 in its own Shields number, tau*_m = 0.098 in the
+mixture's (tau*_m = tau*_i d_i/d_m); TAU_STARS holds one run near it (0.1) and one well above
+(0.4, four times it). Under loglaw every class moves by tau*_m 0.02 and the 4.47 mm class between
+0.04 and 0.08 (studies/gotoh2000/schedule.py): `--fluid loglaw --tau-star 0.06,0.2` runs that.
 
-Cost: 20 s at dt 4e-6 s is 5e6 steps of 2610 grains, 34.5 min each by the reproduction's cost
-model (loglaw), the two side by side on 2 ranks.
+Cost: 20 s at dt 4e-6 s is 5e6 steps of 2610 grains, 51.9 min each by the reproduction's cost
+model (rans; 34.5 in loglaw), the two side by side on 2 ranks.
 """
 
 from __future__ import annotations
@@ -33,7 +32,7 @@ from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revis
 from .cases import CASES_JSON, Case, case_config
 
 CONFIG = "paper_table1_long.toml"
-TAU_STARS = (0.06, 0.2)
+TAU_STARS = (0.1, 0.4)
 RUN = ("run.spinup_time=0.0", "run.run_time=20.0", "run.dump_time=0.1", "run.restart_time=2.0")
 README = "README.md"
 PAGE_FIGURES = ("composition_surface.png", "composition_centre.png", "exchange_flux.png")
@@ -122,7 +121,9 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
     lines = [
         "# Vertical sorting of the Table-1 bed",
         "",
-        f"Made by `mbs sorting vertical --np {record.get('np', 1)}` (studies/sorting) "
+        f"Made by `mbs sorting vertical --np {record.get('np', 1)} --fluid "
+        f"{settings.flow.fluid} --tau-star {','.join(f'{c.tau_star:g}' for c in the_cases)}` "
+        "(studies/sorting) "
         f"from {provenance_text(made_by) or 'no runs'}"
         + ("" if from_one_clean_commit(made_by) else
            " — **not one clean commit: rerun from a clean checkout before citing**")
