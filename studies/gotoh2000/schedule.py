@@ -19,15 +19,15 @@ REPRODUCTION_JSON = "reproduction.json"
 FLUID_MODES = ("rans", "loglaw")         # flow.fluid: the 1-D fluid solved from the grains, the
                                          # paper's imposed log law; every sweep names its own
 
-# Cost of a run: CPU-seconds per step = overhead + per grain x grains (the bed's classes), per
-# flow mode, from bench/fluid_cost.py on 1 rank: the two modes alternated, rank-seconds x
-# LAMMPS's CPU use, the largest figure of each (load average 4.4-5.3 on the 2 cores, 44-99 %
-# CPU). Graded 150 mm bed (2610 grains, 10000 steps at tau* 0.1 and 0.3): rans 2.21-2.38e-7,
-# loglaw 1.48-1.59e-7 s per grain-step; uniform bed (200 grains, 20000 steps at tau* 0.3):
-# rans 3.5-4.6e-7, loglaw 2.9-4.5e-7. The straight line through the two beds' largest figures:
-# rans solves its fluid column every 10 steps and costs 1.5x loglaw on the graded bed. A shared
-# machine's load adds to this (at 50-60 % CPU a run takes twice as long).
-STEP_SECONDS = {"rans": (4.8e-5, 2.20e-7), "loglaw": (6.2e-5, 1.35e-7)}   # (overhead, per grain)
+# Cost of a run: wall seconds per step = overhead + per grain x grains (the bed's classes), per
+# flow mode, one rank a run on cores of their own: the straight line through the committed
+# reproduction's two beds (results/paper, its cost table, 76 runs from 25bab0e on 2 quiet
+# cores, reports included): 200 grains 3.96e-5 (rans) and 3.75e-5 s (loglaw) per step, 2610
+# grains 2.66e-4 and 2.21e-4. It predicts the vertical-sorting runs (20 s of the 2610-grain bed)
+# at 22.1 min under rans and 18.4 under loglaw, measured 20.7 and 18.5. The earlier figures,
+# from bench/fluid_cost.py at load 4.4-5.3 on the 2 cores (2.2e-7 and 1.35e-7 s per
+# grain-step), were 2.1-2.3x these: a shared machine's load adds to this as much.
+STEP_SECONDS = {"rans": (2.09e-5, 9.38e-8), "loglaw": (2.22e-5, 7.62e-8)}   # (overhead, per grain)
 
 
 def sweep_fluid(overrides: tuple[str, ...]) -> str | None:

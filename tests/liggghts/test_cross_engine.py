@@ -26,7 +26,9 @@ pytestmark = pytest.mark.usefixtures("liggghts_built")
 TAU_STARS = (0.1, 0.3)
 SEEDS = (1, 2)
 ENGINES = ("lammps", "liggghts")
-WINDOW = ("run.spinup_time=0.5", "run.run_time=5")
+# under the imposed log law, where the measurements above were made: under rans this bed does not
+# move at tau* 0.1 (docs/model.md s9), and the ordering in tau* would have nothing to order
+WINDOW = ("run.spinup_time=0.5", "run.run_time=5", 'flow.fluid="loglaw"')
 MIXTURE_FACTOR = 1.25
 CLASS_FACTOR = 1.75
 
