@@ -11,12 +11,12 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from mbs import installation
-from mbs.io.rundir import PackDir, RunDir, Status, SweepDir, read_json, write_json_atomic
+from mbs.io.rundir import PackDir, RunDir, Status, SweepDir
 from mbs.post import composition_figures
 from mbs.post.summary import analyse_run
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
-from mbs.io.records import ResolvedBed
+from mbs.io.records import CaseSetRecord, ResolvedBed, read_record, write_record
 from mbs.workflow import render
 from mbs.workflow.bed.box import PACK_SECONDS_PER_GRAIN, resolve
 from mbs.workflow.render import INPUTS_DIR
@@ -148,12 +148,13 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
                           str(inputs_dir() / group[0].config), say=say)
             runs.update({c.name: c.run_dir(out_dir) for c in group})
         statuses = execute_runs(list(runs.values()), ranks, 1, False, out_dir, label=label)
-        record = read_json(out_dir / CASES_JSON) or {}
-        record.update(cases=[asdict(c) for c in cases], extra_overrides=list(extra), np=ranks,
-                      git_revision=git_revision(), lammps_version=installation.lammps_version(),
-                      estimated_seconds=total, estimated={c.name: asdict(c) for c in costs},
-                      wall_time=record.get("wall_time", 0.0) + time.time() - started)
-        write_json_atomic(out_dir / CASES_JSON, record)
+        record = read_case_set(out_dir)
+        record = record.with_fields(
+            cases=[asdict(c) for c in cases], extra_overrides=list(extra), np=ranks,
+            git_revision=git_revision(), lammps_version=installation.lammps_version(),
+            estimated_seconds=total, estimated={c.name: asdict(c) for c in costs},
+            wall_time=record.get("wall_time", 0.0) + time.time() - started)
+        write_record(out_dir / CASES_JSON, record)
     failed = [d.name for d, s in statuses.items() if s != Status.FINISHED]
     if failed:
         raise WorkflowError(f"{out_dir}: runs not finished: {', '.join(failed)} (run the same "
@@ -162,6 +163,11 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
         summary = analyse_run(run_dir)
         say(f"[{label}] post {name}: " + ("ok" if summary.ok else f"not ok, see {RunDir.SUMMARY}"))
     return runs
+
+
+def read_case_set(out_dir) -> CaseSetRecord:
+    """The set's cases.json in out_dir (an empty record where there is none)."""
+    return read_record(Path(out_dir) / CASES_JSON, CaseSetRecord) or CaseSetRecord()
 
 
 def publish_runs(cases: list[Case], out_dir: Path, dest: Path) -> int:

@@ -22,12 +22,12 @@ import json
 from pathlib import Path
 
 from mbs.io.records import RunRecord, Settings, read_run
-from mbs.io.rundir import RunDir, read_json
+from mbs.io.rundir import RunDir
 from mbs.post.segregation import read_descent, verdicts
 from mbs.workflow import config as cfg
 
 from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
-from .cases import CASES_JSON, Case, case_config, inputs_dir
+from .cases import Case, case_config, read_case_set, inputs_dir
 
 COARSE_SHIELDS = 0.3
 RUN = ("run.spinup_time=0.0", "run.run_time=90.0", "run.dump_time=0.5",
@@ -93,7 +93,7 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
     found = descents(out_dir, the_cases)
     targets = verdicts(found)
     draw_descent(dest / DESCENT_FIG, found)
-    record = read_json(out_dir / CASES_JSON) or {}
+    record = read_case_set(out_dir)
     made_by = revisions(out_dir)
     config = case_config(the_cases[0], tuple(record.get("extra_overrides") or ()))
     rows = []

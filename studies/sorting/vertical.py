@@ -23,13 +23,13 @@ import shutil
 from pathlib import Path
 
 from mbs.io.records import Settings, Summary
-from mbs.io.rundir import RunDir, read_json
+from mbs.io.rundir import RunDir
 from mbs.post import composition_figures as figures
 from mbs.post.composition import change_depth, half_time, read_series
 from mbs.post.runinfo import load_run_info
 
 from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
-from .cases import CASES_JSON, Case, case_config
+from .cases import Case, case_config, read_case_set
 
 CONFIG = "paper_table1_long.toml"
 TAU_STARS = (0.1, 0.4)
@@ -110,7 +110,7 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
 
     out_dir, dest = Path(out_dir), Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    record = read_json(out_dir / CASES_JSON) or {}
+    record = read_case_set(out_dir)
     made_by = revisions(out_dir)
     settings = Settings(case_config(the_cases[0], tuple(record.get("extra_overrides") or ())))
     bed, classes = settings.bed, settings.bed.classes

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from mbs.workflow.bed import box
-from mbs.io.records import (ABSENT, ClassRate, PackRecord, RunRecord, Summary, SweepRecord,
+from mbs.io.records import (ABSENT, CaseSetRecord, ClassRate, PackRecord, RunRecord, Summary, SweepRecord,
                             read_run, read_sweep)
 from mbs.io.rundir import PackDir, RunDir, Status, SweepDir
 from mbs.post import post_run
@@ -61,6 +61,14 @@ def test_the_recorded_run_keeps_its_older_keys():
     assert record.log_name == data["log_file"]
     if (DATA / "summary.json").is_file():
         _same_text(Summary, DATA / "summary.json")
+
+
+@pytest.mark.parametrize("study", ["segregation", "sorting"])
+def test_the_committed_case_sets_read_and_written_again_are_the_same(study):
+    path = Path(__file__).resolve().parents[2] / "results" / study / "cases.json"
+    data = _same_text(CaseSetRecord, path)
+    record = CaseSetRecord.from_json(data)
+    assert record.extra == {} and record.np == 2 and len(record.cases) == len(record.estimated)
 
 
 def test_an_unknown_key_is_kept_in_its_place_and_a_new_one_goes_last():

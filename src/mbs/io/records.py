@@ -1,6 +1,7 @@
 """The records the stages hand each other, as frozen dataclasses: a run's run.json (RunRecord),
 a packed bed's pack.json (PackRecord), a sweep's sweep.json (SweepRecord, one SweepEntry per
-run) and a run's summary.json (Summary, one ClassRate per size class).
+run), a run's summary.json (Summary, one ClassRate per size class) and a study's set of cases
+(cases.json, CaseSetRecord).
 
 Each reads its file with from_json and writes it with to_json, field for field as the file
 holds it: a key the file lacks (a record written before the key existed) stays absent, a key no
@@ -334,6 +335,21 @@ class Summary(_Record):
         """Why the run could not be analysed at all (run.json missing or garbled), or None."""
         return next((m["reason"] for m in self.missing or [] if m.get("quantity") == "everything"),
                     None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CaseSetRecord(_Record):
+    """cases.json of a set of study cases (studies/sorting): the cases, the overrides every case
+    ran with, the ranks, the revision and LAMMPS of the runs, the cost estimate printed before
+    them and the wall time they took (summed over resumes)."""
+    cases: list = ABSENT                # each case as a dict of its fields
+    extra_overrides: list = ABSENT      # `--set` items added to every case
+    np: int = ABSENT
+    git_revision: str | None = ABSENT
+    lammps_version: str | None = ABSENT
+    estimated_seconds: float = ABSENT
+    estimated: dict = ABSENT            # case name -> its estimated cost
+    wall_time: float = ABSENT           # s
 
 
 def read_record(path, kind: type):
