@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from mbs.io.records import SweepRecord
+from mbs.io.records import ReproductionRecord, SweepRecord
 from mbs.io.rundir import SweepDir
 from mbs.post.sweep import SweepRun, load_sweep
 from mbs.workflow import config as cfg
@@ -36,7 +36,7 @@ def analysed(runs: list[SweepRun]) -> list[SweepRun]:
     return [r for r in runs if r.summary.ok]
 
 
-def sweep_modes(record: dict, part: str) -> list[str]:
+def sweep_modes(record: ReproductionRecord, part: str) -> list[str]:
     """The flow modes of the sweeps named part/<mode>/..., in FLUID_MODES order."""
     found = {n.split("/")[1] for n in record.get("sweeps", {})
              if n.startswith(part + "/") and n.count("/") >= 1}
@@ -55,7 +55,7 @@ def graded_alpha_cn(out_dir: Path, mode: str) -> float | None:
     return (record.config or {}).get("material", {}).get("alpha_cn")
 
 
-def sweeps_of(record: dict, part: str) -> list[str]:
+def sweeps_of(record: ReproductionRecord, part: str) -> list[str]:
     """The names of the reproduction's sweeps under part/ (e.g. choices), sorted."""
     return sorted(n for n in record.get("sweeps", {}) if n.startswith(part + "/"))
 

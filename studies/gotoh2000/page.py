@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.records import ReproductionRecord
 from mbs.io.rundir import RunDir, SweepDir
 from mbs.post import figures
 from mbs.post.sweep import SweepRun
@@ -53,7 +54,7 @@ FIGURES = (("Thresholds per class (Fig. 3)", "thresholds", "fig3_thresholds.png"
 
 # ----------------------------------------------------------------------------- the parts
 
-def calibration(out_dir: Path, record: dict) -> list[str]:
+def calibration(out_dir: Path, record: ReproductionRecord) -> list[str]:
     """The uniform calibration's section, and its figure (calibration.png)."""
     names = [n for n in record.get("sweeps", {}) if n.startswith("calibration/")]
     if not names:
@@ -106,7 +107,7 @@ def findings(data: dict, runs: list[SweepRun]) -> dict[str, tuple[list[str], str
                          sections.exchange_why(exchange))}
 
 
-def _header(out_dir: Path, record: dict) -> list[str]:
+def _header(out_dir: Path, record: ReproductionRecord) -> list[str]:
     runs_by = revisions(out_dir)
     made_by = provenance_text(runs_by) or record.get("git_revision")
     page_revision = git_revision()
@@ -127,7 +128,7 @@ def _header(out_dir: Path, record: dict) -> list[str]:
         "`loglaw` (the paper's imposed log law).", ""]
 
 
-def write_reproduction(out_dir: Path, record: dict) -> Path:
+def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
     out_dir = Path(out_dir)
     cal_lines = calibration(out_dir, record)
     modes = sweep_modes(record, "graded")
@@ -142,7 +143,7 @@ def write_reproduction(out_dir: Path, record: dict) -> Path:
     contact = {n.split("/")[-1]: {round(r.tau_star, 6): r for r in analysed(load_runs(out_dir / n))}
                for n in sweeps_of(record, "contact_modes")}
     dts = {(n.split("/")[-1], round(c["tau_star"], 6)): c.get("dt")
-           for n in sweeps_of(record, "contact_modes") for c in record["sweeps"][n].get("runs", [])}
+           for n in sweeps_of(record, "contact_modes") for c in record.sweeps[n].get("runs", [])}
     doc = _header(out_dir, record) + [
         "## The paper's findings", "",
         "| finding (model.md §8) | " + " | ".join(f"flow {m}" for m in modes)

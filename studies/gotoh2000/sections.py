@@ -8,7 +8,7 @@ import re
 
 import numpy as np
 
-from mbs.io.records import MixtureRate
+from mbs.io.records import MixtureRate, ReproductionRecord
 from mbs.post import formulas
 from mbs.post.defaults import DETECTION_SIGMAS, REFERENCE_W_STAR
 from mbs.post.onset import reference_bracket
@@ -415,7 +415,7 @@ def contact_modes(runs: dict[str, dict[float, SweepRun]], dts: dict) -> list[str
 
 # ----------------------------------------------------------------------------- cost
 
-def cost(record: dict, graded: dict[str, list[SweepRun]]) -> list[str]:
+def cost(record: ReproductionRecord, graded: dict[str, list[SweepRun]]) -> list[str]:
     lines = ["| sweep | runs | simulated time per run [s] | steps per run | wall time [s] |",
              "|---|---|---|---|---|"]
     total = 0.0

@@ -9,8 +9,9 @@ from dataclasses import asdict
 from pathlib import Path
 
 from mbs import installation
-from mbs.io.records import RunRecord, read_record
-from mbs.io.rundir import PackDir, RunDir, SweepDir, read_json, write_json_atomic
+from mbs.io.records import (ReproductionRecord, RunRecord, StudySweep, read_record,
+                             write_record)
+from mbs.io.rundir import PackDir, RunDir, SweepDir
 from mbs.post.report import make_report
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
@@ -47,7 +48,7 @@ def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
 def write_page(out_dir: Path, say=print) -> int:
     """Write REPRODUCTION.md again from the runs and reports already in out_dir (after a change
     to the page, without running anything); 0 if written."""
-    record = read_json(Path(out_dir) / REPRODUCTION_JSON)
+    record = read_record(Path(out_dir) / REPRODUCTION_JSON, ReproductionRecord)
     if not record:
         raise ConfigError(str(out_dir), "--page-only", f"{out_dir} holds no {REPRODUCTION_JSON}: "
                           "run the reproduction first")
@@ -82,15 +83,16 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     record_path = out_dir / REPRODUCTION_JSON
-    record = read_json(record_path) or {}
+    record = read_record(record_path, ReproductionRecord) or ReproductionRecord()
     if record.get("schedule") not in (None, schedule.label):
         raise ConfigError(str(out_dir), "--quick",
-                          f"{out_dir} holds a '{record['schedule']}' reproduction; use another -o")
-    record.update(schedule=schedule.label, converged=schedule.converged, np=ranks,
-                  lammps_version=installation.lammps_version(), git_revision=git_revision(),
-                  sweeps=record.get("sweeps", {}))
-    # the whole schedule's estimate, for the page's schedule table
-    record["estimated_cost"] = {name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()}
+                          f"{out_dir} holds a '{record.schedule}' reproduction; use another -o")
+    sweeps = dict(record.get("sweeps", {}))
+    record = record.with_fields(
+        schedule=schedule.label, converged=schedule.converged, np=ranks,
+        lammps_version=installation.lammps_version(), git_revision=git_revision(), sweeps=sweeps,
+        # the whole schedule's estimate, for the page's schedule table
+        estimated_cost={name: asdict(c) for name, c in schedule_costs(schedule, ranks).items()})
     started = time.time()
     failures = 0
     for k, plan in enumerate(plans, 1):
@@ -102,15 +104,15 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
                      str(_inputs_dir() / plan.config), ranks=ranks)
         code = make_report(sweep_dir, reader="numpy") or code
         failures += code != 0
-        entry = record["sweeps"].get(plan.name, {})
-        entry.update(config=plan.config, overrides=list(plan.overrides),
-                     tau_star=list(plan.tau_stars), purpose=plan.purpose, status=code,
-                     wall_time=entry.get("wall_time", 0.0) + time.time() - t0)
-        entry["runs"] = _run_costs(sweep_dir)
-        record["sweeps"][plan.name] = entry
-        write_json_atomic(record_path, record)
-    record["wall_time_this_call"] = time.time() - started
-    write_json_atomic(record_path, record)
+        entry = sweeps.get(plan.name) or StudySweep()
+        sweeps[plan.name] = entry.with_fields(
+            config=plan.config, overrides=list(plan.overrides), tau_star=list(plan.tau_stars),
+            purpose=plan.purpose, status=code,
+            wall_time=entry.get("wall_time", 0.0) + time.time() - t0, runs=_run_costs(sweep_dir))
+        record = record.with_fields(sweeps=sweeps)
+        write_record(record_path, record)
+    record = record.with_fields(wall_time_this_call=time.time() - started)
+    write_record(record_path, record)
     write_reproduction(out_dir, record)
     say(f"[reproduce] wrote {out_dir / 'REPRODUCTION.md'} ({time.time() - started:.0f} s)")
     return 1 if failures else 0

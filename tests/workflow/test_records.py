@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from mbs.workflow.bed import box
-from mbs.io.records import (ABSENT, CaseSetRecord, ClassRate, PackRecord, RunRecord, Summary, SweepRecord,
-                            read_run, read_sweep)
+from mbs.io.records import (ABSENT, CaseSetRecord, ClassRate, PackRecord, ReproductionRecord,
+                            RunRecord, StudySweep, Summary, SweepRecord, read_run, read_sweep)
 from mbs.io.rundir import PackDir, RunDir, Status, SweepDir
 from mbs.post import post_run
 from mbs.workflow import config
@@ -69,6 +69,15 @@ def test_the_committed_case_sets_read_and_written_again_are_the_same(study):
     data = _same_text(CaseSetRecord, path)
     record = CaseSetRecord.from_json(data)
     assert record.extra == {} and record.np == 2 and len(record.cases) == len(record.estimated)
+
+
+def test_the_committed_reproduction_read_and_written_again_is_the_same():
+    data = _same_text(ReproductionRecord,
+                      Path(__file__).resolve().parents[2] / "results" / "paper" / "reproduction.json")
+    record = ReproductionRecord.from_json(data)
+    assert record.extra == {} and list(record.sweeps) == list(data["sweeps"])
+    assert all(isinstance(s, StudySweep) and s.extra == {} for s in record.sweeps.values())
+    assert sum(len(s.runs) for s in record.sweeps.values()) == 76
 
 
 def test_an_unknown_key_is_kept_in_its_place_and_a_new_one_goes_last():

@@ -1,7 +1,8 @@
 """The records the stages hand each other, as frozen dataclasses: a run's run.json (RunRecord),
 a packed bed's pack.json (PackRecord), a sweep's sweep.json (SweepRecord, one SweepEntry per
-run), a run's summary.json (Summary, one ClassRate per size class) and a study's set of cases
-(cases.json, CaseSetRecord).
+run), a run's summary.json (Summary, one ClassRate per size class) a study's set of cases
+(cases.json, CaseSetRecord) and the paper's reproduction (reproduction.json, ReproductionRecord,
+one StudySweep per sweep).
 
 Each reads its file with from_json and writes it with to_json, field for field as the file
 holds it: a key the file lacks (a record written before the key existed) stays absent, a key no
@@ -350,6 +351,46 @@ class CaseSetRecord(_Record):
     estimated_seconds: float = ABSENT
     estimated: dict = ABSENT            # case name -> its estimated cost
     wall_time: float = ABSENT           # s
+
+
+@dataclass(frozen=True, kw_only=True)
+class StudySweep(_Record):
+    """One sweep of reproduction.json: what it ran (config, overrides, tau*), why, its exit
+    status, its wall time (summed over resumes) and each run's cost row."""
+    config: str = ABSENT
+    overrides: list = ABSENT
+    tau_star: list = ABSENT
+    purpose: str = ABSENT
+    status: int = ABSENT
+    wall_time: float = ABSENT           # s
+    runs: list = ABSENT                 # a dict a run: its tau*, steps, simulated time, dt, ...
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReproductionRecord(_Record):
+    """reproduction.json of the paper's study (studies/gotoh2000): the schedule, the ranks, the
+    revision and LAMMPS of the runs, each sweep (StudySweep, by name, in the order run) and the
+    whole schedule's estimated cost."""
+    schedule: str = ABSENT
+    converged: bool = ABSENT
+    np: int = ABSENT
+    lammps_version: str | None = ABSENT
+    git_revision: str | None = ABSENT
+    sweeps: dict = ABSENT               # sweep name -> StudySweep
+    estimated_cost: dict = ABSENT       # sweep name -> its PlanCost's fields
+    wall_time_this_call: float = ABSENT  # s
+
+    @classmethod
+    def _value_from_json(cls, name: str, value):
+        if name == "sweeps" and isinstance(value, dict):
+            return {k: StudySweep.from_json(v) if isinstance(v, dict) else v
+                    for k, v in value.items()}
+        return value
+
+    def _value_to_json(self, name: str, value):
+        if name == "sweeps":
+            return {k: v.to_json() if isinstance(v, StudySweep) else v for k, v in value.items()}
+        return value
 
 
 def read_record(path, kind: type):
