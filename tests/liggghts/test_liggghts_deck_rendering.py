@@ -108,10 +108,11 @@ def test_liggghts_runs_the_rendered_deck_by_hand_as_lammps_does(tmp_path, path, 
     # digits: values that agree to rounding may print one unit apart in the last digit (on beds of
     # thousands of grains some always do), so the bound is one unit of that digit; under rans the
     # two builds (own compilers' flags) round the fluid column's sums and solve differently, so a
-    # force agrees to the round-off of the column's largest (drag_v, nearly cancelled at 7e-10 N beside drag_u's
-    # 9e-5 N, moves in its sixth digit): 1e-9 of the column's largest value on top
+    # force agrees to the round-off of its column's largest: drag_v, nearly cancelled (7e-10 N
+    # beside drag_u's 9e-5 N), moves in its sixth digit, by up to 2.4e-12 of that column's
+    # largest value on the shipped beds; 1e-11 of it on top
     lig10, lmp10 = frames["lig"][10]["data"], frames["lmp"][10]["data"]
     unit = 10.0 ** (np.floor(np.log10(np.maximum(np.abs(lmp10), 1e-300))) - 5)
     largest = np.abs(lmp10).max(axis=0)
-    assert np.all(np.abs(lig10 - lmp10) <= 1.000001 * unit + 1e-9 * largest)
+    assert np.all(np.abs(lig10 - lmp10) <= 1.000001 * unit + 1e-11 * largest)
     assert sorted(p.name for p in (tmp_path / "lig").glob(RunDir.RESTARTS)) == ["run.10.restart"]
