@@ -87,7 +87,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
     if record.get("schedule") not in (None, schedule.label):
         raise ConfigError(str(out_dir), "--quick",
                           f"{out_dir} holds a '{record.schedule}' reproduction; use another -o")
-    sweeps = dict(record.get("sweeps", {}))
+    sweeps = record.get("sweeps", {})
     record = record.with_fields(
         schedule=schedule.label, converged=schedule.converged, np=ranks,
         lammps_version=installation.lammps_version(), git_revision=git_revision(), sweeps=sweeps,
@@ -105,10 +105,10 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         code = make_report(sweep_dir, reader="numpy") or code
         failures += code != 0
         entry = sweeps.get(plan.name) or StudySweep()
-        sweeps[plan.name] = entry.with_fields(
+        sweeps = {**sweeps, plan.name: entry.with_fields(
             config=plan.config, overrides=list(plan.overrides), tau_star=list(plan.tau_stars),
             purpose=plan.purpose, status=code,
-            wall_time=entry.get("wall_time", 0.0) + time.time() - t0, runs=_run_costs(sweep_dir))
+            wall_time=entry.get("wall_time", 0.0) + time.time() - t0, runs=_run_costs(sweep_dir))}
         record = record.with_fields(sweeps=sweeps)
         write_record(record_path, record)
     record = record.with_fields(wall_time_this_call=time.time() - started)
