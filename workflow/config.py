@@ -279,7 +279,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         # rans by default: of the calibration's and the graded reproduction's targets it meets
         # more (results/paper: the hiding ratios, the finer classes' thresholds and tau*_cm,
         # where loglaw meets the calibration band and the 4.47 mm class's detection); loglaw,
-        # the paper's model, moves every class by tau*_m 0.02. Over packed random beds (frozen,
+        # the paper's model, moves every class by tau*_m 0.04. Over packed random beds (frozen,
         # clear water) the solved fluid is a rough wall's above the crests: U/u* 6.4, 9.0, 11.8
         # (2-D) and 7.8, 10.2, 12.9 (3-D) at 1, 3 and 10 d above the crest envelope with the
         # frontal rule, inside the rough-wall band; the modes differ in what the top row feels

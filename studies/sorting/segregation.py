@@ -27,7 +27,7 @@ from mbs.post.segregation import read_descent, verdicts
 from mbs.workflow import config as cfg
 
 from ..gotoh2000.provenance import from_one_clean_commit, provenance_text, revisions
-from .cases import Case, case_config, read_case_set, inputs_dir
+from .cases import Case, case_config, inputs_dir, read_case_set
 
 COARSE_SHIELDS = 0.3
 RUN = ("run.spinup_time=0.0", "run.run_time=90.0", "run.dump_time=0.5",

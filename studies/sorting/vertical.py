@@ -9,11 +9,11 @@ sorting under equilibrium transport, not armouring below a dam.
 Shields numbers, from the reproduction under the default `fluid rans` (results/paper): the
 4.47 mm class's threshold is tau*_ci = 0.055 in its own Shields number, tau*_m = 0.098 in the
 mixture's (tau*_m = tau*_i d_i/d_m); TAU_STARS holds one run near it (0.1) and one well above
-(0.4, four times it). Under loglaw every class moves by tau*_m 0.02 and the 4.47 mm class between
+(0.4, four times it). Under loglaw the fines move by tau*_m 0.02 and the 4.47 mm class between
 0.04 and 0.08 (studies/gotoh2000/schedule.py): `--fluid loglaw --tau-star 0.06,0.2` runs that.
 
-Cost: 20 s at dt 4e-6 s is 5e6 steps of 2610 grains, 51.9 min each by the reproduction's cost
-model (rans; 34.5 in loglaw), the two side by side on 2 ranks.
+Cost: 20 s at dt 4e-6 s is 5e6 steps of 2610 grains, 22.1 min each by the reproduction's cost
+model (rans; 18.4 in loglaw), the two side by side on 2 ranks.
 """
 
 from __future__ import annotations

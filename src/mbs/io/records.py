@@ -1,6 +1,6 @@
 """The records the stages hand each other, as frozen dataclasses: a run's run.json (RunRecord),
 a packed bed's pack.json (PackRecord), a sweep's sweep.json (SweepRecord, one SweepEntry per
-run), a run's summary.json (Summary, one ClassRate per size class) a study's set of cases
+run), a run's summary.json (Summary, one ClassRate per size class), a study's set of cases
 (cases.json, CaseSetRecord) and the paper's reproduction (reproduction.json, ReproductionRecord,
 one StudySweep per sweep).
 
