@@ -221,6 +221,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "tangential_damping": Key(float, 1.0, _non_negative,
                                   "tangential dashpot as a multiple of the paper's eta_t (1: the "
                                   "paper; 0: none); it alone caps dt in most beds"),
+        "limit_damping": Key(bool, False, None,
+                             "normal force clipped at zero, so a dashpot never pulls a "
+                             "separating pair together (LAMMPS limit_damping, LIGGGHTS "
+                             "limitForce on); false: the spring-dashpot force as it is"),
     },
     "packing": {
         "seed": Key(int, 1, _seed, "random placement seed"),
