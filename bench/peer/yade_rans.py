@@ -11,7 +11,11 @@
 #   mode       "deposit": settle a loose cloud in still water, write the bed (JSON) to "bed";
 #              "transport": read "bed", drive the flow at "tau_star", write the q series to "out";
 #              "check": read "bed", take one step in still water, write the contact and fluid
-#              parameters YADE ended up with and each mobile grain's acceleration to "out"
+#              parameters YADE ended up with and each mobile grain's acceleration to "out";
+#              "bed": read "bed" into a scene and write the scene's grains back to "out" as a
+#              bed file (what YADE holds of a bed another code packed)
+#   bed file   length, width, d, d_bottom, frozen and mobile (centres), mobile_d and frozen_d
+#              (each grain's diameter; without them d and d_bottom): bench/peer/beds.py
 #   grain      d, n (mobile grains), length, width, d_bottom, n_x, n_y (the frozen lattice)
 #   material   rho, s, c_m, mu, g, nu
 #   contact    k_n, k_t, eta_n, eta_t (one mobile-mobile pair, N/m and N s/m), dt (YADE's step,
@@ -87,16 +91,34 @@ def frozen_lattice():
             for i in range(grain["n_x"]) for j in range(grain["n_y"])]
 
 
-def new_scene(frozen_centres, mobile_centres):
+def new_scene(frozen_centres, mobile_centres, frozen_d=None, mobile_d=None):
+    """The periodic scene: frozen spheres (diameter d_bottom, or frozen_d each), then the
+    mobile ones (D, or mobile_d each); the mobile bodies' ids."""
     O.reset()
     O.periodic = True
     O.cell.setBox(LENGTH, WIDTH, CELL_HEIGHT)
     mobile_mat, frozen_mat = materials()
-    for c in frozen_centres:
-        O.bodies.append(sphere(c, 0.5 * grain["d_bottom"], fixed=True, material=frozen_mat))
-    ids = [O.bodies.append(sphere(c, R, material=mobile_mat)) for c in mobile_centres]
+    frozen_d = frozen_d or [grain["d_bottom"]] * len(frozen_centres)
+    mobile_d = mobile_d or [D] * len(mobile_centres)
+    for c, d in zip(frozen_centres, frozen_d):
+        O.bodies.append(sphere(c, 0.5 * d, fixed=True, material=frozen_mat))
+    ids = [O.bodies.append(sphere(c, 0.5 * d, material=mobile_mat))
+           for c, d in zip(mobile_centres, mobile_d)]
     O.dt = contact["dt"]
     return ids
+
+
+def scene_bed(ids):
+    """The scene's grains as a bed file: centres wrapped into the periodic cell, diameters."""
+    mobile = set(ids)
+    frozen = [b for b in O.bodies if b.id not in mobile]
+    moving = [O.bodies[i] for i in ids]
+    return {"length": LENGTH, "width": WIDTH, "d": D, "d_bottom": grain["d_bottom"],
+            "frozen": [list(O.cell.wrap(b.state.pos)) for b in frozen],
+            "mobile": [list(O.cell.wrap(b.state.pos)) for b in moving],
+            "frozen_d": [2.0 * b.shape.radius for b in frozen],
+            "mobile_d": [2.0 * b.shape.radius for b in moving],
+            "dt": O.dt, "yade_version": yade.config.version}
 
 
 def centres(ids):
@@ -210,10 +232,9 @@ def deposit():
         fastest = int(np.argmax((v ** 2).sum(axis=1)))
         raise SystemExit(f"bed not settled after {O.time:.3g} s: max v^2/(2 g' d) = {ratio:.3g} "
                          f"(grain at z = {centres(ids)[fastest, 2]:.4g} m, v = {v[fastest]})")
-    bed = {"length": LENGTH, "width": WIDTH, "d": D, "d_bottom": grain["d_bottom"],
-           "frozen": [list(c) for c in frozen], "mobile": centres(ids).tolist(),
-           "settle_time": O.time, "settle_wall_s": time.perf_counter() - started,
-           "ke_ratio_max": ratio, "yade_version": yade.config.version}
+    bed = scene_bed(ids)
+    bed.update(settle_time=O.time, settle_wall_s=time.perf_counter() - started,
+               ke_ratio_max=ratio, seed=dep["seed"], ke_tolerance=dep["ke_tolerance"])
     write_json(spec["bed"], bed)
 
 
@@ -222,7 +243,8 @@ def load_bed():
     if len(bed["mobile"]) != grain["n"]:
         raise SystemExit(f"{spec['bed']}: {len(bed['mobile'])} mobile grains, the spec says "
                          f"{grain['n']}")
-    return bed, new_scene([tuple(c) for c in bed["frozen"]], [tuple(c) for c in bed["mobile"]])
+    return bed, new_scene([tuple(c) for c in bed["frozen"]], [tuple(c) for c in bed["mobile"]],
+                          bed.get("frozen_d"), bed.get("mobile_d"))
 
 
 def transport_rate(ids):
@@ -309,4 +331,10 @@ def check():
         "acceleration": [list(O.bodies[i].state.vel / O.dt) for i in ids]})
 
 
-{"deposit": deposit, "transport": transport, "check": check}[mode]()
+def bed_back():
+    """The bed file as YADE holds it once read into a scene."""
+    _, ids = load_bed()
+    write_json(spec["out"], scene_bed(ids))
+
+
+{"deposit": deposit, "transport": transport, "check": check, "bed": bed_back}[mode]()

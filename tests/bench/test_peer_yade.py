@@ -6,21 +6,12 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
 from mbs import physics
 
-REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "bench" / "peer"))
-
-import settings  # noqa: E402
-
-YADE = shutil.which("yade")
+from yade_side import YADE, run_yade, settings
 pytestmark = pytest.mark.skipif(YADE is None, reason="YADE not installed (apt-get install yade)")
 
 
@@ -44,12 +35,7 @@ def test_yade_gets_the_projects_contacts_inertia_and_submerged_weight(tmp_path):
     (tmp_path / "bed.json").write_text(json.dumps(three_grains(spec)))
     spec["grain"]["n"] = 3
     spec.update(mode="check", bed=str(tmp_path / "bed.json"), out=str(tmp_path / "check.json"))
-    (tmp_path / "spec.json").write_text(json.dumps(spec))
-    proc = subprocess.run([YADE, "-j", "1", "-n", "-x", str(settings.YADE_SCRIPT),
-                           str(tmp_path / "spec.json")], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    out = json.loads((tmp_path / "check.json").read_text())
+    out = run_yade(spec, tmp_path)
 
     c, m = spec["contact"], spec["material"]
     pairs = [p for p in out["pairs"] if p["frozen"] < 2]     # frozen-frozen pairs never act

@@ -13,9 +13,10 @@ from .records import ResolvedBed
 
 
 def write_data(path: Path, bed: ResolvedBed, types: np.ndarray, positions: np.ndarray,
-               bottom: np.ndarray) -> None:
+               bottom: np.ndarray, title: str = "") -> None:
     """The random placement as a data file (atom_style sphere: id type diameter density x y
-    z): the mobile grains (types, positions), then the frozen bottom grains at `bottom`."""
+    z): the mobile grains (types, positions), then the frozen bottom grains at `bottom`.
+    `title`: the file's first line, if not the random placement's."""
     material, geom = bed.material, bed.box
     density = physics.inertial_density(material.s, material.c_m, material.rho)
     diameters = {c.type: c.d for c in bed.classes}
@@ -24,7 +25,7 @@ def write_data(path: Path, bed: ResolvedBed, types: np.ndarray, positions: np.nd
         y_box, z_box = (0.0, geom["top"]), (-0.5 * bed.d_max, 0.5 * bed.d_max)
     else:
         y_box, z_box = (0.0, geom["width"]), (0.0, geom["top"])
-    lines = [f"mbs random placement of bed '{bed.bed.name}', seed {bed.packing.seed}", "",
+    lines = [title or f"mbs random placement of bed '{bed.bed.name}', seed {bed.packing.seed}", "",
              f"{len(types) + len(bottom)} atoms", f"{n_types} atom types", "",
              f"0 {geom['length']:.17g} xlo xhi",
              f"{y_box[0]:.17g} {y_box[1]:.17g} ylo yhi",
