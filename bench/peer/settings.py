@@ -74,6 +74,12 @@ def drag_rule(config: dict) -> str:
     return str(config["flow"].get("drag", "volume (the rans rule, no flow.drag key)"))
 
 
+def yade_dt(config: dict) -> float:
+    """YADE's step: YADE_DT_FACTOR of the step the project runs the config at."""
+    stable, _ = stability.with_stable_dt(config, str(CONFIG))
+    return YADE_DT_FACTOR * stable["contacts"]["dt"]
+
+
 def yade_spec(config: dict, schedule: Schedule) -> dict:
     """The numbers of bench/peer/yade_rans.py's SPEC (without mode and file names)."""
     stable, _ = stability.with_stable_dt(config, str(CONFIG))
@@ -93,7 +99,7 @@ def yade_spec(config: dict, schedule: Schedule) -> dict:
                      "mu": material["mu"], "g": physics.GRAVITY, "nu": FIX_NU},
         "contact": {"k_n": hh["k_n"], "k_t": hh["k_t"], "eta_n": hh["gamma_n"] * pair_mass,
                     "eta_t": hh["gamma_t"] * pair_mass,
-                    "dt": YADE_DT_FACTOR * stable["contacts"]["dt"]},
+                    "dt": yade_dt(config)},
         "deposit": {"seed": pack["seed"], "loose_fraction": YADE_LOOSE_FRACTION,
                     "ke_tolerance": pack["ke_tolerance"], "check_time": pack["check_time"],
                     "max_time": pack["max_time"], "damping": YADE_DEPOSIT_DAMPING},
@@ -137,8 +143,8 @@ def settings_rows(config: dict, spec: dict) -> list[tuple[str, str, str]]:
          "bottom jiggled at 2 cm/s and YADE's bed never settled"),
         ("drag", f"0.5 rho C_D A |w| w, C_D = {config['material']['c_d']:g} constant; "
                  f"rule: {drag_rule(config)}",
-         "0.5 rho C_D A |w| w, C_D = 0.44 + 24.4/Re_p (Dallavalle, fixed in the source), fluid "
-         "velocity of the cell holding the centre"),
+         "0.5 rho C_D A |w| w, C_D = 0.44 + 24.4/Re_p (fixed in the source, whose comment calls "
+         "it Dallavalle's), fluid velocity of the cell holding the centre"),
         ("hindrance", f"(1 - phi)^-{f['hindrance']:g} (flow.hindrance)", f"expoRZ = {f['hindrance']:g}"),
         ("lift", "none", "lift = False"),
         ("fluctuations", "flow.turbulence = false", "velFluct = False (zero fluctuations)"),
