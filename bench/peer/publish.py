@@ -245,8 +245,11 @@ def differences(config: dict, spec: dict, shared: dict, first_yade: dict) -> lis
         f"cell that reaches phi_max ({HFE}:645-660; mbs_flow_column.cpp, update_closure, "
         "l. 88-96). YADE lets that highest cell itself in with its phi above phi_max, a "
         "negative increment; the project counts it as phi_max. YADE's search for the cell "
-        f"starts one past the last cell ({HFE}:651-653; the bench stops a run that has no "
-        f"packed cell). With phi_max {spec['flow']['phi_max']:g} near the beds' bulk fraction "
+        f"starts one past the last cell ({HFE}:651-653): with an even nCell that slot is stale "
+        "heap memory, and a stale value >= phiMax takes the whole column for packed bed, no "
+        "eddy viscosity anywhere, the fluid accelerating freely (found on the project's bed, "
+        "176 cells; yade_rans.py keeps the slot 0 and stops a run whose column stays laminar, "
+        "or that has no packed cell). With phi_max {spec['flow']['phi_max']:g} near the beds' bulk fraction "
         "the highest packed cell depends on the bed grain by grain: "
         + "; ".join(f"{name} bed {b['packed_top_below_y_b_d']:.2f} d below y_b (bulk "
                     f"{b['phi_bulk']:.3f})" for name, b in packings.items()) + ".",

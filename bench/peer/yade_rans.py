@@ -13,7 +13,10 @@
 #              "check": read "bed", take one step in still water, write the contact and fluid
 #              parameters YADE ended up with and each mobile grain's acceleration to "out";
 #              "bed": read "bed" into a scene and write the scene's grains back to "out" as a
-#              bed file (what YADE holds of a bed another code packed)
+#              bed file (what YADE holds of a bed another code packed);
+#              "column": read "bed", take "steps" fluid steps from rest at "tau_star" with the
+#              grains held, write the solid fraction, eddy viscosity and velocity to "out"
+#              ("past_end": the value left in phiPart one past its last cell, 0 by default)
 #   bed file   length, width, d, d_bottom, frozen and mobile (centres), mobile_d and frozen_d
 #              (each grain's diameter; without them d and d_bottom): bench/peer/beds.py
 #   grain      d, n (mobile grains), length, width, d_bottom, n_x, n_y (the frozen lattice)
@@ -170,6 +173,25 @@ def check_packed(hydro, phi_max):
                          "YADE's mixing length needs a packed cell")
 
 
+def initialise(hydro, n_cell, past_end=0.0):
+    """initialization(), then phiPart as n_cell + 1 zeros. fluidResolution's Li & Sawamoto
+    search for the highest packed cell (ilm = 2) starts at phiPart[nCell], one past the last
+    cell: with an even nCell that slot is the allocation's padding, stale heap data, and a stale
+    value >= phiMax counts the whole column as packed bed (no eddy viscosity anywhere, the fluid
+    accelerating freely; seen on a bed of 176 cells). averageProfile() copies nCell values into
+    phiPart, which keeps its buffer: the slot past the end stays 0 (`past_end`: the column mode
+    sets another value, to show what a stale one does)."""
+    hydro.initialization()
+    hydro.phiPart = [0.0] * n_cell + [past_end]
+
+
+def check_turbulent(hydro):
+    """The spun-up column has an eddy viscosity somewhere (see initialise)."""
+    if not max(hydro.turbulentViscosity) > 0.0:
+        raise SystemExit("YADE's eddy viscosity is zero over the whole column after the spin-up: "
+                         "its mixing length took every cell as packed bed")
+
+
 def resolve(hydro, duration, dt_fluid):
     """fluidResolution over `duration` in whole steps of dt_fluid (its loop runs while the
     elapsed time is below the end, so the end is set half a step short)."""
@@ -285,9 +307,11 @@ def transport():
     globals().update(couple=couple, sample=sample)
     engines(hydro, extra=[PyRunner(iterPeriod=flow["coupling_every"], command="couple()"),
                           PyRunner(iterPeriod=sample_steps, command="sample()")])
-    hydro.initialization()
+    initialise(hydro, grid["n_cell"])
     hydro.dpdx = -RHO * ustar ** 2 / flow["depth"]
     spun = spin_up_fluid(hydro, flow)
+    check_turbulent(hydro)
+    spun["eddy_viscosity_max"] = max(hydro.turbulentViscosity)
     hydro.averageProfile()
     sample()                        # the frame at t = 0, as the project's dump has its first
     started[0] = time.perf_counter()
@@ -315,7 +339,7 @@ def check():
     grid = fluid_grid(centres(ids)[:, 2], flow)
     hydro = hydro_engine(ids, grid["z_ref"], grid["n_cell"], grid["dz"], flow)
     engines(hydro)
-    hydro.initialization()
+    initialise(hydro, grid["n_cell"])
     O.run(1, True)
     frozen = {b.id for b in O.bodies if not b.dynamic}
     pairs = []
@@ -331,10 +355,30 @@ def check():
         "acceleration": [list(O.bodies[i].state.vel / O.dt) for i in ids]})
 
 
+def column():
+    """The fluid over the bed held still: the profiles after `steps` fluid steps from rest at
+    tau_star (what the spin-up starts from)."""
+    flow = spec["flow"]
+    _, ids = load_bed()
+    grid = fluid_grid(centres(ids)[:, 2], flow)
+    hydro = hydro_engine(ids, grid["z_ref"], grid["n_cell"], grid["dz"], flow)
+    engines(hydro)
+    initialise(hydro, grid["n_cell"], spec.get("past_end", 0.0))
+    hydro.dpdx = -RHO * math.sqrt(flow["tau_star"] * (S - 1.0) * G * D) ** 2 / flow["depth"]
+    hydro.averageProfile()
+    check_packed(hydro, flow["phi_max"])
+    for _ in range(spec["steps"]):
+        resolve(hydro, flow["fluid_dt"], flow["fluid_dt"])
+    write_json(spec["out"], {"grid": grid, "phi": list(hydro.phiPart),
+                             "eddy_viscosity": list(hydro.turbulentViscosity),
+                             "u": list(hydro.vxFluid)})
+
+
 def bed_back():
     """The bed file as YADE holds it once read into a scene."""
     _, ids = load_bed()
     write_json(spec["out"], scene_bed(ids))
 
 
-{"deposit": deposit, "transport": transport, "check": check, "bed": bed_back}[mode]()
+{"deposit": deposit, "transport": transport, "check": check, "bed": bed_back,
+ "column": column}[mode]()
