@@ -59,9 +59,11 @@ from settings import Schedule  # noqa: E402
 from yade_compare import ensure_yade  # noqa: E402
 
 SHIELDS = (0.1, 0.15, 0.2, 0.4, 0.8)
-# 1 s of spin-up: the committed 1 s + 4 s runs level off within it; a 3 s window gives block
-# errors of 2-4 % once the bed moves (4 s gave 2-3 %) and keeps the whole within the budget
 FULL = Schedule(spinup=1.0, window=3.0, sample=0.02)
+WINDOWS_WHY = ("1 s of spin-up, within which the committed 1 s + 4 s runs of both codes level "
+               "off, and a 3 s window, whose block errors are about 1.15 times the 4 s window's "
+               "2-3 % once the bed moves, so that the 55 runs fit the 45 min budget on 2 cores "
+               "(YADE's runs take 3/4 of it)")
 SMOKE = Schedule(spinup=0.05, window=0.15, sample=0.005)
 SMOKE_SHIELDS = (0.4,)
 SMOKE_VARIANTS = ("today", "limit_damping")
@@ -324,14 +326,15 @@ def bed_packings(plan: Plan, spec: dict) -> dict:
 
 # ---------------------------------------------------------------- the runs
 
-def project_job(plan: Plan, base: list[str], variant, bed: str, tau: float,
-                config: dict) -> Job | None:
+def project_job(plan: Plan, base: list[str], variant, bed: str, tau: float, config: dict,
+                retry_failed: bool = False) -> Job | None:
     run_dir = plan.project_run(bed, variant.name, tau)
     run = RunDir(run_dir)
     if run.file(RunDir.TRANSPORT_CSV).exists() and _finished(run_dir):
         return None
     command = [_mbs(), "run", str(settings.CONFIG), "--tau-star", f"{tau:g}", "--np", "1",
                "--bed", str(plan.pack_dir(bed)), "-o", str(run_dir)]
+    command += ["--retry-failed"] if retry_failed else []
     for text in [*base, *variant.sets(config)]:
         command += ["--set", text]
     s = plan.schedule
@@ -416,6 +419,8 @@ def parse_args(argv):
                         help="comma-separated variants (default: all; known: "
                              f"{', '.join(v.name for v in ablation.all_variants())})")
     parser.add_argument("--np", type=int, default=2, help="cores (default 2)")
+    parser.add_argument("--retry-failed", action="store_true",
+                        help="run again a project run that failed (mbs run --retry-failed)")
     parser.add_argument("--hindrance", type=float, default=None,
                         help="exponent xi of (1 - phi)^-xi for both codes (default: the "
                              "project's flow.hindrance default)")
@@ -484,7 +489,7 @@ def _run(args, plan: Plan, base: list[str], config: dict, out_dir: Path, est: di
     beds_wall = time.perf_counter() - started
     jobs = [j for bed, t in plan.yade_points() if (j := yade_job(plan, yade, spec, bed, t))]
     jobs += [j for v in plan.variants for bed in v.beds for t in plan.shields
-             if (j := project_job(plan, base, v, bed, t, config))]
+             if (j := project_job(plan, base, v, bed, t, config, args.retry_failed))]
     say(f"[peer] {len(jobs)} runs to go ({len(plan.project_points()) + len(plan.yade_points())} "
         "in all)")
     failed = run_pool(jobs, args.np, "runs", walls)
@@ -496,7 +501,8 @@ def _run(args, plan: Plan, base: list[str], config: dict, out_dir: Path, est: di
                for bed, v, t in plan.project_points()}
     other = {(bed, t): yade_point(plan.yade_run(bed, t) / "yade.json", plan.schedule, scale)
              for bed, t in plan.yade_points()}
-    cost = {"estimate": est, "beds_wall_s": beds_wall, "runs_wall_s": runs_wall,
+    cost = {"estimate": est, "windows": WINDOWS_WHY if plan.schedule == FULL else "--smoke",
+            "beds_wall_s": beds_wall, "runs_wall_s": runs_wall,
             "total_wall_s": time.perf_counter() - started, "cores": args.np, "jobs": walls,
             "command": " ".join(["bench/peer/compare.py"] + argv_tail(args))}
     yade_bed = json.loads(plan.bed_file(ablation.YADE_BED).read_text())
@@ -512,6 +518,7 @@ def _run(args, plan: Plan, base: list[str], config: dict, out_dir: Path, est: di
 
 def argv_tail(args) -> list[str]:
     tail = ["--smoke"] if args.smoke else []
+    tail += ["--retry-failed"] if args.retry_failed else []
     if args.variants:
         tail.append(f"--variants {args.variants}")
     tail += [f"--np {args.np}"] + ([f"--hindrance {args.hindrance:g}"] if args.hindrance is not None else [])

@@ -448,7 +448,8 @@ def readme(config: dict, spec: dict, plan, data: dict, first_yade: dict) -> str:
         "2015, Phys. Fluids 27, 113302). Two beds, each run by both codes: the project's "
         "(`mbs pack`, exported to YADE) and YADE's deposition (imported as a project pack "
         f"directory); {sched['spinup_s']:g} s of spin-up and a {sched['window_s']:g} s window "
-        f"per run, sampled every {sched['sample_s']:g} s.",
+        f"per run, sampled every {sched['sample_s']:g} s"
+        + (f": {cost['windows']}." if cost.get("windows", "--smoke") != "--smoke" else "."),
         "",
         f"Command: `.venv/bin/python {prov['command']}`; revision {prov['git_revision']}, "
         f"LAMMPS {prov['lammps_version']}, plugin {prov['plugin_version']}, YADE "
