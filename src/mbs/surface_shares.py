@@ -42,11 +42,26 @@ def top_shares(types: np.ndarray, diameters: np.ndarray, positions: np.ndarray,
     """Fraction of the plan where the topmost grain surface belongs to each class (1..n).
 
     positions are (x, vertical) in 2-D (width 0) or (x, y, vertical) in 3-D; x (and y) periodic.
-    The plan is sampled SAMPLES_PER_D_MIN times per smallest diameter along each axis; a sample
-    belongs to the grain whose surface above it is highest, a tie to the grain listed first.
-    The grains are taken from the highest top down, CHUNK at a time (each chunk's samples at
-    once), and the visit stops once the plan is covered and the next grain's top lies below the
-    lowest surface found: no deeper grain can show.
+    The plan is sampled as `top_surface` samples it; a sample counts for the class of the grain
+    whose surface above it is highest.
+    """
+    height, grain = top_surface(diameters, positions, length, width)
+    covered = np.isfinite(height)
+    counts = np.bincount(np.asarray(types)[grain[covered]],
+                         minlength=n_classes + 1)[1:n_classes + 1]
+    return counts / max(1, counts.sum())
+
+
+def top_surface(diameters: np.ndarray, positions: np.ndarray, length: float,
+                width: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The bed's surface seen from above: at each sample of the plan, the height of the topmost
+    grain surface (-inf where no grain lies over the sample) and the index of that grain.
+
+    The plan is sampled SAMPLES_PER_D_MIN times per smallest diameter along each axis (x, then
+    y in 3-D, the samples in that order); a tie goes to the grain listed first. The grains are
+    taken from the highest top down, CHUNK at a time (each chunk's samples at once), and the
+    visit stops once the plan is covered and the next grain's top lies below the lowest surface
+    found: no deeper grain can show.
     """
     dim = 3 if width > 0 else 2
     spacing = float(diameters.min()) / SAMPLES_PER_D_MIN
@@ -54,8 +69,7 @@ def top_shares(types: np.ndarray, diameters: np.ndarray, positions: np.ndarray,
     ys = _sample_axis(width, spacing) if dim == 3 else np.zeros(1)
     n_x, n_y = len(xs), len(ys)
     best = np.full(n_x * n_y, -np.inf)
-    owner = np.zeros(n_x * n_y, dtype=int)
-    first = np.full(n_x * n_y, len(types))              # list index of the owner
+    first = np.full(n_x * n_y, len(diameters))           # list index of the owner
     radius = 0.5 * diameters
     top = positions[:, -1] + radius
     order = np.argsort(-top, kind="stable")
@@ -66,13 +80,12 @@ def top_shares(types: np.ndarray, diameters: np.ndarray, positions: np.ndarray,
         if len(grains) == 0:
             break
         flat, height = _pairs(grains, positions, radius, xs, ys, length, width)
-        _keep_highest(flat, height, grains, types, best, owner, first)
+        _keep_highest(flat, height, grains, best, first)
         if len(grains) < CHUNK and start + CHUNK < len(order):
             break                       # the chunk was cut at the floor: nothing deeper shows
         if np.isfinite(best).all():
             floor = float(best.min())
-    counts = np.bincount(owner[np.isfinite(best)], minlength=n_classes + 1)[1:n_classes + 1]
-    return counts / max(1, counts.sum())
+    return best, first
 
 
 def _pairs(grains, positions, radius, xs, ys, length, width):
@@ -100,7 +113,7 @@ def _pairs(grains, positions, radius, xs, ys, length, width):
     return ix[inside] * len(ys) + iy[inside], (height, row)
 
 
-def _keep_highest(flat, found, grains, types, best, owner, first) -> None:
+def _keep_highest(flat, found, grains, best, first) -> None:
     """Give each sample the highest of the candidates and of its owner so far (a tie: the
     grain listed first)."""
     height, row = found
@@ -112,7 +125,7 @@ def _keep_highest(flat, found, grains, types, best, owner, first) -> None:
     flat, height, index = flat[lead], height[lead], index[lead]
     higher = (height > best[flat]) | ((height == best[flat]) & (index < first[flat]))
     flat, height, index = flat[higher], height[higher], index[higher]
-    best[flat], owner[flat], first[flat] = height, types[index], index
+    best[flat], first[flat] = height, index
 
 
 def solid_shares(types: np.ndarray, diameters: np.ndarray, n_classes: int,
