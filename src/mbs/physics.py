@@ -9,6 +9,9 @@ Sources:
           graded sediment, Annual J. Hydraulic Eng. JSCE. English restatement in
           docs/model.md (sections in brackets below).
   [N1977] Nezu (1977), turbulence intensities in open-channel flow (universal functions).
+  [WC2003] Wilcock & Crowe (2003), Surface-based transport model for mixed-size sediment,
+          J. Hydraul. Eng. 129(2), 120-128, fitted to flume runs of five sand-gravel
+          mixtures; D_sm is the surface's mean size, F_i each class's share of the surface.
 """
 
 from __future__ import annotations
@@ -42,6 +45,25 @@ PERIOD_STEPS = 20           # contact period T = 20 dt (eq. 8)
 
 # --- reference values for comparisons [model.md s8] ---
 TAU_STAR_CM = 0.05          # critical Shields number of the mean diameter (Ashida-Michiue)
+
+# --- Wilcock & Crowe's surface-based model of sand-gravel mixtures [WC2003] ---
+# reference Shields number of the surface mean size D_sm against the surface sand fraction F_s:
+# tau*_rm = 0.021 + 0.015 exp(-20 F_s)
+WC_TAU_STAR_RM_SANDY = 0.021      # its value on a sandy surface (F_s of about 0.3 and above)
+WC_TAU_STAR_RM_SAND_FREE = 0.015  # what a surface without sand adds to it (0.036 at F_s = 0)
+WC_SAND_DECAY = 20.0              # how fast the sand takes that away
+WC_SAND_LIMIT = 2.0e-3            # m: sand is finer than 2 mm
+# hiding: tau_ri / tau_rm = (D_i/D_sm)^b, b = 0.67 / (1 + exp(1.5 - D_i/D_sm))
+WC_HIDING_SCALE = 0.67
+WC_HIDING_OFFSET = 1.5
+# transport: W*_i = 0.002 phi^7.5 below phi = 1.35, 14 (1 - 0.894 / phi^0.5)^4.5 above,
+# phi = tau / tau_ri; W*_i = (s - 1) g q_Bi / (F_i u*^3)
+WC_W_STAR_REFERENCE = 0.002
+WC_LOW_EXPONENT = 7.5
+WC_PHI_BREAK = 1.35
+WC_HIGH_COEFF = 14.0
+WC_HIGH_OFFSET = 0.894
+WC_HIGH_EXPONENT = 4.5
 
 
 def inertial_density(s: float = SPECIFIC_GRAVITY, c_m: float = ADDED_MASS_COEFF,
