@@ -1,7 +1,7 @@
 """The `mbs` command. Each command module adds its own subcommands through a `register`
 function, so this file stays a dispatcher: info here, pack/run/sweep/status/keys/demo in
 mbs.commands.workflow, post/movie/report in mbs.commands.post, reproduce in the paper's study
-(mbs.studies.gotoh2000.commands)."""
+(mbs.studies.gotoh2000.commands), sorting and composition in theirs."""
 
 from __future__ import annotations
 
@@ -15,7 +15,8 @@ from . import errors, installation
 
 # modules that own subcommands; each defines register(subparsers)
 COMMAND_MODULES = ("mbs.commands.workflow", "mbs.studies.gotoh2000.commands",
-                   "mbs.studies.sorting.commands", "mbs.commands.post")
+                   "mbs.studies.sorting.commands", "mbs.studies.composition.commands",
+                   "mbs.commands.post")
 
 
 def _info(args: argparse.Namespace) -> int:

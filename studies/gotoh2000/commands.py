@@ -9,7 +9,7 @@ from mbs import installation
 from mbs.errors import reported
 
 from .schedule import FULL, QUICK
-from .provenance import from_one_clean_commit, provenance_text, revisions
+from .provenance import clean_commit_warning
 
 
 @reported
@@ -34,11 +34,9 @@ def cmd_reproduce(args) -> int:
     if args.publish:
         n = publish(out, args.publish)
         print(f"[reproduce] published {n} files to {args.publish}")
-        made_by = revisions(out)
-        if not from_one_clean_commit(made_by):
-            print(f"[reproduce] warning: these runs do not come from one clean commit "
-                  f"({provenance_text(made_by)}); rerun from a clean checkout before committing "
-                  "them")
+        warning = clean_commit_warning(out, "reproduce")
+        if warning:
+            print(warning)
     return code
 
 

@@ -29,3 +29,13 @@ def provenance_text(made_by: dict[str, int]) -> str:
     """'<revision> (N runs)' for each revision, most runs first."""
     return ", ".join(f"{r} ({k} runs)" for r, k in sorted(made_by.items(), key=lambda rk: -rk[1]))
 
+
+
+def clean_commit_warning(out_dir: Path, label: str) -> str | None:
+    """The warning a publish prints when out_dir's runs do not come from one clean commit, or
+    None when they do."""
+    made_by = revisions(out_dir)
+    if from_one_clean_commit(made_by):
+        return None
+    return (f"[{label}] warning: these runs do not come from one clean commit "
+            f"({provenance_text(made_by)}); rerun from a clean checkout before committing them")

@@ -3,7 +3,6 @@ the light results."""
 
 from __future__ import annotations
 
-import shutil
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -21,6 +20,7 @@ from mbs.workflow.config import ConfigError
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.sweep import sweep
 
+from ..publishing import publish_set
 from .page import write_reproduction
 from .schedule import REPRODUCTION_JSON, PlanCost, Schedule, plan_cost
 
@@ -131,23 +131,7 @@ def publish(out_dir: Path, dest: Path) -> int:
     """Copy the light results (tables, figures, records) of a reproduction to dest, in place of
     those an earlier publish left there: a published reproduction is one set, and the sweeps of
     an older schedule must not stay beside it (other files in dest are left alone)."""
-    out_dir, dest = Path(out_dir), Path(dest)
-    for pattern in PUBLISHED:
-        for old in dest.glob(pattern):
-            if old.is_file():
-                old.unlink()
-    for folder in sorted((p for p in dest.glob("**/*") if p.is_dir()), reverse=True):
-        if not any(folder.iterdir()):
-            folder.rmdir()
-    copied = 0
-    for pattern in PUBLISHED:
-        for src in out_dir.glob(pattern):
-            if src.is_file():
-                target = dest / src.relative_to(out_dir)
-                target.parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(src, target)
-                copied += 1
-    return copied
+    return publish_set(out_dir, dest, PUBLISHED)
 
 
 def _run_costs(sweep_dir: Path) -> list[dict]:

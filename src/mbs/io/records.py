@@ -393,6 +393,76 @@ class ReproductionRecord(_Record):
         return value
 
 
+@dataclass(frozen=True, kw_only=True)
+class CompositionStudyRecord(_Record):
+    """study.json of the composition study (studies/composition) in its run directory: the
+    schedule, the ranks, the revision and LAMMPS of the runs, the packing survey that chose each
+    bed's sand, the beds (each target F_s, its bulk sand fraction, sand count and shears), the
+    cost estimate printed before the runs and the wall time they took (summed over resumes)."""
+    schedule: str = ABSENT
+    converged: bool = ABSENT
+    np: int = ABSENT
+    git_revision: str | None = ABSENT
+    lammps_version: str | None = ABSENT
+    surface_measure: str = ABSENT       # the share F_s is read from: top or band
+    survey: list = ABSENT               # a dict a survey bed: sand_bulk, n_sand, its surface
+    beds: list = ABSENT                 # a dict a target: name, f_s_target, sand_bulk, n_sand,
+                                        # tau_star_m, packs (each bed's surface)
+    tau_star_g: list = ABSENT           # the shears on the gravel's d_m
+    estimated_seconds: float = ABSENT
+    estimated: dict = ABSENT            # bed name -> its estimated cost
+    wall_time: float = ABSENT           # s
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompositionRow(_Record):
+    """One surface sand fraction of composition.json: the sand as packed, the mixture's
+    reference shear by the project's methods and by Wilcock & Crowe, and the gravel's W* at the
+    study's fixed shear over that of the bed without sand, measured and by Wilcock & Crowe."""
+    f_s_target: float = ABSENT
+    f_s: float = ABSENT                 # as packed, the mean over the target's beds
+    f_s_beds: list = ABSENT             # each bed's
+    n_sand: int = ABSENT
+    d_sm: float = ABSENT                # m, the surface's geometric mean, mean over the beds
+    tau_star_rm: dict = ABSENT          # value, low, high (its interval), method, reason
+    tau_star_rm_wc: float = ABSENT      # 0.021 + 0.015 exp(-20 f_s)
+    tau_star_rm_ratio: float | None = ABSENT        # over the row of F_s = 0
+    tau_star_rm_ratio_wc: float = ABSENT
+    gravel_w_star: float | None = ABSENT            # at the fixed tau*_g
+    gravel_w_star_se: float | None = ABSENT         # between the beds
+    gravel_w_star_wc: float = ABSENT
+    gravel_w_star_ratio: float | None = ABSENT      # over the row of F_s = 0
+    gravel_w_star_ratio_wc: float = ABSENT
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompositionRecord(_Record):
+    """composition.json of the composition study: how it was made (schedule, flow mode, the
+    revisions of its runs), the sand's definition and surface measure, the fixed shear of the
+    gravel's W*, one CompositionRow per surface sand fraction and the targets' verdicts."""
+    schedule: str = ABSENT
+    converged: bool = ABSENT
+    fluid: str = ABSENT
+    made_by: dict = ABSENT              # git revision -> runs
+    sand_limit: float = ABSENT          # m
+    surface_measure: str = ABSENT
+    tau_star_g: list = ABSENT
+    tau_star_g_fixed: float | None = ABSENT
+    rows: tuple = ABSENT                # CompositionRow
+    targets: list = ABSENT              # a dict a target: target, met, figure, by
+
+    @classmethod
+    def _value_from_json(cls, name: str, value):
+        if name == "rows" and isinstance(value, list):
+            return tuple(CompositionRow.from_json(r) if isinstance(r, dict) else r for r in value)
+        return value
+
+    def _value_to_json(self, name: str, value):
+        if name == "rows":
+            return [r.to_json() if isinstance(r, CompositionRow) else r for r in value]
+        return value
+
+
 def read_record(path, kind: type):
     """The record of class `kind` in the JSON file at path; None if there is none (or it is
     not a JSON object)."""
