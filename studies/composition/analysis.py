@@ -120,7 +120,9 @@ class BedResult:
     classes: tuple[Series, ...]
     gravel: Series
     tau_star_rm: dict
-    runs: int
+    runs: int                           # analysed runs of the bed's shears and replicates
+    planned: int                        # its shears times its replicates
+    without_rate: int                   # analysed runs with no steady rate for some class
     notes: tuple[str, ...] = field(default=())
 
     @property
@@ -270,6 +272,7 @@ def bed_result(out_dir: Path, bed: dict, tau_stars_g: tuple[float, ...]) -> BedR
             if run is not None:
                 used.append(run)
                 points.append(run_point(run, read_run(run.run_dir) or RunRecord(), tau_g, k))
+    without = sum(any(c.get("q_star") is None for c in run.summary.classes) for run in used)
     packs = bed["packs"]
     diameters = tuple(packs[0]["diameters"])
     surface = tuple(float(np.mean([p[SURFACE_MEASURE][i] for p in packs]))
@@ -282,7 +285,7 @@ def bed_result(out_dir: Path, bed: dict, tau_stars_g: tuple[float, ...]) -> BedR
         tuple(p["d_sm"] for p in packs), tuple(p["protrusion"] for p in packs), diameters,
         surface, bulk, d_m, tuple(series(points, tau_stars_g, d) for d in diameters),
         series(points, tau_stars_g, None), mixture_threshold(used, d_m, d_sm), len(used),
-        tuple(notes))
+        n * len(tau_stars_g), without, tuple(notes))
 
 
 def results(out_dir: Path, record: CompositionStudyRecord) -> list[BedResult]:

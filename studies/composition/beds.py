@@ -30,8 +30,7 @@ def sand_fraction(shares: list[dict], limit: float = SAND_LIMIT,
 def gravel_protrusion(config: dict, atoms: np.ndarray, limit: float = SAND_LIMIT) -> float | None:
     """How far the gravel stands out of the surface: over the gravel grains that show from above
     (own part of the surface seen from above), the mean height of their tops over the plan's mean
-    surface height, in the gravel's d_m. Sand in the gravel's pockets raises the surface around
-    the gravel and lowers this. None without gravel at the surface."""
+    surface height, in the gravel's d_m. None without gravel at the surface."""
     settings = Settings(config)
     if settings.dimension != 2:
         raise ValueError("the protrusion is defined on a 2-D bed")

@@ -94,8 +94,9 @@ def replicates_table(beds: list[BedResult]) -> tuple[list[str], bool]:
     the class's first shear with motion in every replicate; and whether all are within
     MAX_RELATIVE_SE."""
     diameters = sorted({d for b in beds for d in b.diameters})
-    rows = ["| F_s target | " + " | ".join(f"{d * 1e3:.3g} mm" for d in diameters) + " |",
-            "|---|" + "---|" * len(diameters)]
+    rows = ["| F_s target | runs analysed | without a steady rate | "
+            + " | ".join(f"{d * 1e3:.3g} mm" for d in diameters) + " |",
+            "|---|---|---|" + "---|" * len(diameters)]
     ok = True
     for bed in beds:
         cells = []
@@ -106,7 +107,8 @@ def replicates_table(beds: list[BedResult]) -> tuple[list[str], bool]:
                 ok = False
             cells.append("no sand" if s is None else
                          ("never moves in every bed" if value is None else f"{value:.2f}"))
-        rows.append(f"| {bed.f_s_target:g} | " + " | ".join(cells) + " |")
+        rows.append(f"| {bed.f_s_target:g} | {bed.runs} of {bed.planned} | {bed.without_rate} | "
+                    + " | ".join(cells) + " |")
     return rows, ok
 
 
@@ -196,8 +198,8 @@ def write_page(out_dir: Path, dest: Path | None = None) -> Path:
         "share a point count of a photographed surface gives; each bed's value as packed is "
         "below. D_sm is the surface's geometric mean size by the same shares. The gravel's "
         "protrusion: the mean height of the tops of the gravel grains that show from above "
-        "over the surface's mean height, in d_g (sand in the gravel's pockets raises the "
-        f"surface around it). {len(record.beds[0]['packs'])} beds a target "
+        "over the surface's mean height, in d_g (how far the gravel that shows stands out of "
+        f"the surface around it). {len(record.beds[0]['packs'])} beds a target "
         "(packing.seed and flow.seed raised by 0, 1, ...), each run at every shear.",
         "",
         "The packing survey (one bed a bulk fraction, packed as the study's beds are); each "
@@ -244,7 +246,9 @@ def write_page(out_dir: Path, dest: Path | None = None) -> Path:
         "",
         "Per class, the largest standard error between the beds over the mean q* from its "
         "first shear with motion in every bed (detection rule: q* beyond 2 block standard "
-        f"errors) on; the target is {MAX_RELATIVE_SE:.2f} at most.",
+        f"errors) on; the target is {MAX_RELATIVE_SE:.2f} at most. A run without a steady "
+        "rate (its transport still trending at the window's end, summary.json says why) "
+        "gives that class no point and is left out of the mean.",
         "",
         *replicates,
         "",

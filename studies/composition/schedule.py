@@ -34,12 +34,13 @@ TARGET_SAND_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4)
 
 # The packing survey: one bed at each of these bulk sand fractions (by disc area), packed as the
 # study packs its beds; the bulk fraction of each target F_s is read off the measured curve.
-# Two probes of this bed (seed 3300) had the sand's share from above at 1.63 and 1.75 times its
-# bulk share (bulk 0.073 -> top 0.119, 0.174 -> 0.304): F_s = 0.4 needs a bulk share near 0.24.
+# The survey of this schedule (seeds 4300-4306, rans defaults of c407ee1) found F_s 0.068,
+# 0.179, 0.213, 0.274, 0.349, 0.431, 0.465: the sand 1.4 times as common from above as in bulk
+# (1.8 at 0.1), F_s = 0.4 at a bulk share of 0.28.
 SURVEY_BULK = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35)
 SURVEY_SEED_OFFSET = 1000       # the survey's beds: packing.seed + this + k (apart from the study's)
-# the estimate before the survey has run: bulk = F_s / this (the probes above)
-PRIOR_TOP_OVER_BULK = 1.7
+# the estimate before the survey has run: bulk = F_s / this (the survey above)
+PRIOR_TOP_OVER_BULK = 1.4
 
 # Shears on the gravel's d_m (3.25 mm). Probes of this bed under rans (0.5 s + 2 s, one bed):
 # the gravel alone at tau*_g 0.05, 0.1, 0.2 gave q* of the 2.44 mm class 6e-5 (still), 0.0057
