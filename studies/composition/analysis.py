@@ -73,6 +73,7 @@ class RunPoint:
     d_sm: float
     classes: tuple[ClassPoint, ...]
     gravel_w_star: float | None
+    f_s_final: float | None = None      # F_s from above at the run's end (the last 10 %)
 
     @property
     def gravel_moves(self) -> bool:
@@ -123,6 +124,7 @@ class BedResult:
     runs: int                           # analysed runs of the bed's shears and replicates
     planned: int                        # its shears times its replicates
     without_rate: int                   # analysed runs with no steady rate for some class
+    f_s_final: tuple[float | None, ...] = field(default=())    # each shear's, mean over beds
     notes: tuple[str, ...] = field(default=())
 
     @property
@@ -156,7 +158,10 @@ def run_point(run: SweepRun, record: RunRecord, tau_star_g: float, replicate: in
     share = sum(c.f_surface for c in gravel)
     w = (sum(c.f_surface * c.w_star for c in gravel) / share
          if share > 0 and all(c.w_star is not None for c in gravel if c.f_surface > 0) else None)
-    return RunPoint(tau_star_g, replicate, f_s, d_sm, classes, w)
+    final = (run.summary.composition or {}).get("surface_top_final")
+    f_s_final = (sum(f for f, c in zip(final, classes) if c.d < SAND_LIMIT)
+                 if final is not None and len(final) == len(classes) else None)
+    return RunPoint(tau_star_g, replicate, f_s, d_sm, classes, w, f_s_final)
 
 
 def _mean_se(values: list[float | None]) -> tuple[float | None, float | None]:
@@ -285,7 +290,9 @@ def bed_result(out_dir: Path, bed: dict, tau_stars_g: tuple[float, ...]) -> BedR
         tuple(p["d_sm"] for p in packs), tuple(p["protrusion"] for p in packs), diameters,
         surface, bulk, d_m, tuple(series(points, tau_stars_g, d) for d in diameters),
         series(points, tau_stars_g, None), mixture_threshold(used, d_m, d_sm), len(used),
-        n * len(tau_stars_g), without, tuple(notes))
+        n * len(tau_stars_g), without,
+        tuple(_mean_se([p.f_s_final for p in points if p.tau_star_g == t])[0]
+              for t in tau_stars_g), tuple(notes))
 
 
 def results(out_dir: Path, record: CompositionStudyRecord) -> list[BedResult]:

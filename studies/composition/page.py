@@ -55,6 +55,17 @@ def beds_table(beds: list[BedResult], record) -> list[str]:
     return rows
 
 
+def under_flow_table(beds: list[BedResult], taus) -> list[str]:
+    """Each bed's F_s from above at the end of its runs (the last 10 % of the frames), the mean
+    over its beds, at each shear."""
+    rows = ["| F_s target | as packed | " + " | ".join(f"tau*_g {t:g}" for t in taus) + " |",
+            "|---|---|" + "---|" * len(taus)]
+    for bed in beds:
+        rows.append(f"| {bed.f_s_target:g} | {bed.f_s:.3f} | "
+                    + " | ".join(_fmt(v) for v in bed.f_s_final) + " |")
+    return rows
+
+
 def survey_table(record) -> list[str]:
     rows = ["| bulk sand (by area) | sand grains | F_s (seen from above) | sand in the surface "
             "band |", "|---|---|---|---|"]
@@ -210,6 +221,13 @@ def write_page(out_dir: Path, dest: Path | None = None) -> Path:
         *beds_table(beds, record),
         "",
         *[f"![bed {b['name']}]({bed_picture(b['name'])})" for b in record.beds],
+        "",
+        "Under flow the surface changes: the sand's share from above at the end of the runs "
+        "(their last 10 %, summary.json's composition; — where a run is shorter than 20 frames "
+        "over 1 s) against the bed as packed. Wilcock & Crowe's F_s is the surface of their "
+        "flume under transport; the comparison below takes each bed's as packed.",
+        "",
+        *under_flow_table(beds, record.tau_star_g),
         "",
         "## The gravel and the sand against Wilcock & Crowe's transport function",
         "",

@@ -122,6 +122,10 @@ def test_the_estimate_runs_nothing_and_bad_shears_are_refused(tmp_path):
     for bad in ("0.1,0.2", "0.2,0.1,0.3"):
         proc = run_mbs("composition", "--estimate", "--tau-star", bad, check=False)
         assert proc.returncode == 2 and "--tau-star" in proc.stderr
+    # a page from a directory that holds no study: refused in one line, nothing written
+    proc = run_mbs("composition", "--page-only", "-o", tmp_path / "none", check=False)
+    assert proc.returncode == 2 and "holds no composition study" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not (tmp_path / "none").exists()
 
 
 def test_the_quick_study_end_to_end(tmp_path):
