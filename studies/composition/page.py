@@ -156,7 +156,8 @@ def write_page(out_dir: Path, dest: Path | None = None) -> Path:
     targets = analysis.verdicts(table, tau_fixed)
     made_by = revisions(out_dir)
     sweep = read_sweep(out_dir / record.beds[0]["name"])
-    fluid = ((sweep.config if sweep else {}) or {}).get("flow", {}).get("fluid")
+    swept = (sweep.config if sweep else {}) or {}
+    fluid = swept.get("flow", {}).get("fluid")
     dest.mkdir(parents=True, exist_ok=True)
     write_record(dest / COMPOSITION_JSON, CompositionRecord(
         schedule=record.schedule, converged=record.converged, fluid=fluid, made_by=made_by,
@@ -167,7 +168,7 @@ def write_page(out_dir: Path, dest: Path | None = None) -> Path:
     replicates, replicates_ok = replicates_table(beds)
     met = sum(t.met is True for t in targets)
     grav = gravel(schedule)
-    length = (sweep.config if sweep else {}).get("domain", {}).get("length", 0.0)
+    length = swept.get("domain", {}).get("length", 0.0)
     lines = [
         *([] if record.converged else [
             "**NOT CONVERGED: the quick schedule (tiny beds, runs of a fraction of a second), a "

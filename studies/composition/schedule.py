@@ -36,8 +36,9 @@ TARGET_SAND_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4)
 # study packs its beds; the bulk fraction of each target F_s is read off the measured curve.
 # The survey of this schedule (seeds 4300-4306, rans defaults of c407ee1) found F_s 0.068,
 # 0.179, 0.213, 0.274, 0.349, 0.431, 0.465: the sand 1.4 times as common from above as in bulk
-# (1.8 at 0.1), F_s = 0.4 at a bulk share of 0.28.
-SURVEY_BULK = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35)
+# (1.8 at 0.1), F_s = 0.4 at a bulk share of 0.28; 0.4 is there in case a later model packs the
+# sand lower.
+SURVEY_BULK = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4)
 SURVEY_SEED_OFFSET = 1000       # the survey's beds: packing.seed + this + k (apart from the study's)
 # the estimate before the survey has run: bulk = F_s / this (the survey above)
 PRIOR_TOP_OVER_BULK = 1.4
