@@ -224,7 +224,7 @@ def write_page(out_dir: Path, dest: Path | None = None) -> Path:
         *[f"![bed {b['name']}]({bed_picture(b['name'])})" for b in record.beds],
         "",
         "Under flow the surface changes: the sand's share from above at the end of the runs "
-        "(their last 10 %, summary.json's composition; — where a run is shorter than 20 frames "
+        f"(their last 10 %, {RunDir.SUMMARY}'s composition; — where a run is shorter than 20 frames "
         "over 1 s) against the bed as packed. Wilcock & Crowe's F_s is the surface of their "
         "flume under transport; the comparison below takes each bed's as packed.",
         "",
@@ -266,7 +266,7 @@ def write_page(out_dir: Path, dest: Path | None = None) -> Path:
         "Per class, the largest standard error between the beds over the mean q* from its "
         "first shear with motion in every bed (detection rule: q* beyond 2 block standard "
         f"errors) on; the target is {MAX_RELATIVE_SE:.2f} at most. A run without a steady "
-        "rate (its transport still trending at the window's end, summary.json says why) "
+        f"rate (its transport still trending at the window's end, {RunDir.SUMMARY} says why) "
         "gives that class no point and is left out of the mean.",
         "",
         *replicates,
