@@ -153,17 +153,6 @@ GRID_RANGE = (0.01, 0.5)        # cell height / smallest diameter; the fix's own
 HINDRANCE_RANGE = (0.0, 5.0)    # 8 throws the quick bed apart (lost atoms) within 0.01 s
 DRAG_COEFF_RANGE = (0.0, 10.0)
 MAX_FLUID_CELLS = 1.0e6         # the fix refuses a grid of more cells
-# tau* of a run: far beyond this the flow throws the bed at the lid (sheet flow starts near 1)
-TAU_STAR_MAX = 100.0
-
-
-def check_tau_star(value: float, flag: str = "--tau-star") -> None:
-    """A run's Shields number: finite, >= 0 and at most TAU_STAR_MAX (ValueError naming flag)."""
-    if not (math.isfinite(value) and 0 <= value <= TAU_STAR_MAX):
-        raise ValueError(f"{flag} must be a finite number in [0, {TAU_STAR_MAX:g}] (far beyond "
-                         f"it the flow throws the bed at the lid), got {value}")
-
-
 # section -> key -> Key. Classes are checked separately (a list of tables).
 SCHEMA: dict[str, dict[str, Key]] = {
     "bed": {

@@ -19,7 +19,6 @@ import contextlib
 import errno
 import fcntl
 import logging
-import math
 from pathlib import Path
 
 from mbs import engines
@@ -50,33 +49,6 @@ class WorkflowError(Refused):
 
 class PackingFailed(WorkflowError, Failed):
     """Packing ran and failed (not settled, an engine error): a failure, not bad input."""
-
-
-def parse_tau_stars(text: str) -> list[float]:
-    """'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b) -> list of tau*; both forms
-    pass the same checks (finite, >= 0, no repeats)."""
-    text = text.strip()
-    usage = f"--tau-star expects 'x,y,...' or 'a:b:n' (a, b > 0, n >= 1), got {text!r}"
-    try:
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 3:
-                raise ValueError
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if not (math.isfinite(a) and math.isfinite(b)) or a <= 0 or b <= 0 or n < 1:
-                raise ValueError
-            values = [a] if n == 1 else [float(f"{a * (b / a) ** (i / (n - 1)):.6g}")
-                                         for i in range(n)]
-        else:
-            values = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise ValueError(usage) from None
-    if not values or any(not math.isfinite(v) or v < 0 for v in values):
-        raise ValueError(f"--tau-star values must be finite and >= 0, got {text!r}")
-    if len(set(values)) != len(values):
-        raise ValueError(f"--tau-star has repeated values: {text!r} gives {values}")
-    check_run_dir_names(values)
-    return values
 
 
 def check_run_dir_names(tau_stars: list[float]) -> None:

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mbs import installation
 from mbs.errors import reported
+from mbs.workflow import arguments
 
 from .schedule import FULL, QUICK
 from .provenance import from_one_clean_commit, provenance_text, revisions
@@ -14,10 +14,8 @@ from .provenance import from_one_clean_commit, provenance_text, revisions
 
 @reported
 def cmd_reproduce(args) -> int:
-    if args.np < 1:         # a usage error: refused before -o is made
-        raise ValueError(f"--np must be >= 1, got {args.np}")
-    if args.np > 1:
-        installation.check_launcher()
+    args.np = arguments.ranks(args.np)      # a usage error: refused before -o is made
+    arguments.check_ranks(args.np)
     from .study import publish, reproduce, write_page
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
@@ -49,7 +47,7 @@ def register(subparsers) -> None:
                     "open-choice variants, report each, and write REPRODUCTION.md. Resumable.")
     p.add_argument("--quick", action="store_true",
                    help="a shortened schedule (minutes; not converged, labelled so)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks for each sweep's ensemble")
+    p.add_argument("--np", default="1", help="MPI ranks for each sweep's ensemble")
     p.add_argument("--only", action="append", metavar="SWEEP",
                    help="run only this sweep of the schedule (e.g. graded); repeatable")
     p.add_argument("-o", "--output", type=Path, help="output directory")

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mbs.errors import reported
+from mbs.workflow import arguments
 
 from . import segregation, vertical
 from .cases import estimate, publish_runs, run_cases
@@ -16,11 +17,14 @@ STUDIES = {"segregation": (segregation, Path("runs/segregation"), Path("results/
 @reported
 def cmd_sorting(args) -> int:
     module, default_out, default_page = STUDIES[args.study]
-    if args.tau_star and args.study != "vertical":
+    if args.tau_star is not None and args.study != "vertical":
         raise ValueError("--tau-star: only for `mbs sorting vertical` (the segregation cases "
                          f"are set by their coarse Shields number {segregation.COARSE_SHIELDS:g})")
-    the_cases = (vertical.cases(tuple(float(t) for t in args.tau_star.split(",")))
-                 if args.tau_star else module.cases())
+    # before any config is read or bed packed, as for `mbs sweep`
+    taus = arguments.tau_stars(args.tau_star) if args.tau_star is not None else None
+    args.np = arguments.ranks(args.np)
+    arguments.check_ranks(args.np)
+    the_cases = vertical.cases(tuple(taus)) if taus else module.cases()
     extra = (f'flow.fluid="{args.fluid}"',) if args.fluid else ()
     out = Path(args.output or default_out)
     if args.estimate:
@@ -44,7 +48,7 @@ def register(subparsers) -> None:
                     "at two Shields numbers, a page of what sorted. Prints the cost first; "
                     "resumable.")
     p.add_argument("study", choices=sorted(STUDIES))
-    p.add_argument("--np", type=int, default=1, help="MPI ranks for the ensemble (one a run)")
+    p.add_argument("--np", default="1", help="MPI ranks for the ensemble (one a run)")
     p.add_argument("-o", "--output", type=Path,
                    help="run directory (default runs/segregation or runs/sorting)")
     p.add_argument("--estimate", action="store_true", help="print the cost, run nothing")

@@ -147,18 +147,18 @@ def test_seeds_pack_one_bed_per_seed_and_tabulate_their_surfaces(tmp_path, quick
 
 def test_a_seed_out_of_range_is_refused_before_any_bed_is_packed(tmp_path):
     proc = run_mbs("pack", QUICK, "--seeds", "1,3000000000", "-o", tmp_path, check=False)
-    assert proc.returncode == 2 and "packing.seed" in proc.stderr
+    assert proc.returncode == 2 and "--seeds" in proc.stderr and "2147483647" in proc.stderr
     assert not (tmp_path / "seed_1").exists()
 
 
 @pytest.mark.parametrize("text, seeds", [("1-3,7", [1, 2, 3, 7]), ("5", [5]), ("2,2-3", [2, 3])])
 def test_seed_lists_read_as_ranges_and_single_seeds(text, seeds):
-    from mbs.commands.workflow import parse_seeds
+    from mbs.workflow.arguments import seeds as parse_seeds
     assert parse_seeds(text) == seeds
 
 
 @pytest.mark.parametrize("text", ["0-2", "a", "1-", ""])
 def test_bad_seed_lists_are_refused_naming_the_option(text):
-    from mbs.commands.workflow import parse_seeds
+    from mbs.workflow.arguments import seeds as parse_seeds
     with pytest.raises(ValueError, match="--seeds"):
         parse_seeds(text)

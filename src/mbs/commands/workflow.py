@@ -16,14 +16,14 @@ from mbs.errors import reported
 from mbs.io.records import Settings
 from mbs.io.rundir import LOG_FILES, PackDir, RunDir, State, SweepDir
 from mbs.post.movie import make_movie
-from mbs.workflow import config, render, slurm, sorting, stability
+from mbs.workflow import arguments, config, render, slurm, sorting, stability
 from mbs.workflow.bed.box import resolve
-from mbs.workflow.config import ConfigError, check_tau_star, keys_markdown
+from mbs.workflow.config import ConfigError, keys_markdown
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.runner import check_dump_volume
 from mbs.workflow.slurm import run_states
-from mbs.workflow.sweep import (check_sweep, directory_lock, ensure_pack, parse_tau_stars,
-                                prepare_sweep, single_run, sweep)
+from mbs.workflow.sweep import (check_sweep, directory_lock, ensure_pack, prepare_sweep,
+                                single_run, sweep)
 
 DEFAULT_RUNS_DIR = Path("runs")
 
@@ -57,7 +57,7 @@ def _engine(args) -> str:
 def cmd_pack(args) -> int:
     cfg = _load(args, unused=PACK_UNUSED)
     out = Path(args.output or DEFAULT_RUNS_DIR / Settings(cfg).bed.name / SweepDir.pack_name())
-    seeds = parse_seeds(args.seeds) if args.seeds else []
+    seeds = arguments.seeds(args.seeds) if args.seeds is not None else []
     # each seed's config passes the config's checks (packing.seed's range) before any bed packs
     beds = [(_load(args, (f"packing.seed={s}",), PACK_UNUSED), out / f"seed_{s}")
             for s in seeds] or [(cfg, out)]
@@ -88,37 +88,11 @@ SEEDS_TABLE = "seeds.md"
 PACK_UNUSED = ("run",)          # packing needs no run.* keys
 
 
-def parse_seeds(text: str) -> list[int]:
-    """'1-5' or '1,4,9' (or both, '1-3,7') as a list of packing seeds, each once."""
-    seeds: list[int] = []
-    try:
-        for part in text.split(","):
-            lo, dash, hi = part.strip().partition("-")
-            seeds += range(int(lo), int(hi if dash else lo) + 1)
-    except ValueError:
-        raise ValueError(f"--seeds {text!r}: give seeds as 1-5 or 1,4,9") from None
-    if not seeds or min(seeds) < 1:
-        raise ValueError(f"--seeds {text!r}: packing seeds are integers >= 1, as 1-5 or 1,4,9")
-    return list(dict.fromkeys(seeds))
-
-
-def _check_ranks(args) -> None:
-    """Rank counts are usage errors, refused before anything is packed; so is a launcher of
-    several ranks (MBS_MPIRUN) that does not exist."""
-    for name in ("np", "ranks_per_run"):
-        value = getattr(args, name, 1)
-        if value < 1:
-            raise ValueError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
-    if args.np % getattr(args, "ranks_per_run", 1):
-        raise ValueError(f"--np {args.np} is not a multiple of --ranks-per-run {args.ranks_per_run}")
-    if args.np > 1 and not getattr(args, "slurm", False):   # a Slurm task sets its own
-        installation.check_launcher()
-
-
 @reported
 def cmd_run(args) -> int:
-    _check_ranks(args)
-    check_tau_star(args.tau_star)
+    args.tau_star = arguments.tau_star(args.tau_star)
+    args.np = arguments.ranks(args.np)
+    arguments.check_ranks(args.np, args.np)
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / Settings(cfg).bed.name
                / SweepDir.run_name(args.tau_star))
@@ -131,15 +105,14 @@ def cmd_run(args) -> int:
 
 @reported
 def cmd_sweep(args) -> int:
-    _check_ranks(args)
-    taus = parse_tau_stars(args.tau_star)
-    for tau in taus:
-        check_tau_star(tau)
-    cfg = _load(args)
-    if args.replicates is not None:
-        if args.replicates < 1:
-            raise ValueError(f"--replicates must be >= 1, got {args.replicates}")
-        cfg = config.with_values(cfg, {"run.replicates": args.replicates})
+    taus = arguments.tau_stars(args.tau_star)
+    # with --slurm --np is not used (each task runs on --ranks-per-run ranks), so not capped
+    args.np = arguments.ranks(args.np, local=not args.slurm)
+    args.ranks_per_run = arguments.ranks(args.ranks_per_run, "--ranks-per-run",
+                                         local=not args.slurm)
+    arguments.check_ranks(args.np, args.ranks_per_run, local=not args.slurm)
+    replicates = arguments.replicates(args.replicates)
+    cfg = _load(args, () if replicates is None else (f"run.replicates={replicates}",))
     settings = Settings(cfg)
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{settings.bed.name}-sweep")
     _say_dump_volume(cfg, out, len(taus) * settings.run.replicates)
@@ -260,8 +233,8 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser("run", help="one transport run at a Shields number (packs first if needed)")
     _config_arguments(p)
-    p.add_argument("--tau-star", type=float, required=True, help="tau* on the mean diameter d_m")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks (domain decomposition)")
+    p.add_argument("--tau-star", required=True, help="tau* on the mean diameter d_m")
+    p.add_argument("--np", default="1", help="MPI ranks (domain decomposition)")
     p.add_argument("--bed", type=Path, help=f"reuse this packed bed directory (holds {PackDir.BED})")
     p.add_argument("--retry-failed", action="store_true", help="rerun a failed run")
     p.add_argument("-o", "--output", type=Path, help="run directory (default runs/NAME/tau_X)")
@@ -271,11 +244,11 @@ def register(subparsers) -> None:
     _config_arguments(p)
     p.add_argument("--tau-star", required=True,
                    help="'0.03,0.05,0.1' or 'a:b:n' (n values log-spaced from a to b)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks in all (1: runs one after another)")
-    p.add_argument("--ranks-per-run", type=int, default=1,
+    p.add_argument("--np", default="1", help="MPI ranks in all (1: runs one after another)")
+    p.add_argument("--ranks-per-run", default="1",
                    help="ranks per LAMMPS instance (1 is best for beds of a few thousand grains)")
     p.add_argument("--retry-failed", action="store_true", help="rerun failed runs")
-    p.add_argument("--replicates", type=int,
+    p.add_argument("--replicates",
                    help="independent beds and turbulence seeds per tau* (run.replicates; "
                         "directories tau_X_r1.. and pack_r1.. when > 1)")
     p.add_argument("--bed", type=Path,
