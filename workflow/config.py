@@ -34,6 +34,12 @@ SORTED_ACTIONS = ("warn", "refuse")
 PACKING_LAYOUTS = ("mixed", "layered")
 
 
+def _printable(text: str) -> str:
+    """text as it is, or quoted with escapes if it holds a line break or another control
+    character (an error message stays one line)."""
+    return text if text.isprintable() else repr(text)
+
+
 class ConfigError(ValueError):
     """A config value is missing, unknown, of the wrong type or out of range.
 
@@ -41,9 +47,11 @@ class ConfigError(ValueError):
     in the config (this one alone when there was one), each naming its file, key and reason."""
 
     def __init__(self, source: str, key: str, reason: str):
-        self.source, self.key, self.reason = source, key, reason
+        # a file name or a key name from the user, escaped as values are: a line break in either
+        # would print a line of its own (a forged error)
+        self.source, self.key, self.reason = _printable(str(source)), _printable(str(key)), reason
         self.errors: tuple[ConfigError, ...] = (self,)
-        super().__init__(f"{source}: {key}: {reason}")
+        super().__init__(f"{self.source}: {self.key}: {reason}")
 
     @classmethod
     def of(cls, errors: list["ConfigError"]) -> "ConfigError":
@@ -66,14 +74,6 @@ class Key:
     doc: str = ""
 
 
-def _positive(value) -> str | None:
-    return None if value > 0 else f"must be > 0, got {value}"
-
-
-def _non_negative(value) -> str | None:
-    return None if value >= 0 else f"must be >= 0, got {value}"
-
-
 def _one_of(choices) -> Callable[[Any], str | None]:
     def check(value):
         return None if value in choices else f"unknown value {value!r} (allowed: {', '.join(choices)})"
@@ -86,44 +86,25 @@ C_INT_MAX = 2**31 - 1
 SEED_MAX = C_INT_MAX
 
 
-def _seed(value) -> str | None:
-    return None if 0 < value <= SEED_MAX else f"must be in 1..{SEED_MAX}, got {value}"
+def _bound(x) -> str:
+    return str(x) if isinstance(x, int) else f"{x:g}"
 
 
-def _steps(value) -> str | None:
-    return None if 0 < value <= C_INT_MAX else f"must be in 1..{C_INT_MAX} (steps), got {value}"
-
-
-def _steps_or_zero(value) -> str | None:
-    return None if 0 <= value <= C_INT_MAX else f"must be in 0..{C_INT_MAX} (steps), got {value}"
-
-
-def _within(low: float, high: float, why: str, low_open: bool = False) -> Callable[[Any], str | None]:
-    """A check that the value lies in [low, high] ((low, high] with low_open); `why` says where
-    the bounds come from."""
-    interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+def _within(low, high, why: str, low_open: bool = False, high_open: bool = False,
+            zero: bool = False) -> Callable[[Any], str | None]:
+    """A check that the value lies in [low, high] (open at either end with low_open, high_open;
+    also 0, a key's 'use the default' value, with zero); `why` says where the bounds come
+    from."""
+    interval = (f"{'(' if low_open else '['}{_bound(low)}, {_bound(high)}{')' if high_open else ']'}")
+    shown = f"0 or {interval}" if zero else interval
 
     def check(value):
-        inside = (low < value if low_open else low <= value) and value <= high
-        return None if inside else f"must be in {interval} ({why}), got {value}"
-    check.interval = interval           # keys_markdown shows it
+        inside = ((low < value if low_open else low <= value)
+                  and (value < high if high_open else value <= high))
+        return None if inside or (zero and value == 0) else \
+            f"must be {'0 or ' if zero else ''}in {interval} ({why}), got {value}"
+    check.interval = shown           # keys_markdown shows it
     return check
-
-
-def _fraction(value) -> str | None:
-    return None if 0 < value <= 1 else f"must be in (0, 1], got {value}"
-
-
-def _open_fraction(value) -> str | None:
-    return None if 0 < value < 1 else f"must be between 0 and 1, got {value}"
-
-
-def _greater_than_one(value) -> str | None:
-    return None if value > 1 else f"must be > 1 (grains denser than water), got {value}"
-
-
-def _factor(value) -> str | None:
-    return None if value > 1 else f"must be a factor > 1, got {value}"
 
 
 def _file_name(value) -> str | None:
@@ -139,13 +120,21 @@ def _dimension(value) -> str | None:
     return None if value in (2, 3) else f"must be 2 or 3, got {value}"
 
 
-def _phi_max(value) -> str | None:
-    return None if 0 <= value < 1 else (f"must be 0 (the fix's default) or a solid fraction "
-                                        f"between 0 and 1, got {value}")
+_dimension.interval = "{2, 3}"
 
 
-# Ranges of the numeric flow keys: values the model was written for, so that no accepted value
-# can drive the fix outside its arithmetic (a hindrance of 1000 overflows (1 - phi)^-n)
+# Ranges of every numeric key: values the model was written for, so that no accepted value can
+# drive the workflow's arithmetic, a deck or the fix out of range (a hindrance of 1000 overflows
+# (1 - phi)^-n; a 1e308 m box, a 5e-324 s step or a 1e308 kg/m^3 fluid overflow a count, a
+# step number or a mass before LAMMPS starts). The quantities derived from several keys (steps,
+# grains, cells, bytes) are checked by bed.box.check_derived.
+DIAMETER_RANGE = (1.0e-5, 1.0)  # m: 10 um silt to a 1 m boulder
+MAX_GRAINS = 10**7              # a bed packs on one rank at ~25 ms a grain: 3 days at 10^7
+MAX_CLASSES = 100               # atom types; the contact pairs and the checks grow as n^2
+LENGTH_MAX = 100.0              # m, a box side
+TIME_MAX = 1.0e5                # s simulated; a run's step count is bounded by a C int too
+DT_RANGE = (1.0e-9, 1.0e-2)     # s
+MAX_REPLICATES = 1000
 DEPTH_MAX = 100.0               # m
 KAPPA_RANGE = (0.1, 1.0)
 AR_RANGE = (0.0, 30.0)
@@ -153,6 +142,21 @@ GRID_RANGE = (0.01, 0.5)        # cell height / smallest diameter; the fix's own
 HINDRANCE_RANGE = (0.0, 5.0)    # 8 throws the quick bed apart (lost atoms) within 0.01 s
 DRAG_COEFF_RANGE = (0.0, 10.0)
 MAX_FLUID_CELLS = 1.0e6         # the fix refuses a grid of more cells
+PACK_TIME_MAX = 100.0           # s simulated: the shipped beds settle within 1 s
+
+_DIAMETER_WHY = "a grain from 10 um silt to a 1 m boulder"
+_DIAMETER = _within(*DIAMETER_RANGE, _DIAMETER_WHY)
+_DIAMETER_OR_ZERO = _within(*DIAMETER_RANGE, _DIAMETER_WHY, zero=True)
+_GRAINS_WHY = "a bed packs on one rank at ~25 ms a grain"
+_CLASSES_WHY = "atom types: the contact pairs grow as n^2"
+_BOX_WHY = "a flume's or a reach's box side"
+_DT_WHY = "a DEM step"
+_TIME_WHY = "simulated time"
+_RUN_TIME = _within(0.0, TIME_MAX, _TIME_WHY, low_open=True)
+_PACK_WHY = "simulated settling time"
+_STEPS_WHY = "steps; LAMMPS reads a step count as a C int"
+_STEPS = _within(1, C_INT_MAX, _STEPS_WHY)
+_SEED = _within(1, SEED_MAX, "LAMMPS reads a seed as a C int")
 # section -> key -> Key. Classes are checked separately (a list of tables).
 SCHEMA: dict[str, dict[str, Key]] = {
     "bed": {
@@ -169,70 +173,102 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "percent_finer": Key(list, [], None, "percent finer than each sieve of grading.d"),
         "basis": Key(str, "mass", _one_of(("mass", "number")),
                      "percent_finer by mass (2-D: taken as area fractions) or by number"),
-        "d16": Key(float, 0.0, _non_negative, "lognormal grading: 16 % finer by mass, m"),
-        "d50": Key(float, 0.0, _non_negative, "lognormal grading: median diameter, m"),
-        "d84": Key(float, 0.0, _non_negative, "lognormal grading: 84 % finer by mass, m"),
-        "n_classes": Key(int, 0, _non_negative, "lognormal grading: number of classes"),
+        "d16": Key(float, 0.0, _DIAMETER_OR_ZERO, "lognormal grading: 16 % finer by mass, m"),
+        "d50": Key(float, 0.0, _DIAMETER_OR_ZERO, "lognormal grading: median diameter, m"),
+        "d84": Key(float, 0.0, _DIAMETER_OR_ZERO, "lognormal grading: 84 % finer by mass, m"),
+        "n_classes": Key(int, 0, _within(1, MAX_CLASSES, _CLASSES_WHY, zero=True),
+                         "lognormal grading: number of classes"),
         "spacing": Key(str, "phi", _one_of(("phi", "linear")),
                        "lognormal grading: class intervals equal in phi or in d"),
-        "n_grains": Key(int, 0, _non_negative, "grains in the bed (with [grading])"),
+        "n_grains": Key(int, 0, _within(1, MAX_GRAINS, _GRAINS_WHY, zero=True),
+                        "grains in the bed (with [grading])"),
     },
     "material": {
-        "rho": Key(float, physics.RHO_WATER, _positive, "water density, kg/m^3"),
-        "s": Key(float, physics.SPECIFIC_GRAVITY, _greater_than_one, "specific gravity sigma/rho"),
-        "c_m": Key(float, physics.ADDED_MASS_COEFF, _non_negative, "added-mass coefficient C_M"),
+        "rho": Key(float, physics.RHO_WATER,
+                   _within(500.0, 2000.0, "a liquid within a factor 2 of water's density: the "
+                           "drag and added mass are water's"),
+                   "water density, kg/m^3"),
+        "s": Key(float, physics.SPECIFIC_GRAVITY,
+                 _within(1.0, 25.0, "grains denser than the fluid; quartz 2.65, gold 19.3",
+                         low_open=True),
+                 "specific gravity sigma/rho"),
+        "c_m": Key(float, physics.ADDED_MASS_COEFF,
+                   _within(0.0, 2.0, "0.5 for a sphere, 1 for a cylinder"),
+                   "added-mass coefficient C_M"),
         "c_d": Key(float, physics.DRAG_COEFF,
                    _within(*DRAG_COEFF_RANGE, "a quadratic drag coefficient, 0.4 for a sphere"),
                    "drag coefficient C_D"),
-        "mu": Key(float, physics.FRICTION_COEFF, _non_negative, "Coulomb friction coefficient"),
-        "nu": Key(float, physics.POISSON_RATIO, _non_negative, "Poisson ratio (k_s = k_n/(2(1+nu)))"),
-        "alpha_cn": Key(float, physics.DAMPING_ALPHA_CN, _positive,
+        "mu": Key(float, physics.FRICTION_COEFF,
+                  _within(0.0, 2.0, "Coulomb friction of grains, 0.3-1 for sediment"),
+                  "Coulomb friction coefficient"),
+        "nu": Key(float, physics.POISSON_RATIO,
+                  _within(0.0, 0.5, "an isotropic solid's Poisson ratio is at most 0.5"),
+                  "Poisson ratio (k_s = k_n/(2(1+nu)))"),
+        "alpha_cn": Key(float, physics.DAMPING_ALPHA_CN,
+                        _within(0.0, 10.0, "the paper's 1.3; far above it the dashpot alone "
+                                "caps dt", low_open=True),
                         "normal damping as a fraction of 2 sqrt(m k_n)"),
     },
     "domain": {
         "dimension": Key(int, 2, _dimension, "2 (discs in x-y, y up) or 3 (x-y-z, z up)"),
-        "length": Key(float, None, _positive, "streamwise period, m"),
-        "width": Key(float, 0.0, _non_negative, "spanwise period, m (3-D only)"),
-        "bottom_d": Key(float, 0.0, _non_negative,
-                        "diameter of the frozen bottom grains, m (0: the mean diameter d_m)"),
-        "height": Key(float, 0.0, _non_negative,
+        "length": Key(float, None, _within(0.0, LENGTH_MAX, _BOX_WHY, low_open=True),
+                      "streamwise period, m"),
+        "width": Key(float, 0.0, _within(0.0, LENGTH_MAX, _BOX_WHY),
+                     "spanwise period, m (3-D only)"),
+        "bottom_d": Key(float, 0.0, _DIAMETER_OR_ZERO,
+                        "diameter of the frozen bottom grains, m (0: the mean diameter d_m; at "
+                        "most half the length and width)"),
+        "height": Key(float, 0.0, _within(0.0, LENGTH_MAX, _BOX_WHY),
                       "box height, m (0: loose column + 20 largest diameters)"),
     },
     "contacts": {
         "mode": Key(str, "hooke_history", _one_of(CONTACT_MODES),
                     "contact model: paper, scaled or hooke_history"),
-        "dt": Key(float, None, _positive, "time step, s"),
-        "constants_dt": Key(float, 0.0, _non_negative,
+        "dt": Key(float, None, _within(*DT_RANGE, _DT_WHY), "time step, s"),
+        "constants_dt": Key(float, 0.0, _within(*DT_RANGE, _DT_WHY, zero=True),
                             "step whose T = 20 dt sets the contact constants, s (0: dt)"),
         "dt_policy": Key(str, "refuse", _one_of(DT_POLICIES),
                          "if dt is unstable: refuse (stop with the bound) or shorten"),
-        "stability_margin": Key(float, 0.8, _fraction, "use at most this fraction of the bound"),
-        "tangential_damping": Key(float, 1.0, _non_negative,
+        "stability_margin": Key(float, 0.8, _within(0.0, 1.0, "a fraction of the stability "
+                                                    "bound", low_open=True),
+                                "use at most this fraction of the bound"),
+        "tangential_damping": Key(float, 1.0,
+                                  _within(0.0, 10.0, "a multiple of the paper's tangential "
+                                          "dashpot"),
                                   "tangential dashpot as a multiple of the paper's eta_t (1: the "
                                   "paper; 0: none); it alone caps dt in most beds"),
     },
     "packing": {
-        "seed": Key(int, 1, _seed, "random placement seed"),
-        "loose_fraction": Key(float, 0.25, _fraction, "solid fraction of the random placement"),
+        "seed": Key(int, 1, _SEED, "random placement seed"),
+        "loose_fraction": Key(float, 0.25,
+                              _within(0.0, 0.5, "a random placement of discs jams at 0.547, of "
+                                      "spheres at 0.38", low_open=True),
+                              "solid fraction of the random placement"),
         "layout": Key(str, "mixed", _one_of(PACKING_LAYOUTS),
                       "mixed: every class placed at random in one loose column; layered: each "
                       "class in a loose column of its own, stacked by size with the finest on "
                       "top (fines over coarse grains: a segregation test's start)"),
-        "ke_tolerance": Key(float, 1.0e-4, _positive,
+        "ke_tolerance": Key(float, 1.0e-4,
+                            _within(0.0, 1.0, "1: a grain as fast as falling its own diameter "
+                                    "freely", low_open=True),
                             "settled when every grain's KE < this x its own W(d) d"),
-        "check_time": Key(float, 0.02, _positive, "simulated time between KE checks, s"),
-        "max_time": Key(float, 3.0, _positive, "give up settling after this simulated time, s"),
+        "check_time": Key(float, 0.02, _within(0.0, PACK_TIME_MAX, _PACK_WHY, low_open=True),
+                          "simulated time between KE checks, s"),
+        "max_time": Key(float, 3.0, _within(0.0, PACK_TIME_MAX, _PACK_WHY, low_open=True),
+                        "give up settling after this simulated time, s"),
         "settle": Key(str, "alike", _one_of(SETTLE_METHODS),
                       "alike: the fix's drag off, every grain falls at one terminal speed (linear "
                       "damping proportional to its mass), so the bed does not sort; drag: the "
                       "fix's quadratic drag (fall speed grows as sqrt(d): fines arrive last)"),
-        "settle_speed": Key(float, 0.0, _non_negative,
+        "settle_speed": Key(float, 0.0,
+                            _within(0.0, 10.0, "a 1 m boulder sinks in water at ~5 m/s"),
                             "terminal speed of every grain with settle = alike, m/s (0: the "
                             "smallest class's own quadratic-drag settling velocity)"),
         "sorted_share": Key(str, "band", _one_of(SORTED_SHARES),
                             "surface share the sorting check compares with the bulk share: band "
                             "(solid share in the surface band) or top (seen from above)"),
-        "sorted_factor": Key(float, 2.0, _factor,
+        "sorted_factor": Key(float, 2.0,
+                             _within(1.0, 100.0, "a factor between two shares", low_open=True),
                              "a class is sorted if its surface share is off its bulk share by "
                              "more than this factor"),
         "on_sorted": Key(str, "warn", _one_of(SORTED_ACTIONS),
@@ -240,7 +276,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "flow": {
         "turbulence": Key(bool, True, None, "Nezu turbulence on/off"),
-        "turbulence_interval": Key(int, 0, _steps_or_zero,
+        "turbulence_interval": Key(int, 0, _within(1, C_INT_MAX, _STEPS_WHY, zero=True),
                                    "steps a draw is held (0: 1/(50 Hz dt))"),
         "shelter": Key(str, "exposed", _one_of(SHELTER_RULES),
                        "sheltering rule of fix mbs_flow: none, below or exposed (drag = centre "
@@ -248,10 +284,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "surface": Key(str, "packed", _one_of(SURFACE_RULES),
                        "y_top of fix mbs_flow: packed (highest centre in the packed bed) or "
                        "highest (the paper's literal rule)"),
-        "packed_fraction": Key(float, 0.2, _open_fraction,
+        "packed_fraction": Key(float, 0.2,
+                               _within(0.0, 1.0, "a solid fraction", low_open=True,
+                                       high_open=True),
                                "solid fraction that counts as packed bed (surface = packed)"),
-        "surface_every": Key(int, 10, _steps, "steps between packed-bed profiles"),
-        "seed": Key(int, 1, _seed, "turbulence seed"),
+        "surface_every": Key(int, 10, _STEPS, "steps between packed-bed profiles"),
+        "seed": Key(int, 1, _SEED, "turbulence seed"),
         "depth": Key(float, physics.FLOW_DEPTH,
                      _within(0.0, DEPTH_MAX, "a river's depth in m", low_open=True),
                      "flow depth h of Nezu's profile, m (above k_s; validity wants >= 10 largest "
@@ -280,14 +318,16 @@ SCHEMA: dict[str, dict[str, Key]] = {
                     "drag rule of fix mbs_flow: frontal (integrated over the grain's frontal "
                     "area, the flow at each height), centre (the flow at its centre, with "
                     "shelter) or volume (the flow averaged over its volume)"),
-        "phi_max": Key(float, 0.0, _phi_max,
+        "phi_max": Key(float, 0.0,
+                       _within(0.0, 1.0, "0: the fix's default; else a packed solid fraction",
+                               high_open=True),
                        "fluid rans: packed solid fraction of the mixing length (0: the fix's "
                        "default, 0.82 in 2-D, 0.6 in 3-D)"),
         "grid": Key(float, 0.25,
                     _within(*GRID_RANGE, "finer cells resolve nothing more, coarser ones blur "
                             "the bed's solid-fraction profile"),
                     "fluid rans: cell height / smallest diameter"),
-        "coupling_every": Key(int, 10, _steps, "fluid rans: DEM steps per fluid step"),
+        "coupling_every": Key(int, 10, _STEPS, "fluid rans: DEM steps per fluid step"),
         "hindrance": Key(float, 0.0,
                          _within(*HINDRANCE_RANGE, "Richardson-Zaki exponents are 2.4-4.65; "
                                  "a larger one makes the packed bed's drag too stiff for the "
@@ -295,20 +335,23 @@ SCHEMA: dict[str, dict[str, Key]] = {
                          "fluid rans: drag factor (1 - phi)^-hindrance (0: the paper's drag)"),
     },
     "run": {
-        "spinup_time": Key(float, None, _non_negative, "flow time before averaging, s"),
-        "run_time": Key(float, None, _positive, "averaging window, s"),
-        "dump_time": Key(float, None, _positive, "time between dump frames, s"),
-        "thermo_time": Key(float, 0.0, _non_negative, "time between thermo rows, s (0: dump_time)"),
-        "restart_time": Key(float, 0.0, _non_negative,
+        "spinup_time": Key(float, None, _within(0.0, TIME_MAX, _TIME_WHY),
+                           "flow time before averaging, s"),
+        "run_time": Key(float, None, _RUN_TIME, "averaging window, s"),
+        "dump_time": Key(float, None, _RUN_TIME, "time between dump frames, s"),
+        "thermo_time": Key(float, 0.0, _within(0.0, TIME_MAX, _TIME_WHY),
+                           "time between thermo rows, s (0: dump_time)"),
+        "restart_time": Key(float, 0.0, _within(0.0, TIME_MAX, _TIME_WHY),
                             "time between restart files, s (0: run_time / 4)"),
-        "replicates": Key(int, 1, _positive,
+        "replicates": Key(int, 1, _within(1, MAX_REPLICATES, "each replicate packs a bed of "
+                                          "its own"),
                           "independent beds per tau* in a sweep (packing.seed and flow.seed "
                           "raised by 0 .. N-1)"),
     },
 }
 
-CLASS_KEYS = {"d": Key(float, None, _positive, "diameter, m"),
-              "n": Key(int, None, _positive, "number of grains")}
+CLASS_KEYS = {"d": Key(float, None, _DIAMETER, "diameter, m"),
+              "n": Key(int, None, _within(1, MAX_GRAINS, _GRAINS_WHY), "number of grains")}
 
 
 def _type_name(kind) -> str:
@@ -369,6 +412,9 @@ BAD = object()          # a value that failed its check (its error is recorded)
 def _check_classes(source: str, raw) -> list[dict]:
     if not raw:
         raise ConfigError(source, "bed.classes", "needs at least one class {d = ..., n = ...}")
+    if len(raw) > MAX_CLASSES:
+        raise ConfigError(source, "bed.classes", f"{len(raw)} classes, more than {MAX_CLASSES} "
+                          f"({_CLASSES_WHY})")
     problems = _Problems(source)
     classes = []
     for index, entry in enumerate(raw):
@@ -394,6 +440,10 @@ def _check_classes(source: str, raw) -> list[dict]:
             problems.add(f"bed.classes[{index}].d",
                          "diameters must be strictly ascending (class i is atom type i), "
                          f"got {d} after {before}")
+    total = sum(c.get("n", 0) for c in classes)
+    if total > MAX_GRAINS:
+        problems.add("bed.classes", f"{total} grains in all, more than {MAX_GRAINS} "
+                     f"({_GRAINS_WHY})")
     problems.raise_any()
     return classes
 
@@ -410,14 +460,16 @@ def validate(raw: dict, source: str = "<config>", unused: tuple[str, ...] = ()) 
         elif not isinstance(raw[section], dict):
             problems.add(section, f"expected a table [{section}], got {raw[section]!r}")
     config: dict[str, dict] = {}
+    # a [grading] that is not a table (reported above) gives no classes and asks for none
+    graded = isinstance(raw.get("grading"), dict)
     for section in SCHEMA:
         given = raw.get(section, {})
-        config[section] = (_check_section(section, given, "grading" in raw,
+        config[section] = (_check_section(section, given, graded or "grading" in raw,
                                           section not in unused, problems)
                            if isinstance(given, dict) else {})
-    if "grading" in raw:
+    if graded:
         problems.attempt(_fill_graded_classes, raw, config, source)
-    for key, reason in _consistency_problems(config):
+    for key, reason in [*_consistency_problems(config), *_packing_problems(config)]:
         problems.add(key, reason)
     problems.raise_any()
     return config
@@ -463,7 +515,14 @@ def _fill_graded_classes(raw: dict, config: dict, source: str) -> None:
     if graded and "classes" in raw.get("bed", {}):
         raise ConfigError(source, "grading", "give either bed.classes or a grading, not both")
     if "classes" not in config["bed"]:
-        config["bed"]["classes"] = _check_classes(source, _graded_classes(config, source))
+        made = _graded_classes(config, source)
+        try:
+            config["bed"]["classes"] = _check_classes(source, made)
+        except ConfigError as exc:          # a class of the curve's tails out of range
+            raise ConfigError.of([ConfigError(source, "grading", f"the classes made from it: "
+                                              f"{e.key}: {e.reason}") for e in exc.errors]
+                                  ) from None
+
 
 
 def _graded_classes(config: dict, source: str) -> list[dict]:
@@ -482,6 +541,13 @@ def _graded_classes(config: dict, source: str) -> list[dict]:
     for name in ("d", "percent_finer"):
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in spec[name]):
             raise ConfigError(source, f"grading.{name}", "must be an array of numbers")
+        if len(spec[name]) > MAX_CLASSES + 1:
+            raise ConfigError(source, f"grading.{name}", f"{len(spec[name])} sieves, more than "
+                              f"the {MAX_CLASSES + 1} of {MAX_CLASSES} classes ({_CLASSES_WHY})")
+    for index, d in enumerate(spec["d"]):
+        reason = _DIAMETER(d)
+        if reason:
+            raise ConfigError(source, f"grading.d[{index}]", reason)
     try:
         return grading.classes_from_grading(spec, config["domain"].get("dimension", 2))
     except grading.GradingError as exc:
@@ -495,6 +561,32 @@ def roughness_height(config: dict) -> float:
         classes = config["bed"]["classes"]
         return sum(c["n"] * c["d"] for c in classes) / sum(c["n"] for c in classes)
     return mean_diameter(config)
+
+
+# a random placement of spheres jams at a solid fraction of 0.38 (discs: 0.547, the key's range)
+LOOSE_FRACTION_MAX_3D = 0.38
+
+
+def _packing_problems(config: dict) -> list[tuple[str, str]]:
+    """(key, reason) of each problem between the packing's keys, the bottom layer's and the
+    replicates' seeds; a check whose keys are missing or bad (already reported) is skipped."""
+    domain, packing, run, flow = config["domain"], config["packing"], config["run"], config["flow"]
+    problems = []
+    if domain.get("dimension") == 3 and packing.get("loose_fraction", 0) > LOOSE_FRACTION_MAX_3D:
+        problems.append(("packing.loose_fraction", f"{packing['loose_fraction']} is beyond the "
+                         f"{LOOSE_FRACTION_MAX_3D} at which a random placement of spheres jams"))
+    for side in ("length", "width"):
+        if domain.get("bottom_d", 0) > 0.5 * domain.get(side, math.inf) > 0:
+            problems.append(("domain.bottom_d", f"{domain['bottom_d']} m is more than half of "
+                             f"domain.{side} = {domain[side]} m: fewer than two bottom grains "
+                             "a period, no rough bottom"))
+    replicates = run.get("replicates", 1)
+    for section, seeds in (("packing", packing), ("flow", flow)):
+        if "seed" in seeds and seeds["seed"] + replicates - 1 > SEED_MAX:
+            problems.append((f"{section}.seed", f"{seeds['seed']} + run.replicates - 1 = "
+                             f"{seeds['seed'] + replicates - 1}: the last replicate's seed is "
+                             f"beyond {SEED_MAX}"))
+    return problems
 
 
 def _consistency_problems(config: dict) -> list[tuple[str, str]]:
@@ -550,7 +642,7 @@ def keys_markdown() -> str:
             if section == "bed" and name == "classes":
                 for cname, ckey in CLASS_KEYS.items():
                     rows.append(f"| `bed.classes[].{cname}` | {_type_name(ckey.kind)} | "
-                                f"required | {ckey.doc} |")
+                                f"required | {ckey.doc}; in {ckey.check.interval} |")
                 continue
             default = "required" if key.default is None else f"`{_toml_literal(key.default)}`"
             interval = getattr(key.check, "interval", None)
@@ -579,10 +671,11 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     return section, name, value_text if parsed is None else parsed["v"]
 
 
-def _printable(text: str) -> str:
-    """text as it is, or quoted with escapes if it holds a line break or another control
-    character (an error message stays one line)."""
-    return text if text.isprintable() else repr(text)
+def source_text(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> str:
+    """How a config's errors name it: the file, and the --set overrides applied to it."""
+    if overrides:
+        return f"{path} (with --set {' '.join(map(_printable, overrides))})"
+    return str(path)
 
 
 def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
@@ -614,8 +707,7 @@ def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
             continue
         raw[section][name] = value
     problems.raise_any()
-    if overrides:
-        source = f"{source} (with --set {' '.join(map(_printable, overrides))})"
+    source = source_text(path, overrides)
     config = validate(raw, source, unused)
     if not config["bed"]["name"]:
         reason = _file_name(path.stem) if path.stem else "the file's stem is empty"

@@ -116,7 +116,22 @@ def counts_from_fractions(diameters: np.ndarray, fractions: np.ndarray, n_grains
     else:
         raise GradingError("grading.basis", f"unknown value {basis!r} (allowed: mass, number)")
     share = share / share.sum()
-    return np.maximum(1, np.rint(share * n_grains)).astype(int)
+    if len(share) > n_grains:
+        raise GradingError("grading.n_classes", f"{len(share)} classes cannot each hold a grain "
+                           f"of grading.n_grains = {n_grains}")
+    expected = share * n_grains
+    short = np.flatnonzero(expected < 0.5)
+    if len(short):
+        # rounded to no grain, the class would get one anyway and the bed would not be the
+        # grading (nor hold n_grains)
+        i = int(short[0])
+        raise GradingError("grading.n_grains",
+                           f"{n_grains} grains give class {i + 1} ({diameters[i] * 1e3:.3g} mm, "
+                           f"{share[i]:.3g} of the grains by number) {expected[i]:.2g} of a "
+                           f"grain: {len(short)} of the {len(share)} classes cannot be met; "
+                           f"give at least {math.ceil(0.5 / share.min())} grains or fewer "
+                           "classes")
+    return np.rint(expected).astype(int)
 
 
 def classes_from_grading(grading: dict, dimension: int) -> list[dict]:

@@ -96,9 +96,9 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
     Pure Python (no LAMMPS): the settling itself is execute_pack, run by a worker.
     """
     pack = PackDir(pack_dir)
+    bed = resolve(config, config_file or "<config>")      # refused before the directory is made
+    check_resources(config, config_file or "<config>", bed.box["bottom"]["n"])
     pack.path.mkdir(parents=True, exist_ok=True)
-    check_resources(config, config_file or "<config>")
-    bed = resolve(config, config_file or "<config>")
     types, positions = random_placement(bed.config, bed.box)
     write_data(pack.placement, bed, types, positions, bottom_positions(bed.box))
     pack.deck.write_text(render.render_pack(bed, config_file, engine_name))

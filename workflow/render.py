@@ -118,6 +118,17 @@ def steps(duration: float, dt: float) -> int:
     return max(1, int(round(duration / dt)))
 
 
+def neighbour_settings(bed: ResolvedBed) -> dict:
+    """LAMMPS's neighbour list of a bed: skin (m), style (multi: per-size bins for a bed whose
+    diameters span more than a factor 2) and what the skin is, for the deck's comment."""
+    d_min, d_max = bed.d_min, bed.d_max
+    graded = len(bed.classes) > 1
+    return {"skin": d_min if graded else UNIFORM_SKIN * d_min,
+            "skin_note": ("the smallest diameter" if graded
+                          else f"{UNIFORM_SKIN:g} of the diameter") + " (bench/PERFORMANCE.md)",
+            "neighbor_style": "multi" if d_max / d_min > 2.0 else "bin"}
+
+
 def run_schedule(bed: ResolvedBed) -> dict:
     """Step counts of a run; spin-up and window are whole numbers of dump intervals so the
     first frame falls exactly at the start of the averaging window."""
@@ -186,8 +197,7 @@ def _common_context(bed: ResolvedBed, kind: str, name: str, deck_name: str, conf
     material, dim, report, geometry = bed.material, bed.dimension, bed.stability, bed.box
     template = template_name(engine_name, name)
     classes = [dict(c.as_dict(), mass=c.mass) for c in bed.classes]
-    d_min, d_max = bed.d_min, bed.d_max
-    polydisperse = d_max / d_min > 2.0
+    d_max = bed.d_max
     contacts = bed.contacts.as_dict()
     contacts["summary"] = {
         "paper": "one set from the largest grain, absolute dashpots",
@@ -211,10 +221,7 @@ def _common_context(bed: ResolvedBed, kind: str, name: str, deck_name: str, conf
                                              c_m=material.c_m, rho=material.rho),
         "type_pairs": type_pair_matrices(bed.config),
         "top": geometry["top"],
-        "skin": d_min if len(classes) > 1 else UNIFORM_SKIN * d_min,
-        "skin_note": ("the smallest diameter" if len(classes) > 1
-                      else f"{UNIFORM_SKIN:g} of the diameter") + " (bench/PERFORMANCE.md)",
-        "neighbor_style": "multi" if polydisperse else "bin",
+        **neighbour_settings(bed),
         "contacts": contacts, "mu": material.mu, "pairs": pair_table(bed.config),
         "hh": hooke_history_coefficients(bed.config), "stability": report.summary(),
         "dt": bed.dt, "dt_note": dt_note,
@@ -227,18 +234,26 @@ def _common_context(bed: ResolvedBed, kind: str, name: str, deck_name: str, conf
     }
 
 
+def pack_schedule(bed: ResolvedBed) -> dict:
+    """Step counts of the settling: a KE check every check_steps, at most max_checks checks."""
+    dt, packing = bed.dt, bed.packing
+    check_steps = steps(packing.check_time, dt)
+    return {"check_steps": check_steps,
+            "max_checks": max(1, int(round(packing.max_time / (check_steps * dt))))}
+
+
 def render_pack(bed: ResolvedBed, config_file: str = "", engine_name: str = "lammps") -> str:
     """The settling deck: reads init.data, writes bed.data."""
-    dt, packing = bed.dt, bed.packing
+    packing = bed.packing
     context = _common_context(bed, "Packing", "pack.lmp.j2", PackDir.DECK, config_file,
                               engine_name)
-    check_steps = steps(packing.check_time, dt)
+    schedule = pack_schedule(bed)
+    check_steps = schedule["check_steps"]
     context.update({
         "data_file": PackDir.PLACEMENT, "output_file": PackDir.BED,
         "ustar": 0.0, "tau_star": 0.0, "turbulence": "no",
         "ke_tolerance": packing.ke_tolerance, "settle": settle_criterion(bed),
-        "check_steps": check_steps, "alike": settle_alike(bed),
-        "max_checks": max(1, int(round(packing.max_time / (check_steps * dt)))),
+        "alike": settle_alike(bed), **schedule,
     })
     context["thermo_steps"] = check_steps
     if context["alike"]:

@@ -201,6 +201,7 @@ def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name
     """Refuse a sweep that cannot go into out_dir (another config or engine there, run
     directory names that clash with its runs, a --bed for replicates) before any directory is
     made; the sweep record already there, if any."""
+    resolve(config)             # a config no run could hold (steps, bins, memory) is refused
     existing = read_sweep(out_dir)
     if existing is not None and existing.get("config") != config:
         raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
@@ -323,6 +324,7 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
                say=_say, engine_name: str = "lammps") -> int:
     """One transport run in out_dir (domain-decomposed over `ranks` MPI ranks); 0 when finished."""
     out_dir = Path(out_dir)
+    resolve(config, config_file or "<config>")      # before the locks make any directory
     if bed_dir is not None:
         _check_bed_dir(config, bed_dir)
     own_pack = RunDir(out_dir).own_pack.path

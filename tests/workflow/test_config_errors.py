@@ -23,9 +23,9 @@ BAD = {
     "wrong type": (GOOD.replace("length = 0.030", 'length = "30 mm"'),
                    "domain.length", "expected a number, got str"),
     "negative diameter": (GOOD.replace("{ d = 1.5e-3, n = 80 }", "{ d = -1.5e-3, n = 80 }"),
-                          "bed.classes[0].d", "must be > 0"),
+                          "bed.classes[0].d", "must be in [1e-05, 1]"),
     "count zero": (GOOD.replace("{ d = 2.0e-3, n = 60 }", "{ d = 2.0e-3, n = 0 }"),
-                   "bed.classes[1].n", "must be > 0"),
+                   "bed.classes[1].n", "must be in [1, 10000000]"),
     "count not integer": (GOOD.replace("{ d = 2.0e-3, n = 60 }", "{ d = 2.0e-3, n = 60.5 }"),
                           "bed.classes[1].n", "expected an integer"),
     "unknown mode": (GOOD.replace('mode = "hooke_history"', 'mode = "hertz"'),
@@ -56,7 +56,8 @@ def test_the_command_reports_a_bad_config_and_runs_nothing(tmp_path):
     out = tmp_path / "out"
     proc = run_mbs("sweep", path, "--tau-star", "0.1,0.2", "-o", out, check=False)
     assert proc.returncode == 2
-    assert f"{path}: bed.classes[1].n: must be > 0, got 0" in proc.stderr
+    assert f"{path}: bed.classes[1].n: must be in [1, 10000000] (a bed packs on one rank at ~25 " \
+        "ms a grain), got 0" in proc.stderr
     assert not out.exists()
 
 
@@ -72,7 +73,7 @@ def test_the_command_refuses_an_unstable_step_before_packing(tmp_path):
 
 
 def test_overrides_are_validated_like_the_file():
-    with pytest.raises(config.ConfigError, match="contacts.dt: must be > 0"):
+    with pytest.raises(config.ConfigError, match=r"contacts.dt: must be in \[1e-09, 0.01\]"):
         config.load(QUICK, ["contacts.dt=-1e-5"])
     cfg = config.load(QUICK, ["contacts.mode=scaled", "packing.seed=3"])
     assert cfg["contacts"]["mode"] == "scaled" and cfg["packing"]["seed"] == 3

@@ -16,7 +16,7 @@ C_INT_MAX = 2**31 - 1
 # key: (values refused, why the message says so)
 REFUSED = {
     "flow.hindrance": ([-0.1, 5.5, 8, 1000], "Richardson-Zaki"),
-    "flow.phi_max": ([1, 2, -0.1], "solid fraction between 0 and 1"),
+    "flow.phi_max": ([1, 2, -0.1], "must be in [0, 1) (0: the fix's default"),
     "flow.grid": ([0, 1e-6, 0.6, 1000], "must be in [0.01, 0.5]"),
     "flow.coupling_every": ([0, -3, C_INT_MAX + 1], "steps"),
     "flow.surface_every": ([0, C_INT_MAX + 1], "steps"),
@@ -24,8 +24,8 @@ REFUSED = {
     "flow.depth": ([0, -0.1, 101], "a river's depth"),
     "flow.kappa": ([0, 0.05, 1.5], "von Karman"),
     "flow.ar": ([-1, 31], "log-law constant"),
-    "flow.packed_fraction": ([0, 1], "between 0 and 1"),
-    "flow.seed": ([0, C_INT_MAX + 1], "1..2147483647"),
+    "flow.packed_fraction": ([0, 1], "must be in (0, 1) (a solid fraction)"),
+    "flow.seed": ([0, C_INT_MAX + 1], "must be in [1, 2147483647]"),
     "material.c_d": ([-0.1, 11], "quadratic drag"),
 }
 

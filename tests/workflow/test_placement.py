@@ -87,7 +87,9 @@ def test_blocked_placement_is_the_one_at_a_time_placement(name, sets):
 
 def test_a_column_too_full_fails_at_the_grain_one_at_a_time_placement_fails_at(monkeypatch):
     monkeypatch.setattr(placement, "PLACEMENT_ATTEMPTS", 300)     # fewer tries: a quicker failure
-    cfg = config.load(INPUTS_DIR / "quick3d.toml", ["packing.loose_fraction=0.45"])
+    # beyond the 0.38 at which spheres jam: refused by the config's checks, so set past them
+    cfg = config.with_values(config.load(INPUTS_DIR / "quick3d.toml"),
+                             {"packing.loose_fraction": 0.45})
     geom = box.box(cfg)
     grain = one_at_a_time(cfg, geom)
     assert isinstance(grain, int)

@@ -23,7 +23,7 @@ from mbs import physics
 from mbs.io.records import BedClass, ResolvedBed, Settings
 
 from .. import config as cfg
-from .. import stability
+from .. import render, stability
 
 TOP_CLEARANCE = 20          # box top this many largest diameters above the loose column
 
@@ -48,31 +48,44 @@ RUN_DIR_BYTES = (16e3, 200.0)
 log = logging.getLogger(__name__)
 
 
-def resource_estimate(config: dict) -> dict:
-    """Memory (bytes) and placement time (s) a config's bed needs, and this machine's memory."""
+def resource_estimate(config: dict, bottom: int = 0) -> dict:
+    """Memory (bytes) and placement time (s) a config's bed needs (with `bottom` frozen grains
+    under it), and this machine's memory."""
     n = Settings(config).n_grains
     try:
         memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
         memory = None
-    return {"n_grains": n, "bytes": n * BYTES_PER_GRAIN,
+    return {"n_grains": n, "bytes": (n + bottom) * BYTES_PER_GRAIN,
             "placement_seconds": n * PLACEMENT_SECONDS_PER_GRAIN, "machine_bytes": memory}
 
 
-def check_resources(config: dict, source: str = "<config>") -> dict:
-    """Refuse, before any work, a bed whose memory estimate exceeds this machine's memory."""
-    est = resource_estimate(config)
-    text = (f"{est['n_grains']} grains need about {est['bytes'] / 2 ** 30:.2f} GiB and "
+def _resource_text(est: dict, bottom: int) -> str:
+    return (f"{est['n_grains']} grains" + (f" and {bottom} bottom grains" if bottom else "")
+            + f" need about {est['bytes'] / 2 ** 30:.2f} GiB and "
             f"{est['placement_seconds'] / 60:.1f} min of random placement before LAMMPS starts")
+
+
+def _memory_problem(est: dict, bottom: int) -> str | None:
     if est["machine_bytes"] and est["bytes"] > est["machine_bytes"]:
-        raise cfg.ConfigError(source, "bed.classes",
-                              f"{text}; this machine has {est['machine_bytes'] / 2 ** 30:.1f} GiB")
+        return (f"{_resource_text(est, bottom)}; this machine has "
+                f"{est['machine_bytes'] / 2 ** 30:.1f} GiB")
+    return None
+
+
+def check_resources(config: dict, source: str = "<config>", bottom: int = 0) -> dict:
+    """Refuse, before any work, a bed whose memory estimate exceeds this machine's memory; log
+    the estimate of a large bed."""
+    est = resource_estimate(config, bottom)
+    problem = _memory_problem(est, bottom)
+    if problem:
+        raise cfg.ConfigError(source, "bed.classes", problem)
     if est["n_grains"] >= LARGE_BED:
-        log.info("%s", text)
+        log.info("%s", _resource_text(est, bottom))
     return est
 
 
-def box(config: dict) -> dict:
+def box(config: dict, source: str = "<config>") -> dict:
     """Box and bottom layer of a config (a pure function of the config)."""
     settings = Settings(config)
     domain, packing = settings.domain, settings.packing
@@ -104,7 +117,7 @@ def box(config: dict) -> dict:
         loose_top = lo
     top = domain.height or loose_top + TOP_CLEARANCE * d_max
     if top <= loose_top:
-        raise cfg.ConfigError("<config>", "domain.height",
+        raise cfg.ConfigError(source, "domain.height",
                               f"{top} m does not hold the loose column (needs > {loose_top:.4g} m)")
     return {"dimension": dim, "length": length, "width": width,
             "bottom": {"n": n_x * n_y, "n_x": n_x, "n_y": n_y, "d": d_bottom},
@@ -124,14 +137,79 @@ def bottom_positions(geom: dict) -> np.ndarray:
     return np.column_stack([gx.ravel(), gy.ravel(), np.full(gx.size, 0.5 * d)])
 
 
+# LAMMPS bins the whole box for its neighbour lists (one set of bins per size class with
+# `neighbor multi`) and clears every bin at each rebuild of the lists, so their cost grows with
+# the box, not the grains; it stops above 2^31 bins a set. The Table-1 bed in a 100 m tall box
+# needs 6e7.
+MAX_NEIGHBOUR_BINS = 1.0e8
+
+
+def neighbour_bins(bed: ResolvedBed) -> float:
+    """The neighbour bins LAMMPS makes over the box: bins half a cut-off (the contact distance
+    plus the skin) wide, per class with `neighbor multi`."""
+    geometry, settings = bed.box, render.neighbour_settings(bed)
+    extent = [geometry["length"], geometry["top"]]
+    if bed.dimension == 3:
+        extent.append(geometry["width"])
+    sizes = ([c.d for c in bed.classes] if settings["neighbor_style"] == "multi"
+             else [bed.d_max])
+    return sum(float(np.prod([e / (0.5 * (d + settings["skin"])) for e in extent]))
+               for d in sizes)
+
+
+def derived_problems(bed: ResolvedBed) -> list[tuple[str, str]]:
+    """(key, reason) of each quantity derived from several keys that no run could hold: grains
+    (with the bottom layer) and their memory, neighbour bins, step counts beyond a C int."""
+    problems = []
+    bottom = bed.box["bottom"]["n"]
+    if bottom > cfg.MAX_GRAINS:
+        problems.append(("domain.bottom_d", f"a bottom layer of {bottom} grains "
+                         f"({bed.box['bottom']['d']:.3g} m over the box), more than "
+                         f"{cfg.MAX_GRAINS}"))
+    bins = neighbour_bins(bed)
+    if bins > MAX_NEIGHBOUR_BINS:
+        problems.append(("domain.height" if bed.domain.height else "domain.length",
+                         f"the box ({bed.box['length']:.3g}"
+                         + (f" x {bed.box['width']:.3g}" if bed.dimension == 3 else "")
+                         + f" x {bed.box['top']:.3g} m high) needs ~{bins:.2g} neighbour bins "
+                         f"of LAMMPS for grains of "
+                         f"{bed.d_min:.3g} m, more than {MAX_NEIGHBOUR_BINS:.0e}"))
+    pack = render.pack_schedule(bed)
+    for name, key in (("check_steps", "packing.check_time"), ("max_checks", "packing.max_time")):
+        if pack[name] > cfg.C_INT_MAX:
+            problems.append((key, f"{pack[name]} {name.replace('_', ' ')} at dt = {bed.dt:.3g} s, "
+                             f"beyond a C int ({cfg.C_INT_MAX}): LAMMPS cannot run them"))
+    if set(cfg.SCHEMA["run"]) <= set(bed.run):      # a stage that runs
+        steps = render.run_schedule(bed)
+        for name, key in (("total_steps", "run.run_time"), ("dump_steps", "run.dump_time"),
+                          ("thermo_steps", "run.thermo_time"),
+                          ("restart_steps", "run.restart_time")):
+            if steps[name] > cfg.C_INT_MAX:
+                problems.append((key, f"{steps[name]} steps ({name.split('_')[0]}) at dt = "
+                                 f"{bed.dt:.3g} s, beyond a C int ({cfg.C_INT_MAX}): LAMMPS "
+                                 "cannot run them"))
+    return problems
+
+
 def resolve(config: dict, source: str = "<config>") -> ResolvedBed:
     """A validated config resolved for one stage: the stability check (UnstableTimestep if
-    dt_policy refuses), its classes with their inertial masses, d_m and the box."""
+    dt_policy refuses), its classes with their inertial masses, d_m and the box; ConfigError
+    (every problem) if a quantity derived from the keys cannot be run (derived_problems) or the
+    bed would not fit in this machine's memory."""
     stable, report = stability.with_stable_dt(config, source)
     m = Settings(stable).material
     classes = tuple(BedClass(c["type"], c["d"], c["n"], c["f0"],
                              physics.inertial_mass(c["d"], s=m.s, c_m=m.c_m, rho=m.rho))
                     for c in cfg.class_table(stable))
-    return ResolvedBed(config=stable, requested=config, source=source, classes=classes,
-                       d_m=cfg.mean_diameter(stable), box=box(stable), dt=report.dt,
-                       stability=report)
+    bed = ResolvedBed(config=stable, requested=config, source=source, classes=classes,
+                      d_m=cfg.mean_diameter(stable), box=box(stable, source), dt=report.dt,
+                      stability=report)
+    problems = derived_problems(bed)
+    memory = _memory_problem(resource_estimate(config, bed.box["bottom"]["n"]),
+                             bed.box["bottom"]["n"])
+    if memory:
+        problems.append(("bed.classes", memory))
+    if problems:
+        raise cfg.ConfigError.of([cfg.ConfigError(source, key, reason)
+                                  for key, reason in problems])
+    return bed

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from mbs.errors import Failed
 from mbs.io.records import Settings
 
 from .. import config as cfg
@@ -17,6 +18,10 @@ GRAINS_PER_BLOCK = 128      # grains placed from one block of tries
 PROGRESS_SECONDS = 10.0     # a long placement logs its progress this often
 
 log = logging.getLogger(__name__)
+
+
+class PlacementFailed(Failed):
+    """The grains do not fit in their loose column within the tries (a failure, exit 1)."""
 
 
 def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -71,7 +76,7 @@ def random_placement(config: dict, geom: dict) -> tuple[np.ndarray, np.ndarray]:
                 break
             n_tries = min(PLACEMENT_ATTEMPTS, 2 * n_tries)
         if len(accepted) < wanted and n_tries - used >= PLACEMENT_ATTEMPTS:
-            raise RuntimeError(
+            raise PlacementFailed(
                 f"could not place grain {k + len(accepted) + 1} of {len(types)} (d = {2 * r} m) "
                 f"in the loose column after {PLACEMENT_ATTEMPTS} tries: lower "
                 "packing.loose_fraction")

@@ -16,7 +16,7 @@ from mbs.errors import reported
 from mbs.io.records import Settings
 from mbs.io.rundir import LOG_FILES, PackDir, RunDir, State, SweepDir
 from mbs.post.movie import make_movie
-from mbs.workflow import arguments, config, render, slurm, sorting, stability
+from mbs.workflow import arguments, config, render, slurm, sorting
 from mbs.workflow.bed.box import resolve
 from mbs.workflow.config import ConfigError, keys_markdown
 from mbs.workflow.render import INPUTS_DIR
@@ -35,14 +35,17 @@ def _quick_config() -> Path:
 def _load(args, overrides: tuple[str, ...] = (), unused: tuple[str, ...] = ()):
     """The command's config with its --set overrides (then `overrides`), checked; `unused`: the
     config sections the command does not use (their required keys may be missing)."""
-    cfg = config.load(args.config, (*(args.set or ()), *overrides), unused)
+    sets = (*(args.set or ()), *overrides)
+    cfg = config.load(args.config, sets, unused)
     # strings that would reach a deck are refused before anything is written
     try:
         render.deck_text(str(args.config), "config path")
         render.check_deck_strings(cfg, "")
     except render.DeckTextError as exc:
         raise ConfigError(repr(str(args.config)), exc.where, exc.reason) from None
-    stability.check(cfg, str(args.config))     # refuse an unstable dt before anything runs
+    # an unstable dt and quantities derived from several keys (steps, bins, memory) are
+    # refused before anything runs
+    resolve(cfg, config.source_text(args.config, sets))
     return cfg
 
 
