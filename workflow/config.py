@@ -134,7 +134,6 @@ MAX_CLASSES = 100               # atom types; the contact pairs and the checks g
 LENGTH_MAX = 100.0              # m, a box side
 TIME_MAX = 1.0e5                # s simulated; a run's step count is bounded by a C int too
 DT_RANGE = (1.0e-9, 1.0e-2)     # s
-MAX_REPLICATES = 1000
 DEPTH_MAX = 100.0               # m
 KAPPA_RANGE = (0.1, 1.0)
 AR_RANGE = (0.0, 30.0)
@@ -343,8 +342,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                            "time between thermo rows, s (0: dump_time)"),
         "restart_time": Key(float, 0.0, _within(0.0, TIME_MAX, _TIME_WHY),
                             "time between restart files, s (0: run_time / 4)"),
-        "replicates": Key(int, 1, _within(1, MAX_REPLICATES, "each replicate packs a bed of "
-                                          "its own"),
+        "replicates": Key(int, 1, _within(1, SEED_MAX, "a replicate's seeds are the "
+                                          "config's raised by its number"),
                           "independent beds per tau* in a sweep (packing.seed and flow.seed "
                           "raised by 0 .. N-1)"),
     },

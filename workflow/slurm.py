@@ -26,16 +26,14 @@ import json
 import os
 import re
 import shlex
-import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from mbs.io.records import RunRecord, Settings, read_pack, read_run, read_sweep, write_record
+from mbs.io.records import RunRecord, read_run, read_sweep, write_record
 from mbs.io.rundir import RunDir, State, Status, SweepDir, write_json_atomic
 
-from .bed import box
 from .progress import RunProgress
 from .sweep import directory_lock, execute_runs
 
@@ -115,56 +113,6 @@ class SlurmOptions:
         if self.ranks_per_run < 1:
             raise SlurmError(f"--ranks-per-run must be >= 1, got {self.ranks_per_run}")
         sbatch_value(self.job_name, "job name")
-
-
-# preparing a --slurm sweep packs its beds here, on one core, before any job is submitted
-MAX_LOCAL_PACKING = 3600.0          # s
-
-
-@dataclass(frozen=True)
-class Preparation:
-    """What preparing a sweep here costs: the beds still to pack and the directories to write."""
-    beds: int
-    grains: int
-    runs: int
-    seconds: float
-    bytes: float
-    free_bytes: float
-
-    def line(self) -> str:
-        return (f"preparing here: packing {self.beds} bed(s) of {self.grains} grains "
-                f"~ {self.seconds / 60:.1f} min on one core, {self.runs} run directories, "
-                f"~ {self.bytes / 1e6:.1f} MB of {self.free_bytes / 1e6:.0f} MB free")
-
-
-def preparation(config: dict, sweep_dir: Path, tau_stars: list[float],
-                bed_dir: Path | None) -> Preparation:
-    """The cost of preparing the sweep in sweep_dir (a finished bed there is reused)."""
-    settings = Settings(config)
-    n, grains = settings.run.replicates, settings.n_grains
-    sweep = SweepDir(sweep_dir)
-    beds = 0 if bed_dir is not None else sum(
-        getattr(read_pack(sweep.pack(k, n).path), "status", None) != Status.FINISHED
-        for k in range(1, n + 1))
-    runs = sum(not sweep.run(t, k, n).is_run() for t in tau_stars for k in range(1, n + 1))
-    size = (beds * (box.PACK_DIR_BYTES[0] + box.PACK_DIR_BYTES[1] * grains)
-            + runs * (box.RUN_DIR_BYTES[0] + box.RUN_DIR_BYTES[1] * grains))
-    existing = next(p for p in [Path(sweep_dir).resolve(), *Path(sweep_dir).resolve().parents]
-                    if p.exists())
-    return Preparation(beds, grains, runs, box.PACK_SECONDS_PER_GRAIN * grains * beds,
-                       size, shutil.disk_usage(existing).free)
-
-
-def check_preparation(cost: Preparation) -> None:
-    """Refuse a sweep whose beds would pack here for more than MAX_LOCAL_PACKING, or whose
-    directories would not fit on the disk."""
-    if cost.seconds > MAX_LOCAL_PACKING:
-        raise SlurmError(f"--slurm: packing {cost.beds} beds here before submitting would take "
-                         f"~ {cost.seconds / 3600:.1f} h (more than {MAX_LOCAL_PACKING / 3600:g} h "
-                         "on this machine); use fewer --replicates")
-    if cost.bytes > cost.free_bytes:
-        raise SlurmError(f"--slurm: the sweep's beds and run directories need ~ "
-                         f"{cost.bytes / 1e6:.0f} MB, only {cost.free_bytes / 1e6:.0f} MB are free")
 
 
 def check_paths(sweep_dir: Path, workdir: Path | None = None) -> None:

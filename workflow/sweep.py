@@ -19,6 +19,9 @@ import contextlib
 import errno
 import fcntl
 import logging
+import resource
+import shutil
+from dataclasses import dataclass
 from pathlib import Path
 
 from mbs import engines
@@ -30,6 +33,7 @@ from mbs.io.rundir import LOCK_FILE, WORKER_LOG, PackDir, RunDir, Status, SweepD
 
 from . import config as cfg
 from . import packing
+from .bed import box
 from .bed.box import resolve
 from .bed.check import check_bed
 from .launch import run_pool, run_worker
@@ -97,6 +101,84 @@ def directory_lock(directory: Path, shared: bool = False):
         except BlockingIOError:
             raise WorkflowError(f"{directory} is in use by another mbs command") from None
         yield
+
+
+# preparing a sweep packs its beds here, one after another on one core: before the runs of a
+# local sweep, before any job of a --slurm one is submitted
+MAX_LOCAL_PACKING = 3600.0          # s
+# open files a command keeps besides the locks (its logs, the engine's files, Python's own)
+FILES_BESIDES_LOCKS = 64
+
+
+@dataclass(frozen=True)
+class Preparation:
+    """What preparing a sweep here costs: the beds still to pack and the directories to write
+    (for a sweep far beyond MAX_LOCAL_PACKING, at least these: see preparation)."""
+    beds: int
+    grains: int
+    runs: int
+    seconds: float
+    bytes: float
+    free_bytes: float
+
+    def line(self) -> str:
+        return (f"preparing here: packing {self.beds} bed(s) of {self.grains} grains "
+                f"~ {self.seconds / 60:.1f} min on one core, {self.runs} run directories, "
+                f"~ {self.bytes / 1e6:.1f} MB of {self.free_bytes / 1e6:.0f} MB free")
+
+
+def preparation(config: dict, sweep_dir: Path, tau_stars: list[float],
+                bed_dir: Path | None) -> Preparation:
+    """The cost of preparing the sweep in sweep_dir (a finished bed there is reused). The beds
+    and runs already there are counted one by one only for a sweep that may pack within
+    MAX_LOCAL_PACKING: beyond it, the entries of sweep_dir bound them (100 000 replicates are
+    refused at once, not after 100 000 look-ups)."""
+    settings = Settings(config)
+    n, grains = settings.run.replicates, settings.n_grains
+    sweep = SweepDir(sweep_dir)
+    present = sum(1 for _ in sweep.path.iterdir()) if sweep.path.is_dir() else 0
+    beds = 0 if bed_dir is not None else max(0, n - present)
+    runs = max(0, len(tau_stars) * n - present)
+    if box.PACK_SECONDS_PER_GRAIN * grains * beds <= MAX_LOCAL_PACKING:
+        beds = 0 if bed_dir is not None else sum(
+            getattr(read_pack(sweep.pack(k, n).path), "status", None) != Status.FINISHED
+            for k in range(1, n + 1))
+        runs = sum(not sweep.run(t, k, n).is_run() for t in tau_stars for k in range(1, n + 1))
+    size = (beds * (box.PACK_DIR_BYTES[0] + box.PACK_DIR_BYTES[1] * grains)
+            + runs * (box.RUN_DIR_BYTES[0] + box.RUN_DIR_BYTES[1] * grains))
+    existing = next(p for p in [Path(sweep_dir).resolve(), *Path(sweep_dir).resolve().parents]
+                    if p.exists())
+    return Preparation(beds, grains, runs, box.PACK_SECONDS_PER_GRAIN * grains * beds,
+                       size, shutil.disk_usage(existing).free)
+
+
+def check_preparation(cost: Preparation, flag: str = "") -> None:
+    """Refuse a sweep whose beds would pack here for more than MAX_LOCAL_PACKING, or whose
+    directories would not fit on the disk (`flag`: --slurm, whose beds pack before the jobs
+    are submitted)."""
+    before = f"{flag}: packing {cost.beds} beds here before submitting" if flag else \
+        f"packing {cost.beds} beds here before the runs"
+    if cost.seconds > MAX_LOCAL_PACKING:
+        raise WorkflowError(f"{before} would take ~ {cost.seconds / 3600:.1f} h (more than "
+                            f"{MAX_LOCAL_PACKING / 3600:g} h on this machine); use fewer "
+                            "--replicates")
+    if cost.bytes > cost.free_bytes:
+        raise WorkflowError(f"{flag + ': ' if flag else ''}the sweep's beds and run directories "
+                            f"need ~ {cost.bytes / 1e6:.0f} MB, only "
+                            f"{cost.free_bytes / 1e6:.0f} MB are free")
+
+
+def check_open_files(config: dict, tau_stars: list[float]) -> None:
+    """A local sweep holds a lock (an open file) on its directory, each bed's and each run's
+    while it runs: refuse one that would hold more than the process may open."""
+    n = Settings(config).run.replicates
+    locks = 1 + n + len(tau_stars) * n
+    limit = resource.getrlimit(resource.RLIMIT_NOFILE)[0]
+    if limit != resource.RLIM_INFINITY and locks + FILES_BESIDES_LOCKS > limit:
+        raise WorkflowError(f"the sweep's {len(tau_stars) * n} runs and {n} beds would hold "
+                            f"{locks} locks (open files) while it runs, beyond the {limit} open "
+                            "files this process may have (ulimit -n); run fewer --replicates "
+                            "or tau* at a time, or with --slurm")
 
 
 def _check_bed_dir(config: dict, bed_dir: Path) -> None:
@@ -264,6 +346,8 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     out_dir = Path(out_dir)
     # before the locks create any directory (and again under them, in prepare_sweep)
     check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
+    check_preparation(preparation(config, out_dir, tau_stars, bed_dir))
+    check_open_files(config, tau_stars)
     with directory_lock(out_dir), contextlib.ExitStack() as held:
         # the bed and every run directory too, before anything is written there: a command
         # started on one of them alone (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X, a Slurm

@@ -44,7 +44,7 @@ EXTREMES = {
     "material.alpha_cn=1e308": "material.alpha_cn", "packing.ke_tolerance=1e308":
     "packing.ke_tolerance", "packing.settle_speed=1e308": "packing.settle_speed",
     "packing.sorted_factor=1e308": "packing.sorted_factor", "packing.loose_fraction=0.9":
-    "packing.loose_fraction", "run.replicates=100000": "run.replicates",
+    "packing.loose_fraction", "run.replicates=2147483648": "run.replicates",
 }
 
 

@@ -22,7 +22,8 @@ from mbs.workflow.config import ConfigError, keys_markdown
 from mbs.workflow.render import INPUTS_DIR
 from mbs.workflow.runner import check_dump_volume
 from mbs.workflow.slurm import run_states
-from mbs.workflow.sweep import (check_sweep, directory_lock, ensure_pack, prepare_sweep,
+from mbs.workflow.sweep import (check_open_files, check_preparation, check_sweep,
+                                directory_lock, ensure_pack, preparation, prepare_sweep,
                                 single_run, sweep)
 
 DEFAULT_RUNS_DIR = Path("runs")
@@ -118,12 +119,16 @@ def cmd_sweep(args) -> int:
     cfg = _load(args, () if replicates is None else (f"run.replicates={replicates}",))
     settings = Settings(cfg)
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{settings.bed.name}-sweep")
-    _say_dump_volume(cfg, out, len(taus) * settings.run.replicates)
     if args.slurm:
         return _sweep_on_slurm(args, cfg, taus, out)
     if args.submit or args.partition is not None or args.time is not None or \
             args.nodes is not None:
         raise ValueError("--submit, --partition, --time and --nodes go with --slurm")
+    # the estimate of a --slurm sweep's preparation, and its cap, here too (sweep checks them
+    # again): before the dumps' estimate, which would only say the same later
+    check_preparation(preparation(cfg, out, taus, args.bed))
+    check_open_files(cfg, taus)
+    _say_dump_volume(cfg, out, len(taus) * settings.run.replicates)
     code = sweep(cfg, out, taus, str(args.config), ranks=args.np, ranks_per_run=args.ranks_per_run,
                  retry_failed=args.retry_failed, engine_name=_engine(args), bed_dir=args.bed)
     print(f"[mbs] sweep directory: {out}")
@@ -145,9 +150,10 @@ def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
                                  job_name=f"mbs-{Settings(cfg).bed.name}")
     slurm.check_paths(out)
     check_sweep(cfg, out, taus, _engine(args), args.bed)   # before the lock makes -o
-    cost = slurm.preparation(cfg, out, taus, args.bed)
+    cost = preparation(cfg, out, taus, args.bed)
     print(f"[mbs] {cost.line()}", flush=True)
-    slurm.check_preparation(cost)
+    check_preparation(cost, "--slurm")
+    _say_dump_volume(cfg, out, len(taus) * Settings(cfg).run.replicates)
     with directory_lock(out):
         run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
                                     engine_name=_engine(args), bed_dir=args.bed)
