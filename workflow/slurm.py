@@ -26,11 +26,13 @@ import json
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from mbs.errors import Failed
 from mbs.io.records import RunRecord, read_run, read_sweep, write_record
 from mbs.io.rundir import RunDir, State, Status, SweepDir, write_json_atomic
 
@@ -74,13 +76,17 @@ def check_partition(text: str) -> str:
     return text
 
 
+# sbatch reads a node count as a C int: 2147483648 "is not a valid node count"
+MAX_NODES = 2**31 - 1
+
+
 def check_nodes(text: str) -> str:
-    """N or MIN-MAX, each >= 1 (sbatch --nodes)."""
+    """N or MIN-MAX, each in 1..MAX_NODES (sbatch --nodes)."""
     found = _NODES.fullmatch(text)
     low, high = (int(found.group(1)), int(found.group(3) or found.group(1))) if found else (0, 0)
-    if low < 1 or high < low:
-        raise SlurmError(f"--nodes {text!r}: give a node count >= 1 or a range MIN-MAX "
-                         "(1 <= MIN <= MAX)")
+    if low < 1 or high < low or high > MAX_NODES:
+        raise SlurmError(f"--nodes {text!r}: give a node count or a range MIN-MAX with "
+                         f"1 <= MIN <= MAX <= {MAX_NODES} (sbatch reads a C int)")
     return text
 
 
@@ -122,16 +128,24 @@ def check_paths(sweep_dir: Path, workdir: Path | None = None) -> None:
     sbatch_value(str(Path(sweep_dir).resolve()), "-o")
 
 
+def _limits(options: SlurmOptions) -> list[str]:
+    """The partition and time limit of every job, as sbatch options."""
+    return ([f"--partition={options.partition}"] if options.partition else []) + \
+        ([f"--time={options.time}"] if options.time else [])
+
+
+def _array_options(options: SlurmOptions, n_tasks: int) -> list[str]:
+    """The job array's own options: one task a run, on ranks_per_run Slurm tasks."""
+    return ([f"--array=0-{n_tasks - 1}", f"--ntasks={options.ranks_per_run}"]
+            + ([f"--nodes={options.nodes}"] if options.nodes else []))
+
+
 def _header(options: SlurmOptions, name: str, output: Path, extra: list[str]) -> list[str]:
     # %% : a literal % in the directory (Slurm expands %a, %j, ... in --output)
     folder = str(output.parent).replace("%", "%%")
     lines = ["#!/bin/bash", f"#SBATCH --job-name={sbatch_value(name, 'job name')}",
              f"#SBATCH --output={sbatch_value(folder + '/' + output.name, '-o')}"]
-    if options.partition:
-        lines.append(f"#SBATCH --partition={options.partition}")
-    if options.time:
-        lines.append(f"#SBATCH --time={options.time}")
-    return lines + [f"#SBATCH {e}" for e in extra]
+    return lines + [f"#SBATCH {e}" for e in (*_limits(options), *extra)]
 
 
 def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
@@ -147,9 +161,7 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
     runs.write_text("".join(f"{Path(d).resolve()}\n" for d in run_dirs))
     python = shlex.quote(sys.executable)
     k = options.ranks_per_run
-    extra = [f"--array=0-{len(run_dirs) - 1}", f"--ntasks={k}", chdir]
-    if options.nodes:
-        extra.append(f"--nodes={options.nodes}")
+    extra = [*_array_options(options, len(run_dirs)), chdir]
     array = _header(options, f"{options.job_name}-runs", out / "task_%a.out", extra) + [
         "set -euo pipefail",
         f"export MBS_MPIRUN={shlex.quote(SRUN)}",
@@ -168,19 +180,65 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
     return paths
 
 
-def _sbatch(args: list[str]) -> str:
-    r = subprocess.run(["sbatch", "--parsable", *args], capture_output=True, text=True)
+SBATCH_TIMEOUT = 120.0              # s: sbatch waits for the controller, but not for ever
+
+
+class SubmissionFailed(Failed):
+    """sbatch is missing or refused a job: a failure of the cluster's (exit 1), in one line with
+    sbatch's own message."""
+
+
+NO_SBATCH = "--submit: sbatch is not on PATH (submit from a Slurm login node, or leave out --submit)"
+
+
+def _sbatch_run(args: list[str]) -> subprocess.CompletedProcess:
+    try:
+        return subprocess.run(["sbatch", *args], capture_output=True, text=True,
+                              timeout=SBATCH_TIMEOUT)
+    except FileNotFoundError:
+        raise SubmissionFailed(NO_SBATCH) from None
+    except subprocess.TimeoutExpired:
+        raise SubmissionFailed(f"sbatch did not answer within {SBATCH_TIMEOUT:g} s") from None
+
+
+def _said(r: subprocess.CompletedProcess) -> str:
+    """sbatch's message, its lines joined into one."""
+    lines = [line.strip() for line in (r.stderr or r.stdout or "").splitlines() if line.strip()]
+    return "; ".join(lines) or f"exit status {r.returncode}, no message"
+
+
+def check_submission(options: SlurmOptions, n_tasks: int) -> None:
+    """Before anything is packed: sbatch is there and would take the job array as the scripts
+    will ask for it (`sbatch --test-only`: the partition, time limit, node and task counts and
+    the array's size against the cluster's limits), so a refusal comes before the beds."""
+    if shutil.which("sbatch") is None:
+        raise SubmissionFailed(NO_SBATCH)
+    r = _sbatch_run(["--test-only", f"--job-name={options.job_name}-runs", *_limits(options),
+                     *_array_options(options, n_tasks), "--wrap=true"])
     if r.returncode != 0:
-        raise RuntimeError(f"sbatch {' '.join(args)} failed: {r.stderr.strip()}")
+        raise SubmissionFailed(f"sbatch refuses the job array (sbatch --test-only), nothing "
+                               f"packed: {_said(r)}")
+
+
+def _sbatch(args: list[str], after: str) -> str:
+    """Submit; the job id. `after`: what is done already, for the message if sbatch refuses."""
+    r = _sbatch_run(["--parsable", *args])
+    if r.returncode != 0:
+        raise SubmissionFailed(f"sbatch {' '.join(args)} failed: {_said(r)}; {after}")
     return r.stdout.strip().split(";")[0]
 
 
 def submit(paths: dict[str, Path]) -> dict[str, str]:
     """Submit the array, then the report after it; the job ids (also in slurm/jobs.json)."""
-    array = _sbatch([str(paths["array"])])
-    report = _sbatch([f"--dependency=afterany:{array}", str(paths["report"])])
+    folder = paths["array"].parent
+    array = _sbatch([str(paths["array"])], f"the runs are prepared and the scripts in {folder}: "
+                    "run the same command again, or submit them by hand")
+    write_json_atomic(folder / JOBS_JSON, {"array": array})
+    report = _sbatch([f"--dependency=afterany:{array}", str(paths["report"])],
+                     f"the job array {array} is submitted; submit the report after it by hand: "
+                     f"sbatch --dependency=afterany:{array} {paths['report']}")
     jobs = {"array": array, "report": report}
-    write_json_atomic(paths["array"].parent / JOBS_JSON, jobs)
+    write_json_atomic(folder / JOBS_JSON, jobs)
     return jobs
 
 

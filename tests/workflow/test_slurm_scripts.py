@@ -11,6 +11,8 @@ import subprocess
 import pytest
 
 
+from mbs.workflow import slurm
+
 from mbs_cli import cli_in_process, HOSTILE_NAME as HOSTILE, QUICK, run_mbs
 
 SHORT = ("--set", "run.spinup_time=0.01", "--set", "run.run_time=0.02")
@@ -34,6 +36,11 @@ REFUSED = {
     "--nodes -1": (["-o", "s", "--nodes", "-1"], "--nodes"),
     "--nodes 3-2": (["-o", "s", "--nodes", "3-2"], "--nodes"),
     "--nodes newline": (["-o", "s", "--nodes", "2\ntouch PWNED"], "--nodes"),
+    # sbatch reads a C int: "2147483648 is not a valid node count"
+    "--nodes 10^20": (["-o", "s", "--nodes", "99999999999999999999"], "--nodes"),
+    "--nodes 2^31": (["-o", "s", "--nodes", "2147483648"], "--nodes"),
+    "--nodes range to 2^31": (["-o", "s", "--nodes", "1-2147483648"], "--nodes"),
+    "--ranks-per-run 2^31": (["-o", "s", "--ranks-per-run", "2147483648"], "--ranks-per-run"),
 }
 
 
@@ -90,3 +97,20 @@ def test_hostile_but_legal_paths_are_quoted(quick_bed, tmp_path):
     assert (options["--partition"], options["--time"], options["--nodes"]) == \
         ("debug,long", "1-02:30:00", "1-2")
     assert not list(tmp_path.rglob("PWNED*"))
+
+
+def test_the_largest_node_count_sbatch_reads_passes_the_grammar():
+    assert slurm.check_nodes("2147483647") == "2147483647"
+    assert slurm.check_nodes("1-2147483647") == "1-2147483647"
+
+
+def test_submit_without_sbatch_is_one_line_before_anything_is_packed(tmp_path):
+    """No sbatch on PATH: --submit is refused before the bed is packed, exit 1, one line."""
+    out = tmp_path / "sweep"
+    proc = run_mbs("sweep", QUICK, "--tau-star", "0.1", "-o", out, "--slurm", "--submit",
+                   cwd=tmp_path, env={"PATH": str(tmp_path / "no-bin")}, check=False,
+                   timeout=120)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr == ("mbs sweep: error: --submit: sbatch is not on PATH (submit from a "
+                           "Slurm login node, or leave out --submit)\n")
+    assert not out.exists()

@@ -153,7 +153,10 @@ def _sweep_on_slurm(args, cfg, taus, out: Path) -> int:
     cost = preparation(cfg, out, taus, args.bed)
     print(f"[mbs] {cost.line()}", flush=True)
     check_preparation(cost, "--slurm")
-    _say_dump_volume(cfg, out, len(taus) * Settings(cfg).run.replicates)
+    n_runs = len(taus) * Settings(cfg).run.replicates
+    _say_dump_volume(cfg, out, n_runs)
+    if args.submit:             # a refusal of sbatch's comes before any bed is packed
+        slurm.check_submission(options, n_runs)
     with directory_lock(out):
         run_dirs, _ = prepare_sweep(cfg, out, taus, str(args.config), args.retry_failed,
                                     engine_name=_engine(args), bed_dir=args.bed)
