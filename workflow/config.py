@@ -96,13 +96,13 @@ def _within(low, high, why: str, low_open: bool = False, high_open: bool = False
     also 0, a key's 'use the default' value, with zero); `why` says where the bounds come
     from."""
     interval = (f"{'(' if low_open else '['}{_bound(low)}, {_bound(high)}{')' if high_open else ']'}")
-    shown = f"0 or {interval}" if zero else interval
+    shown = f"{'0 or ' if zero else ''}in {interval}"
 
     def check(value):
         inside = ((low < value if low_open else low <= value)
                   and (value < high if high_open else value <= high))
         return None if inside or (zero and value == 0) else \
-            f"must be {'0 or ' if zero else ''}in {interval} ({why}), got {value}"
+            f"must be {shown} ({why}), got {value}"
     check.interval = shown           # keys_markdown shows it
     return check
 
@@ -120,7 +120,7 @@ def _dimension(value) -> str | None:
     return None if value in (2, 3) else f"must be 2 or 3, got {value}"
 
 
-_dimension.interval = "{2, 3}"
+_dimension.interval = "2 or 3"
 
 
 # Ranges of every numeric key: values the model was written for, so that no accepted value can
@@ -267,7 +267,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                             "surface share the sorting check compares with the bulk share: band "
                             "(solid share in the surface band) or top (seen from above)"),
         "sorted_factor": Key(float, 2.0,
-                             _within(1.0, 100.0, "a factor between two shares", low_open=True),
+                             _within(1.0, 1.0e9, "a factor between two shares; 1e9 flags no "
+                                     "class", low_open=True),
                              "a class is sorted if its surface share is off its bulk share by "
                              "more than this factor"),
         "on_sorted": Key(str, "warn", _one_of(SORTED_ACTIONS),
@@ -641,11 +642,11 @@ def keys_markdown() -> str:
             if section == "bed" and name == "classes":
                 for cname, ckey in CLASS_KEYS.items():
                     rows.append(f"| `bed.classes[].{cname}` | {_type_name(ckey.kind)} | "
-                                f"required | {ckey.doc}; in {ckey.check.interval} |")
+                                f"required | {ckey.doc}; {ckey.check.interval} |")
                 continue
             default = "required" if key.default is None else f"`{_toml_literal(key.default)}`"
             interval = getattr(key.check, "interval", None)
-            meaning = key.doc.replace('|', '/') + (f"; in {interval}" if interval else "")
+            meaning = key.doc.replace('|', '/') + (f"; {interval}" if interval else "")
             rows.append(f"| `{section}.{name}` | {_type_name(key.kind)} | {default} | {meaning} |")
     return "\n".join(rows) + "\n"
 

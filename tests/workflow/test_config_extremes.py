@@ -26,7 +26,8 @@ def test_every_number_has_a_range_in_mbs_keys():
         interval = getattr(key.check, "interval", None)
         assert interval, f"{dotted} has no range"
         row = next(line for line in table.splitlines() if line.startswith(f"| `{dotted}` |"))
-        assert row.endswith(f"; in {interval} |"), row
+        assert row.endswith(f"; {interval} |") and re.search(r"(^|0 or )in [\[(]|2 or 3",
+                                                            interval), row
 
 
 # the values: each refused by its key's range, before anything is packed
@@ -161,6 +162,19 @@ def test_the_least_grains_a_grading_asks_for_meet_it(tmp_path):
     path.write_text(LOGNORMAL.format(n_classes=40, n_grains=8782))
     with pytest.raises(config.ConfigError, match="grading.n_grains: 8782 grains give class 40 .* 0.5 of a grain"):
         config.load(path, unused=("run",))
+
+
+@pytest.mark.parametrize("sieves, key", [
+    ("[1e-300, 1e-3]", "grading.d[0]"), ("[1e-3, 1e308]", "grading.d[1]"),
+    ("[" + ", ".join(f"{1e-3 * (1 + i / 100)!r}" for i in range(102)) + "]", "grading.d"),
+])
+def test_sieve_sizes_have_the_diameters_range(tmp_path, sieves, key):
+    path = tmp_path / "sieves.toml"
+    path.write_text(f"[grading]\nd = {sieves}\npercent_finer = [0, 100]\nn_grains = 10\n\n"
+                    "[domain]\nlength = 0.05\n\n[contacts]\ndt = 1.0e-5\n")
+    with pytest.raises(config.ConfigError) as err:
+        config.load(path, unused=("run",))
+    assert err.value.key == key, str(err.value)
 
 
 FORGED = "mbs pack: error: FAKE"
