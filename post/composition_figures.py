@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.files import replaced
+
 from .composition import CompositionSeries
 from .exchange_flux import ExchangeFlux
 from .plotting import class_colour, subplots
@@ -25,7 +27,8 @@ def _save(fig, out_dir: Path, name: str, rect=(0, 0, 1, 1)) -> Path:
     """PNG only: one run's figures (the sweep report's are PNG and PDF)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     fig.tight_layout(rect=rect)
-    fig.savefig(out_dir / f"{name}.png", dpi=150)
+    with replaced(out_dir / f"{name}.png") as tmp:     # whole or not at all, no link followed
+        fig.savefig(tmp, dpi=150)
     return out_dir / f"{name}.png"
 
 

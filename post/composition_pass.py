@@ -5,11 +5,12 @@ run's summary.json)."""
 
 from __future__ import annotations
 
-import json
 import logging
+import math
 from pathlib import Path
 
-from mbs.io.records import Summary
+from mbs.io.files import RecordError, shown
+from mbs.io.records import read_summary
 from mbs.io.rundir import RunDir
 
 from . import composition_figures as figures
@@ -68,13 +69,14 @@ def post_composition(run_dir: str | Path, reader: str = "numpy") -> dict:
     run: RunInfo = load_run_info(run_dir)
     path = RunDir(run_dir).summary
     try:
-        summary = Summary.from_json(json.loads(path.read_text()))
-    except (OSError, json.JSONDecodeError, AttributeError):     # AttributeError: not an object
-        raise RunInfoError(f"{path}: missing or unreadable; run `mbs post {run_dir}` first (the "
-                           "composition uses its initial bed level and exchange layer)") from None
+        summary = read_summary(run_dir)
+    except RecordError as exc:
+        raise RunInfoError(f"{exc} (the composition uses its initial bed level and exchange "
+                           "layer)") from None
     y_b0 = (summary.bed or {}).get("y_b0")
-    if y_b0 is None:
-        raise RunInfoError(f"{path}: has no bed.y_b0 (the run could not be analysed)")
+    if isinstance(y_b0, bool) or not isinstance(y_b0, (int, float)) or not math.isfinite(y_b0):
+        raise RunInfoError(f"{path}: bed.y_b0: {shown(y_b0)} is not a number (the run could not "
+                           "be analysed)")
     source = DumpSource(run.dump_path, run.dt, reader=reader, dimension=run.dimension)
     analysis = CompositionInTime(run, y_b0)
     run_together(source, [analysis])

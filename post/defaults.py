@@ -45,6 +45,12 @@ SPEED_LIMIT_FACTOR = 10.0
 # --- class assignment ---
 DIAMETER_TOLERANCE = 0.02       # a grain belongs to a class if |d/d_i - 1| < this
 
+# --- run.json believed ---
+# relative agreement of the numbers a run records twice (u* and tau*, the spin-up and the window
+# and their steps x dt): the deck spells u* to 8 digits (5e-9 of it; the committed runs agree to
+# 3e-8), a time is steps x dt to round-off; a record outside it was not written by a run
+RECORD_AGREEMENT = 1e-6
+
 # --- composition by depth and over time (post/composition.py) ---
 COMPOSITION_MIN_FRAMES = 20     # a run is analysed for sorting from this many frames ...
 COMPOSITION_MIN_SECONDS = 1.0   # ... over at least this much simulated time

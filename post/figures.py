@@ -13,6 +13,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from mbs import drawing, physics
+from mbs.io.files import replaced
 from mbs.io.rundir import RunDir
 
 from . import defaults, formulas
@@ -25,8 +26,10 @@ def _save(fig, out_dir: Path, name: str, rect=(0, 0, 1, 1)) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     fig.tight_layout(rect=rect)
     png = out_dir / f"{name}.png"
-    fig.savefig(png, dpi=150)
-    fig.savefig(out_dir / f"{name}.pdf")
+    with replaced(png) as tmp:          # whole or not at all, never through a link
+        fig.savefig(tmp, dpi=150)
+    with replaced(out_dir / f"{name}.pdf") as tmp:
+        fig.savefig(tmp)
     return png
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import drawing
+from mbs.io.files import replaced
 from mbs.io.rundir import RunDir
 from mbs.io.thermo import LogError, read_thermo
 
@@ -126,6 +127,8 @@ def make_movie(run_dir: str | Path, out: str | Path | None = None, colour: str =
         return grains, level, title
 
     movie = animation.FuncAnimation(fig, draw, frames=frames, blit=False)
-    movie.save(out, writer=_writer(out, 1.0 / FRAME_SECONDS), dpi=dpi)
+    # into a temporary file renamed over `out`: a full disk leaves no empty movie
+    with replaced(out) as tmp:
+        movie.save(tmp, writer=_writer(out, 1.0 / FRAME_SECONDS), dpi=dpi)
     log.info("wrote %s (%d frames of %d, every %d)", out, len(frames), source.n_frames, stride)
     return out

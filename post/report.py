@@ -12,6 +12,7 @@ from mbs import physics
 
 from . import defaults, figures, formulas
 from mbs.io.dump import DumpError
+from mbs.io.files import write_atomic
 from mbs.io.records import MixtureRate
 from mbs.io.rundir import RunDir, SweepDir
 from .reader import DumpSource
@@ -279,4 +280,4 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
                 lines.append(f"- {r.run_dir.name}: {m['quantity']}: {m['reason']}")
             for text in (r.summary.messages or []):
                 lines.append(f"- {r.run_dir.name}: note: {text}")
-    path.write_text("\n".join(lines) + "\n")
+    write_atomic(path, "\n".join(lines) + "\n")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import physics
+from mbs.io.files import RecordError, read_json, shown
 from mbs.io.records import RunRecord
 from mbs.io.rundir import RunDir
 
@@ -94,13 +94,9 @@ class RunInfo:
         return math.sqrt((self.s - 1.0) * self.g * d)
 
 
-def _shown(value) -> str:
-    return "null" if value is None else repr(value)[:60]
-
-
 def _number(path: Path, key: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise RunInfoError(f"{path}: {key}: {_shown(value)} is not a number")
+        raise RunInfoError(f"{path}: {key}: {shown(value)} is not a number")
     return float(value)
 
 
@@ -112,27 +108,27 @@ def _table(path: Path, key: str, value) -> dict:
     if value is None:
         return {}
     if not isinstance(value, dict):
-        raise RunInfoError(f"{path}: {key}: {_shown(value)} is not a table")
+        raise RunInfoError(f"{path}: {key}: {shown(value)} is not a table")
     return value
 
 
 def _size_classes(path: Path, entries) -> list[SizeClass]:
     """run.json's classes, diameters ascending; RunInfoError naming the first bad entry."""
     if not isinstance(entries, list):
-        raise RunInfoError(f"{path}: classes: {_shown(entries)} is not a list of classes")
+        raise RunInfoError(f"{path}: classes: {shown(entries)} is not a list of classes")
     if not entries:
         raise RunInfoError(f"{path}: the class list is empty")
     checked = []
     for i, c in enumerate(entries):
         if not isinstance(c, dict) or "d" not in c:
-            raise RunInfoError(f"{path}: classes: {_shown(c)} is not a class {{d, n, ...}}")
+            raise RunInfoError(f"{path}: classes: {shown(c)} is not a class {{d, n, ...}}")
         d = _number(path, f"classes[{i}].d", c["d"])
         if d <= 0:
             raise RunInfoError(f"{path}: classes[{i}].d: {d} is not a diameter (> 0)")
         type_, n = c.get("type", i + 1), c.get("n", 0)
         for key, value in (("type", type_), ("n", n)):
             if isinstance(value, bool) or not isinstance(value, int):
-                raise RunInfoError(f"{path}: classes[{i}].{key}: {_shown(value)} is not an integer")
+                raise RunInfoError(f"{path}: classes[{i}].{key}: {shown(value)} is not an integer")
         checked.append((d, type_, n, _number(path, f"classes[{i}].f0", c.get("f0", 0.0))))
     checked.sort(key=lambda c: c[0])
     return [SizeClass(i + 1, type_, d, n, f0) for i, (d, type_, n, f0) in enumerate(checked)]
@@ -143,14 +139,15 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
     missing or not what the analysis needs."""
     run_dir = Path(run_dir)
     path = RunDir(run_dir).record
-    if not path.is_file():
-        raise RunInfoError(f"{run_dir}: no {path.name} (not a run directory)")
     try:
-        raw = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise RunInfoError(f"{path}: not valid JSON ({exc})") from None
-    if not isinstance(raw, dict):
-        raise RunInfoError(f"{path}: not a run record (a JSON object), got {_shown(raw)}")
+        raw = read_json(path)
+        record = RunRecord.from_json(raw, str(path))     # every field's type and range
+        for name in (record.dump_file or RunDir.DUMP, record.log_name):
+            RunDir(run_dir).file(name)          # plain names, no link: refused before any read
+    except FileNotFoundError:
+        raise RunInfoError(f"{run_dir}: no {path.name} (not a run directory)") from None
+    except RecordError as exc:
+        raise RunInfoError(str(exc)) from None
     missing = [k for k in ("classes", "dt") if k not in raw]
     if missing:
         raise RunInfoError(f"{path}: lacks the keys {missing}")
@@ -181,16 +178,57 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
         raise RunInfoError(f"{path}: tau_star: {tau_star} is not a Shields number (>= 0)")
     if ustar is None and tau_star is not None:
         ustar = physics.shear_velocity(tau_star, d_m, s)
+    _check_shear(path, tau_star, ustar, d_m, s, [c.d for c in classes])
     dt = _number(path, "dt", raw["dt"])
     if dt <= 0:
         raise RunInfoError(f"{path}: dt: {dt} is not a time step (> 0)")
+    _check_schedule(path, record, dt)
     length = _optional_number(path, "domain.length", domain.get("length"))
     width = _optional_number(path, "domain.width", domain.get("width"))
-    return RunInfo(run_dir=run_dir, record=RunRecord.from_json(raw), classes=classes, d_m=d_m, tau_star=tau_star,
+    return RunInfo(run_dir=run_dir, record=record, classes=classes, d_m=d_m, tau_star=tau_star,
                    ustar=ustar, dt=dt, length=length or None,
                    spinup_time=_optional_number(path, "spinup_time", raw.get("spinup_time")) or 0.0,
                    status=str(raw.get("status", "unknown")), dimension=int(dimension),
                    width=width or None, s=s)
+
+
+def _agree(a: float, b: float) -> bool:
+    return abs(a - b) <= defaults.RECORD_AGREEMENT * max(abs(a), abs(b))
+
+
+def _check_shear(path: Path, tau_star, ustar, d_m: float, s: float, diameters) -> None:
+    """The shear a run records twice must agree: u*^2 = tau* (s-1) g d_m, as the deck spelled u*
+    from tau*; and every class's Shields number must be a number (a u* of 1e200 is not)."""
+    if ustar is None:
+        return
+    try:
+        implied = [physics.shields_number(ustar, d, s) for d in (d_m, *diameters)]
+    except OverflowError:
+        implied = [math.inf]
+    if not all(math.isfinite(t) for t in implied):
+        raise RunInfoError(f"{path}: ustar: {ustar:g} m/s gives no finite Shields number; not a "
+                           "shear velocity of a run")
+    if tau_star is not None and not _agree(implied[0], tau_star):
+        raise RunInfoError(f"{path}: tau_star {tau_star:g} and ustar {ustar:g} m/s disagree (u*^2 "
+                           f"= tau* (s-1) g d_m gives tau* = {implied[0]:.6g} at d_m = "
+                           f"{d_m:g} m, s = {s:g}); the record was not written by a run")
+
+
+def _check_schedule(path: Path, record: RunRecord, dt: float) -> None:
+    """A step the run could have taken: at most the config's (the stability check only
+    shortens it), and the spin-up and window the steps times dt the record says they are."""
+    requested = record.get("dt_requested")
+    if requested is not None and dt > requested * (1.0 + defaults.RECORD_AGREEMENT):
+        raise RunInfoError(f"{path}: dt: {dt:g} s is longer than dt_requested {requested:g} s "
+                           "(the stability check only shortens the step)")
+    spinup, total = record.get("spinup_steps"), record.get("total_steps")
+    if spinup is None or total is None:
+        return
+    for key, steps in (("spinup_time", spinup), ("run_time", total - spinup)):
+        value = record.get(key)
+        if value is not None and not _agree(value, steps * dt):
+            raise RunInfoError(f"{path}: {key}: {value:g} s is not the {steps} steps of dt = "
+                               f"{dt:g} s the record gives ({steps * dt:g} s)")
 
 
 def assign_classes(diameter: np.ndarray, classes: list[SizeClass]) -> np.ndarray:

@@ -22,13 +22,12 @@ Targets (SEGREGATION_TARGETS), each a Verdict met or missed by how much:
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from mbs.io.records import Summary
+from mbs.io.records import read_summary
 from mbs.io.rundir import RunDir
 
 from .runinfo import load_run_info
@@ -108,7 +107,7 @@ def read_descent(run_dir: str | Path) -> Descent:
     run = load_run_info(run_dir)
     fine, coarse = run.classes[0], run.classes[-1]
     table = read_csv(RunDir(run_dir).file(RunDir.COMPOSITION_CSV))
-    summary = Summary.from_json(json.loads(RunDir(run_dir).summary.read_text()))
+    summary = read_summary(run_dir)
     thickness = (summary.exchange_layer or {}).get("thickness_over_dm")
     base = None if thickness is None else -thickness * run.d_m
     return fit_descent(str(run_dir), fine.d, coarse.d, fine.n, table["time"],

@@ -3,14 +3,14 @@ by `post` when missing or older than the run's files) and the per-class points o
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from mbs.errors import os_error_text
-from mbs.io.records import MixtureRate, Summary
+from mbs.io.files import RecordError
+from mbs.io.records import MixtureRate, Summary, read_summary
 from mbs.io.rundir import RunDir, Status, SweepDir
 
 from .summary import analyse_run
@@ -47,10 +47,9 @@ def _current_summary(run_dir: Path) -> Summary | None:
     if not _is_current(run_dir):
         return None
     try:
-        summary = json.loads(RunDir(run_dir).summary.read_text())
-    except (OSError, ValueError):       # garbled: analysed again
+        return read_summary(run_dir)
+    except (OSError, RecordError):      # garbled or mistyped: analysed again
         return None
-    return Summary.from_json(summary) if isinstance(summary, dict) else None
 
 
 def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,

@@ -81,8 +81,8 @@ def write_run_json(path: Path, classes: list[dict], dt: float, length: float, wi
             "material": {"rho": 1000.0, "s": 2.65, "c_m": 0.5}, "contact_mode": "hooke",
             "dump_file": RunDir.DUMP, "log_file": LOG_FILES["lammps"]}
     info.update(extra)
-    if info["ustar"] is None:
-        info["ustar"] = physics.shear_velocity(info["tau_star"], d_m)
+    if info["ustar"] is None:       # the deck's: from the d_m the record gives
+        info["ustar"] = physics.shear_velocity(info["tau_star"], info["d_m"])
     path.write_text(json.dumps(info, indent=2))
 
 

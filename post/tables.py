@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.files import replaced, write_atomic
+
 
 def jsonable(value):
     """numpy scalars/arrays to Python; NaN and inf to None."""
@@ -32,13 +34,15 @@ def jsonable(value):
 
 
 def write_json(path: Path, data: dict) -> None:
-    path.write_text(json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")
+    """Whole or not at all (a temporary file renamed over it, never through a link)."""
+    write_atomic(path, json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")
 
 
 def write_csv(path: Path, header: list[str], columns: list) -> None:
-    """Columns of equal length; non-finite floats become empty cells."""
+    """Columns of equal length; non-finite floats become empty cells. Whole or not at all: on a
+    full disk the old table stays and no empty one is left."""
     rows = zip(*[np.asarray(c).tolist() for c in columns])
-    with open(path, "w", newline="") as f:
+    with replaced(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(header)
         for row in rows:

@@ -22,7 +22,6 @@ Resubmitting the same command after a time-out or a node failure goes on where t
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import shlex
@@ -32,6 +31,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from mbs.io.files import RecordError, is_plain_name, read_json
 from mbs.io.records import RunRecord, Settings, read_pack, read_run, read_sweep, write_record
 from mbs.io.rundir import RunDir, State, Status, SweepDir, write_json_atomic
 
@@ -273,11 +273,11 @@ def _read_record(path: Path) -> tuple[dict | None, str | None]:
     """(the JSON object in path, None), (None, None) if there is no such file, or (None, why
     it cannot be read)."""
     try:
-        data = json.loads(Path(path).read_bytes())
+        data = read_json(path)          # a regular file only (a FIFO is not waited on)
     except FileNotFoundError:
         return None, None
-    except (OSError, ValueError) as exc:        # truncated, garbage, not UTF-8
-        return None, f"not readable JSON ({type(exc).__name__})"
+    except (OSError, ValueError) as exc:        # truncated, garbage, not UTF-8, too deep
+        return None, str(exc).removeprefix(f"{path}: ")
     return (data, None) if isinstance(data, dict) else (None, "not a JSON object")
 
 
@@ -290,8 +290,9 @@ def _sweep_runs(sweep_dir: Path) -> list[str]:
                 if RunDir(sweep_dir).is_run() else "not a sweep directory")
         raise NotASweep(f"{sweep_dir} is {what}: no {SweepDir.RECORD} there")
     runs = record.get("runs") if record is not None else None
+    # each run a folder of the sweep: a plain name (not a path out of it)
     if not (isinstance(runs, list) and runs
-            and all(isinstance(r, dict) and isinstance(r.get("dir"), str) for r in runs)):
+            and all(isinstance(r, dict) and is_plain_name(r.get("dir")) for r in runs)):
         raise NotASweep(f"{sweep.record}: {problem or 'no list of runs'}; "
                         "not a sweep record mbs status can read")
     return [r["dir"] for r in runs]
@@ -312,12 +313,13 @@ def run_states(sweep_dir: Path) -> list[dict]:
         elif problem:
             row.update(state=State.CORRUPT, error=f"{RunDir.RECORD}: {problem}")
         elif record is not None:
-            record = RunRecord.from_json(record)
-            try:
+            try:        # a field of the wrong type: this run is corrupt, the others are shown
+                record = RunRecord.from_json(record, RunDir.RECORD)
                 total = int(record.get("total_steps") or 0)
                 status, done = RunProgress(name, sub, total, record.get("dt") or 0.0).state()
-            except (TypeError, ValueError):
-                row.update(state=State.CORRUPT, error=f"{RunDir.RECORD}: not a run record")
+            except (TypeError, ValueError) as exc:
+                row.update(state=State.CORRUPT, error=str(exc) if isinstance(exc, RecordError)
+                           else f"{RunDir.RECORD}: not a run record")
             else:
                 row.update(state=State.of(status), steps=done, total_steps=total, error=record.get("error"))
         rows.append(row)

@@ -4,8 +4,9 @@ check's answer for the graded bed that the page quotes."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
+
+from mbs.io.files import read_json
 
 from mbs.io.records import ReproductionRecord, SweepRecord
 from mbs.io.rundir import SweepDir
@@ -18,11 +19,13 @@ from .schedule import FLUID_MODES, GRADED_CONFIG
 
 
 def json_or_empty(path: Path) -> dict:
-    """A JSON file's content, {} where it is missing or unreadable."""
+    """A JSON object's content, {} where it is missing, unreadable or not an object (read as
+    mbs.io.files reads a record: a regular file, no link followed, nesting limited)."""
     try:
-        return json.loads(Path(path).read_text())
+        data = read_json(path)
     except (OSError, ValueError):
         return {}
+    return data if isinstance(data, dict) else {}
 
 
 def load_runs(sweep_dir: Path) -> list[SweepRun]:

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from mbs.io.files import RecordError
 from mbs.io.records import RunRecord, read_record
 from mbs.io.rundir import RunDir, SweepDir
 
 NO_REVISION = "no git revision"     # a run made outside a git checkout
+UNREADABLE = f"an unreadable {RunDir.RECORD}"   # a run whose record cannot name its code
 
 
 def from_one_clean_commit(made_by: dict[str, int]) -> bool:
     """Whether the runs counted by revisions() all come from one clean commit."""
-    return len(made_by) == 1 and not any(r == NO_REVISION or r.endswith("-dirty") for r in made_by)
+    return len(made_by) == 1 and not any(r in (NO_REVISION, UNREADABLE) or r.endswith("-dirty")
+                                         for r in made_by)
 
 
 def revisions(out_dir: Path) -> dict[str, int]:
@@ -20,7 +23,10 @@ def revisions(out_dir: Path) -> dict[str, int]:
     reproduction can mix revisions)."""
     counts: dict[str, int] = {}
     for run_json in Path(out_dir).glob(f"**/{SweepDir.RUNS}/{RunDir.RECORD}"):
-        revision = (read_record(run_json, RunRecord) or RunRecord()).git_revision or NO_REVISION
+        try:
+            revision = (read_record(run_json, RunRecord) or RunRecord()).git_revision or NO_REVISION
+        except RecordError:
+            revision = UNREADABLE
         counts[revision] = counts.get(revision, 0) + 1
     return counts
 

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from mbs.io.records import ResolvedBed
+from mbs.io.rundir import REPRODUCTION_RECORD
 from mbs.workflow import render
 from mbs.workflow.bed.box import PACK_SECONDS_PER_GRAIN
 
@@ -15,7 +16,7 @@ LONG_GRADED_CONFIG = "paper_table1_long.toml"   # 3x longer, 48 grains of 4.47 m
 GRADED_REPLICATES = 3                            # independent beds per tau* of the graded sweep
 QUICK_CONFIG = "quick.toml"
 CONTACT_MODES_DIR = "contact_modes"      # one sweep per mode, compared with each other
-REPRODUCTION_JSON = "reproduction.json"
+REPRODUCTION_JSON = REPRODUCTION_RECORD      # the study's record (mbs.io.rundir names it)
 FLUID_MODES = ("rans", "loglaw")         # flow.fluid: the 1-D fluid solved from the grains, the
                                          # paper's imposed log law; every sweep names its own
 

@@ -9,6 +9,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from mbs import installation
+from mbs.io.files import RecordError
 from mbs.io.records import (ReproductionRecord, RunRecord, StudySweep, read_record,
                              write_record)
 from mbs.io.rundir import PackDir, RunDir, SweepDir
@@ -154,7 +155,11 @@ def _run_costs(sweep_dir: Path) -> list[dict]:
     """Per run: tau*, simulated time, steps, wall time (from run.json)."""
     rows = []
     for run_json in sorted(sweep_dir.glob(f"{SweepDir.RUNS}/{RunDir.RECORD}")):
-        r = read_record(run_json, RunRecord) or RunRecord()
+        try:
+            r = read_record(run_json, RunRecord) or RunRecord()
+        except RecordError as exc:      # one bad record: its row says so, the others are kept
+            rows.append({"run": run_json.parent.name, "status": None, "error": str(exc)})
+            continue
         rows.append({"run": run_json.parent.name, "tau_star": r.get("tau_star"),
                      "status": r.get("status"), "dt": r.get("dt"),
                      "simulated_time": (r.spinup_time or 0) + (r.run_time or 0),

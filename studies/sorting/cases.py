@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from mbs import installation
-from mbs.io.rundir import PackDir, RunDir, Status, SweepDir
+from mbs.io.rundir import CASE_SET_RECORD, PackDir, RunDir, Status, SweepDir
 from mbs.post import composition_figures
 from mbs.post.summary import analyse_run
 from mbs.provenance import git_revision
@@ -24,7 +24,7 @@ from mbs.workflow.sweep import WorkflowError, directory_lock, execute_runs, prep
 
 from ..gotoh2000.schedule import step_seconds
 
-CASES_JSON = "cases.json"       # the set's record: revision, ranks, estimate, wall time
+CASES_JSON = CASE_SET_RECORD    # the set's record: revision, ranks, estimate, wall time
 # what a page's directory gets of each run (no dumps, restart files or logs): a few hundred kB
 LIGHT_FILES = (RunDir.RECORD, RunDir.SUMMARY, RunDir.CLASSES_CSV, RunDir.COMPOSITION_CSV,
                RunDir.EXCHANGE_FLUX_CSV, *(f"{name}.png" for name in composition_figures.NAMES))

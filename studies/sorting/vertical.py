@@ -18,12 +18,10 @@ model (rans; 18.4 in loglaw), the two side by side on 2 ranks.
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 
-from mbs.io.records import Settings, Summary
-from mbs.io.rundir import RunDir
+from mbs.io.records import Settings, read_summary
 from mbs.post import composition_figures as figures
 from mbs.post.composition import change_depth, half_time, read_series
 from mbs.post.runinfo import load_run_info
@@ -52,7 +50,7 @@ def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
     and how deep."""
 
     run = load_run_info(run_dir)
-    summary = Summary.from_json(json.loads(RunDir(run_dir).summary.read_text()))
+    summary = read_summary(run_dir)
     block = summary.composition
     if not block:
         return [f"## tau*_m = {case.tau_star:g}", "", f"No composition in {run_dir} "

@@ -9,17 +9,28 @@ holds it: a key the file lacks (a record written before the key existed) stays a
 field names is kept in `extra`, and the keys keep the order the file gave them (a new key goes
 last, as it did when the records were dicts updated in place). Field names are the files' keys,
 except where the key is a Python keyword (JSON_NAMES).
+
+from_json checks every field it reads: its type (the field's annotation: a float is a finite
+number, an int no bool) and its range or form (RULES: a time step > 0, a status one of
+mbs.io.rundir.Status's, a file a plain name inside the record's folder), and says in one line
+which file and field are wrong (RecordError).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import types
+import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from .rundir import LOG_FILES, PackDir, RunDir, SweepDir, read_json, write_json_atomic
+from .files import RecordError, is_plain_name, read_json, shown
+from .rundir import (CASE_SET_RECORD, LOG_FILES, REPRODUCTION_RECORD, PackDir, RunDir, Status,
+                     SweepDir, write_json_atomic)
+from .validity import SUSPECT, VALID
 
 
 class _Absent:
@@ -35,6 +46,128 @@ class _Absent:
 ABSENT: Any = _Absent()
 
 
+# ---------------------------------------------------------------- what a field may hold
+
+_TYPE_WORDS = {bool: "true or false", int: "an integer", float: "a number", str: "text",
+               list: "a list", tuple: "a list", dict: "a table", type(None): "null"}
+
+
+def _is_number(value) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(value))
+
+
+def _fits(value, hint) -> bool:
+    """Whether a value read from JSON has the type `hint` (a field's annotation)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if hint is Any:
+        return True
+    if origin in (types.UnionType, typing.Union):
+        return any(_fits(value, a) for a in args)
+    if origin is list:
+        return isinstance(value, list) and all(_fits(v, args[0]) for v in value)
+    if origin is dict:
+        return isinstance(value, dict) and all(_fits(v, args[1]) for v in value.values())
+    if hint is float:
+        return _is_number(value)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if hint in (list, tuple):           # JSON's arrays; a tuple field holds records read from it
+        return isinstance(value, list)
+    if isinstance(hint, type) and issubclass(hint, _Record):
+        return isinstance(value, dict)
+    return isinstance(value, hint)
+
+
+def _words(hint) -> str:
+    """A type as an error names it: 'a number or null', 'a list of text'."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (types.UnionType, typing.Union):
+        return " or ".join(_words(a) for a in args)
+    if origin is list:
+        return f"a list of {_words(args[0]).removeprefix('a ').removeprefix('an ')}s" \
+            if args[0] is not str else "a list of text"
+    if origin is dict:
+        return "a table"
+    if isinstance(hint, type) and issubclass(hint, _Record):
+        return "a table"
+    return _TYPE_WORDS.get(hint, getattr(hint, "__name__", str(hint)))
+
+
+@dataclass(frozen=True)
+class Rule:
+    """What a field's value must be beyond its type: `test(value)` true, else RecordError
+    '{where}: {key}: {value} is not {what}'. A rule does not judge null (the type does)."""
+    test: Any
+    what: str
+
+    def __call__(self, value, where: str) -> None:
+        if value is not None and not self.test(value):
+            raise RecordError(f"{where}: {shown(value)} is not {self.what}")
+
+
+def at_least(low: float, what: str = "") -> Rule:
+    return Rule(lambda v: all(x >= low for x in (v if isinstance(v, list) else [v])),
+                what or f"a number >= {low:g}")
+
+
+def above(low: float, what: str = "") -> Rule:
+    return Rule(lambda v: v > low, what or f"a number > {low:g}")
+
+
+def one_of(values, what: str = "") -> Rule:
+    values = tuple(values)
+    return Rule(lambda v: v in values, what or f"one of {', '.join(map(str, values))}")
+
+
+POSITIVE = above(0.0)
+NON_NEGATIVE = at_least(0.0)
+COUNT = at_least(1, "an integer >= 1")
+STEPS = at_least(0, "an integer >= 0")
+FRACTION = Rule(lambda v: 0.0 <= v <= 1.0, "a fraction in [0, 1]")
+STATUS = one_of([getattr(Status, k) for k in vars(Status) if k.isupper()], "a status ("
+                + ", ".join(getattr(Status, k) for k in vars(Status) if k.isupper()) + ")")
+ENGINE = one_of(LOG_FILES, f"an engine ({', '.join(LOG_FILES)})")
+# a file a record names: a plain name inside the record's own folder (mbs.io.rundir's file())
+FILE_NAME = Rule(is_plain_name, "a plain file name inside the record's folder")
+# a bed a sweep names: one of its own folders, or the absolute path a --bed was given as
+BED_FOLDER = Rule(lambda v: is_plain_name(v) or (v.startswith("/") and "\0" not in v),
+                  "a folder of the sweep (a plain name) or an absolute path")
+
+
+def _check_table(value: dict, where: str, rules: dict) -> None:
+    """A table's keys by rules (key -> (type, rule or None)); keys without a rule are free."""
+    for key, (hint, rule) in rules.items():
+        if key in value:
+            item = value[key]
+            if not _fits(item, hint):
+                raise RecordError(f"{where}.{key}: {shown(item)} is not {_words(hint)}")
+            if rule is not None:
+                rule(item, f"{where}.{key}")
+
+
+def _check_classes(value: list, where: str) -> None:
+    """run.json's classes: tables {type, d, n, f0}, each class (type, diameter) once."""
+    seen_types, seen_d = {}, {}
+    for i, c in enumerate(value):
+        if not isinstance(c, dict) or "d" not in c:
+            raise RecordError(f"{where}: {shown(c)} is not a class {{d, n, ...}}")
+        at = f"{where}[{i}]"
+        _check_table(c, at, {"d": (float, above(0.0, "a diameter (> 0)")),
+                             "type": (int, COUNT), "n": (int, STEPS), "f0": (float, FRACTION)})
+        for seen, key in ((seen_types, "type"), (seen_d, "d")):
+            if key in c and c[key] in seen:
+                raise RecordError(f"{at}.{key}: {shown(c[key])} is {where.split(': ')[-1]}"
+                                  f"[{seen[c[key]]}]'s too (a class listed twice)")
+            if key in c:
+                seen[c[key]] = i
+
+
+@functools.lru_cache(maxsize=None)
+def _hints_of(cls) -> dict:
+    return typing.get_type_hints(cls)
+
+
 @dataclass(frozen=True, kw_only=True)
 class _Record:
     """to_json / from_json for a flat record: its fields in declaration order, `extra` after."""
@@ -43,6 +176,9 @@ class _Record:
     keys_read: tuple = field(default=(), compare=False, repr=False)
 
     JSON_NAMES: ClassVar[dict] = {}     # field -> key, where the key is not a Python name
+    RULES: ClassVar[dict] = {}          # field -> what its value must be beyond its type
+    WHAT: ClassVar[dict] = {}           # field -> how an error names its type, where not plain
+    FILE: ClassVar[str] = ""            # the file the record is, for its errors
 
     @classmethod
     def _fields(cls) -> list[tuple[str, str]]:
@@ -51,16 +187,40 @@ class _Record:
                 if f.name not in ("extra", "keys_read")]
 
     @classmethod
-    def _value_from_json(cls, name: str, value):
+    def _hints(cls) -> dict:
+        return _hints_of(cls)
+
+    @classmethod
+    def _value_from_json(cls, name: str, value, where: str, key: str):
+        """The field's value from its JSON (a nested record read here, named `where`: `key`)."""
         return value
 
     def _value_to_json(self, name: str, value):
         return value
 
     @classmethod
-    def from_json(cls, data: dict):
+    def _checked(cls, name: str, key: str, value, where: str):
+        """The value of field `name` read from JSON, its type and rule checked."""
+        hint = cls._hints()[name]
+        at = f"{where}: {key}"
+        if not _fits(value, hint):
+            raise RecordError(f"{at}: {shown(value)} is not {cls.WHAT.get(name) or _words(hint)}")
+        rule = cls.RULES.get(name)
+        if rule is not None:
+            rule(value, at)
+        return cls._value_from_json(name, value, where, key)
+
+    @classmethod
+    def from_json(cls, data: dict, where: str = "", prefix: str = ""):
+        """The record of a JSON object, every field checked; RecordError naming `where` (the
+        file, default FILE) and the field (after `prefix`, a nested record's place) otherwise."""
+        where = where or cls.FILE or cls.__name__
+        if not isinstance(data, dict):
+            raise RecordError(f"{where}: {prefix.rstrip('.') + ': ' if prefix else ''}"
+                              f"{shown(data)} is not a record (a JSON object)")
         known = {key: name for name, key in cls._fields()}
-        values = {known[k]: cls._value_from_json(known[k], v) for k, v in data.items() if k in known}
+        values = {known[k]: cls._checked(known[k], f"{prefix}{k}", v, where)
+                  for k, v in data.items() if k in known}
         extra = {k: v for k, v in data.items() if k not in known}
         return cls(**values, extra=extra, keys_read=tuple(data))
 
@@ -118,6 +278,33 @@ class _Outcome(_Record):
     error: str | None = ABSENT
 
 
+def _check_domain(value: dict, where: str) -> None:
+    _check_table(value, where, {"length": (float, above(0.0, "a length (> 0)")),
+                                "dimension": (int, one_of((2, 3), "2 or 3")),
+                                "width": (float | None, NON_NEGATIVE)})
+
+
+def _check_material(value: dict, where: str) -> None:
+    """Every material constant a finite number; s > 1 (the grains sink: s - 1 divides every
+    Shields number), the densities and coefficients not negative."""
+    for key, item in value.items():
+        if not _is_number(item):
+            raise RecordError(f"{where}.{key}: {shown(item)} is not a number")
+    _check_table(value, where, {"s": (float, above(1.0, "a specific gravity (> 1)")),
+                                "rho": (float, POSITIVE), "c_m": (float, NON_NEGATIVE),
+                                "c_d": (float, NON_NEGATIVE)})
+
+
+def _check_config(value: dict, where: str) -> None:
+    """A config as a record keeps it: each section a table."""
+    for key, item in value.items():
+        if not isinstance(item, dict):
+            raise RecordError(f"{where}.{key}: {shown(item)} is not a table (a config section)")
+
+
+RANGE_RULES = {"dt": POSITIVE, "dt_requested": POSITIVE, "d_m": POSITIVE, "wall_time": NON_NEGATIVE}
+
+
 @dataclass(frozen=True, kw_only=True)
 class RunRecord(_Outcome):
     """run.json: what a transport run is (its bed, flow, schedule, engine, provenance) and how
@@ -142,7 +329,7 @@ class RunRecord(_Outcome):
     material: dict = ABSENT
     contact_mode: str = ABSENT
     stability: str = ABSENT             # the stability check's summary line
-    bed_surface_shares: list = ABSENT
+    bed_surface_shares: list[dict] = ABSENT
     deck: str = ABSENT
     bed_file: str = ABSENT
     bed_source: str = ABSENT
@@ -160,10 +347,23 @@ class RunRecord(_Outcome):
     # written as the run goes
     resumed_from: str | None = ABSENT   # the restart file of the last start (None: from the start)
     exit_status: int = ABSENT           # a crashed engine process's return code
-    log_tail: list = ABSENT             # a failed run's last log lines
+    log_tail: list[str] = ABSENT        # a failed run's last log lines
     final_step: int = ABSENT
     validity: str = ABSENT              # valid | suspect (mbs.io.validity)
-    validity_reasons: list = ABSENT
+    validity_reasons: list[str] = ABSENT
+
+    FILE: ClassVar[str] = RunDir.RECORD
+    WHAT: ClassVar[dict] = {"classes": "a list of classes"}
+    RULES: ClassVar[dict] = {
+        **RANGE_RULES, "status": STATUS, "tau_star": at_least(0.0, "a Shields number (>= 0)"),
+        "ustar": at_least(0.0, "a shear velocity (>= 0)"), "classes": _check_classes,
+        "domain": _check_domain, "material": _check_material, "config": _check_config,
+        "dump_interval": COUNT, "thermo_interval": COUNT, "restart_interval": COUNT,
+        "turbulence_interval": COUNT, "spinup_steps": STEPS, "total_steps": STEPS,
+        "final_step": STEPS, "spinup_time": NON_NEGATIVE, "run_time": NON_NEGATIVE,
+        "deck": FILE_NAME, "bed_file": FILE_NAME, "dump_file": FILE_NAME, "log_file": FILE_NAME,
+        "resumed_from": FILE_NAME, "engine": ENGINE,
+        "validity": one_of((VALID, SUSPECT))}
 
     @property
     def engine_name(self) -> str:
@@ -209,7 +409,13 @@ class PackRecord(_Outcome):
     lammps_version: str | None = ABSENT
     liggghts_version: str | None = ABSENT
     bed: dict = ABSENT                  # surface and thickness (packing.bed_statistics)
-    surface_shares: list = ABSENT       # each class's share of the surface and of the bed
+    surface_shares: list[dict] = ABSENT  # each class's share of the surface and of the bed
+
+    FILE: ClassVar[str] = PackDir.RECORD
+    RULES: ClassVar[dict] = {
+        **RANGE_RULES, "status": STATUS, "ke_tolerance": NON_NEGATIVE, "config": _check_config,
+        "settle_time": NON_NEGATIVE, "settle_steps": STEPS, "data_file": FILE_NAME,
+        "picture": FILE_NAME, "deck": FILE_NAME, "log_file": FILE_NAME, "engine": ENGINE}
 
     @property
     def engine_name(self) -> str:
@@ -224,23 +430,35 @@ class SweepEntry(_Record):
     dir: str = ABSENT
     status: str = ABSENT
 
+    RULES: ClassVar[dict] = {"tau_star": at_least(0.0, "a Shields number (>= 0)"),
+                             "replicate": COUNT, "dir": FILE_NAME, "status": STATUS}
+
 
 @dataclass(frozen=True, kw_only=True)
 class SweepRecord(_Record):
     """sweep.json: the sweep's config, its tau* and beds, and each run's status."""
     config: dict = ABSENT
     config_file: str = ABSENT
-    tau_star: list = ABSENT
+    tau_star: list[float] = ABSENT
     engine: str = ABSENT
     pack_dir: str = ABSENT
-    pack_dirs: list = ABSENT
+    pack_dirs: list[str] = ABSENT
     replicates: int = ABSENT
     runs: tuple = ABSENT                # SweepEntry
 
+    FILE: ClassVar[str] = SweepDir.RECORD
+    WHAT: ClassVar[dict] = {"tau_star": "a list of Shields numbers", "runs": "a list of runs"}
+    RULES: ClassVar[dict] = {
+        "config": _check_config, "tau_star": at_least(0.0, "a list of Shields numbers (>= 0)"),
+        "engine": ENGINE, "pack_dir": BED_FOLDER,
+        "pack_dirs": Rule(lambda v: all(BED_FOLDER.test(p) for p in v), BED_FOLDER.what),
+        "replicates": COUNT}
+
     @classmethod
-    def _value_from_json(cls, name: str, value):
-        if name == "runs" and isinstance(value, list):
-            return tuple(SweepEntry.from_json(r) if isinstance(r, dict) else r for r in value)
+    def _value_from_json(cls, name: str, value, where: str, key: str):
+        if name == "runs":
+            return tuple(SweepEntry.from_json(r, where, f"{key}[{i}].")
+                         for i, r in enumerate(value))
         return value
 
     def _value_to_json(self, name: str, value):
@@ -269,6 +487,10 @@ class ClassRate(_Record):
     n_blocks: int | None = ABSENT
 
     JSON_NAMES: ClassVar[dict] = {"index": "class"}
+    RULES: ClassVar[dict] = {"index": COUNT, "type": COUNT, "d": POSITIVE, "d_over_dm": POSITIVE,
+                             "f0": FRACTION, "n_run": STEPS, "n_grains": STEPS,
+                             "tau_star_i": NON_NEGATIVE, "q_se": NON_NEGATIVE,
+                             "q_star_se": NON_NEGATIVE, "n_blocks": STEPS}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -281,6 +503,17 @@ class MixtureRate(_Record):
     n_blocks: int | None = ABSENT
     q_star_detection: float | None = ABSENT
 
+    RULES: ClassVar[dict] = {"q_se": NON_NEGATIVE, "q_star_se": NON_NEGATIVE, "n_blocks": STEPS}
+
+
+def _check_missing(value: list, where: str) -> None:
+    """summary.json's missing: each entry a table {quantity, reason} of text."""
+    for i, entry in enumerate(value):
+        if not (isinstance(entry, dict) and isinstance(entry.get("quantity"), str)
+                and isinstance(entry.get("reason"), str)):
+            raise RecordError(f"{where}[{i}]: {shown(entry)} is not a table {{quantity, reason}} "
+                              "of text")
+
 
 @dataclass(frozen=True, kw_only=True)
 class Summary(_Record):
@@ -289,7 +522,7 @@ class Summary(_Record):
     run_dir: str = ABSENT
     ok: bool = ABSENT
     missing: list = ABSENT              # [{quantity, reason}]
-    messages: list = ABSENT
+    messages: list[str] = ABSENT
     status: str = ABSENT                # run.json's
     tau_star: float | None = ABSENT
     ustar: float | None = ABSENT
@@ -311,14 +544,23 @@ class Summary(_Record):
     composition: dict | None = ABSENT
     profiles: dict = ABSENT
     surface: dict = ABSENT
-    files: list = ABSENT
+    files: list[str] = ABSENT
+
+    FILE: ClassVar[str] = RunDir.SUMMARY
+    WHAT: ClassVar[dict] = {"classes": "a list of classes"}
+    RULES: ClassVar[dict] = {
+        "missing": _check_missing, "status": STATUS, "tau_star": NON_NEGATIVE,
+        "ustar": NON_NEGATIVE, "d_m": POSITIVE, "n_frames": STEPS, "length": POSITIVE,
+        "dimension": one_of((2, 3), "2 or 3"), "width": NON_NEGATIVE,
+        "files": Rule(lambda v: all(is_plain_name(f) for f in v), FILE_NAME.what)}
 
     @classmethod
-    def _value_from_json(cls, name: str, value):
-        if name == "classes" and isinstance(value, list):
-            return tuple(ClassRate.from_json(c) for c in value)
+    def _value_from_json(cls, name: str, value, where: str, key: str):
+        if name == "classes":
+            return tuple(ClassRate.from_json(c, where, f"{key}[{i}].")
+                         for i, c in enumerate(value))
         if name == "total" and isinstance(value, dict):
-            return MixtureRate.from_json(value)
+            return MixtureRate.from_json(value, where, f"{key}.")
         return value
 
     def _value_to_json(self, name: str, value):
@@ -343,8 +585,8 @@ class CaseSetRecord(_Record):
     """cases.json of a set of study cases (studies/sorting): the cases, the overrides every case
     ran with, the ranks, the revision and LAMMPS of the runs, the cost estimate printed before
     them and the wall time they took (summed over resumes)."""
-    cases: list = ABSENT                # each case as a dict of its fields
-    extra_overrides: list = ABSENT      # `--set` items added to every case
+    cases: list[dict] = ABSENT          # each case as a dict of its fields
+    extra_overrides: list[str] = ABSENT  # `--set` items added to every case
     np: int = ABSENT
     git_revision: str | None = ABSENT
     lammps_version: str | None = ABSENT
@@ -352,18 +594,26 @@ class CaseSetRecord(_Record):
     estimated: dict = ABSENT            # case name -> its estimated cost
     wall_time: float = ABSENT           # s
 
+    FILE: ClassVar[str] = CASE_SET_RECORD
+    RULES: ClassVar[dict] = {"np": COUNT, "estimated_seconds": NON_NEGATIVE,
+                             "wall_time": NON_NEGATIVE}
+
 
 @dataclass(frozen=True, kw_only=True)
 class StudySweep(_Record):
     """One sweep of reproduction.json: what it ran (config, overrides, tau*), why, its exit
     status, its wall time (summed over resumes) and each run's cost row."""
     config: str = ABSENT
-    overrides: list = ABSENT
-    tau_star: list = ABSENT
+    overrides: list[str] = ABSENT
+    tau_star: list[float] = ABSENT
     purpose: str = ABSENT
     status: int = ABSENT
     wall_time: float = ABSENT           # s
-    runs: list = ABSENT                 # a dict a run: its tau*, steps, simulated time, dt, ...
+    runs: list[dict] = ABSENT           # a dict a run: its tau*, steps, simulated time, dt, ...
+
+    WHAT: ClassVar[dict] = {"tau_star": "a list of Shields numbers"}
+    RULES: ClassVar[dict] = {"tau_star": at_least(0.0, "a list of Shields numbers (>= 0)"),
+                             "wall_time": NON_NEGATIVE}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -377,14 +627,17 @@ class ReproductionRecord(_Record):
     lammps_version: str | None = ABSENT
     git_revision: str | None = ABSENT
     sweeps: dict = ABSENT               # sweep name -> StudySweep
-    estimated_cost: dict = ABSENT       # sweep name -> its PlanCost's fields
+    estimated_cost: dict[str, dict] = ABSENT  # sweep name -> its PlanCost's fields
     wall_time_this_call: float = ABSENT  # s
 
+    FILE: ClassVar[str] = REPRODUCTION_RECORD
+    WHAT: ClassVar[dict] = {"sweeps": "a table of sweeps"}
+    RULES: ClassVar[dict] = {"np": COUNT, "wall_time_this_call": NON_NEGATIVE}
+
     @classmethod
-    def _value_from_json(cls, name: str, value):
-        if name == "sweeps" and isinstance(value, dict):
-            return {k: StudySweep.from_json(v) if isinstance(v, dict) else v
-                    for k, v in value.items()}
+    def _value_from_json(cls, name: str, value, where: str, key: str):
+        if name == "sweeps":
+            return {k: StudySweep.from_json(v, where, f"{key}.{k}.") for k, v in value.items()}
         return value
 
     def _value_to_json(self, name: str, value):
@@ -394,10 +647,15 @@ class ReproductionRecord(_Record):
 
 
 def read_record(path, kind: type):
-    """The record of class `kind` in the JSON file at path; None if there is none (or it is
-    not a JSON object)."""
-    data = read_json(path)
-    return kind.from_json(data) if isinstance(data, dict) else None
+    """The record of class `kind` in the JSON file at path; None if there is no such file;
+    RecordError naming the file (and the field) if it is not such a record: unreadable, not a
+    JSON object, a field of the wrong type or outside its range (read without following a
+    link, a FIFO refused: mbs.io.files.read_json)."""
+    try:
+        data = read_json(path)
+    except FileNotFoundError:
+        return None
+    return kind.from_json(data, str(path))
 
 
 def write_record(path, record: _Record) -> None:
@@ -511,7 +769,8 @@ class ResolvedBed(Settings):
 
 
 def read_run(run_dir) -> RunRecord | None:
-    """A run directory's run.json, None if it has none (or it is not a JSON object)."""
+    """A run directory's run.json, None if it has none (RecordError if it is not a run
+    record: read_record)."""
     return read_record(RunDir(run_dir).record, RunRecord)
 
 
@@ -521,3 +780,13 @@ def read_pack(pack_dir) -> PackRecord | None:
 
 def read_sweep(sweep_dir) -> SweepRecord | None:
     return read_record(SweepDir(sweep_dir).record, SweepRecord)
+
+
+def read_summary(run_dir) -> Summary:
+    """A run directory's summary.json; RecordError naming it if there is none (`mbs post` has
+    not analysed the run) or it is not a summary (read_record)."""
+    path = RunDir(run_dir).summary
+    summary = read_record(path, Summary)
+    if summary is None:
+        raise RecordError(f"{path}: not there; run `mbs post {run_dir}` first")
+    return summary

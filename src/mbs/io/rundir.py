@@ -14,9 +14,12 @@ from __future__ import annotations
 import errno
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
+
+from mbs.errors import Refused
+
+from .files import RecordError, check_path_length, is_plain_name, open_append, write_atomic
 
 
 class Status:
@@ -88,8 +91,16 @@ class _Directory:
         return self.path / WORKER_LOG
 
     def file(self, name: str) -> Path:
-        """A file of the directory by the name its record gives."""
-        return self.path / name
+        """A file of the directory by the name its record gives: a plain name inside the
+        directory, not a symbolic link (RecordError naming the record otherwise)."""
+        if not is_plain_name(name):
+            raise RecordError(f"{self.record}: names the file {name!r}, which is not a plain "
+                              f"name inside {self.path}; not read")
+        path = self.path / name
+        if path.is_symlink():
+            raise RecordError(f"{path}: a symbolic link; the files {self.RECORD} names are "
+                              "its folder's own, not followed")
+        return path
 
 
 @dataclass(frozen=True)
@@ -238,9 +249,36 @@ class SweepDir(_Directory):
         return self.path / self.SLURM
 
 
+# the records of the studies' output folders (studies/gotoh2000, studies/sorting)
+REPRODUCTION_RECORD = "reproduction.json"
+CASE_SET_RECORD = "cases.json"
+# what a folder is, by the record it holds: a command writes only into a folder of its own kind
+FOLDER_KINDS = {RunDir.RECORD: "a run", PackDir.RECORD: "a packed bed",
+                SweepDir.RECORD: "a sweep", REPRODUCTION_RECORD: "the paper's reproduction",
+                CASE_SET_RECORD: "a set of study cases"}
+
+
+def check_folder(path, record: str, flag: str = "-o") -> None:
+    """Refused (nothing written) unless `path` can be the folder of `record` (a key of
+    FOLDER_KINDS; "" for a folder of none): a path the file system can hold that is not there
+    yet, or a folder (not a file) that holds no other kind's record."""
+    path = Path(path)
+    check_path_length(path, flag)
+    if path.exists() and not path.is_dir():
+        raise Refused(f"{flag} {path}: a file is in the way (not a directory)")
+    if not path.is_dir():
+        return
+    for other, kind in FOLDER_KINDS.items():
+        if other != record and (path / other).exists():
+            wanted = FOLDER_KINDS[record] if record else "a folder of no record"
+            raise Refused(f"{flag} {path}: holds {other}, the record of {kind}, and is not "
+                          f"{wanted}'s folder; nothing written (use another folder)")
+
+
 def reserve_space(directory: Path) -> None:
     """Keep RESERVE_BYTES in `directory` (real blocks, not a sparse file) for write_json_atomic."""
-    with open(Path(directory) / RESERVE_FILE, "wb") as handle:
+    with open_append(Path(directory) / RESERVE_FILE) as handle:
+        handle.truncate(0)
         handle.write(bytes(RESERVE_BYTES))
 
 
@@ -249,30 +287,20 @@ def release_space(directory: Path) -> None:
 
 
 def write_json_atomic(path: Path, data: dict) -> None:
-    """Write JSON so that a reader sees the old file or the new one, never a partial one. On a
-    full disk the directory's reserved space (reserve_space) is given up for it; the temporary
-    file never stays behind."""
+    """Write JSON so that a reader sees the old file or the new one, never a partial one, and
+    never through a link (mbs.io.files.write_atomic). On a full disk the directory's reserved
+    space (reserve_space) is given up for it; the temporary file never stays behind."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     text = json.dumps(data, indent=2, sort_keys=False) + "\n"
     for attempt in (1, 2):
         try:
-            tmp.write_text(text)
-            os.replace(tmp, path)
+            write_atomic(path, text)
             return
         except OSError as exc:
-            tmp.unlink(missing_ok=True)
             reserve = path.parent / RESERVE_FILE
             if attempt == 2 or exc.errno != errno.ENOSPC or not reserve.exists():
                 raise
             reserve.unlink()
-
-
-def read_json(path: Path) -> dict | None:
-    try:
-        return json.loads(Path(path).read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        return None
 
 
 def config_hash(config: dict) -> str:
