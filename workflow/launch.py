@@ -22,6 +22,7 @@ from typing import Callable
 
 from mbs import installation
 from mbs.engines import process
+from mbs.io.files import open_append
 
 from .runner import execute_run
 
@@ -47,7 +48,7 @@ def run_worker(job_args: list[str], ranks: int = 1, poll: Callable[[], None] | N
     env.pop("LAMMPS_PLUGIN_PATH", None)       # the decks load the plugin by absolute path
     env["PYTHONUNBUFFERED"] = "1"
     env[PARENT_PID_VARIABLE] = str(os.getpid())
-    out = open(log_path, "ab") if log_path else None
+    out = open_append(log_path) if log_path else None
     proc = subprocess.Popen(worker_command(job_args, ranks), env=env, stdout=out,
                             stderr=subprocess.STDOUT if out else None,
                             preexec_fn=installation.stop_with_parent if ranks > 1

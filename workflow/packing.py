@@ -13,6 +13,7 @@ import numpy as np
 from mbs import drawing, engines
 from mbs.engines import EngineError, RunResult
 from mbs.io.datafile import read_data_atoms, write_data
+from mbs.io.files import replaced, write_atomic
 from mbs.io.records import PackRecord, Settings, read_record, write_record
 from mbs.io.rundir import PackDir, Status
 
@@ -82,7 +83,8 @@ def plot_bed(config: dict, atoms: np.ndarray, path: Path, title: str = "",
     ax.set_title(title or f"packed bed '{settings.bed.name}'")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    with replaced(path) as tmp:         # whole or not at all, never through a link
+        fig.savefig(tmp, dpi=150)
 
 
 # ---------------------------------------------------------------- the packing job
@@ -101,7 +103,7 @@ def prepare_pack(config: dict, pack_dir: Path, config_file: str = "",
     bed = resolve(config, config_file or "<config>")
     types, positions = random_placement(bed.config, bed.box)
     write_data(pack.placement, bed, types, positions, bottom_positions(bed.box))
-    pack.deck.write_text(render.render_pack(bed, config_file, engine_name))
+    write_atomic(pack.deck, render.render_pack(bed, config_file, engine_name))
     record = PackRecord(status=Status.RUNNING, error=None, seed=bed.packing.seed, dt=bed.dt,
                         stability=bed.stability.summary(), ke_tolerance=bed.packing.ke_tolerance,
                         settle=render.settle_criterion(bed), geometry=bed.box,

@@ -24,6 +24,7 @@ from mbs.engines import EngineError, RunResult, process
 from mbs.io import validity
 from mbs.io.datafile import read_data_atoms
 from mbs.io.dump import DumpError, estimated_size, iter_numpy_frames, scan_dump, truncate_dump
+from mbs.io.files import replaced, write_atomic
 from mbs.io.records import ABSENT, PackRecord, ResolvedBed, RunRecord, read_record, write_record
 from mbs.io.rundir import PackDir, RunDir, Status, config_hash, release_space, reserve_space
 from mbs.io.thermo import truncate_log
@@ -277,10 +278,11 @@ def prepare_run(config: dict, run_dir: Path, tau_star: float, bed_dir: Path,
                 return existing
     run_dir.mkdir(parents=True, exist_ok=True)
     bed = resolved or resolve(config, config_file or "<config>")
-    shutil.copyfile(PackDir(bed_dir).bed, run.bed)
+    with replaced(run.bed) as tmp:      # the files a run makes: whole, never through a link
+        shutil.copyfile(PackDir(bed_dir).bed, tmp)
     shares = bed_surface_shares(bed.config, Path(bed_dir))
     sorting.check_sorting(bed.config, shares, f"bed {bed_dir}")
-    run.deck.write_text(render.render_run(bed, tau_star, config_file, engine_name))
+    write_atomic(run.deck, render.render_run(bed, tau_star, config_file, engine_name))
     for _, stale in run.restart_files():       # a retried run starts from scratch
         stale.unlink()
     record = new_run_record(bed, tau_star, Path(bed_dir), shares, engine_name, config_file)

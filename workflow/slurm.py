@@ -31,7 +31,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from mbs.io.files import RecordError, is_plain_name, read_json
+from mbs.io.files import RecordError, is_plain_name, read_json, refuse_links, write_atomic
 from mbs.io.records import RunRecord, Settings, read_pack, read_run, read_sweep, write_record
 from mbs.io.rundir import RunDir, State, Status, SweepDir, write_json_atomic
 
@@ -195,8 +195,9 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
     chdir = f"--chdir={sbatch_value(str(workdir), 'the current directory')}"
     out = SweepDir(sweep_dir.resolve()).slurm
     out.mkdir(parents=True, exist_ok=True)
+    refuse_links(out)                   # the scripts are written whole, never through a link
     runs = out / RUN_LIST
-    runs.write_text("".join(f"{Path(d).resolve()}\n" for d in run_dirs))
+    write_atomic(runs, "".join(f"{Path(d).resolve()}\n" for d in run_dirs))
     python = shlex.quote(sys.executable)
     k = options.ranks_per_run
     extra = [f"--array=0-{len(run_dirs) - 1}", f"--ntasks={k}", chdir]
@@ -215,8 +216,8 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
         f"exec {shlex.quote(str(Path(sys.executable).parent / 'mbs'))} report "
         f"{shlex.quote(str(sweep_dir))}", ""]
     paths = {"runs": runs, "array": out / ARRAY_SCRIPT, "report": out / REPORT_SCRIPT}
-    paths["array"].write_text("\n".join(array))
-    paths["report"].write_text("\n".join(report))
+    write_atomic(paths["array"], "\n".join(array))
+    write_atomic(paths["report"], "\n".join(report))
     return paths
 
 

@@ -27,7 +27,8 @@ from mbs.errors import Failed, Refused
 from mbs.io import validity
 from mbs.io.records import (PackRecord, RunRecord, Settings, SweepEntry, SweepRecord, read_pack,
                             read_run, read_sweep, write_record)
-from mbs.io.rundir import LOCK_FILE, WORKER_LOG, PackDir, RunDir, Status, SweepDir
+from mbs.io.files import open_lock, refuse_links
+from mbs.io.rundir import LOCK_FILE, WORKER_LOG, PackDir, RunDir, Status, SweepDir, check_folder
 
 from . import config as cfg
 from . import packing
@@ -99,10 +100,15 @@ def replicate_config(config: dict, replicate: int) -> dict:
 
 
 @contextlib.contextmanager
-def directory_lock(directory: Path, shared: bool = False):
+def directory_lock(directory: Path, shared: bool = False, record: str | None = None):
     """Only one mbs command at a time works in a directory; `shared`: a directory read, not
-    written (a --bed), that several commands may read while none writes it."""
+    written (a --bed), that several commands may read while none writes it. `record`: the
+    record of the folder's kind (mbs.io.rundir.check_folder: a folder of another kind is
+    refused before anything is made). A folder written holds no symbolic link, and the lock
+    file is opened without following one."""
     directory = Path(directory)
+    if record is not None:
+        check_folder(directory, record)
     if not shared:
         try:
             directory.mkdir(parents=True, exist_ok=True)
@@ -110,8 +116,9 @@ def directory_lock(directory: Path, shared: bool = False):
             raise WorkflowError(f"{directory}: a file is in the way (not a directory)") from None
         except PermissionError:
             raise WorkflowError(f"{directory}: cannot create it (permission denied)") from None
+        refuse_links(directory)
     try:
-        handle = open(directory / LOCK_FILE, "a")
+        handle = open_lock(directory / LOCK_FILE)
     except PermissionError:
         if shared:          # a read-only bed: nobody writes there either
             yield
@@ -128,10 +135,21 @@ def directory_lock(directory: Path, shared: bool = False):
 
 
 def _check_bed_dir(config: dict, bed_dir: Path) -> None:
-    """A --bed holds a packed bed of this config (before anything is written)."""
+    """A --bed holds a packed bed of this config and a readable pack.json, if any (before
+    anything is written)."""
     if not PackDir(bed_dir).bed.is_file():
         raise WorkflowError(f"--bed {bed_dir}: no {PackDir.BED} there (pack it with mbs pack)")
     check_bed(config, bed_dir)
+    read_pack(bed_dir)
+
+
+def check_subfolder(path: Path, record: str) -> None:
+    """A folder a command makes inside its own (a sweep's bed and runs): of its kind
+    (check_folder), and not a symbolic link, which would put the folder's files elsewhere."""
+    if Path(path).is_symlink():
+        raise WorkflowError(f"{path}: a symbolic link; the folders of a sweep are its own "
+                            "(remove it)")
+    check_folder(path, record)
 
 
 def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
@@ -141,6 +159,7 @@ def ensure_pack(config: dict, pack_dir: Path, config_file: str = "", say=_say,
     both is what a cross-engine comparison wants)."""
     pack_dir = Path(pack_dir)
     pack = PackDir(pack_dir)
+    check_folder(pack_dir, PackDir.RECORD)
     record = read_pack(pack_dir)
     if record is not None and record.status == Status.FINISHED:
         if record.get("config") != config:
@@ -229,6 +248,7 @@ def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name
     """Refuse a sweep that cannot go into out_dir (another config or engine there, run
     directory names that clash with its runs, a --bed for replicates) before any directory is
     made; the sweep record already there, if any."""
+    check_folder(out_dir, SweepDir.RECORD)
     existing = read_sweep(out_dir)
     if existing is not None and existing.get("config") != config:
         raise WorkflowError(f"{out_dir} holds a sweep of another config; use a fresh directory")
@@ -241,6 +261,12 @@ def check_sweep(config: dict, out_dir: Path, tau_stars: list[float], engine_name
     if bed_dir is not None and n > 1:
         raise WorkflowError(f"--bed {bed_dir} gives one bed: replicates need their own beds "
                             f"(run.replicates = {n})")
+    sweep = SweepDir(out_dir)
+    for k in range(1, n + 1):
+        if bed_dir is None:
+            check_subfolder(sweep.pack(k, n).path, PackDir.RECORD)
+        for tau in tau_stars:
+            check_subfolder(sweep.run(tau, k, n).path, RunDir.RECORD)
     try:        # with the runs already in the sweep
         check_run_dir_names(list(dict.fromkeys([*(existing or SweepRecord()).get("tau_star", []),
                                                 *tau_stars])))
@@ -291,7 +317,7 @@ def sweep(config: dict, out_dir: Path, tau_stars: list[float], config_file: str 
     out_dir = Path(out_dir)
     # before the locks create any directory (and again under them, in prepare_sweep)
     check_sweep(config, out_dir, tau_stars, engine_name, bed_dir)
-    with directory_lock(out_dir), contextlib.ExitStack() as held:
+    with directory_lock(out_dir, record=SweepDir.RECORD), contextlib.ExitStack() as held:
         # the bed and every run directory too, before anything is written there: a command
         # started on one of them alone (mbs pack -o SWEEP/pack, mbs run -o SWEEP/tau_X, a Slurm
         # array task) is refused while the sweep runs
@@ -354,8 +380,12 @@ def single_run(config: dict, out_dir: Path, tau_star: float, config_file: str = 
     if bed_dir is not None:
         _check_bed_dir(config, bed_dir)
     own_pack = RunDir(out_dir).own_pack.path
-    with directory_lock(out_dir), directory_lock(Path(bed_dir) if bed_dir is not None else
-                                                 own_pack, shared=bed_dir is not None):
+    check_folder(out_dir, RunDir.RECORD)        # before the lock makes anything
+    if bed_dir is None:
+        check_subfolder(own_pack, PackDir.RECORD)
+    with directory_lock(out_dir, record=RunDir.RECORD), \
+            directory_lock(Path(bed_dir) if bed_dir is not None else own_pack,
+                           shared=bed_dir is not None):
         if bed_dir is None:
             bed_dir = own_pack
             ensure_pack(config, bed_dir, config_file, say=say, engine_name=engine_name)

@@ -41,7 +41,8 @@ from mbs.post.steady import block_average, find_steady_window  # noqa: E402
 from mbs.post.summary import post_run  # noqa: E402
 from mbs.post.tables import read_csv  # noqa: E402
 from mbs.workflow import config as cfg  # noqa: E402
-from mbs.io.rundir import PackDir, SweepDir, read_json  # noqa: E402
+from mbs.io.files import read_json  # noqa: E402
+from mbs.io.rundir import PackDir, SweepDir  # noqa: E402
 
 import bed_rule  # noqa: E402
 import publish  # noqa: E402

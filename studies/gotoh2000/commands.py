@@ -7,6 +7,7 @@ from pathlib import Path
 
 from mbs import installation
 from mbs.errors import reported
+from mbs.io.rundir import REPRODUCTION_RECORD, check_folder
 
 from .schedule import FULL, QUICK
 from .provenance import from_one_clean_commit, provenance_text, revisions
@@ -22,8 +23,8 @@ def cmd_reproduce(args) -> int:
     schedule = QUICK if args.quick else FULL
     out = Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
     for flag, folder in (("-o", out), ("--publish", args.publish)):
-        if folder is not None and Path(folder).exists() and not Path(folder).is_dir():
-            raise ValueError(f"{flag} {folder}: a file is in the way (not a directory)")
+        if folder is not None:      # a file, or a folder of another kind, refused before any run
+            check_folder(folder, REPRODUCTION_RECORD, flag)
     if args.page_only:
         code = write_page(out)
     else:

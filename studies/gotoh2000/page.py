@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mbs.io.files import write_atomic
 from mbs.io.records import ReproductionRecord
 from mbs.io.rundir import RunDir, SweepDir
 from mbs.post import figures
@@ -192,5 +193,5 @@ def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
                 *([MODE_LIMITS[m]] if m in MODE_LIMITS else []), ""]
     doc += ["## Criteria of the marks", "", *sections.criteria_of_the_marks()]
     path = out_dir / "REPRODUCTION.md"
-    path.write_text("\n".join(doc) + "\n")
+    write_atomic(path, "\n".join(doc) + "\n")
     return path

@@ -3,16 +3,15 @@ the light results."""
 
 from __future__ import annotations
 
-import shutil
 import time
 from dataclasses import asdict
 from pathlib import Path
 
 from mbs import installation
-from mbs.io.files import RecordError
+from mbs.io.files import RecordError, copy_into, no_link_below
 from mbs.io.records import (ReproductionRecord, RunRecord, StudySweep, read_record,
                              write_record)
-from mbs.io.rundir import PackDir, RunDir, SweepDir
+from mbs.io.rundir import PackDir, RunDir, SweepDir, check_folder
 from mbs.post.report import make_report
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
@@ -49,6 +48,7 @@ def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
 def write_page(out_dir: Path, say=print) -> int:
     """Write REPRODUCTION.md again from the runs and reports already in out_dir (after a change
     to the page, without running anything); 0 if written."""
+    check_folder(out_dir, REPRODUCTION_JSON, "-o")
     record = read_record(Path(out_dir) / REPRODUCTION_JSON, ReproductionRecord)
     if not record:
         raise ConfigError(str(out_dir), "--page-only", f"{out_dir} holds no {REPRODUCTION_JSON}: "
@@ -66,6 +66,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         raise ValueError(f"--only {', '.join(sorted(unknown))}: not a sweep of the "
                          f"'{schedule.label}' schedule ({', '.join(p.name for p in schedule.sweeps)})")
     plans = [p for p in schedule.sweeps if not only or p.name in only]
+    check_folder(out_dir, REPRODUCTION_JSON, "-o")     # before anything is made
     # every config is checked before the first run starts
     configs, beds = {}, {}
     for plan in plans:
@@ -133,20 +134,20 @@ def publish(out_dir: Path, dest: Path) -> int:
     those an earlier publish left there: a published reproduction is one set, and the sweeps of
     an older schedule must not stay beside it (other files in dest are left alone)."""
     out_dir, dest = Path(out_dir), Path(dest)
+    check_folder(dest, REPRODUCTION_JSON, "--publish")
     for pattern in PUBLISHED:
         for old in dest.glob(pattern):
-            if old.is_file():
+            if old.is_file() and no_link_below(old, dest):
                 old.unlink()
-    for folder in sorted((p for p in dest.glob("**/*") if p.is_dir()), reverse=True):
+    for folder in sorted((p for p in dest.glob("**/*") if p.is_dir() and not p.is_symlink()),
+                         reverse=True):
         if not any(folder.iterdir()):
             folder.rmdir()
     copied = 0
     for pattern in PUBLISHED:
         for src in out_dir.glob(pattern):
-            if src.is_file():
-                target = dest / src.relative_to(out_dir)
-                target.parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(src, target)
+            if src.is_file() and no_link_below(src, out_dir):    # no file a link brings in
+                copy_into(src, dest / src.relative_to(out_dir), dest)
                 copied += 1
     return copied
 

@@ -5,12 +5,12 @@ then `mbs post` on each (which adds the composition over time)."""
 from __future__ import annotations
 
 import contextlib
-import shutil
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from mbs import installation
+from mbs.io.files import copy_into, no_link_below
 from mbs.io.rundir import CASE_SET_RECORD, PackDir, RunDir, Status, SweepDir
 from mbs.post import composition_figures
 from mbs.post.summary import analyse_run
@@ -140,7 +140,7 @@ def run_cases(cases: list[Case], out_dir: Path, ranks: int, extra: tuple[str, ..
         if any(configs[c.name] != configs[group[0].name] for c in group):
             raise WorkflowError(f"cases {', '.join(c.name for c in group)} share the directory "
                                 f"{name} but not their config")
-    with directory_lock(out_dir), contextlib.ExitStack() as held:
+    with directory_lock(out_dir, record=CASES_JSON), contextlib.ExitStack() as held:
         for name in groups:
             held.enter_context(directory_lock(out_dir / name))
         for name, group in groups.items():
@@ -181,8 +181,7 @@ def publish_runs(cases: list[Case], out_dir: Path, dest: Path) -> int:
         wanted += [Path(case.sweep_dir) / SweepDir.pack_name() / name for name in LIGHT_PACK_FILES]
     copied = 0
     for rel in dict.fromkeys(wanted):
-        if (out_dir / rel).is_file():
-            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(out_dir / rel, dest / rel)
+        if (out_dir / rel).is_file() and no_link_below(out_dir / rel, out_dir):
+            copy_into(out_dir / rel, dest / rel, dest)
             copied += 1
     return copied

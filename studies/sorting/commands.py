@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mbs.errors import reported
+from mbs.io.rundir import CASE_SET_RECORD, check_folder
 
 from . import segregation, vertical
 from .cases import estimate, publish_runs, run_cases
@@ -23,9 +24,16 @@ def cmd_sorting(args) -> int:
                  if args.tau_star else module.cases())
     extra = (f'flow.fluid="{args.fluid}"',) if args.fluid else ()
     out = Path(args.output or default_out)
+    # a file, or a folder of another kind, refused before anything is made
+    check_folder(out, CASE_SET_RECORD, "-o")
+    if args.publish:
+        check_folder(args.publish, CASE_SET_RECORD, "--publish")
     if args.estimate:
         estimate(the_cases, args.np, extra, label=args.study)
         return 0
+    if args.page_only and not (out / CASE_SET_RECORD).is_file():
+        raise ValueError(f"--page-only -o {out}: holds no {CASE_SET_RECORD}; run the study "
+                         "there first")
     if not args.page_only:
         run_cases(the_cases, out, args.np, extra, label=args.study)
     page = module.write_readme(out, Path(args.publish or out), the_cases)

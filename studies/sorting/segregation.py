@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from mbs.io.files import replaced, write_atomic
 from mbs.io.records import RunRecord, Settings, read_run
 from mbs.io.rundir import RunDir
 from mbs.post.segregation import read_descent, verdicts
@@ -80,7 +81,8 @@ def draw_descent(path: Path, found) -> Path:
                  "layer, dotted: its base)", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    with replaced(path) as tmp:         # whole or not at all, never through a link
+        fig.savefig(tmp, dpi=150)
     return path
 
 
@@ -144,8 +146,8 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
         f"{RunDir.COMPOSITION_CSV} and the composition figures (docs/post.md).",
         "",
     ]
-    (dest / README).write_text("\n".join(lines))
-    (dest / "targets.json").write_text(json.dumps(
+    write_atomic(dest / README, "\n".join(lines))
+    write_atomic(dest / "targets.json", json.dumps(
         {"targets": [t.as_dict() for t in targets], "runs": [d.as_dict() for d in found]},
         indent=2) + "\n")
     return dest / README

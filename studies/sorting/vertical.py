@@ -18,9 +18,9 @@ model (rans; 18.4 in loglaw), the two side by side on 2 ranks.
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
+from mbs.io.files import copy_into, write_atomic
 from mbs.io.records import Settings, read_summary
 from mbs.post import composition_figures as figures
 from mbs.post.composition import change_depth, half_time, read_series
@@ -65,7 +65,7 @@ def case_section(case: Case, run_dir: Path, dest: Path) -> list[str]:
                            flux.get("level_over_dm"), f"{case.name}: start and end")
     for name in PAGE_FIGURES:
         if (run_dir / name).is_file():
-            shutil.copy2(run_dir / name, out / name)
+            copy_into(run_dir / name, out / name, out)
     ratio = series.d_surface_band / series.d_bulk
     t_half = half_time(series.time, ratio)
     depth = change_depth(series)
@@ -146,5 +146,5 @@ def write_readme(out_dir: Path, dest: Path, the_cases: list[Case]) -> Path:
         "",
         *body,
     ]
-    (dest / README).write_text("\n".join(lines))
+    write_atomic(dest / README, "\n".join(lines))
     return dest / README

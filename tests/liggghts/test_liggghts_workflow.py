@@ -14,7 +14,8 @@ import pytest
 from mbs.io.datafile import read_data_atoms
 from mbs import physics
 from mbs.workflow import config
-from mbs.io.rundir import PackDir, RunDir, read_json
+from mbs.io.files import read_json
+from mbs.io.rundir import PackDir, RunDir
 from mbs.workflow.runner import prepare_run
 from mbs.workflow.sweep import execute_runs
 

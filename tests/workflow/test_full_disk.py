@@ -24,7 +24,7 @@ def test_full_disk_marks_the_run_failed_and_says_so(quick_bed, small_disk, comma
     assert record["status"] == "failed"
     assert "No space left on device" in record["error"]
     assert "No space left on device" in proc.stdout
-    leftovers = [p.name for p in small_disk.rglob(".*") if p.name.endswith(".tmp")
+    leftovers = [p.name for p in small_disk.rglob(".*") if ".tmp" in p.name
                  or p.name == ".mbs.reserve"]
     assert leftovers == []
     if command == "sweep":

@@ -13,8 +13,9 @@ from pathlib import Path
 from mbs import engines, installation
 from mbs.engines import ENGINES
 from mbs.errors import reported
+from mbs.io.files import write_atomic
 from mbs.io.records import Settings
-from mbs.io.rundir import LOG_FILES, PackDir, RunDir, State, SweepDir
+from mbs.io.rundir import LOG_FILES, PackDir, RunDir, State, SweepDir, check_folder
 from mbs.post.movie import make_movie
 from mbs.workflow import config, render, slurm, sorting, stability
 from mbs.workflow.bed.box import resolve
@@ -62,11 +63,15 @@ def cmd_pack(args) -> int:
     beds = [(_load(args, (f"packing.seed={s}",), PACK_UNUSED), out / f"seed_{s}")
             for s in seeds] or [(cfg, out)]
     shares = {}
+    # a folder of another kind (a run, a sweep, a study) is refused before anything is made
+    check_folder(out, "" if seeds else PackDir.RECORD, "-o" if args.output else "")
+    for _, bed_dir in beds:
+        check_folder(bed_dir, PackDir.RECORD)
     with contextlib.ExitStack() as held:
         if seeds:           # OUTPUT itself gets seed_N/ and seeds.md: no other command in it
             held.enter_context(directory_lock(out))
         for bed_cfg, bed_dir in beds:
-            with directory_lock(bed_dir):
+            with directory_lock(bed_dir, record=PackDir.RECORD):
                 record = ensure_pack(bed_cfg, bed_dir, str(args.config),
                                      engine_name=_engine(args))
             seed = Settings(bed_cfg).packing.seed
@@ -78,7 +83,7 @@ def cmd_pack(args) -> int:
                 sorting.check_sorting(bed_cfg, shares[seed], str(bed_dir))
         if args.seeds:
             table = sorting.seeds_table(shares)
-            (out / SEEDS_TABLE).write_text(table + "\n")
+            write_atomic(out / SEEDS_TABLE, table + "\n")
             print(table)
             print(f"[mbs] {len(seeds)} beds in {out}/seed_*; this table: {out / SEEDS_TABLE}")
     return 0
@@ -122,6 +127,7 @@ def cmd_run(args) -> int:
     cfg = _load(args)
     out = Path(args.output or DEFAULT_RUNS_DIR / Settings(cfg).bed.name
                / SweepDir.run_name(args.tau_star))
+    check_folder(out, RunDir.RECORD, "-o" if args.output else "")
     _say_dump_volume(cfg, out, 1)
     code = single_run(cfg, out, args.tau_star, str(args.config), ranks=args.np,
                       bed_dir=args.bed, retry_failed=args.retry_failed, engine_name=_engine(args))
@@ -142,6 +148,7 @@ def cmd_sweep(args) -> int:
         cfg = config.with_values(cfg, {"run.replicates": args.replicates})
     settings = Settings(cfg)
     out = Path(args.output or DEFAULT_RUNS_DIR / f"{settings.bed.name}-sweep")
+    check_folder(out, SweepDir.RECORD, "-o" if args.output else "")
     _say_dump_volume(cfg, out, len(taus) * settings.run.replicates)
     if args.slurm:
         return _sweep_on_slurm(args, cfg, taus, out)
@@ -214,6 +221,7 @@ DEMO_MOVIE_FRAMES = 40
 def cmd_demo(args) -> int:
     cfg = config.load(_quick_config(), DEMO_OVERRIDES)
     out = Path(args.output)
+    check_folder(out, SweepDir.RECORD, "-o")
     ranks = max(1, min(2, os.cpu_count() or 1, len(DEMO_TAU_STARS)))
     taus = ", ".join(f"{t:g}" for t in DEMO_TAU_STARS)
     print(f"[mbs] demo: pack the quick bed (170 grains, 3 classes) and run it at tau* = {taus} "

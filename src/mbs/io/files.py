@@ -10,6 +10,7 @@ import contextlib
 import errno
 import json
 import os
+import shutil
 import stat
 from pathlib import Path
 
@@ -63,16 +64,22 @@ def _regular(fd: int, path: Path) -> None:
         raise RecordError(f"{path}: not a regular file (a FIFO, device or folder); not read")
 
 
-def read_bytes(path) -> bytes:
-    """A regular file's bytes, opened without following a link and without blocking (a FIFO is
-    refused, not waited on); FileNotFoundError if there is none."""
+def open_regular(path):
+    """A regular file opened for reading (binary), without following a link and without
+    blocking: a FIFO, device or folder is RecordError, not waited on; FileNotFoundError if
+    there is none."""
     path = Path(path)
     try:
         fd = _open(path, os.O_RDONLY | os.O_NONBLOCK)
     except LinkRefused as exc:
         raise RecordError(str(exc)) from None
     _regular(fd, path)
-    with os.fdopen(fd, "rb") as handle:
+    return os.fdopen(fd, "rb")
+
+
+def read_bytes(path) -> bytes:
+    """A regular file's bytes (open_regular)."""
+    with open_regular(path) as handle:
         return handle.read()
 
 
@@ -135,16 +142,29 @@ def replaced(path):
     is created empty here, exclusively (no link followed)."""
     path = Path(path)
     tmp = _temporary(path)
-    with contextlib.suppress(FileNotFoundError):
-        tmp.unlink()                    # a temporary file of a killed process of this pid
-    os.close(_open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL))
+    try:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()                # a temporary file of a killed process of this pid
+        os.close(_open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL))
+    except OSError as exc:
+        raise _naming(exc, tmp, path) from None
     try:
         yield tmp
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             tmp.unlink()
+        if isinstance(exc, OSError):
+            raise _naming(exc, tmp, path) from None
         raise
+
+
+def _naming(exc: OSError, tmp: Path, path: Path) -> OSError:
+    """The error of writing a temporary file as the error of writing the file it stands for
+    (a read-only or full disk is said of the file the user knows)."""
+    if exc.filename in (None, str(tmp)) and exc.errno is not None:
+        return type(exc)(exc.errno, exc.strerror, str(path))
+    return exc
 
 
 def write_atomic(path, data: str | bytes) -> None:
@@ -199,3 +219,31 @@ def check_path_length(path, where: str = "") -> None:
                           f"{NAME_MAX} a file system takes")
     if len(os.fsencode(str(full))) > PATH_MAX:
         raise Refused(f"{label}: the path has more than the {PATH_MAX} bytes a file system takes")
+
+
+def no_link_below(path, root) -> bool:
+    """Whether neither `path` nor a folder between `root` and it is a symbolic link (so the
+    file is root's own, not one a link brings in)."""
+    path, root = Path(path), Path(root)
+    here = root
+    for part in path.relative_to(root).parts:
+        here = here / part
+        if here.is_symlink():
+            return False
+    return True
+
+
+def copy_into(source, target, root) -> None:
+    """Copy a file to `target` inside `root`, making the folders between, whole and never
+    through a link: LinkRefused if a folder between root and target is one."""
+    source, target, root = Path(source), Path(target), Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    folder = root
+    for part in target.relative_to(root).parent.parts:
+        folder = folder / part
+        if folder.is_symlink():
+            raise LinkRefused(f"{folder}: a symbolic link; mbs copies no file through one "
+                              "(remove it)")
+        folder.mkdir(exist_ok=True)
+    with replaced(target) as tmp:
+        shutil.copy2(source, tmp)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import errno
 import hashlib
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -228,9 +229,15 @@ class SweepDir(_Directory):
         return PackDir(self.path / self.pack_name(replicate, replicates))
 
     def run_dirs(self) -> list[RunDir]:
-        """Every subdirectory holding a run.json, by name."""
+        """Every subdirectory holding a run.json, by name (a link to a folder elsewhere is not
+        the sweep's own: linked_runs)."""
         return [RunDir(p) for p in sorted(self.path.iterdir())
-                if p.is_dir() and RunDir(p).is_run()]
+                if p.is_dir() and not p.is_symlink() and RunDir(p).is_run()]
+
+    def linked_runs(self) -> list[Path]:
+        """Links in the sweep to folders holding a run.json: not followed."""
+        return [p for p in sorted(self.path.iterdir())
+                if p.is_symlink() and p.is_dir() and RunDir(p).is_run()]
 
     @property
     def report(self) -> Path:
@@ -258,21 +265,23 @@ FOLDER_KINDS = {RunDir.RECORD: "a run", PackDir.RECORD: "a packed bed",
                 CASE_SET_RECORD: "a set of study cases"}
 
 
-def check_folder(path, record: str, flag: str = "-o") -> None:
+def check_folder(path, record: str, flag: str = "") -> None:
     """Refused (nothing written) unless `path` can be the folder of `record` (a key of
-    FOLDER_KINDS; "" for a folder of none): a path the file system can hold that is not there
-    yet, or a folder (not a file) that holds no other kind's record."""
+    FOLDER_KINDS; "" for a folder of none, as `mbs pack --seeds` writes): a path the file system
+    can hold that is not there yet, or a folder (not a file) that holds no other kind's record.
+    `flag`: the option that named the path, for the message."""
     path = Path(path)
+    label = f"{flag} {path}" if flag else str(path)
     check_path_length(path, flag)
     if path.exists() and not path.is_dir():
-        raise Refused(f"{flag} {path}: a file is in the way (not a directory)")
+        raise Refused(f"{label}: a file is in the way (not a directory)")
     if not path.is_dir():
         return
     for other, kind in FOLDER_KINDS.items():
-        if other != record and (path / other).exists():
-            wanted = FOLDER_KINDS[record] if record else "a folder of no record"
-            raise Refused(f"{flag} {path}: holds {other}, the record of {kind}, and is not "
-                          f"{wanted}'s folder; nothing written (use another folder)")
+        if other != record and os.path.lexists(path / other):
+            wanted = FOLDER_KINDS[record] if record else "a folder of the command's own"
+            raise Refused(f"{label}: holds {other} ({kind}), so it is not {wanted}; nothing "
+                          "written (use another folder)")
 
 
 def reserve_space(directory: Path) -> None:
