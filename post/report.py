@@ -80,10 +80,23 @@ def _fmt(v, unc=None, digits=3):
     return f"{v:.{digits}g}" + (f" ± {unc:.2g}" if unc is not None else "")
 
 
-def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> int:
+def _refused(sweep_dir: Path) -> tuple[int, str] | None:
+    """(exit status, why) if no report can be made in sweep_dir: not a folder, or a link or a
+    file where the report's folder goes (nothing is written through one); else None."""
+    out = SweepDir(sweep_dir).report
     if not sweep_dir.is_dir():
-        print(f"mbs report: {sweep_dir} is not a directory", file=sys.stderr)
-        return 1
+        return 1, f"{sweep_dir} is not a directory"
+    if out.is_symlink() or (out.exists() and not out.is_dir()):
+        return 2, (f"error: {out}: a symbolic link or a file where the report's folder goes; "
+                   "nothing written (remove it)")
+    return None
+
+
+def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> int:
+    refused = _refused(sweep_dir)
+    if refused:
+        print(f"mbs report: {refused[1]}", file=sys.stderr)
+        return refused[0]
     runs, notes, skipped = load_sweep(sweep_dir, reader=reader, redo=redo)
     if not runs:
         for text in notes:              # why each run was left out

@@ -83,7 +83,30 @@ def _read_log(run: RunInfo, summary: RunSummary) -> LogReading:
                                          else "") + "; the log's numbers are not used")
         summary.message(problem)
         return LogReading(None, problem)
+    problem = _not_finite(run.log_path.name, thermo)
+    if problem:
+        summary.message(problem)
+        return LogReading(None, problem)
     return LogReading(thermo)
+
+
+# the thermo columns the summary takes numbers from (the fix's bed level, roughness, surface)
+LOG_COLUMNS = ("Step", "y_b", "k_s", "n_surf")
+
+
+def _not_finite(name: str, thermo: dict) -> str | None:
+    """Why the log's numbers cannot be used if a row holds NaN or inf in a column the summary
+    reads (a row the run could not have printed: its bed level is a number every step)."""
+    for column in (c for c in LOG_COLUMNS if c in thermo):
+        bad = np.nonzero(~np.isfinite(thermo[column]))[0]
+        if len(bad):
+            where = (f"step {thermo['Step'][bad[0]]:.0f}" if np.isfinite(thermo["Step"][bad[0]])
+                     else f"row {bad[0] + 1}")
+            return (f"{name}: the thermo row of {where} holds {column} = "
+                    f"{thermo[column][bad[0]]}" + (f", as do {len(bad) - 1} more rows"
+                                                   if len(bad) > 1 else "")
+                    + "; the log's numbers are not used")
+    return None
 
 
 def _log_missing(summary: RunSummary, quantity: str, reason: str) -> None:
@@ -115,7 +138,7 @@ def analyse_run(run_dir: str | Path, reader: str = "numpy",
             write_json(RunDir(run_dir).summary, summary.record().to_json())
         return summary.record()
     if window is not None:
-        _check_window(run, window)
+        _check_window(run, window, summary)
     data.update(status=run.status, tau_star=run.tau_star, ustar=run.ustar, d_m=run.d_m,
                 seed=run.record.get("seed"), reader=reader)
     if run.status != Status.FINISHED:
@@ -147,9 +170,9 @@ def analyse_run(run_dir: str | Path, reader: str = "numpy",
     return record
 
 
-def _check_window(run: RunInfo, window: tuple[float, float]) -> None:
+def _check_window(run: RunInfo, window: tuple[float, float], summary: RunSummary) -> None:
     """WindowError if no frame of the dump lies in the window (an unreadable dump is reported by
-    the analysis instead)."""
+    the analysis instead); a window reaching beyond the frames is cut to them, and said."""
     try:
         source = DumpSource(run.dump_path, run.dt, dimension=run.dimension)
         t_first, t_last = source.frame(0).time, source.frame(-1).time
@@ -159,6 +182,10 @@ def _check_window(run: RunInfo, window: tuple[float, float]) -> None:
     if window[0] > t_last + eps or window[1] < t_first - eps:
         raise WindowError(f"--window {window[0]:g} {window[1]:g} holds no frame of the run (its "
                           f"frames run from {t_first:g} to {t_last:g} s)")
+    if window[0] < t_first - eps or window[1] > t_last + eps:
+        summary.message(f"--window {window[0]:g} {window[1]:g} reaches beyond the run's frames "
+                        f"({t_first:g} to {t_last:g} s): the window is cut to "
+                        f"{max(window[0], t_first):g} to {min(window[1], t_last):g} s")
 
 
 def detection_limit(q_se: float, d: float, length: float, duration: float) -> float:

@@ -57,6 +57,9 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
     """Runs sorted by tau*, notes about subdirectories that were skipped and the names of the
     run directories left out (not finished)."""
     runs, notes, skipped = [], [], []
+    for link in SweepDir(sweep_dir).linked_runs():      # nothing read or written through one
+        notes.append(f"{link.name}: a symbolic link to a folder elsewhere, not followed")
+        skipped.append(link.name)
     for sub in (run.path for run in SweepDir(sweep_dir).run_dirs()):
         summary = _current_summary(sub) if not redo else None
         if summary is None:
@@ -86,8 +89,31 @@ def load_sweep(sweep_dir: Path, reader: str = "numpy", redo: bool = False,
             reasons = "; ".join(m["reason"] for m in summary.missing or [])
             notes.append(f"{sub.name}: not analysed ({reasons})")
         runs.append(SweepRun(sub, summary))
+    runs = _one_bed(runs, notes, skipped)
     runs.sort(key=lambda r: r.tau_star)
     return runs, notes, skipped
+
+
+def _classes(run: SweepRun) -> tuple:
+    return tuple(round(c.d, 12) for c in run.summary.classes or ())
+
+
+def _one_bed(runs: list[SweepRun], notes: list[str], skipped: list[str]) -> list[SweepRun]:
+    """The uniform runs and the graded runs of the sweep's size classes (those most of its
+    graded runs have): a graded run of other classes (another config's, copied in) is said and
+    left out, since each class's points are read run by run."""
+    tables = [_classes(r) for r in runs]
+    graded = [t for t in tables if len(t) > 1]
+    if not graded:
+        return runs
+    common = max(set(graded), key=lambda t: (graded.count(t), -graded.index(t)))
+    for run, table in zip(runs, tables):
+        if len(table) > 1 and table != common:
+            notes.append(f"{run.run_dir.name}: not used (its classes, d = "
+                         f"{', '.join(f'{d * 1e3:.3g}' for d in table)} mm, are not the "
+                         f"sweep's {', '.join(f'{d * 1e3:.3g}' for d in common)} mm)")
+            skipped.append(run.run_dir.name)
+    return [r for r, t in zip(runs, tables) if len(t) <= 1 or t == common]
 
 
 def combine_replicates(tau: np.ndarray, q: np.ndarray, se: np.ndarray,

@@ -17,6 +17,22 @@ def _mount(*args: str) -> subprocess.CompletedProcess:
 
 
 @contextlib.contextmanager
+def small_tmpfs(where: Path, size: str = "2m"):
+    """A tmpfs of `size` at `where` while the block runs; the test skips, with the reason, where
+    one cannot be mounted (it needs root and mount(8))."""
+    if os.geteuid() != 0 or shutil.which("mount") is None:
+        pytest.skip("mounting a small tmpfs needs root and mount(8)")
+    where.mkdir(parents=True, exist_ok=True)
+    made = _mount("-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where))
+    if made.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {made.stderr.strip()}")
+    try:
+        yield where
+    finally:
+        subprocess.run(["umount", "-l", str(where)], check=False, timeout=30)
+
+
+@contextlib.contextmanager
 def read_only_tmpfs(where: Path, contents: dict[str, Path] | None = None):
     """A tmpfs at `where` holding copies of `contents` (name -> directory), read-only while the
     block runs; the test skips, with the reason, where a tmpfs cannot be mounted."""

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from mbs import physics
+from mbs.io.files import MAX_NESTING, nesting
 
 from . import grading
 
@@ -596,6 +597,9 @@ def _printable(text: str) -> str:
     return text if text.isprintable() else repr(text)
 
 
+NESTED = f"nested deeper than {MAX_NESTING} levels of arrays and tables; not a config"
+
+
 def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
          unused: tuple[str, ...] = ()) -> dict:
     """Read, override (['contacts.dt=1e-6', ...]) and validate a config file; `unused`: the
@@ -608,10 +612,14 @@ def load(path: str | Path, overrides: list[str] | tuple[str, ...] = (),
         raise ConfigError(source, "-", "file not found") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(source, "-", f"not valid TOML: {exc}") from None
+    except RecursionError:              # tomllib parses nested arrays by recursion
+        raise ConfigError(source, "-", NESTED) from None
     except UnicodeDecodeError:
         raise ConfigError(source, "-", "not a text file (not valid UTF-8)") from None
     except OSError as exc:
         raise ConfigError(source, "-", f"cannot be read: {exc.strerror or exc}") from None
+    if nesting(raw) > MAX_NESTING:
+        raise ConfigError(source, "-", NESTED)
     problems = _Problems(source)
     for text in overrides:
         try:

@@ -6,9 +6,12 @@ mbs.commands.workflow, post/movie/report in mbs.commands.post, reproduce in the 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import io
 import json
 import logging
+import os
 import sys
 
 from . import errors, installation
@@ -53,11 +56,50 @@ def main(argv: list[str] | None = None) -> int:
     # the package's progress notes (a long placement, a computed grading) on stderr
     logging.basicConfig(format="[mbs] %(message)s", level=logging.WARNING)
     logging.getLogger("mbs").setLevel(logging.INFO)
+    out = sys.stdout = _Output(sys.stdout)
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        out.flush()
+        return code
     except KeyboardInterrupt:
         print("mbs: interrupted", file=sys.stderr)
         return errors.INTERRUPTED
+    except OSError as exc:
+        if not out.failed:
+            raise
+        print(f"mbs {args.command}: error: cannot write its output: "
+              f"{exc.strerror or exc}", file=sys.stderr)
+        # what is left unwritten would fail again at Python's exit: it goes nowhere
+        with contextlib.suppress(OSError, ValueError, io.UnsupportedOperation):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), out.fileno())
+        return errors.FAILURE
+    finally:
+        sys.stdout = out.stream
+
+
+class _Output:
+    """Standard output, remembering whether writing to it failed (a full disk, a closed pipe:
+    said in one line, exit 1, where any other OSError is the command's own)."""
+
+    def __init__(self, stream):
+        self.stream, self.failed = stream, False
+
+    def write(self, text):
+        try:
+            return self.stream.write(text)
+        except OSError:
+            self.failed = True
+            raise
+
+    def flush(self):
+        try:
+            return self.stream.flush()
+        except OSError:
+            self.failed = True
+            raise
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
 
 
 if __name__ == "__main__":

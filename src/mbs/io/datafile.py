@@ -9,6 +9,7 @@ import numpy as np
 
 from mbs import physics
 
+from .files import write_atomic
 from .records import ResolvedBed
 
 
@@ -38,7 +39,7 @@ def write_data(path: Path, bed: ResolvedBed, types: np.ndarray, positions: np.nd
         atom_id += 1
         lines.append(f"{atom_id} {n_types} {geom['bottom']['d']:.17g} {density:.17g} "
                      f"{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}")
-    Path(path).write_text("\n".join(lines) + "\n")
+    write_atomic(path, "\n".join(lines) + "\n")
 
 
 def data_box(path: Path) -> dict[str, float]:
@@ -54,11 +55,35 @@ def data_box(path: Path) -> dict[str, float]:
     return box
 
 
+class DataFileError(ValueError):
+    """A line of a data file's Atoms section is not an atom of atom_style sphere."""
+
+
+# the sections LAMMPS's write_data puts after Atoms: where the atoms end
+SECTIONS = ("Velocities", "Masses", "Bonds", "Angles", "Dihedrals", "Impropers", "Ellipsoids",
+            "Lines", "Triangles", "Bodies", "Pair", "PairIJ", "Bond", "Angle", "Dihedral",
+            "Improper")
+ATOM_LINE = "id type diameter density x y z [ix iy iz]"
+
+
+def _atom(path, number: int, stripped: str) -> tuple:
+    """One atom line of atom_style sphere; DataFileError naming the file and line otherwise."""
+    f = stripped.split()
+    try:
+        if len(f) not in (7, 10):
+            raise ValueError
+        return int(f[0]), int(f[1]), float(f[2]), float(f[4]), float(f[5]), float(f[6])
+    except ValueError:
+        raise DataFileError(f"{path}: line {number}: {stripped[:60]!r} is not an atom line of "
+                            f"atom_style sphere ({ATOM_LINE})") from None
+
+
 def read_data_atoms(path: Path) -> np.ndarray:
-    """Atoms of a sphere-style data file as a structured array (id, type, diameter, x, y, z)."""
+    """Atoms of a sphere-style data file as a structured array (id, type, diameter, x, y, z);
+    DataFileError naming the line that is not an atom, nor a section that ends them."""
     rows = []
     in_atoms = False
-    for line in Path(path).read_text().splitlines():
+    for number, line in enumerate(Path(path).read_text().splitlines(), 1):
         stripped = line.split("#")[0].strip()
         if line.startswith("Atoms"):
             in_atoms = True
@@ -68,10 +93,9 @@ def read_data_atoms(path: Path) -> np.ndarray:
                 if rows:
                     break
                 continue
-            if stripped[0].isalpha():
+            if stripped.split()[0] in SECTIONS:
                 break
-            f = stripped.split()
-            rows.append((int(f[0]), int(f[1]), float(f[2]), float(f[4]), float(f[5]), float(f[6])))
+            rows.append(_atom(path, number, stripped))
     dtype = [("id", int), ("type", int), ("diameter", float), ("x", float), ("y", float),
              ("z", float)]
     return np.array(sorted(rows), dtype=dtype)

@@ -14,6 +14,7 @@ from typing import Iterator
 
 import numpy as np
 
+from .files import replaced, write_atomic
 from .frame import GrainFrame
 
 HEADER_LINES = 9            # TIMESTEP, step, NUMBER OF ATOMS, n, BOX BOUNDS, 3 bounds, ATOMS
@@ -130,6 +131,7 @@ def iter_numpy_frames(layout: DumpLayout, start: int = 0, stop: int | None = Non
                 lo, hi = parse_box(head[5:8])
             except (ValueError, IndexError):
                 raise DumpError(f"{where}: malformed frame header") from None
+            _check_step(timestep, where)
             if count != n:
                 raise DumpError(f"{layout.path}: atom count changes from {n} to {count} "
                                 f"at frame {index} (line {line + 3}); a dump must keep a "
@@ -157,6 +159,16 @@ def iter_numpy_frames(layout: DumpLayout, start: int = 0, stop: int | None = Non
                                            values.reshape(n, ncol), dimension)
 
 
+# LAMMPS counts steps in a signed 64-bit integer (bigint): a TIMESTEP beyond it was not written
+STEP_MAX = 2 ** 63 - 1
+
+
+def _check_step(step: int, where: str) -> None:
+    if not 0 <= step <= STEP_MAX:
+        raise DumpError(f"{where}: TIMESTEP {str(step)[:24]} is outside the steps LAMMPS "
+                        f"counts (0 to {STEP_MAX}, a 64-bit integer)")
+
+
 def _numeric(row: bytes) -> bool:
     try:
         np.array(row.split(), dtype=float)
@@ -171,7 +183,9 @@ def read_frame_header(layout: DumpLayout, offset: int) -> tuple[int, np.ndarray,
         f.seek(offset)
         head = [f.readline() for _ in range(HEADER_LINES)]
     lo, hi = parse_box(head[5:8])
-    return int(head[1]), lo, hi
+    step = int(head[1])
+    _check_step(step, f"{layout.path}: the frame at byte {offset}")
+    return step, lo, hi
 
 
 def read_columns(path: str | os.PathLike) -> dict[int, dict[str, np.ndarray]]:
@@ -219,9 +233,7 @@ def truncate_dump(path: Path, before_step: int) -> int | None:
             i = frame_end
         else:
             i += 1
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("".join(kept))
-    os.replace(tmp, path)
+    write_atomic(path, "".join(kept))
     return last
 
 
@@ -242,12 +254,10 @@ def rename_columns(path: Path, names: dict[str, str]) -> bool:
         if not any(line.startswith(b"ITEM: ATOMS") and any(h in line for h in heads)
                    for line in handle):
             return False
-    tmp = path.with_name(path.name + ".tmp")
-    with open(path) as src, open(tmp, "w") as dst:
+    with replaced(path) as tmp, open(path) as src, open(tmp, "w") as dst:
         for line in src:
             if line.startswith("ITEM: ATOMS"):
                 words = line.split()
                 line = " ".join(names.get(w, w) for w in words) + "\n"
             dst.write(line)
-    os.replace(tmp, path)
     return True

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .files import open_regular, write_atomic
+
 
 class LogError(ValueError):
     """The log is missing or has no thermo table."""
@@ -132,9 +134,7 @@ def rename_thermo_columns(path: Path, names: dict[str, str]) -> bool:
             lines[k] = " ".join(names.get(w, w) for w in words) + "\n"
             changed = True
     if changed:
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text("".join(lines))
-        os.replace(tmp, path)
+        write_atomic(path, "".join(lines))
     return changed
 
 
@@ -158,15 +158,13 @@ def truncate_log(path: Path, before_step: int) -> None:
             seen_restart_row = step == before_step
         out.append(line)
     out.append(f"# mbs: run killed; resumed from the restart file of step {before_step}\n")
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("".join(out))
-    os.replace(tmp, path)
+    write_atomic(path, "".join(out))
 
 
 def last_thermo_step(log: Path) -> int | None:
     """Step of the last thermo row in a log (for progress), None if none yet."""
     try:
-        with open(log, "rb") as handle:
+        with open_regular(log) as handle:       # a FIFO is refused, not waited on
             handle.seek(0, os.SEEK_END)
             size = handle.tell()
             handle.seek(max(0, size - 8192))
