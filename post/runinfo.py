@@ -170,8 +170,7 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
         _optional_number(path, f"material.{key}", material.get(key))
     flow = _table(path, "config.flow",
                   _table(path, "config", raw.get("config")).get("flow"))
-    for key in ("depth", "kappa", "ar"):           # the dump checks' surface velocity
-        _optional_number(path, f"config.flow.{key}", flow.get(key))
+    _check_flow(path, flow)
     ustar = _optional_number(path, "ustar", raw.get("ustar"))
     tau_star = _optional_number(path, "tau_star", raw.get("tau_star"))
     if tau_star is not None and tau_star < 0:
@@ -190,6 +189,25 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
                    spinup_time=_optional_number(path, "spinup_time", raw.get("spinup_time")) or 0.0,
                    status=str(raw.get("status", "unknown")), dimension=int(dimension),
                    width=width or None, s=s)
+
+
+# the flow keys the analyses read (the dump checks' surface velocity, the fix's surface and
+# roughness rules): a number in its open interval (None: unbounded), or text
+FLOW_NUMBERS = {"depth": (0.0, None), "kappa": (0.0, None), "ar": (None, None),
+                "packed_fraction": (0.0, 1.0)}
+FLOW_WORDS = ("surface", "roughness", "fluid", "drag")
+
+
+def _check_flow(path: Path, flow: dict) -> None:
+    for key, (low, high) in FLOW_NUMBERS.items():
+        if key in flow:
+            value = _number(path, f"config.flow.{key}", flow[key])
+            if (low is not None and value <= low) or (high is not None and value >= high):
+                raise RunInfoError(f"{path}: config.flow.{key}: {value:g} is not in "
+                                   f"({low:g}, {'inf' if high is None else f'{high:g}'})")
+    for key in FLOW_WORDS:
+        if key in flow and not isinstance(flow[key], str):
+            raise RunInfoError(f"{path}: config.flow.{key}: {shown(flow[key])} is not text")
 
 
 def _agree(a: float, b: float) -> bool:

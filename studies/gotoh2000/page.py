@@ -9,11 +9,13 @@ report/thresholds.json; writes REPRODUCTION.md and calibration.png (+ .pdf) in t
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
 
-from mbs.io.files import write_atomic
+from mbs.io.files import RecordError, shown, write_atomic
 from mbs.io.records import ReproductionRecord
 from mbs.io.rundir import RunDir, SweepDir
 from mbs.post import figures
@@ -129,8 +131,30 @@ def _header(out_dir: Path, record: ReproductionRecord) -> list[str]:
         "`loglaw` (the paper's imposed log law).", ""]
 
 
+def _schedule_of(out_dir: Path, record: ReproductionRecord) -> tuple:
+    """The schedule the record names and its sweeps' estimated costs (PlanCost); RecordError
+    naming the file and the field if they are not a schedule and costs this study wrote."""
+    where = Path(out_dir) / REPRODUCTION_JSON
+    name = record.get("schedule", "full")
+    if name not in SCHEDULES:
+        raise RecordError(f"{where}: schedule: {shown(name)} is not a schedule "
+                          f"({', '.join(SCHEDULES)})")
+    keys = [f.name for f in dataclasses.fields(PlanCost)]
+    costs = {}
+    for sweep, cost in record.get("estimated_cost", {}).items():
+        numbers = [cost.get(k) for k in keys if k != "fluid"]
+        if (sorted(cost) != sorted(keys) or not isinstance(cost["fluid"], str)
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           and math.isfinite(v) and v >= 0 for v in numbers)):
+            raise RecordError(f"{where}: estimated_cost.{sweep}: {shown(cost)} is not a sweep's "
+                              f"cost ({', '.join(keys)}: numbers >= 0, the fluid text)")
+        costs[sweep] = PlanCost(**cost)
+    return SCHEDULES[name], costs
+
+
 def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
     out_dir = Path(out_dir)
+    schedule, costs = _schedule_of(out_dir, record)     # checked before anything is drawn
     cal_lines = calibration(out_dir, record)
     modes = sweep_modes(record, "graded")
     # read once, used by every section
@@ -139,7 +163,6 @@ def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
     parts = {m: findings(data[m], graded[m]) for m in modes}
     paper_dt, graded_dt, graded_mode, d_min = paper_mode_cost()
     ranks = record.get("np", 1)
-    costs = {name: PlanCost(**c) for name, c in record.get("estimated_cost", {}).items()}
     choices = {n: load_runs(out_dir / n) for n in sweeps_of(record, "choices")}
     contact = {n.split("/")[-1]: {round(r.tau_star, 6): r for r in analysed(load_runs(out_dir / n))}
                for n in sweeps_of(record, "contact_modes")}
@@ -157,7 +180,7 @@ def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
                                             for m in modes}), "",
             "## Thresholds per class in both flow modes", "",
             *sections.thresholds_per_class(data, graded), "",
-            "## Schedule", "", schedule_table(SCHEDULES[record.get("schedule", "full")], costs, ranks),
+            "## Schedule", "", schedule_table(schedule, costs, ranks),
             "Estimated from the measured cost per step of each flow mode "
             "(studies/gotoh2000/schedule.py, bench/fluid_cost.py).", "",
             "## Cost", "", *sections.cost(record, graded), "",

@@ -95,6 +95,13 @@ TYPED = {   # run.json: key, value, what `mbs post` says
                         "run.json: domain.length: -0.05 is not a length (> 0)"),
     "engine unknown": ("engine", "x", "run.json: engine: 'x' is not an engine (lammps, liggghts)"),
     "dt infinite": ("dt", float("inf"), "run.json: dt: inf is not a number"),
+    "flow.depth null": ("config", {"flow": {"depth": None}},
+                        "run.json: config.flow.depth: null is not a number"),
+    "flow.packed_fraction a word": ("config", {"flow": {"packed_fraction": "x"}},
+                                    "run.json: config.flow.packed_fraction: 'x' is not a number"),
+    "flow.depth 0": ("config", {"flow": {"depth": 0}}, "run.json: config.flow.depth: 0 is not in"),
+    "bed shares of no class": ("bed_surface_shares", [{}],
+                               "run.json: bed_surface_shares[0]: {} lacks class, d, top, band"),
 }
 
 

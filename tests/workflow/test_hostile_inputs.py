@@ -30,8 +30,10 @@ def bed(quick_bed, tmp_path):
      "pack.json: surface_shares: 'abc' is not a list of tables"),
     (lambda ok: _deep(100_000), "pack.json: nested deeper than 32 levels"),
     (lambda ok: json.dumps(dict(ok, data_file="../../../etc/hostname")),
-     "pack.json: data_file: '../../../etc/hostname' is not a plain file name")],
-    ids=["types", "nesting", "a file out of the folder"])
+     "pack.json: data_file: '../../../etc/hostname' is not a plain file name"),
+    (lambda ok: json.dumps(dict(ok, surface_shares=[{"top": "x"}])),
+     "pack.json: surface_shares[0]: {'top': 'x'} lacks class, d, band, bulk")],
+    ids=["types", "nesting", "a file out of the folder", "shares without their keys"])
 def test_a_bed_with_a_hostile_pack_json(bed, tmp_path, capsys, text, message):
     path = bed / "pack.json"
     path.write_text(text(json.loads(path.read_text())))
@@ -74,8 +76,12 @@ def test_a_sweep_folder_with_a_hostile_sweep_json(quick_bed, tmp_path, capsys, t
 @pytest.mark.parametrize("text,message", [
     ("{garbled", "reproduction.json: not readable JSON"),
     (json.dumps({"sweeps": 5}), "reproduction.json: sweeps: 5 is not a table of sweeps"),
-    (_deep(100_000), "reproduction.json: nested deeper than 32 levels")],
-    ids=["garbled", "sweeps a number", "nesting"])
+    (_deep(100_000), "reproduction.json: nested deeper than 32 levels"),
+    (json.dumps({"schedule": "x"}), "reproduction.json: schedule: 'x' is not a schedule (full, "
+                                    "quick)"),
+    (json.dumps({"schedule": "quick", "estimated_cost": {"a": {}}}),
+     "reproduction.json: estimated_cost.a: {} is not a sweep's cost")],
+    ids=["garbled", "sweeps a number", "nesting", "schedule unknown", "a cost of no fields"])
 def test_a_page_of_a_hostile_reproduction_json(tmp_path, capsys, text, message):
     out = tmp_path / "reproduction"
     out.mkdir()

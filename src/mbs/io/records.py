@@ -295,6 +295,22 @@ def _check_material(value: dict, where: str) -> None:
                                 "c_d": (float, NON_NEGATIVE)})
 
 
+SHARE_KEYS = ("class", "d", "top", "band", "bulk")
+
+
+def _check_shares(value: list, where: str) -> None:
+    """A bed's surface shares (mbs.workflow.sorting.bed_shares): per class {class, d, top, band,
+    bulk}, each share a fraction."""
+    for i, entry in enumerate(value):
+        missing = [k for k in SHARE_KEYS if k not in entry]
+        if missing:
+            raise RecordError(f"{where}[{i}]: {shown(entry)} lacks {', '.join(missing)} (a "
+                              f"class's shares {{{', '.join(SHARE_KEYS)}}})")
+        _check_table(entry, f"{where}[{i}]", {"class": (int, COUNT), "d": (float, POSITIVE),
+                                              "top": (float, FRACTION), "band": (float, FRACTION),
+                                              "bulk": (float, FRACTION)})
+
+
 def _check_config(value: dict, where: str) -> None:
     """A config as a record keeps it: each section a table."""
     for key, item in value.items():
@@ -360,6 +376,7 @@ class RunRecord(_Outcome):
         "domain": _check_domain, "material": _check_material, "config": _check_config,
         "dump_interval": COUNT, "thermo_interval": COUNT, "restart_interval": COUNT,
         "turbulence_interval": COUNT, "spinup_steps": STEPS, "total_steps": STEPS,
+        "bed_surface_shares": _check_shares,
         "final_step": STEPS, "spinup_time": NON_NEGATIVE, "run_time": NON_NEGATIVE,
         "deck": FILE_NAME, "bed_file": FILE_NAME, "dump_file": FILE_NAME, "log_file": FILE_NAME,
         "resumed_from": FILE_NAME, "engine": ENGINE,
@@ -415,6 +432,7 @@ class PackRecord(_Outcome):
     RULES: ClassVar[dict] = {
         **RANGE_RULES, "status": STATUS, "ke_tolerance": NON_NEGATIVE, "config": _check_config,
         "settle_time": NON_NEGATIVE, "settle_steps": STEPS, "data_file": FILE_NAME,
+        "surface_shares": _check_shares,
         "picture": FILE_NAME, "deck": FILE_NAME, "log_file": FILE_NAME, "engine": ENGINE}
 
     @property
