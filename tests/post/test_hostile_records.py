@@ -246,3 +246,24 @@ def test_the_committed_records_pass_every_check(repo_root):
     assert len(paths) > 200
     for path, kind in paths:
         assert read_record(path, kind) is not None, path
+
+
+def test_report_follows_no_link(work, tmp_path, capsys):
+    """A run folder of the sweep that is a link to a run elsewhere is not analysed (nothing
+    written there); a report folder that is a link is refused, its target left empty."""
+    elsewhere = tmp_path / "elsewhere"
+    shutil.copytree(work / "tau_0.6000", elsewhere)
+    (elsewhere / "summary.json").unlink(missing_ok=True)
+    (work / "tau_0.7000").symlink_to(elsewhere, target_is_directory=True)
+    assert main(["report", str(work)]) == 1          # a run left out
+    err = capsys.readouterr().err
+    assert "tau_0.7000: a symbolic link to a folder elsewhere, not followed" in err, err
+    assert "built from 7 of 8 runs; not used: tau_0.7000" in err
+    assert not (elsewhere / "summary.json").exists()
+    target = tmp_path / "report_elsewhere"
+    target.mkdir()
+    shutil.rmtree(work / "report")
+    (work / "report").symlink_to(target, target_is_directory=True)
+    assert main(["report", str(work)]) == 2
+    assert f"{work / 'report'}: a symbolic link" in capsys.readouterr().err
+    assert list(target.iterdir()) == []
