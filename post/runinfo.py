@@ -100,62 +100,38 @@ def _number(path: Path, key: str, value) -> float:
     return float(value)
 
 
-def _optional_number(path: Path, key: str, value) -> float | None:
-    return None if value is None else _number(path, key, value)
-
-
-def _table(path: Path, key: str, value) -> dict:
-    if value is None:
-        return {}
-    if not isinstance(value, dict):
-        raise RunInfoError(f"{path}: {key}: {shown(value)} is not a table")
-    return value
-
-
-def _size_classes(path: Path, entries) -> list[SizeClass]:
-    """run.json's classes, diameters ascending; RunInfoError naming the first bad entry."""
-    if not isinstance(entries, list):
-        raise RunInfoError(f"{path}: classes: {shown(entries)} is not a list of classes")
-    if not entries:
-        raise RunInfoError(f"{path}: the class list is empty")
-    checked = []
-    for i, c in enumerate(entries):
-        if not isinstance(c, dict) or "d" not in c:
-            raise RunInfoError(f"{path}: classes: {shown(c)} is not a class {{d, n, ...}}")
-        d = _number(path, f"classes[{i}].d", c["d"])
-        if d <= 0:
-            raise RunInfoError(f"{path}: classes[{i}].d: {d} is not a diameter (> 0)")
-        type_, n = c.get("type", i + 1), c.get("n", 0)
-        for key, value in (("type", type_), ("n", n)):
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise RunInfoError(f"{path}: classes[{i}].{key}: {shown(value)} is not an integer")
-        checked.append((d, type_, n, _number(path, f"classes[{i}].f0", c.get("f0", 0.0))))
-    checked.sort(key=lambda c: c[0])
-    return [SizeClass(i + 1, type_, d, n, f0) for i, (d, type_, n, f0) in enumerate(checked)]
+def _size_classes(entries: list) -> list[SizeClass]:
+    """run.json's classes (each checked by RunRecord: d > 0, integers, f0 a fraction, no class
+    twice), diameters ascending."""
+    ordered = sorted((float(c["d"]), c.get("type", i + 1), c.get("n", 0), float(c.get("f0", 0.0)))
+                     for i, c in enumerate(entries))
+    return [SizeClass(i + 1, type_, d, n, f0) for i, (d, type_, n, f0) in enumerate(ordered)]
 
 
 def load_run_info(run_dir: str | Path) -> RunInfo:
     """run_dir's run.json as a RunInfo; RunInfoError naming the file and the field that is
-    missing or not what the analysis needs."""
+    missing, of the wrong type or range (RunRecord's checks), or not what a run could have
+    written (tau* and u*, dt and the times disagree)."""
     run_dir = Path(run_dir)
     path = RunDir(run_dir).record
     try:
-        raw = read_json(path)
-        record = RunRecord.from_json(raw, str(path))     # every field's type and range
+        record = RunRecord.from_json(read_json(path), str(path))    # every field's type and range
         for name in (record.dump_file or RunDir.DUMP, record.log_name):
             RunDir(run_dir).file(name)          # plain names, no link: refused before any read
     except FileNotFoundError:
         raise RunInfoError(f"{run_dir}: no {path.name} (not a run directory)") from None
     except RecordError as exc:
         raise RunInfoError(str(exc)) from None
-    missing = [k for k in ("classes", "dt") if k not in raw]
+    missing = [k for k in ("classes", "dt") if record.get(k) is None]
     if missing:
         raise RunInfoError(f"{path}: lacks the keys {missing}")
-    classes = _size_classes(path, raw["classes"])
-    domain = _table(path, "domain", raw.get("domain"))
+    if not record.classes:
+        raise RunInfoError(f"{path}: the class list is empty")
+    classes = _size_classes(record.classes)
+    domain = record.get("domain") or {}
     dimension = domain.get("dimension")
-    if dimension not in (2, 3) or isinstance(dimension, bool):
-        raise RunInfoError(f"{path}: domain.dimension is {dimension!r}; it must say 2 or 3 (the "
+    if dimension is None:
+        raise RunInfoError(f"{path}: domain.dimension is missing; it must say 2 or 3 (the "
                            "vertical axis of the dump depends on it)")
     # f0 not recorded: the area (2-D) or volume (3-D) fractions from n and d
     if all(c.f0 == 0.0 for c in classes):
@@ -163,32 +139,20 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
         if total > 0:
             classes = [SizeClass(c.index, c.type, c.d, c.n, c.n * c.d ** dimension / total)
                        for c in classes]
-    d_m = _optional_number(path, "d_m", raw.get("d_m")) or sum(c.f0 * c.d for c in classes)
-    material = _table(path, "material", raw.get("material"))
-    s = _number(path, "material.s", material.get("s", physics.SPECIFIC_GRAVITY))
-    for key in ("c_d",):
-        _optional_number(path, f"material.{key}", material.get(key))
-    flow = _table(path, "config.flow",
-                  _table(path, "config", raw.get("config")).get("flow"))
-    _check_flow(path, flow)
-    ustar = _optional_number(path, "ustar", raw.get("ustar"))
-    tau_star = _optional_number(path, "tau_star", raw.get("tau_star"))
-    if tau_star is not None and tau_star < 0:
-        raise RunInfoError(f"{path}: tau_star: {tau_star} is not a Shields number (>= 0)")
+    d_m = record.get("d_m") or sum(c.f0 * c.d for c in classes)
+    s = float((record.get("material") or {}).get("s", physics.SPECIFIC_GRAVITY))
+    _check_flow(path, record.flow)
+    ustar, tau_star = record.get("ustar"), record.get("tau_star")
     if ustar is None and tau_star is not None:
         ustar = physics.shear_velocity(tau_star, d_m, s)
     _check_shear(path, tau_star, ustar, d_m, s, [c.d for c in classes])
-    dt = _number(path, "dt", raw["dt"])
-    if dt <= 0:
-        raise RunInfoError(f"{path}: dt: {dt} is not a time step (> 0)")
+    dt = float(record.dt)
     _check_schedule(path, record, dt)
-    length = _optional_number(path, "domain.length", domain.get("length"))
-    width = _optional_number(path, "domain.width", domain.get("width"))
     return RunInfo(run_dir=run_dir, record=record, classes=classes, d_m=d_m, tau_star=tau_star,
-                   ustar=ustar, dt=dt, length=length or None,
-                   spinup_time=_optional_number(path, "spinup_time", raw.get("spinup_time")) or 0.0,
-                   status=str(raw.get("status", "unknown")), dimension=int(dimension),
-                   width=width or None, s=s)
+                   ustar=ustar, dt=dt, length=domain.get("length") or None,
+                   spinup_time=record.get("spinup_time") or 0.0,
+                   status=str(record.get("status", "unknown")), dimension=dimension,
+                   width=domain.get("width") or None, s=s)
 
 
 # the flow keys the analyses read (the dump checks' surface velocity, the fix's surface and
