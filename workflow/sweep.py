@@ -147,8 +147,8 @@ def check_subfolder(path: Path, record: str) -> None:
     """A folder a command makes inside its own (a sweep's bed and runs): of its kind
     (check_folder), and not a symbolic link, which would put the folder's files elsewhere."""
     if Path(path).is_symlink():
-        raise WorkflowError(f"{path}: a symbolic link; the folders of a sweep are its own "
-                            "(remove it)")
+        raise WorkflowError(f"{path}: a symbolic link where mbs makes a folder of its output; "
+                            "nothing written through it (remove it)")
     check_folder(path, record)
 
 
