@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs import physics
+from mbs.io.files import RecordError, read_json, shown
 from mbs.io.records import RunRecord
 from mbs.io.rundir import RunDir
 
@@ -94,71 +94,44 @@ class RunInfo:
         return math.sqrt((self.s - 1.0) * self.g * d)
 
 
-def _shown(value) -> str:
-    return "null" if value is None else repr(value)[:60]
-
-
 def _number(path: Path, key: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise RunInfoError(f"{path}: {key}: {_shown(value)} is not a number")
+        raise RunInfoError(f"{path}: {key}: {shown(value)} is not a number")
     return float(value)
 
 
-def _optional_number(path: Path, key: str, value) -> float | None:
-    return None if value is None else _number(path, key, value)
-
-
-def _table(path: Path, key: str, value) -> dict:
-    if value is None:
-        return {}
-    if not isinstance(value, dict):
-        raise RunInfoError(f"{path}: {key}: {_shown(value)} is not a table")
-    return value
-
-
-def _size_classes(path: Path, entries) -> list[SizeClass]:
-    """run.json's classes, diameters ascending; RunInfoError naming the first bad entry."""
-    if not isinstance(entries, list):
-        raise RunInfoError(f"{path}: classes: {_shown(entries)} is not a list of classes")
-    if not entries:
-        raise RunInfoError(f"{path}: the class list is empty")
-    checked = []
-    for i, c in enumerate(entries):
-        if not isinstance(c, dict) or "d" not in c:
-            raise RunInfoError(f"{path}: classes: {_shown(c)} is not a class {{d, n, ...}}")
-        d = _number(path, f"classes[{i}].d", c["d"])
-        if d <= 0:
-            raise RunInfoError(f"{path}: classes[{i}].d: {d} is not a diameter (> 0)")
-        type_, n = c.get("type", i + 1), c.get("n", 0)
-        for key, value in (("type", type_), ("n", n)):
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise RunInfoError(f"{path}: classes[{i}].{key}: {_shown(value)} is not an integer")
-        checked.append((d, type_, n, _number(path, f"classes[{i}].f0", c.get("f0", 0.0))))
-    checked.sort(key=lambda c: c[0])
-    return [SizeClass(i + 1, type_, d, n, f0) for i, (d, type_, n, f0) in enumerate(checked)]
+def _size_classes(entries: list) -> list[SizeClass]:
+    """run.json's classes (each checked by RunRecord: d > 0, integers, f0 a fraction, no class
+    twice), diameters ascending."""
+    ordered = sorted((float(c["d"]), c.get("type", i + 1), c.get("n", 0), float(c.get("f0", 0.0)))
+                     for i, c in enumerate(entries))
+    return [SizeClass(i + 1, type_, d, n, f0) for i, (d, type_, n, f0) in enumerate(ordered)]
 
 
 def load_run_info(run_dir: str | Path) -> RunInfo:
     """run_dir's run.json as a RunInfo; RunInfoError naming the file and the field that is
-    missing or not what the analysis needs."""
+    missing, of the wrong type or range (RunRecord's checks), or not what a run could have
+    written (tau* and u*, dt and the times disagree)."""
     run_dir = Path(run_dir)
     path = RunDir(run_dir).record
-    if not path.is_file():
-        raise RunInfoError(f"{run_dir}: no {path.name} (not a run directory)")
     try:
-        raw = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise RunInfoError(f"{path}: not valid JSON ({exc})") from None
-    if not isinstance(raw, dict):
-        raise RunInfoError(f"{path}: not a run record (a JSON object), got {_shown(raw)}")
-    missing = [k for k in ("classes", "dt") if k not in raw]
+        record = RunRecord.from_json(read_json(path), str(path))    # every field's type and range
+        for name in (record.dump_file or RunDir.DUMP, record.log_name):
+            RunDir(run_dir).file(name)          # plain names, no link: refused before any read
+    except FileNotFoundError:
+        raise RunInfoError(f"{run_dir}: no {path.name} (not a run directory)") from None
+    except RecordError as exc:
+        raise RunInfoError(str(exc)) from None
+    missing = [k for k in ("classes", "dt") if record.get(k) is None]
     if missing:
         raise RunInfoError(f"{path}: lacks the keys {missing}")
-    classes = _size_classes(path, raw["classes"])
-    domain = _table(path, "domain", raw.get("domain"))
+    if not record.classes:
+        raise RunInfoError(f"{path}: the class list is empty")
+    classes = _size_classes(record.classes)
+    domain = record.get("domain") or {}
     dimension = domain.get("dimension")
-    if dimension not in (2, 3) or isinstance(dimension, bool):
-        raise RunInfoError(f"{path}: domain.dimension is {dimension!r}; it must say 2 or 3 (the "
+    if dimension is None:
+        raise RunInfoError(f"{path}: domain.dimension is missing; it must say 2 or 3 (the "
                            "vertical axis of the dump depends on it)")
     # f0 not recorded: the area (2-D) or volume (3-D) fractions from n and d
     if all(c.f0 == 0.0 for c in classes):
@@ -166,31 +139,78 @@ def load_run_info(run_dir: str | Path) -> RunInfo:
         if total > 0:
             classes = [SizeClass(c.index, c.type, c.d, c.n, c.n * c.d ** dimension / total)
                        for c in classes]
-    d_m = _optional_number(path, "d_m", raw.get("d_m")) or sum(c.f0 * c.d for c in classes)
-    material = _table(path, "material", raw.get("material"))
-    s = _number(path, "material.s", material.get("s", physics.SPECIFIC_GRAVITY))
-    for key in ("c_d",):
-        _optional_number(path, f"material.{key}", material.get(key))
-    flow = _table(path, "config.flow",
-                  _table(path, "config", raw.get("config")).get("flow"))
-    for key in ("depth", "kappa", "ar"):           # the dump checks' surface velocity
-        _optional_number(path, f"config.flow.{key}", flow.get(key))
-    ustar = _optional_number(path, "ustar", raw.get("ustar"))
-    tau_star = _optional_number(path, "tau_star", raw.get("tau_star"))
-    if tau_star is not None and tau_star < 0:
-        raise RunInfoError(f"{path}: tau_star: {tau_star} is not a Shields number (>= 0)")
+    d_m = record.get("d_m") or sum(c.f0 * c.d for c in classes)
+    s = float((record.get("material") or {}).get("s", physics.SPECIFIC_GRAVITY))
+    _check_flow(path, record.flow)
+    ustar, tau_star = record.get("ustar"), record.get("tau_star")
     if ustar is None and tau_star is not None:
         ustar = physics.shear_velocity(tau_star, d_m, s)
-    dt = _number(path, "dt", raw["dt"])
-    if dt <= 0:
-        raise RunInfoError(f"{path}: dt: {dt} is not a time step (> 0)")
-    length = _optional_number(path, "domain.length", domain.get("length"))
-    width = _optional_number(path, "domain.width", domain.get("width"))
-    return RunInfo(run_dir=run_dir, record=RunRecord.from_json(raw), classes=classes, d_m=d_m, tau_star=tau_star,
-                   ustar=ustar, dt=dt, length=length or None,
-                   spinup_time=_optional_number(path, "spinup_time", raw.get("spinup_time")) or 0.0,
-                   status=str(raw.get("status", "unknown")), dimension=int(dimension),
-                   width=width or None, s=s)
+    _check_shear(path, tau_star, ustar, d_m, s, [c.d for c in classes])
+    dt = float(record.dt)
+    _check_schedule(path, record, dt)
+    return RunInfo(run_dir=run_dir, record=record, classes=classes, d_m=d_m, tau_star=tau_star,
+                   ustar=ustar, dt=dt, length=domain.get("length") or None,
+                   spinup_time=record.get("spinup_time") or 0.0,
+                   status=str(record.get("status", "unknown")), dimension=dimension,
+                   width=domain.get("width") or None, s=s)
+
+
+# the flow keys the analyses read (the dump checks' surface velocity, the fix's surface and
+# roughness rules): a number in its open interval (None: unbounded), or text
+FLOW_NUMBERS = {"depth": (0.0, None), "kappa": (0.0, None), "ar": (None, None),
+                "packed_fraction": (0.0, 1.0)}
+FLOW_WORDS = ("surface", "roughness", "fluid", "drag")
+
+
+def _check_flow(path: Path, flow: dict) -> None:
+    for key, (low, high) in FLOW_NUMBERS.items():
+        if key in flow:
+            value = _number(path, f"config.flow.{key}", flow[key])
+            if (low is not None and value <= low) or (high is not None and value >= high):
+                raise RunInfoError(f"{path}: config.flow.{key}: {value:g} is not in "
+                                   f"({low:g}, {'inf' if high is None else f'{high:g}'})")
+    for key in FLOW_WORDS:
+        if key in flow and not isinstance(flow[key], str):
+            raise RunInfoError(f"{path}: config.flow.{key}: {shown(flow[key])} is not text")
+
+
+def _agree(a: float, b: float) -> bool:
+    return abs(a - b) <= defaults.RECORD_AGREEMENT * max(abs(a), abs(b))
+
+
+def _check_shear(path: Path, tau_star, ustar, d_m: float, s: float, diameters) -> None:
+    """The shear a run records twice must agree: u*^2 = tau* (s-1) g d_m, as the deck spelled u*
+    from tau*; and every class's Shields number must be a number (a u* of 1e200 is not)."""
+    if ustar is None:
+        return
+    try:
+        implied = [physics.shields_number(ustar, d, s) for d in (d_m, *diameters)]
+    except OverflowError:
+        implied = [math.inf]
+    if not all(math.isfinite(t) for t in implied):
+        raise RunInfoError(f"{path}: ustar: {ustar:g} m/s gives no finite Shields number; not a "
+                           "shear velocity of a run")
+    if tau_star is not None and not _agree(implied[0], tau_star):
+        raise RunInfoError(f"{path}: tau_star {tau_star:g} and ustar {ustar:g} m/s disagree (u*^2 "
+                           f"= tau* (s-1) g d_m gives tau* = {implied[0]:.6g} at d_m = "
+                           f"{d_m:g} m, s = {s:g}); the record was not written by a run")
+
+
+def _check_schedule(path: Path, record: RunRecord, dt: float) -> None:
+    """A step the run could have taken: at most the config's (the stability check only
+    shortens it), and the spin-up and window the steps times dt the record says they are."""
+    requested = record.get("dt_requested")
+    if requested is not None and dt > requested * (1.0 + defaults.RECORD_AGREEMENT):
+        raise RunInfoError(f"{path}: dt: {dt:g} s is longer than dt_requested {requested:g} s "
+                           "(the stability check only shortens the step)")
+    spinup, total = record.get("spinup_steps"), record.get("total_steps")
+    if spinup is None or total is None:
+        return
+    for key, steps in (("spinup_time", spinup), ("run_time", total - spinup)):
+        value = record.get(key)
+        if value is not None and not _agree(value, steps * dt):
+            raise RunInfoError(f"{path}: {key}: {value:g} s is not the {steps} steps of dt = "
+                               f"{dt:g} s the record gives ({steps * dt:g} s)")
 
 
 def assign_classes(diameter: np.ndarray, classes: list[SizeClass]) -> np.ndarray:

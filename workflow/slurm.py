@@ -22,7 +22,6 @@ Resubmitting the same command after a time-out or a node failure goes on where t
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import shlex
@@ -33,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mbs.errors import Failed
+from mbs.io.files import RecordError, is_plain_name, read_json, refuse_links, write_atomic
 from mbs.io.records import RunRecord, read_run, read_sweep, write_record
 from mbs.io.rundir import RunDir, State, Status, SweepDir, write_json_atomic
 
@@ -157,8 +157,9 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
     chdir = f"--chdir={sbatch_value(str(workdir), 'the current directory')}"
     out = SweepDir(sweep_dir.resolve()).slurm
     out.mkdir(parents=True, exist_ok=True)
+    refuse_links(out)                   # the scripts are written whole, never through a link
     runs = out / RUN_LIST
-    runs.write_text("".join(f"{Path(d).resolve()}\n" for d in run_dirs))
+    write_atomic(runs, "".join(f"{Path(d).resolve()}\n" for d in run_dirs))
     python = shlex.quote(sys.executable)
     k = options.ranks_per_run
     extra = [*_array_options(options, len(run_dirs)), chdir]
@@ -175,8 +176,8 @@ def write_scripts(sweep_dir: Path, run_dirs: list[Path], options: SlurmOptions,
         f"exec {shlex.quote(str(Path(sys.executable).parent / 'mbs'))} report "
         f"{shlex.quote(str(sweep_dir))}", ""]
     paths = {"runs": runs, "array": out / ARRAY_SCRIPT, "report": out / REPORT_SCRIPT}
-    paths["array"].write_text("\n".join(array))
-    paths["report"].write_text("\n".join(report))
+    write_atomic(paths["array"], "\n".join(array))
+    write_atomic(paths["report"], "\n".join(report))
     return paths
 
 
@@ -279,11 +280,11 @@ def _read_record(path: Path) -> tuple[dict | None, str | None]:
     """(the JSON object in path, None), (None, None) if there is no such file, or (None, why
     it cannot be read)."""
     try:
-        data = json.loads(Path(path).read_bytes())
+        data = read_json(path)          # a regular file only (a FIFO is not waited on)
     except FileNotFoundError:
         return None, None
-    except (OSError, ValueError) as exc:        # truncated, garbage, not UTF-8
-        return None, f"not readable JSON ({type(exc).__name__})"
+    except (OSError, ValueError) as exc:        # truncated, garbage, not UTF-8, too deep
+        return None, str(exc).removeprefix(f"{path}: ")
     return (data, None) if isinstance(data, dict) else (None, "not a JSON object")
 
 
@@ -296,8 +297,9 @@ def _sweep_runs(sweep_dir: Path) -> list[str]:
                 if RunDir(sweep_dir).is_run() else "not a sweep directory")
         raise NotASweep(f"{sweep_dir} is {what}: no {SweepDir.RECORD} there")
     runs = record.get("runs") if record is not None else None
+    # each run a folder of the sweep: a plain name (not a path out of it)
     if not (isinstance(runs, list) and runs
-            and all(isinstance(r, dict) and isinstance(r.get("dir"), str) for r in runs)):
+            and all(isinstance(r, dict) and is_plain_name(r.get("dir")) for r in runs)):
         raise NotASweep(f"{sweep.record}: {problem or 'no list of runs'}; "
                         "not a sweep record mbs status can read")
     return [r["dir"] for r in runs]
@@ -318,12 +320,13 @@ def run_states(sweep_dir: Path) -> list[dict]:
         elif problem:
             row.update(state=State.CORRUPT, error=f"{RunDir.RECORD}: {problem}")
         elif record is not None:
-            record = RunRecord.from_json(record)
-            try:
+            try:        # a field of the wrong type: this run is corrupt, the others are shown
+                record = RunRecord.from_json(record, RunDir.RECORD)
                 total = int(record.get("total_steps") or 0)
                 status, done = RunProgress(name, sub, total, record.get("dt") or 0.0).state()
-            except (TypeError, ValueError):
-                row.update(state=State.CORRUPT, error=f"{RunDir.RECORD}: not a run record")
+            except (TypeError, ValueError) as exc:
+                row.update(state=State.CORRUPT, error=str(exc) if isinstance(exc, RecordError)
+                           else f"{RunDir.RECORD}: not a run record")
             else:
                 row.update(state=State.of(status), steps=done, total_steps=total, error=record.get("error"))
         rows.append(row)

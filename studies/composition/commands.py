@@ -6,7 +6,8 @@ from pathlib import Path
 
 from mbs import installation
 from mbs.errors import reported
-from mbs.workflow.sweep import parse_tau_stars
+from mbs.io.rundir import COMPOSITION_RECORD, check_folder
+from mbs.workflow import arguments
 
 from .page import write_page
 from ..gotoh2000.provenance import clean_commit_warning
@@ -16,15 +17,18 @@ from .study import publish, run_study
 
 @reported
 def cmd_composition(args) -> int:
-    if args.np < 1:
-        raise ValueError(f"--np must be >= 1, got {args.np}")
+    # before any bed is packed, as for `mbs sweep`
+    taus = arguments.tau_stars(args.tau_star) if args.tau_star is not None else None
+    args.np = arguments.ranks(args.np)
+    arguments.check_ranks(args.np)
     schedule = QUICK if args.quick else FULL
-    if args.tau_star:
-        schedule = schedule.with_shears(check_shears(tuple(parse_tau_stars(args.tau_star))))
+    if taus:
+        schedule = schedule.with_shears(check_shears(tuple(taus)))
     out = Path(args.output or ("runs/composition-quick" if args.quick else "runs/composition"))
-    for flag, folder in (("-o", out), ("--publish", args.publish)):
-        if folder is not None and Path(folder).exists() and not Path(folder).is_dir():
-            raise ValueError(f"{flag} {folder}: a file is in the way (not a directory)")
+    # a file, or a folder of another kind, refused before anything is made
+    check_folder(out, COMPOSITION_RECORD, "-o")
+    if args.publish:
+        check_folder(args.publish, COMPOSITION_RECORD, "--publish")
     if args.np > 1 and not (args.estimate or args.page_only):
         installation.check_launcher()
     if args.estimate:
@@ -52,7 +56,7 @@ def register(subparsers) -> None:
                     "the targets marked. Prints the cost first; resumable.")
     p.add_argument("--quick", action="store_true",
                    help="a tiny schedule (about a minute; not converged, labelled so)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks for the ensemble (one a run)")
+    p.add_argument("--np", default="1", help="MPI ranks for the ensemble (one a run)")
     p.add_argument("-o", "--output", type=Path,
                    help="run directory (default runs/composition or runs/composition-quick)")
     p.add_argument("--estimate", action="store_true", help="print the cost, run nothing")

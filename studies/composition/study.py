@@ -11,7 +11,7 @@ from pathlib import Path
 
 from mbs import installation
 from mbs.io.records import CompositionStudyRecord, read_record, write_record
-from mbs.io.rundir import PackDir, RunDir, Status, SweepDir
+from mbs.io.rundir import COMPOSITION_RECORD, PackDir, RunDir, Status, SweepDir
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
 from mbs.workflow.config import ConfigError
@@ -25,7 +25,7 @@ from .schedule import (CONFIG, SURFACE_MEASURE, BedCost, Schedule, bed_cost, bed
                        survey_seconds, total_seconds)
 from .survey import SURVEY_DIR, bulk_for, run_survey, survey_points
 
-STUDY_JSON = "study.json"
+STUDY_JSON = COMPOSITION_RECORD
 
 
 def read_study(out_dir: Path) -> CompositionStudyRecord:
@@ -142,4 +142,4 @@ PUBLISHED = (STUDY_JSON, f"{SURVEY_DIR}/*/{PackDir.RECORD}", f"{SURVEY_DIR}/*/{P
 def publish(out_dir: Path, dest: Path) -> int:
     """Copy the light files of the runs (PUBLISHED) from out_dir to dest, in place of those an
     earlier publish left there; how many were copied."""
-    return publish_set(out_dir, dest, PUBLISHED)
+    return publish_set(out_dir, dest, PUBLISHED, STUDY_JSON)

@@ -8,9 +8,10 @@ from dataclasses import asdict
 from pathlib import Path
 
 from mbs import installation
+from mbs.io.files import RecordError
 from mbs.io.records import (ReproductionRecord, RunRecord, StudySweep, read_record,
                              write_record)
-from mbs.io.rundir import PackDir, RunDir, SweepDir
+from mbs.io.rundir import PackDir, RunDir, SweepDir, check_folder
 from mbs.post.report import make_report
 from mbs.provenance import git_revision
 from mbs.workflow import config as cfg
@@ -48,6 +49,7 @@ def schedule_costs(schedule: Schedule, ranks: int) -> dict[str, PlanCost]:
 def write_page(out_dir: Path, say=print) -> int:
     """Write REPRODUCTION.md again from the runs and reports already in out_dir (after a change
     to the page, without running anything); 0 if written."""
+    check_folder(out_dir, REPRODUCTION_JSON, "-o")
     record = read_record(Path(out_dir) / REPRODUCTION_JSON, ReproductionRecord)
     if not record:
         raise ConfigError(str(out_dir), "--page-only", f"{out_dir} holds no {REPRODUCTION_JSON}: "
@@ -65,6 +67,7 @@ def reproduce(out_dir: Path, schedule: Schedule, ranks: int = 1, only: tuple[str
         raise ValueError(f"--only {', '.join(sorted(unknown))}: not a sweep of the "
                          f"'{schedule.label}' schedule ({', '.join(p.name for p in schedule.sweeps)})")
     plans = [p for p in schedule.sweeps if not only or p.name in only]
+    check_folder(out_dir, REPRODUCTION_JSON, "-o")     # before anything is made
     # every config is checked before the first run starts
     configs, beds = {}, {}
     for plan in plans:
@@ -131,14 +134,18 @@ def publish(out_dir: Path, dest: Path) -> int:
     """Copy the light results (tables, figures, records) of a reproduction to dest, in place of
     those an earlier publish left there: a published reproduction is one set, and the sweeps of
     an older schedule must not stay beside it (other files in dest are left alone)."""
-    return publish_set(out_dir, dest, PUBLISHED)
+    return publish_set(out_dir, dest, PUBLISHED, REPRODUCTION_JSON)
 
 
 def _run_costs(sweep_dir: Path) -> list[dict]:
     """Per run: tau*, simulated time, steps, wall time (from run.json)."""
     rows = []
     for run_json in sorted(sweep_dir.glob(f"{SweepDir.RUNS}/{RunDir.RECORD}")):
-        r = read_record(run_json, RunRecord) or RunRecord()
+        try:
+            r = read_record(run_json, RunRecord) or RunRecord()
+        except RecordError as exc:      # one bad record: its row says so, the others are kept
+            rows.append({"run": run_json.parent.name, "status": None, "error": str(exc)})
+            continue
         rows.append({"run": run_json.parent.name, "tau_star": r.get("tau_star"),
                      "status": r.get("status"), "dt": r.get("dt"),
                      "simulated_time": (r.spinup_time or 0) + (r.run_time or 0),
