@@ -176,15 +176,19 @@ def import_bed(path: Path, config: dict, pack_dir: Path, config_file: str = "") 
     settle_time = bed.get("settle_time")
     packing.plot_bed(config, atoms, pack.picture,
                      f"bed '{resolved.bed.name}' imported from {path.name}, {origin}", shares)
+    # the data file is LAMMPS's (engine "lammps"); who settled the bed is in `extra`; numbers
+    # the source does not give are left out of pack.json rather than written as null
+    given = {"seed": bed.get("seed"), "wall_time": bed.get("settle_wall_s"),
+             "ke_ratio_max": bed.get("ke_ratio_max"), "settle_time": settle_time}
     record = PackRecord(
-        status=Status.FINISHED, error=None, seed=bed.get("seed"), dt=bed.get("dt"),
+        status=Status.FINISHED, error=None, dt=bed.get("dt") or resolved.dt,
         ke_tolerance=resolved.packing.ke_tolerance, geometry=resolved.box,
-        data_file=PackDir.BED, picture=PackDir.PICTURE,
-        engine="yade" if version else "imported", config=config,
-        config_file=config_file, wall_time=bed.get("settle_wall_s"), settle_time=settle_time,
-        ke_ratio_max=bed.get("ke_ratio_max"), bed=packing.bed_statistics(config, atoms),
-        surface_shares=shares,
-        extra={"imported_from": str(path.resolve()), "yade_version": bed.get("yade_version"),
+        data_file=PackDir.BED, picture=PackDir.PICTURE, engine="lammps", config=config,
+        config_file=config_file,
+        bed=packing.bed_statistics(config, atoms), surface_shares=shares,
+        **{k: v for k, v in given.items() if v is not None},
+        extra={"imported_from": str(path.resolve()), "settled_by": "yade" if version else
+               "another code", "yade_version": bed.get("yade_version"),
                "source": bed.get("source")})
     write_record(pack.record, record)
     return record

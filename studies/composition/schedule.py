@@ -232,9 +232,8 @@ def total_seconds(costs: list[BedCost], ranks: int, survey: float = 0.0) -> floa
 
 
 def check_shears(values: tuple[float, ...]) -> tuple[float, ...]:
-    """--tau-star of the gravel: at least 3 shears (the fit), ascending, each a valid tau*."""
-    for v in values:
-        cfg.check_tau_star(v)
+    """--tau-star of the gravel (each a valid tau*, by mbs.workflow.arguments): at least 3
+    shears (the fit), ascending."""
     if len(values) < 3 or any(b <= a for a, b in zip(values, values[1:])) or values[0] <= 0:
         raise ValueError(f"--tau-star needs at least 3 ascending shears > 0 (the fit's "
                          f"minimum), got {','.join(f'{v:g}' for v in values)}")

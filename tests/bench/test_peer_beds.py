@@ -56,7 +56,8 @@ def test_a_graded_bed_exported_and_imported_is_the_same_grain_for_grain(tmp_path
     read = read_pack(tmp_path / "imported")
     assert record.status == read.status == Status.FINISHED and read.config == config
     assert read.bed == json.loads(json.dumps(record.bed))
-    assert read.engine == "imported" and read.extra["source"] == str(source.resolve())
+    assert read.engine == "lammps" and read.extra["settled_by"] == "another code"
+    assert read.extra["source"] == str(source.resolve())
     assert PackDir(tmp_path / "imported").picture.is_file()
 
 
@@ -112,7 +113,7 @@ def test_mbs_runs_on_an_imported_bed(tmp_path):
     record = read_run(tmp_path / "run")
     assert record.status == Status.FINISHED
     assert record.bed_source == str((tmp_path / "imported").resolve())
-    assert record.bed_pack["engine"] == "imported" and record.bed_pack["seed"] is None
+    assert record.bed_pack["engine"] == "lammps" and record.bed_pack["seed"] is None
 
 
 @pytest.mark.skipif(YADE is None, reason="YADE not installed (apt-get install yade)")
@@ -130,5 +131,5 @@ def test_yade_holds_the_projects_bed_grain_for_grain_and_gives_it_back(tmp_path)
     # and YADE's bed file, imported, is the project's bed again
     beds.import_bed(tmp_path / "yade_bed.json", config, tmp_path / "back")
     same_grains(source, tmp_path / "back")
-    assert read_pack(tmp_path / "back").engine == "yade"
+    assert read_pack(tmp_path / "back").extra["settled_by"] == "yade"
     assert isinstance(read_pack(tmp_path / "back"), PackRecord)

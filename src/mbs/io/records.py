@@ -404,7 +404,7 @@ class RunRecord(_Outcome):
 @dataclass(frozen=True, kw_only=True)
 class PackRecord(_Outcome):
     """pack.json: how a bed was placed and settled, and the settled bed's numbers."""
-    seed: int = ABSENT                  # packing.seed
+    seed: int | None = ABSENT           # packing.seed (None: a bed made elsewhere, e.g. imported)
     dt: float = ABSENT
     stability: str = ABSENT
     ke_tolerance: float = ABSENT
@@ -722,10 +722,13 @@ class CompositionRecord(_Record):
     rows: tuple = ABSENT                # CompositionRow
     targets: list = ABSENT              # a dict a target: target, met, figure, by
 
+    WHAT: ClassVar[dict] = {"rows": "a list of rows, one a surface sand fraction"}
+
     @classmethod
-    def _value_from_json(cls, name: str, value):
-        if name == "rows" and isinstance(value, list):
-            return tuple(CompositionRow.from_json(r) if isinstance(r, dict) else r for r in value)
+    def _value_from_json(cls, name: str, value, where: str, key: str):
+        if name == "rows":
+            return tuple(CompositionRow.from_json(r, where, f"{key}[{i}].")
+                         for i, r in enumerate(value))
         return value
 
     def _value_to_json(self, name: str, value):
