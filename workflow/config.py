@@ -348,6 +348,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
                            "time between thermo rows, s (0: dump_time)"),
         "restart_time": Key(float, 0.0, _within(0.0, TIME_MAX, _TIME_WHY),
                             "time between restart files, s (0: run_time / 4)"),
+        "profile_time": Key(float, 0.0, _within(0.0, TIME_MAX, _TIME_WHY),
+                            "fluid rans: time between rows of the solved flow's profile over "
+                            "the window (each cell's height, U, phi, F_p, nu_t; the run "
+                            "directory's fluid profile file), s (0: none)"),
         "replicates": Key(int, 1, _within(1, SEED_MAX, "a replicate's seeds are the "
                                           "config's raised by its number"),
                           "independent beds per tau* in a sweep (packing.seed and flow.seed "

@@ -138,7 +138,11 @@ def run_schedule(bed: ResolvedBed) -> dict:
     window_steps = dump_steps * max(1, int(round(run.run_time / (dump_steps * dt))))
     thermo_steps = steps(run.thermo_time or run.dump_time, dt)
     restart_steps = steps(run.restart_time or run.run_time / 4.0, dt)
-    return {"dump_steps": dump_steps, "spinup_steps": spinup_steps, "window_steps": window_steps,
+    # the solved flow's profile, over the window (the log law has no column to write)
+    profile_steps = (steps(run.profile_time, dt)
+                     if run.profile_time > 0.0 and bed.flow.fluid == "rans" else 0)
+    return {"profile_steps": profile_steps,
+            "dump_steps": dump_steps, "spinup_steps": spinup_steps, "window_steps": window_steps,
             "total_steps": spinup_steps + window_steps, "thermo_steps": thermo_steps,
             "restart_steps": restart_steps}
 
@@ -269,7 +273,7 @@ def render_run(bed: ResolvedBed, tau_star: float, config_file: str = "",
     context.update(run_schedule(bed))
     context.update({
         "data_file": RunDir.BED, "dump_file": RunDir.DUMP, "restart_pattern": RunDir.RESTARTS,
-        "tau_star": tau_star,
+        "profile_file": RunDir.PROFILE, "tau_star": tau_star,
         "ustar": deck_ustar(bed, tau_star),
         "turbulence": "yes" if bed.flow.turbulence else "no",
     })

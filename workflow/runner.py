@@ -22,6 +22,7 @@ from mbs import installation, engines
 from mbs.provenance import git_revision
 from mbs.engines import EngineError, RunResult, process
 from mbs.io import validity
+from mbs.io.avetime import truncate_vector_blocks
 from mbs.io.datafile import read_data_atoms
 from mbs.io.dump import DumpError, estimated_size, iter_numpy_frames, scan_dump, truncate_dump
 from mbs.io.files import replaced, write_atomic
@@ -78,8 +79,10 @@ def execute_run(run_dir: Path, comm=None, retry_failed: bool = False, ranks: int
             if restart is not None:
                 has_frame = int(truncate_dump(run.dump, step) == step)
                 truncate_log(run.file(record.log_name), step)
+                truncate_vector_blocks(run.file(RunDir.PROFILE), step)
             else:
                 run.dump.unlink(missing_ok=True)
+                run.file(RunDir.PROFILE).unlink(missing_ok=True)
             write_record(run.record, record)
             reserve_space(run.path)
         if comm is not None:

@@ -151,6 +151,7 @@ class RunDir(_DeckDir):
     RECORD = "run.json"
     DECK = "in.run"
     DUMP = "dump.lammpstrj"
+    PROFILE = "fluid_profile.txt"   # the solved flow's cells over the window (run.profile_time)
     RESTARTS = "run.*.restart"      # the deck's restart files, * the step
     OWN_PACK = "pack"               # the bed of a run packed for it alone (`mbs run` without --bed)
     SUMMARY = "summary.json"
