@@ -89,6 +89,7 @@ def collect(pytest_dir: Path, outputs: Path) -> int:
 
 def capture(folder: Path, tests: list[str]) -> int:
     pytest_dir = folder / "pytest"
+    folder.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--basetemp",
            str(pytest_dir), *tests]
     proc = subprocess.run(cmd, cwd=REPO)
