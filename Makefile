@@ -19,7 +19,7 @@ SOURCES := pyproject.toml CMakeLists.txt $(shell find src workflow post studies 
              -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
 
 # C++ sources checked against LAMMPS's own style (fixes/.clang-format, from the LAMMPS source)
-CXX_SOURCES  := $(wildcard fixes/src/*.h fixes/src/*.cpp fixes/plugin/*.cpp fixes/tests/*.cpp)
+CXX_SOURCES  := $(wildcard fixes/src/*.h fixes/src/*.cpp fixes/plugin/*.cpp fixes/tests/*.h fixes/tests/*.cpp)
 CLANG_FORMAT := 23.1.5
 # root and apt-get: this machine can build LIGGGHTS and the in-tree LAMMPS, so a failure is real
 CAN_APT := [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null

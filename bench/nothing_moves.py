@@ -4,6 +4,7 @@ exercise the fix are run once with the code before the change and once after, th
 folder per side, and the two folders are compared line for line, to the last printed digit.
 
     .venv/bin/python bench/nothing_moves.py capture DIR     the test decks' outputs -> DIR/outputs
+    .venv/bin/python bench/nothing_moves.py collect DIR     DIR/pytest normalised again
     .venv/bin/python bench/nothing_moves.py frozen DIR      frozen-bed forces -> DIR/frozen
     .venv/bin/python bench/nothing_moves.py compare BEFORE AFTER [--frozen-tolerance 1e-12]
 
@@ -44,24 +45,46 @@ KEPT = re.compile(r"(dump.*|.*\.lammpstrj|prof.*\.txt|profile.*\.txt|fluid.*\.tx
 LOGS = re.compile(r"log\.(lammps|liggghts)$")
 # lines of a data file or dump header that name the engine's version or the time
 VARYING = re.compile(r"^(LAMMPS data file|LIGGGHTS data file)")
+NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^[-+]?(nan|inf)$", re.I)
+SOURCE_LINE = re.compile(r" \([^()\s]*\.cpp:\d+\)")
 FROZEN_TOLERANCE = 1e-12
 FROZEN_BEDS = {2: REPO / "inputs" / "paper_table1.toml", 3: REPO / "inputs" / "quick3d.toml"}
 
 
 def thermo_and_fix_lines(log: Path) -> list[str]:
-    """The thermo blocks of a log and the lines the fix prints (its spin-up report, warnings)."""
-    out, inside = [], False
+    """The thermo blocks of a log (the header and the rows, LIGGGHTS's CPU column left out) and
+    the lines the fix prints (its spin-up report, warnings, errors; the source line they name
+    left out: it moves with any edit of the file)."""
+    out, cpu = [], None
     for line in log.read_text(errors="replace").splitlines():
         words = line.split()
         if words[:1] == ["Step"]:
-            inside = True
-        elif line.startswith("Loop time"):
-            inside = False
-        if inside:
-            out.append(line)
-        elif line.startswith(("fix mbs_flow", "WARNING: fix mbs_flow")) or "ERROR" in line:
-            out.append(line)
+            cpu = words.index("CPU") if "CPU" in words else None
+        elif not words or not all(NUMBER.match(word) for word in words):
+            if line.startswith(("fix mbs_flow", "WARNING: fix mbs_flow", "ERROR")):
+                out.append(SOURCE_LINE.sub("", line))
+            continue
+        if cpu is not None and len(words) > cpu:
+            words = words[:cpu] + words[cpu + 1:]
+        out.append(" ".join(words))
     return out
+
+
+def log_rows(lines: list[str]) -> dict[tuple[str, str], str]:
+    """A normalised log's thermo rows keyed by (their block's header, their step), and its other
+    lines keyed by their position among those: a run killed and resumed at another step (the
+    kill lands where it lands) has rows only one side has, but no step with two values."""
+    rows, header, others = {}, "", 0
+    for line in lines:
+        words = line.split()
+        if words[:1] == ["Step"]:
+            header = line
+        elif words and all(NUMBER.match(word) for word in words):
+            rows[(header, words[0])] = line
+        else:
+            rows[("", str(others))] = line
+            others += 1
+    return rows
 
 
 def collect(pytest_dir: Path, outputs: Path) -> int:
@@ -192,19 +215,26 @@ def numeric_departure(before: Path, after: Path) -> float:
                for key, d in departure.items()) if departure else 0.0
 
 
+def compared_files(root: Path, kind: str) -> set[Path]:
+    """The files under root to compare; the frozen runs' raw logs hold their timings (their
+    thermo.txt is compared)."""
+    if not root.exists():
+        return set()
+    return {p.relative_to(root) for p in root.rglob("*")
+            if p.is_file() and not (kind == "frozen" and LOGS.search(p.name))}
+
+
 def compare(before: Path, after: Path, tolerance: float) -> int:
     status = 0
     for kind in ("outputs", "frozen"):
         old_root, new_root = before / kind, after / kind
         if not old_root.exists():
             continue
-        old = {p.relative_to(old_root) for p in old_root.rglob("*") if p.is_file()}
-        new = {p.relative_to(new_root) for p in new_root.rglob("*") if p.is_file()} \
-            if new_root.exists() else set()
+        old, new = compared_files(old_root, kind), compared_files(new_root, kind)
         for missing in sorted(old ^ new):
             print(f"{kind}/{missing}: only {'before' if missing in old else 'after'}")
             status = 1
-        same = differ = 0
+        same = differ = killed = 0
         for relative in sorted(old & new):
             a, b = (old_root / relative).read_bytes(), (new_root / relative).read_bytes()
             if a == b:
@@ -219,13 +249,23 @@ def compare(before: Path, after: Path, tolerance: float) -> int:
                 status = status if verdict else 1
                 continue
             lines_a, lines_b = a.decode(errors="replace").splitlines(), b.decode(errors="replace").splitlines()
+            if LOGS.search(relative.name):
+                rows_a, rows_b = log_rows(lines_a), log_rows(lines_b)
+                common = rows_a.keys() & rows_b.keys()
+                if all(rows_a[key] == rows_b[key] for key in common):
+                    print(f"{kind}/{relative}: the {len(common)} rows both have are identical "
+                          f"({len(rows_a) - len(common)} before only, {len(rows_b) - len(common)} "
+                          "after only: a run killed at another point)")
+                    killed += 1
+                    continue
             first = next((k for k, (x, y) in enumerate(zip(lines_a, lines_b)) if x != y),
                          min(len(lines_a), len(lines_b)))
             print(f"{kind}/{relative}: DIFFERS from line {first + 1} "
                   f"({len(lines_a)} lines before, {len(lines_b)} after)")
             differ += 1
             status = 1
-        print(f"{kind}: {same} files identical, {differ} differ, {len(old ^ new)} on one side only")
+        print(f"{kind}: {same} files identical, {killed} logs of killed runs identical where both "
+              f"have a row, {differ} differ, {len(old ^ new)} on one side only")
     return status
 
 
@@ -236,6 +276,8 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("capture")
     p.add_argument("folder", type=Path)
     p.add_argument("tests", nargs="*", default=TESTS)
+    p = sub.add_parser("collect", help="normalise DIR/pytest into DIR/outputs again")
+    p.add_argument("folder", type=Path)
     p = sub.add_parser("frozen")
     p.add_argument("folder", type=Path)
     p = sub.add_parser("compare")
@@ -247,6 +289,10 @@ def main(argv: list[str] | None = None) -> int:
         print("note: MBS_CACHE is not set; the engines of ~/.cache/mbs are used")
     if args.command == "capture":
         return capture(args.folder.resolve(), args.tests)
+    if args.command == "collect":
+        folder = args.folder.resolve()
+        print(f"{collect(folder / 'pytest', folder / 'outputs')} output files in {folder / 'outputs'}")
+        return 0
     if args.command == "frozen":
         return frozen(args.folder.resolve())
     return compare(args.before, args.after, args.frozen_tolerance)

@@ -14,15 +14,9 @@
 #ifndef MBS_FLOW_COLUMN_H
 #define MBS_FLOW_COLUMN_H
 
-#include <vector>
+#include "mbs_flow_grains.h"    // MBS_INLINE
 
-// the per-grain helpers run for every grain and step: inlined, also where the compiler would not
-// (in a plugin, a shared library, a call that is not inlined goes through the PLT)
-#if defined(__GNUC__)
-#define MBS_INLINE inline __attribute__((always_inline))
-#else
-#define MBS_INLINE inline
-#endif
+#include <vector>
 
 namespace MbsFlow {
 

@@ -1,7 +1,17 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   fix mbs_flow: the geometry of a grain's drag, free of LAMMPS (C++11).
-   A grain is a sphere for its forces also in 2-D (frontal area A2 d^2,
-   volume A3 d^3). Heights u are in radii from the grain's centre.
+   fix mbs_flow: a grain's drag, free of LAMMPS (C++11): the force that
+   the drag rules share (quadratic drag and submerged weight, Forcing), and
+   the geometry of the rules. A grain is a sphere for its forces also in
+   2-D (frontal area A2 d^2, volume A3 d^3). Heights u are in radii from the
+   grain's centre.
+
+   The drag rule (`drag`: frontal, centre, volume) is chosen once per run:
+   the loops over the grains of the log law (mbs_flow_loglaw.h) and of the
+   solved flow (mbs_flow_solved.h) are templates on it, so that no grain
+   tests it. The drag coefficient is a constant C_D, the paper's; a law
+   C_D(Re_p) of the particle Reynolds number |w| d / nu would enter where
+   0.5 rho C_D multiplies |w| w: Forcing::quadratic for a grain, and per
+   height (node or slice) in frontal_integral and slice_drag.
 
    The frontal rule integrates the quadratic drag over the grain's frontal
    disc, dF = 0.5 rho C_D |w(z)| w(z) dA, dA = w(z) dz, w(z) = 2 sqrt(r^2 -
@@ -13,13 +23,14 @@
 #define MBS_FLOW_DRAG_H
 
 #include "mbs_flow_column.h"
+#include "mbs_flow_grains.h"
+#include "mbs_flow_turbulence.h"
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace MbsFlow {
-
-constexpr double PI_CONST = 3.14159265358979323846;
 
 // fraction of a sphere's volume below height u
 inline double sphere_below(double u)
@@ -38,12 +49,6 @@ inline double disc_below(double u)
   return 0.5 + (u * std::sqrt(1.0 - u * u) + std::asin(u)) / PI_CONST;
 }
 
-// the rough-wall log law over the bed level: U = u* (ln(z)/kappa + offset) above z0, else 0
-struct LogLaw {
-  double ustar, inv_kappa, log_offset, z0;
-  double operator()(double z) const { return ustar * (std::log(z) * inv_kappa + log_offset); }
-};
-
 // Gauss-Legendre nodes and weights on [-1, 1] (6 points: the frontal integral of a log law over
 // a grain within 1e-3, fixes/tests/mbs_flow_column_test.cpp)
 constexpr int NODES = 6;
@@ -57,6 +62,77 @@ static const double GAUSS_W[NODES] = {0.1713244923791704, 0.3607615730481386, 0.
 struct DragIntegral {
   double x, y, lateral;    // int |w| w dA, per component
   double u_fluid, v_fluid;
+};
+
+/* ----------------------------------------------------------------------
+   The fluid's force on grain i, added to the engine's forces, and the
+   grain's per-atom outputs (u_fluid, v_fluid, drag_u, drag_v): the
+   quadratic drag 0.5 rho C_D A2 d^2 |w| w on the relative velocity w (times
+   `factor`: the hindrance), or a frontal integral in units of 0.5 rho C_D;
+   plus the submerged weight rho (s - 1) A3 d^3 g.
+------------------------------------------------------------------------- */
+
+struct Forcing {
+  double drag_area;    // 0.5 rho C_D A2 (times d^2 |w| w: a grain's drag)
+  double drag_unit;    // 0.5 rho C_D (times a drag integral)
+  double weight;       // rho (s - 1) A3 g (times d^3: the submerged weight)
+  double **out;        // per-atom outputs, 4 per atom
+
+  void set(double rho, double cd, double s, double g)
+  {
+    drag_area = 0.5 * rho * cd * A2;
+    drag_unit = 0.5 * rho * cd;
+    weight = rho * (s - 1.0) * A3 * g;
+  }
+
+  MBS_INLINE void quadratic(const Grains &grains, int i, double u_fluid, double v_fluid,
+                            double factor) const
+  {
+    double *v = grains.v[i];
+    double *f = grains.f[i];
+    const int vert = grains.vertical;
+    const bool three_d = (vert == 2);
+    const double d = 2.0 * grains.radius[i];
+    const double wu = u_fluid - v[0];
+    const double wv = v_fluid - v[vert];
+    const double wl = three_d ? -v[1] : 0.0;    // lateral (3-D): relative motion only
+    const double c = drag_area * d * d * std::sqrt(wu * wu + wv * wv + wl * wl) * factor;
+
+    f[0] += c * wu;
+    f[vert] += c * wv - weight * d * d * d;
+    if (three_d) f[1] += c * wl;
+
+    out[i][0] = u_fluid;
+    out[i][1] = v_fluid;
+    out[i][2] = c * wu;
+    out[i][3] = c * wv;
+  }
+
+  MBS_INLINE void integral(const Grains &grains, int i, const DragIntegral &drag) const
+  {
+    double *f = grains.f[i];
+    const int vert = grains.vertical;
+    const double d = 2.0 * grains.radius[i];
+    const double c = drag_unit;
+    f[0] += c * drag.x;
+    f[vert] += c * drag.y - weight * d * d * d;
+    if (vert == 2) f[1] += c * drag.lateral;
+
+    out[i][0] = drag.u_fluid;
+    out[i][1] = drag.v_fluid;
+    out[i][2] = c * drag.x;
+    out[i][3] = c * drag.y;
+  }
+};
+
+// what a pass over the grains needs from the adapter, fixed over a step
+struct FluidStep {
+  const Grains *grains;
+  Ranks *ranks;
+  Turbulence *turbulence;
+  const Forcing *forcing;
+  int64_t window;    // the draws' window, step / interval
+  bool fluctuate;    // turbulence on and u* > 0
 };
 
 /* ----------------------------------------------------------------------

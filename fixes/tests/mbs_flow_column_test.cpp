@@ -10,6 +10,7 @@
 #include "mbs_flow_column.h"
 #include "mbs_flow_drag.h"
 #include "mbs_flow_keywords.h"
+#include "mbs_flow_loglaw.h"
 
 #include <cmath>
 #include <cstdio>
