@@ -1,8 +1,9 @@
 # Two commands on a fresh Debian machine (python3, cmake, g++, make):
 #   make demo    set up .venv, build and install the fix plugin, run a short bed under flow
 #   make test    the same setup, the linter (ruff, as the pre-commit hook), the C++ unit tests of
-#                the fix's fluid column (ctest), then the test suite on real LAMMPS
-# Other targets: make install (setup only), make fix-tests, make bench, make clean.
+#                the fix's units (ctest), every bench script for a few steps (bench-smoke), then
+#                the test suite on real LAMMPS
+# Other targets: make install (setup only), make fix-tests, make bench, make bench-smoke, make clean.
 
 PYTHON ?= python3
 VENV   ?= .venv
@@ -24,7 +25,7 @@ CLANG_FORMAT := 23.1.5
 # root and apt-get: this machine can build LIGGGHTS and the in-tree LAMMPS, so a failure is real
 CAN_APT := [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null
 
-.PHONY: install demo test lint bench clean liggghts lammps-in-tree fix-tests
+.PHONY: install demo test lint bench bench-smoke clean liggghts lammps-in-tree fix-tests
 
 install: $(STAMP)
 
@@ -66,10 +67,12 @@ test: $(STAMP) lint
 	  else echo "in-tree LAMMPS not built (no root or apt; see $(VENV)/lammps-build.log): tests/cluster skip"; fi; \
 	fi
 	$(MAKE) fix-tests
+	$(MAKE) bench-smoke
 	$(VENV)/bin/pytest -ra tests
 
-# C++ unit tests of the fix's LAMMPS-free parts (fluid column, drag geometry, keyword table),
-# built alone by fixes/tests/CMakeLists.txt (no LAMMPS, no MPI) and run by ctest
+# C++ unit tests of the fix's LAMMPS-free units (fluid column, drag geometry, keyword table, bed
+# level, log law, solved flow, turbulence), built alone by fixes/tests/CMakeLists.txt (no LAMMPS,
+# no MPI) and run by ctest
 fix-tests:
 	cmake -S fixes/tests -B build/fix-tests -DCMAKE_BUILD_TYPE=Release > /dev/null
 	cmake --build build/fix-tests > /dev/null
@@ -96,6 +99,11 @@ lammps-in-tree: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/run.py
+
+# every bench script on its smallest bed for a few steps (about a minute once the bench's beds
+# are packed into $MBS_CACHE/bench): a broken bench fails make test
+bench-smoke: $(STAMP)
+	$(PY) bench/smoke.py
 
 clean:
 	rm -rf build runs .pytest_cache

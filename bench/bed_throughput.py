@@ -9,13 +9,16 @@ The measurements, all from the deck `mbs run` renders:
                 still (no integrator), once with the fix and once with the gravity fix; the
                 difference of LAMMPS's "Modify" time (the fixes; the pair time is the same work
                 in both and only adds noise) is the fix's cost per step on the real transport
-                configuration, reported as a fraction of the with-fix step time. The held runs
-                are repeated, alternating, and the fastest of each kept: the machine is shared.
+                configuration, reported as a fraction of the step time of the moving run in the
+                same flow mode. The held runs are repeated, alternating, and the fastest of each
+                kept: the machine is shared.
   moving share  the same from the same restart with the integrator on (the bed goes on moving
                 under the fix, coasts under gravity): the Modify difference per step over the
                 step time of the moving run with the fix; and once more with the fix's
-                `surface highest` (no strip profile of the packed bed), to price that option,
-                and with `fluid rans` (the 1-D fluid solved from the grains).
+                `surface highest` (no strip profile of the packed bed), to price that option.
+Every run of the fix names its flow mode (`fluid loglaw`, the imposed log law; `fluid rans`, the
+1-D fluid solved from the grains), appended to the fix line of the rendered deck, whose own
+mode is the config's: a row reads "fluid loglaw" only where the log law ran.
 """
 
 from __future__ import annotations
@@ -71,14 +74,17 @@ def bare_deck(deck: str, read: str, steps: int, integrate: bool = True) -> str:
     return text + f"\nthermo {steps}\nrun {steps}\n"
 
 
-def surface_highest(deck: str) -> str:
-    """The deck with fix mbs_flow's bed surface the highest centre (no packed-bed strip profile)."""
-    return FIX_LINE.sub(lambda m: m.group(0) + " surface highest", deck)
+FLUIDS = ("loglaw", "rans")
 
 
-def fluid_rans(deck: str) -> str:
-    """The deck with fix mbs_flow's mean flow solved from the grains (fluid rans)."""
-    return FIX_LINE.sub(lambda m: m.group(0) + " fluid rans", deck)
+def with_keywords(deck: str, keywords: str) -> str:
+    """The deck with `keywords` appended to fix mbs_flow's line (the last of a keyword wins)."""
+    return FIX_LINE.sub(lambda m: m.group(0) + " " + keywords, deck)
+
+
+def with_fluid(deck: str, fluid: str) -> str:
+    """The deck with fix mbs_flow's mean flow named: `fluid loglaw` or `fluid rans`."""
+    return with_keywords(deck, f"fluid {fluid}")
 
 
 def held_still(deck: str, restart: Path, steps: int) -> str:
@@ -89,6 +95,9 @@ def held_still(deck: str, restart: Path, steps: int) -> str:
 def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time: float = 0.1,
             window_time: float = 0.04, held_steps: int = 5000,
             repeats: int = 3) -> dict[str, Timing]:
+    """Timings: with_fix and gravity_only (the transport run as rendered, in the config's mode),
+    held_<fluid> and moving_<fluid> for both modes, moving_loglaw_highest, held_gravity and
+    moving_gravity."""
     overrides = [f"run.spinup_time={spinup_time}", f"run.run_time={window_time}",
                  f"run.restart_time={spinup_time}", f"run.dump_time={window_time / 4}"]
     config = cfg.load(config_path, overrides)
@@ -108,12 +117,13 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
 
     moving = moving_restart(workdir)
     read = f"read_restart    {moving}"
-    held = {"held_fix": held_still(deck, moving, held_steps),
-            "held_gravity": held_still(without_fix(deck, config), moving, held_steps),
-            "moving_fix": bare_deck(deck, read, held_steps),
+    held = {"held_gravity": held_still(without_fix(deck, config), moving, held_steps),
             "moving_gravity": bare_deck(without_fix(deck, config), read, held_steps),
-            "moving_highest": bare_deck(surface_highest(deck), read, held_steps),
-            "moving_rans": bare_deck(fluid_rans(deck), read, held_steps)}
+            "moving_loglaw_highest": bare_deck(with_keywords(deck, "fluid loglaw surface highest"),
+                                               read, held_steps)}
+    for fluid in FLUIDS:
+        held[f"held_{fluid}"] = held_still(with_fluid(deck, fluid), moving, held_steps)
+        held[f"moving_{fluid}"] = bare_deck(with_fluid(deck, fluid), read, held_steps)
     for _ in range(repeats):
         for name, text in held.items():
             timing = run_deck(text, workdir / name)
@@ -124,7 +134,7 @@ def run_bed(config_path: Path, workdir: Path, tau_star: float = 0.3, spinup_time
 
 def moving_restart(workdir: Path) -> Path:
     """The restart file of the moving bed written by run_bed(..., workdir) (end of the spin-up)."""
-    restarts = RunDir(workdir / "with_fix").RunDir().restart_files()
+    restarts = RunDir(workdir / "with_fix").restart_files()
     if not restarts:
         raise RuntimeError(f"no restart file in {workdir / 'with_fix'}: run run_bed first")
     return restarts[-1][1].resolve()
@@ -135,12 +145,17 @@ def modify_time(timing: Timing) -> float:
     return timing.loop_time * timing.sections.get("Modify", 0.0) / 100.0
 
 
-def fix_share(results: dict[str, Timing], kind: str = "held", variant: str = "fix") -> float:
-    """Fix cost per step on the moving bed / step time of the run with the fix. kind "held":
-    held-bed difference over the transport run's step; "moving": moving-bed difference over the
-    moving run's own step; variant "highest": the fix with `surface highest`, "rans": with
-    `fluid rans`."""
+def fix_share(results: dict[str, Timing], kind: str = "held", variant: str = "loglaw") -> float:
+    """Fix cost per step on the moving bed / step time of the moving run of `variant` ("loglaw",
+    "rans", or "loglaw_highest": the log law with `surface highest`). kind "held": the held-bed
+    difference; "moving": the moving-bed difference."""
     fix, gravity = results[f"{kind}_{variant}"], results[f"{kind}_gravity"]
     per_step = modify_time(fix) / fix.steps - modify_time(gravity) / gravity.steps
-    base = results["with_fix"] if kind == "held" else fix
+    base = results[f"moving_{variant}"]
     return per_step / (base.loop_time / base.steps)
+
+
+def rans_over_loglaw(results: dict[str, Timing]) -> float:
+    """A moving `fluid rans` step over a moving `fluid loglaw` step, from the same restart."""
+    rans, loglaw = results["moving_rans"], results["moving_loglaw"]
+    return (rans.loop_time / rans.steps) / (loglaw.loop_time / loglaw.steps)

@@ -34,7 +34,7 @@ from mbs.workflow import config as cfg  # noqa: E402
 from mbs.workflow import runner  # noqa: E402
 
 from bed_cache import cached_pack  # noqa: E402
-from bed_throughput import FIX_LINE, bare_deck  # noqa: E402
+from bed_throughput import bare_deck, with_fluid  # noqa: E402
 from lammps_timing import run_deck  # noqa: E402
 
 TABLE1 = REPO / "inputs" / "paper_table1.toml"
@@ -43,11 +43,6 @@ RUN_LOOP = "LAMMPS_NS::Verlet::run(int)"
 POST_FORCE = "LAMMPS_NS::FixMbsFlow::post_force(int)"
 # callgrind_annotate --inclusive=yes: "  12,345 (12.3%)  file:function [object]"
 LINE = re.compile(r"^\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(?:\S+?:)?(.+?)(?:\s+\[(.+)\])?\s*$")
-
-
-def with_fluid(deck: str, fluid: str) -> str:
-    """The deck with `fluid MODE` appended to fix mbs_flow's line."""
-    return FIX_LINE.sub(lambda m: m.group(0) + f" fluid {fluid}", deck)
 
 
 def moving_bed(workdir: Path, spinup: float) -> tuple[str, Path]:

@@ -2,7 +2,7 @@
 one table and written as JSON (bench/results/latest.json). Machines are noisy: compare the
 ratios, which are measured in the same run.
 
-    .venv/bin/python bench/run.py [--quick] [--out FILE] [--workdir DIR] [--no-profile | --profile]
+    .venv/bin/python bench/run.py [--quick | --smoke] [--out FILE] [--workdir DIR] [--no-profile | --profile]
 
 Figures: single-core throughput in grain-steps/s as a ratio to LAMMPS's in.chute (chute, the
 870-grain Table-1 bed at tau* = 0.3 with and without fix mbs_flow, a 50 460-grain 2-D bed and a
@@ -49,10 +49,11 @@ import scaling as cluster_scaling  # noqa: E402
 import yade_compare  # noqa: E402
 from chute import run_chute  # noqa: E402
 
-FIX_SHARE_TARGET = 0.10        # fix mbs_flow at most 10 % of the step
-FIX_SHARE_RANS_TARGET = 0.15   # with `fluid rans` (the 1-D fluid solved every coupling_every steps)
-RANS_SHARE = "Table-1 bed, moving, fluid rans"
-RANS_STEP_TARGET = 1.3         # a `fluid rans` step at most 1.3 x a `fluid loglaw` step (Table-1 bed)
+# fix mbs_flow's share of the step, per flow mode: the imposed log law, and the 1-D fluid solved
+# every coupling_every steps
+FIX_SHARE_TARGET = {"loglaw": 0.08, "rans": 0.15}
+RANS_STEP_TARGET = 1.2         # a `fluid rans` step at most 1.2 x a `fluid loglaw` step (Table-1 bed)
+YADE_TARGET = {1265: 5.0, 5060: 10.0}    # simulated time per wall second over YADE's, per bed
 BED_VS_CHUTE_TARGET = 0.5      # the 870-grain bed at least half of chute's grain-steps/s
 EFFICIENCY_TARGET = 0.85       # 2-rank parallel efficiency of the large beds
 ENSEMBLE_TARGET = 1.8          # 4-run sweep on 2 ranks at least 1.8x faster than on 1
@@ -75,6 +76,11 @@ QUICK_SIZES = {"chute_steps": 100, "spinup": 0.02, "window": 0.004, "held_steps"
                "sweep_sets": [["run.spinup_time=0.01", "run.run_time=0.02"]], "sweep_repeats": 1,
                "frames": 20, "yade_tiles": (1,), "yade_repeats": 1,
                "yade_steps": {"project": {1: 500}, "yade": {1: 50}}, "placement": (2000,)}
+# --smoke (bench/smoke.py, make bench-smoke): every part on its smallest bed for a few steps
+SMOKE_SIZES = dict(QUICK_SIZES, chute_steps=20, spinup=0.004, window=0.002, held_steps=50,
+                   tiles_2d=(2, 1), steps_2d=20, steps_3d=20, frames=4,
+                   sweep_sets=[["run.spinup_time=0.004", "run.run_time=0.004", "run.dump_time=0.002"]],
+                   yade_steps={"project": {1: 50}, "yade": {1: 10}}, placement=(500,))
 
 
 def machine() -> dict:
@@ -200,15 +206,19 @@ def fix_share_modify(with_fix, without) -> float:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes: checks the machinery only")
+    parser.add_argument("--smoke", action="store_true",
+                        help="the smallest sizes, a few steps each (bench/smoke.py): runs every part")
     parser.add_argument("--out", type=Path, default=None,
                         help="JSON file (default bench/results/latest.json, quick.json with --quick)")
     parser.add_argument("--workdir", type=Path, default=None, help="keep run folders here")
     parser.add_argument("--no-profile", action="store_true", help="no perf profiles")
     parser.add_argument("--profile", action="store_true", help="perf profiles with --quick too")
     args = parser.parse_args(argv)
-    sizes = QUICK_SIZES if args.quick else FULL
-    out = args.out or HERE / "results" / ("quick.json" if args.quick else "latest.json")
-    profiling = (args.profile or not args.quick) and not args.no_profile and perf_profile.have_perf()
+    sizes = SMOKE_SIZES if args.smoke else QUICK_SIZES if args.quick else FULL
+    reduced = args.quick or args.smoke
+    out = args.out or HERE / "results" / ("smoke.json" if args.smoke else "quick.json" if args.quick
+                                          else "latest.json")
+    profiling = (args.profile or not reduced) and not args.no_profile and perf_profile.have_perf()
 
     start = time.perf_counter()
     load_before = os.getloadavg()
@@ -222,17 +232,22 @@ def main(argv: list[str] | None = None) -> int:
     chute2 = run_chute(workdir / "chute_np2", steps=sizes["chute_steps"], np=2)
     rate = chute.atom_steps_per_second
 
-    say("Table-1 bed at tau* = 0.3: pack (cached), spin-up, with/without fix mbs_flow, held and moving bed ...")
+    say("Table-1 bed at tau* = 0.3: pack (cached), spin-up, with/without fix mbs_flow, held and moving bed, "
+        "fluid loglaw and rans ...")
     bed = bed_throughput.run_bed(TABLE1, workdir / "table1", spinup_time=sizes["spinup"],
                                  window_time=sizes["window"], held_steps=sizes["held_steps"],
                                  repeats=sizes["repeats"])
-    shares = {"Table-1 bed, held (force evaluations only)": bed_throughput.fix_share(bed),
-              "Table-1 bed, moving": bed_throughput.fix_share(bed, "moving"),
-              "Table-1 bed, moving, fix option surface highest": bed_throughput.fix_share(bed, "moving", "highest"),
-              RANS_SHARE: bed_throughput.fix_share(bed, "moving", "rans")}
-
-    rans_step = (bed["moving_rans"].loop_time / bed["moving_rans"].steps) / \
-        (bed["moving_fix"].loop_time / bed["moving_fix"].steps)
+    # (row name, flow mode, share)
+    shares = []
+    for fluid in bed_throughput.FLUIDS:
+        shares.append((f"Table-1 bed, held (force evaluations only), fluid {fluid}", fluid,
+                       bed_throughput.fix_share(bed, "held", fluid)))
+        shares.append((f"Table-1 bed, moving, fluid {fluid}", fluid,
+                       bed_throughput.fix_share(bed, "moving", fluid)))
+    shares.append(("Table-1 bed, moving, fluid loglaw, fix option surface highest", "loglaw",
+                   bed_throughput.fix_share(bed, "moving", "loglaw_highest")))
+    rans_step = bed_throughput.rans_over_loglaw(bed)
+    table1_fluid = cfg.load(TABLE1)["flow"]["fluid"]
 
     say("drag velocity of the crest grains per rule and mode, frozen clear-water beds (bench/drag_velocity.py) ...")
     top_row = drag_velocity.measure(workdir / "drag_velocity", say=lambda text: None)
@@ -243,7 +258,8 @@ def main(argv: list[str] | None = None) -> int:
     bed_2d = large_beds.build(cfg.load(TABLE1), tiles_2d, workdir / "large_2d", config_file=str(TABLE1),
                               name=f"paper_table1_x{tiles_2d[0]}",
                               tile_moving=bed_throughput.moving_restart(workdir / "table1"), say=say)
-    label_2d = f"2-D bed (Table-1 x {tiles_2d[0]})"
+    fluid_2d = cfg.load(TABLE1)["flow"]["fluid"]
+    label_2d = f"2-D bed (Table-1 x {tiles_2d[0]}), fluid {fluid_2d}"
     rows_2d = scaling(bed_2d, workdir / "large_2d", sizes["steps_2d"], sizes["scaling_repeats"], rate,
                       f"{label_2d}, tau* 0.3, fix mbs_flow")
     gravity_2d = min((large_beds.run_large(bed_2d, workdir / "large_2d" / "gravity", sizes["steps_2d"],
@@ -258,15 +274,16 @@ def main(argv: list[str] | None = None) -> int:
     bed_3d = large_beds.build(tile_3d, tiles_3d, workdir / "large_3d", config_file=str(GRADED_3D),
                               name=full_3d["bed"]["name"] if tiles_3d == FULL["tiles_3d"] else None,
                               say=say)
-    label_3d = "3-D graded bed (1/2/3 mm)"
+    fluid_3d = full_3d["flow"]["fluid"]
+    label_3d = f"3-D graded bed (1/2/3 mm), fluid {fluid_3d}"
     rows_3d = scaling(bed_3d, workdir / "large_3d", sizes["steps_3d"], sizes["scaling_repeats"], rate,
                       f"{label_3d}, tau* 0.3, fix mbs_flow", horizontal=True)
     gravity_3d = min((large_beds.run_large(bed_3d, workdir / "large_3d" / "gravity", sizes["steps_3d"],
                                            with_fix=False) for _ in range(sizes["scaling_repeats"])),
                     key=bed_throughput.modify_time)
     serial_2d, serial_3d = rows_2d[0]["timing"], rows_3d[0]["timing"]
-    shares[f"{label_2d}, moving"] = fix_share_modify(serial_2d, gravity_2d)
-    shares[f"{label_3d}, moving"] = fix_share_modify(serial_3d, gravity_3d)
+    shares.append((f"{label_2d}, moving", fluid_2d, fix_share_modify(serial_2d, gravity_2d)))
+    shares.append((f"{label_3d}, moving", fluid_3d, fix_share_modify(serial_3d, gravity_3d)))
 
     say("ensemble: 4-run sweeps of inputs/quick.toml on 1 and 2 ranks ...")
     sweeps = []
@@ -301,7 +318,8 @@ def main(argv: list[str] | None = None) -> int:
     profiles = {}
     if profiling:
         say("perf profiles: Table-1 bed moving, large beds on 1 and 2 ranks ...")
-        for name, deck_dir, np in (("Table-1 bed", workdir / "table1" / "moving_fix", 1),
+        for name, deck_dir, np in (("Table-1 bed, fluid loglaw", workdir / "table1" / "moving_loglaw", 1),
+                                   ("Table-1 bed, fluid rans", workdir / "table1" / "moving_rans", 1),
                                    (label_2d, workdir / "large_2d" / "np1", 1),
                                    (label_2d, workdir / "large_2d" / "np2", 2),
                                    (label_3d, workdir / "large_3d" / "np1", 1),
@@ -315,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
     chute_np2 = row("in.chute", chute2, rate, "2", group="scaling")
     chute_np2["efficiency"] = round(chute2.atom_steps_per_second / (2 * rate), 3)
     rows = [row("in.chute (LAMMPS bench, 3-D, gran/hooke/history)", chute, rate),
-            row("Table-1 bed (870 grains), tau* 0.3, fix mbs_flow", bed["with_fix"], rate),
+            row(f"Table-1 bed (870 grains), tau* 0.3, fix mbs_flow fluid {table1_fluid}", bed["with_fix"], rate),
             row("Table-1 bed, gravity only (same contacts)", bed["gravity_only"], rate),
             dict(rows_2d[0], group="throughput"),
             row(f"{label_2d}, gravity only", gravity_2d, rate),
@@ -343,19 +361,20 @@ def main(argv: list[str] | None = None) -> int:
                    if r["parallel"] == "omp pas."}
     horizontal = {r["case"].split(",")[0]: r["efficiency"] for r in rows_3d if r["parallel"] == "2 horiz."}
     extra = []
-    for name, share in shares.items():
-        target = FIX_SHARE_RANS_TARGET if name == RANS_SHARE else FIX_SHARE_TARGET
+    for name, fluid, share in shares:
+        target = FIX_SHARE_TARGET[fluid]
         extra.append((f"fix mbs_flow share of the step, {name}",
                       f"{100 * share:.1f} %  (target <= {100 * target:.0f} %: "
                       f"{verdict(share, target, higher_is_better=False)})"))
     for name, prof in profiles.items():
         if prof["np"] == 1:
             share = prof["fix_mbs_flow_of_engine"] / 100
+            target = FIX_SHARE_TARGET["rans" if "fluid rans" in name else "loglaw"]
             extra.append((f"fix mbs_flow share of the engine's CPU samples (perf), {name.rsplit(',', 1)[0]}",
-                          f"{100 * share:.1f} %  (target <= {100 * FIX_SHARE_TARGET:.0f} %: "
-                          f"{verdict(share, FIX_SHARE_TARGET, higher_is_better=False)}); of all samples "
+                          f"{100 * share:.1f} %  (target <= {100 * target:.0f} %: "
+                          f"{verdict(share, target, higher_is_better=False)}); of all samples "
                           f"{prof['fix_mbs_flow']:.1f} %, the packed-bed strip profile {prof['fix_mbs_flow_packed_top']:.1f} %"))
-    extra.append(("Table-1 bed, moving: fluid rans step / fluid loglaw step",
+    extra.append(("Table-1 bed, moving: a fluid rans step / a fluid loglaw step",
                   f"{rans_step:.2f}  (target <= {RANS_STEP_TARGET}: "
                   f"{verdict(rans_step, RANS_STEP_TARGET, higher_is_better=False)})"))
     for dimension in drag_velocity.BEDS:
@@ -404,6 +423,15 @@ def main(argv: list[str] | None = None) -> int:
         extra.append(("LIGGGHTS / LAMMPS, grain-steps/s, 1 core",
                       f"chute {lig_chute.atom_steps_per_second / rate:.2f}, Table-1 bed with fix "
                       f"{lig_bed.atom_steps_per_second / bed['with_fix'].atom_steps_per_second:.2f}"))
+    if isinstance(yade, list):
+        yade_fluid = cfg.load(yade_compare.CONFIG)["flow"]["fluid"]
+        for r in yade:
+            target = YADE_TARGET.get(r["n"])
+            extra.append((f"YADE side by side, {r['n']} spheres, fluid {yade_fluid} (YADE: its log law): "
+                          "simulated s per wall s over YADE's",
+                          f"{r['sim_time_ratio']:.2f}x" + (f"  (target >= {target:g}x: "
+                                                           f"{verdict(r['sim_time_ratio'], target)})"
+                                                           if target else "")))
     load_after = os.getloadavg()
     extra.append(("machine load (1-min load average, before / after)",
                   f"{load_before[0]:.2f} / {load_after[0]:.2f} on {os.cpu_count()} cores"))
@@ -416,11 +444,11 @@ def main(argv: list[str] | None = None) -> int:
         print("\nperf profiles (share of all samples):")
         for name, prof in profiles.items():
             print("  " + perf_profile.summary(name, prof))
-    result = {"machine": machine(), "quick": args.quick, "load_average_before": list(load_before),
-              "rows": rows, "fix_share": {k: round(v, 4) for k, v in shares.items()},
+    result = {"machine": machine(), "quick": reduced, "load_average_before": list(load_before),
+              "rows": rows, "fix_share": {name: round(share, 4) for name, _, share in shares},
               "rans_step_over_loglaw": round(rans_step, 3), "drag_velocity": top_row,
-              "targets": {"fix_share_max": FIX_SHARE_TARGET, "fix_share_rans_max": FIX_SHARE_RANS_TARGET,
-                          "rans_step_max": RANS_STEP_TARGET,
+              "targets": {"fix_share_max": FIX_SHARE_TARGET, "rans_step_max": RANS_STEP_TARGET,
+                          "yade_sim_time_ratio_min": {str(n): t for n, t in YADE_TARGET.items()},
                           "bed_vs_chute_min": BED_VS_CHUTE_TARGET,
                           "efficiency_min": EFFICIENCY_TARGET, "ensemble_min": ENSEMBLE_TARGET},
               "bed_vs_chute": round(bed_ratio, 3), "efficiency_2_ranks": effs,
