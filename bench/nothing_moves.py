@@ -292,6 +292,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "collect":
         folder = args.folder.resolve()
         print(f"{collect(folder / 'pytest', folder / 'outputs')} output files in {folder / 'outputs'}")
+        for log in sorted((folder / "frozen").glob("*/log.lammps")):
+            (log.parent / "thermo.txt").write_text("\n".join(thermo_and_fix_lines(log)) + "\n")
         return 0
     if args.command == "frozen":
         return frozen(args.folder.resolve())

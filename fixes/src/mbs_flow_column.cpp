@@ -108,7 +108,16 @@ void Column::update_closure(int changed)
           moment_cell[3 * k + 2] + u_cell[k] * (j2 * j1 - k2 * k1) * (1.0 / 3.0);
     }
   }
-  nut_face[0] = nut_face[n] = ushear_face[0] = ushear_face[n] = tau_face[n] = 0.0;
+  nut_face[0] = nut_face[n] = 0.0;
+  if (changed & VISCOSITY_ONLY) {
+    for (int f = 1; f < n; f++) {
+      const double gradient = (u_cell[f] - u_cell[f - 1]) / h;
+      const double lm = lm_face[f];
+      nut_face[f] = lm * lm * fabs(gradient);
+    }
+    return;
+  }
+  ushear_face[0] = ushear_face[n] = tau_face[n] = 0.0;
   tau_face[0] = rho * (1.0 - phi_cell[0]) * nu * u_cell[0] / (0.5 * h);
   for (int f = 1; f < n; f++) {
     const double gradient = (u_cell[f] - u_cell[f - 1]) / h;

@@ -60,9 +60,10 @@ class Column {
   void set_sources(const double *sums);
   void clear_sources();    // zeroes `sources`, the caller's local sums
 
-  enum { CHANGED_PHI = 1, CHANGED_U = 2 };
+  enum { CHANGED_PHI = 1, CHANGED_U = 2, VISCOSITY_ONLY = 4 };
   // mixing length and hindrance from phi; nu_t, the local shear velocity and the shear stress
-  // per face from U; `changed` says which moved since the last call
+  // per face from U; `changed` says which moved since the last call. VISCOSITY_ONLY: of the
+  // faces only nu_t, for an implicit step whose end updates the rest
   void update_closure(int changed = CHANGED_PHI | CHANGED_U);
   // one implicit step of dt_fluid with the driving acceleration G; the largest change of U
   double advance(double dt_fluid, double G);

@@ -56,6 +56,20 @@ static const double GAUSS_X[NODES] = {-0.9324695142031521, -0.6612093864662645, 
                                       0.2386191860831969,  0.6612093864662645,  0.9324695142031521};
 static const double GAUSS_W[NODES] = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
                                       0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
+// the nodes of a grain wholly in moving water (the lower limit -1): their heights in radii and
+// their frontal (sqrt(1 - u^2)) and volume (1 - u^2) weights with the weights' sums, as the
+// general case computes them, to the bit (fixes/tests/mbs_flow_column_test.cpp)
+static const double WHOLE_U[NODES] = {-0.93246951420315205, -0.66120938646626448,
+                                      -0.23861918608319688, 0.23861918608319699,
+                                      0.66120938646626448,  0.93246951420315205};
+static const double WHOLE_FRONTAL[NODES] = {0.061890745841527373, 0.27064383877474624,
+                                            0.45439740719771299,  0.45439740719771293,
+                                            0.27064383877474624,  0.061890745841527373};
+constexpr double WHOLE_FRONTAL_SUM = 1.5738639836279733;
+static const double WHOLE_VOLUME[NODES] = {0.022357949920803293, 0.20303738795638548,
+                                           0.44127132878947789,  0.44127132878947783,
+                                           0.20303738795638548,  0.022357949920803293};
+constexpr double WHOLE_VOLUME_SUM = 1.333333333333333;
 
 // the drag integral of one grain in units of 0.5 rho C_D (m^4/s^2 per velocity component), and
 // the fluid velocity averaged over its frontal area
@@ -155,14 +169,22 @@ MBS_INLINE DragIntegral frontal_integral(double t, double r, double z_wet, const
   DragIntegral out = {0.0, 0.0, 0.0, 0.0, 0.0};
   double dry = area;
   if (lo < 1.0) {
-    const double u0 = (lo > -1.0) ? lo : -1.0;
-    const double wet = (lo > -1.0) ? area * (1.0 - disc_below(u0)) : area;
-    double weight[NODES], height[NODES], sum = 0.0;
-    for (int j = 0; j < NODES; j++) {
-      const double u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
-      height[j] = t + r * u;
-      weight[j] = GAUSS_W[j] * std::sqrt(1.0 - u * u);
-      sum += weight[j];
+    double weight[NODES], height[NODES], wet = area, sum = WHOLE_FRONTAL_SUM;
+    if (lo > -1.0) {    // the part above z_wet
+      const double u0 = lo;
+      wet = area * (1.0 - disc_below(u0));
+      sum = 0.0;
+      for (int j = 0; j < NODES; j++) {
+        const double u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
+        height[j] = t + r * u;
+        weight[j] = GAUSS_W[j] * std::sqrt(1.0 - u * u);
+        sum += weight[j];
+      }
+    } else {    // the whole grain: the nodes' weights are constants
+      for (int j = 0; j < NODES; j++) {
+        height[j] = t + r * WHOLE_U[j];
+        weight[j] = WHOLE_FRONTAL[j];
+      }
     }
     const double scale = wet / sum;
     const double wy = vp - vy, cross = wy * wy + vl * vl;
@@ -204,14 +226,23 @@ MBS_INLINE double volume_average(double t, double r, double z_wet, const Profile
   const double lo = (z_wet - t) / r;
   wet = 0.0;
   if (lo >= 1.0) return 0.0;
-  const double u0 = (lo > -1.0) ? lo : -1.0;
-  wet = 1.0 - sphere_below(u0);
-  double weight[NODES], height[NODES], sum = 0.0;
-  for (int j = 0; j < NODES; j++) {
-    const double u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
-    height[j] = t + r * u;
-    weight[j] = GAUSS_W[j] * (1.0 - u * u);
-    sum += weight[j];
+  double weight[NODES], height[NODES], sum = WHOLE_VOLUME_SUM;
+  wet = 1.0;
+  if (lo > -1.0) {    // the part above z_wet
+    const double u0 = lo;
+    wet = 1.0 - sphere_below(u0);
+    sum = 0.0;
+    for (int j = 0; j < NODES; j++) {
+      const double u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
+      height[j] = t + r * u;
+      weight[j] = GAUSS_W[j] * (1.0 - u * u);
+      sum += weight[j];
+    }
+  } else {    // the whole grain: the nodes' weights are constants
+    for (int j = 0; j < NODES; j++) {
+      height[j] = t + r * WHOLE_U[j];
+      weight[j] = WHOLE_VOLUME[j];
+    }
   }
   double mean = 0.0;
   for (int j = 0; j < NODES; j++) mean += weight[j] * U(height[j]);

@@ -329,7 +329,7 @@ double SolvedFlow::spin_up(const FluidStep &step, double ustar, double depth, in
 bool SolvedFlow::advance(const FluidStep &step, double dt, double G)
 {
   profile(step, true);
-  column.update_closure(Column::CHANGED_PHI);
+  column.update_closure(Column::CHANGED_PHI | Column::VISCOSITY_ONLY);
   column.advance(dt, G);
   if (!column.finite()) return false;
   column.bed_stresses(stress_fluid, stress_total);

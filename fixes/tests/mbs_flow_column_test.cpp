@@ -144,6 +144,23 @@ struct Uniform {
   double operator()(double) const { return u; }
 };
 
+void test_whole_grain_nodes()
+{
+  // the constants of a grain wholly in moving water are the general case's at the limit -1
+  double frontal = 0.0, volume = 0.0;
+  for (int j = 0; j < NODES; j++) {
+    const double u0 = -1.0, u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
+    check(WHOLE_U[j] == u, "whole-grain node height " + std::to_string(j));
+    check(WHOLE_FRONTAL[j] == GAUSS_W[j] * std::sqrt(1.0 - u * u),
+          "whole-grain frontal weight " + std::to_string(j));
+    check(WHOLE_VOLUME[j] == GAUSS_W[j] * (1.0 - u * u),
+          "whole-grain volume weight " + std::to_string(j));
+    frontal += GAUSS_W[j] * std::sqrt(1.0 - u * u);
+    volume += GAUSS_W[j] * (1.0 - u * u);
+  }
+  check(WHOLE_FRONTAL_SUM == frontal && WHOLE_VOLUME_SUM == volume, "the weights' sums");
+}
+
 void test_frontal_integral()
 {
   const double r = 1.0e-3, area = PI_CONST * r * r;
@@ -310,6 +327,7 @@ int main()
 {
   test_laminar_film();
   test_clear_water_balance_and_log_layer();
+  test_whole_grain_nodes();
   test_frontal_integral();
   test_slices();
   test_keywords();
