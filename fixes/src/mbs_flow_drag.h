@@ -165,10 +165,10 @@ MBS_INLINE DragIntegral frontal_integral(double t, double r, double z_wet, const
                                          double up, double vp, double vx, double vy, double vl)
 {
   const double area = PI_CONST * r * r;
-  const double lo = (z_wet - t) / r;
   DragIntegral out = {0.0, 0.0, 0.0, 0.0, 0.0};
   double dry = area;
-  if (lo < 1.0) {
+  if (t + r > z_wet) {    // any of it in moving water (most of a bed is not: no division)
+    const double lo = (z_wet - t) / r;
     double weight[NODES], height[NODES], wet = area, sum = WHOLE_FRONTAL_SUM;
     if (lo > -1.0) {    // the part above z_wet
       const double u0 = lo;
@@ -223,9 +223,9 @@ MBS_INLINE DragIntegral frontal_integral(double t, double r, double z_wet, const
 template <class Profile>
 MBS_INLINE double volume_average(double t, double r, double z_wet, const Profile &U, double &wet)
 {
-  const double lo = (z_wet - t) / r;
   wet = 0.0;
-  if (lo >= 1.0) return 0.0;
+  if (t + r <= z_wet) return 0.0;
+  const double lo = (z_wet - t) / r;
   double weight[NODES], height[NODES], sum = WHOLE_VOLUME_SUM;
   wet = 1.0;
   if (lo > -1.0) {    // the part above z_wet
