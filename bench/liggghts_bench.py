@@ -86,7 +86,9 @@ def table1_bed(config_path: Path, workdir: Path, tau_star: float, spinup_time: f
 def measure(workdir: Path, chute_steps: int, config_path: Path, tau_star: float,
             spinup_time: float, window_time: float) -> dict:
     """{row name: Timing or the reason there is none}."""
-    names = ("LIGGGHTS 3.8 in.chute (same system)", "LIGGGHTS 3.8 Table-1 bed, tau* 0.3, fix mbs_flow")
+    fluid = cfg.load(config_path)["flow"]["fluid"]
+    names = ("LIGGGHTS 3.8 in.chute (same system)",
+             f"LIGGGHTS 3.8 Table-1 bed, tau* 0.3, fix mbs_flow fluid {fluid}")
     if installation.liggghts_path() is None:
         return {name: "not built (mbs info: liggghts null)" for name in names}
     results = {}

@@ -141,7 +141,7 @@ group bottom type 100
 group mobile subtract all bottom
 pair_style zero 0.01
 pair_coeff * *
-fix flow mobile mbs_flow ustar {ustar!r} depth 0.2 turbulence yes interval 10 seed 5 fluid {fluid} drag {drag} coupling_every 5
+fix flow mobile mbs_flow ustar {ustar!r} depth 0.2 turbulence yes turbulence_interval 10 seed 5 fluid {fluid} drag {drag} coupling_every 5
 timestep 1.0e-5
 dump d mobile custom 12 dump.txt id x y z radius f_flow[1] f_flow[2] f_flow[3] f_flow[4]
 dump_modify d sort id format float %.17g
@@ -217,11 +217,11 @@ def numeric_departure(before: Path, after: Path) -> float:
 
 def compared_files(root: Path, kind: str) -> set[Path]:
     """The files under root to compare; the frozen runs' raw logs hold their timings (their
-    thermo.txt is compared)."""
+    thermo.txt is compared), their decks are the inputs."""
     if not root.exists():
         return set()
     return {p.relative_to(root) for p in root.rglob("*")
-            if p.is_file() and not (kind == "frozen" and LOGS.search(p.name))}
+            if p.is_file() and not (kind == "frozen" and (LOGS.search(p.name) or p.name == "in.deck"))}
 
 
 def compare(before: Path, after: Path, tolerance: float) -> int:
