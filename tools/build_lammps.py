@@ -184,7 +184,7 @@ region box block 0 0.05 0 0.5 -0.001 0.001
 create_box 1 box
 create_atoms 1 single 0.025 0.45 0 units box
 set atom 1 diameter 0.005 density 3150
-fix flow all mbs_flow ustar 0 turbulence no
+fix flow all mbs_flow ustar 0 fluid loglaw turbulence no
 fix move all nve/sphere
 fix plane all enforce2d
 pair_style zero 0.01

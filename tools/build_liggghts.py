@@ -210,7 +210,7 @@ def smoke(binary: Path) -> None:
             "boundary p f p\nregion box block 0 1 0 1 -0.5 0.5\ncreate_box 1 box\n"
             "create_atoms 1 single 0.5 0.5 0\n"
             f"set atom 1 diameter 0.01 density 3150\nset atom 1 mass {mass!r}\n"
-            "fix f all mbs_flow ustar 0 turbulence no\nrun 0\n")
+            "fix f all mbs_flow ustar 0 fluid loglaw turbulence no\nrun 0\n")
     with tempfile.TemporaryDirectory() as d:
         Path(d, "in.smoke").write_text(deck)
         r = subprocess.run([str(binary), "-in", "in.smoke", "-log", "none"], cwd=d,

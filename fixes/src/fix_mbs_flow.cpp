@@ -112,7 +112,7 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
 
   // the units, configured once: the drag rule's loops are chosen here
   turbulence.seed = static_cast<uint64_t>(settings.seed);
-  forcing.set(settings.rho, settings.cd, settings.s, settings.g);
+  forcing.set(settings.rho, settings.c_d, settings.s, settings.g);
   bed.rule.band = settings.band;
   bed.rule.surface = settings.surface;
   bed.rule.packed_fraction = settings.packed_fraction;
@@ -212,7 +212,7 @@ void FixMbsFlow::init()
 
 void FixMbsFlow::check_added_mass()
 {
-  const double density = settings.rho * (settings.s + settings.cm);
+  const double density = settings.rho * (settings.s + settings.c_m);
   double bad_local = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
@@ -253,6 +253,12 @@ double FixMbsFlow::current_ustar()
   return value;
 }
 
+/* the steps a draw is held: turbulence_interval, or with 0 (the default, as the workflow's
+   flow.turbulence_interval) 0.02 s at the current time step */
+
+int FixMbsFlow::interval() const
+{ return draw_interval(settings.turbulence_interval, update->dt); }
+
 /* ---------------------------------------------------------------------- */
 
 Grains FixMbsFlow::grains()
@@ -278,7 +284,7 @@ FluidStep FixMbsFlow::fluid_step(const Grains &view)
   step.ranks = &ranks;
   step.turbulence = &turbulence;
   step.forcing = &forcing;
-  step.window = static_cast<int64_t>(update->ntimestep / settings.interval);
+  step.window = static_cast<int64_t>(update->ntimestep / interval());
   step.fluctuate = settings.turbulence && ustar_now > 0.0;
   return step;
 }
@@ -401,7 +407,7 @@ void FixMbsFlow::check_column()
        std::to_string(static_cast<long long>(update->ntimestep)) +
        "; the largest drag factor (1 - phi)^-hindrance in the column is " + num(factor) +
        " (hindrance " + num(settings.hindrance) + "), the other coefficients are nu " +
-       num(settings.nu) + ", kappa " + num(settings.kappa) + ", cd " + num(settings.cd));
+       num(settings.nu) + ", kappa " + num(settings.kappa) + ", c_d " + num(settings.c_d));
 }
 
 /* ----------------------------------------------------------------------
@@ -461,7 +467,9 @@ double FixMbsFlow::memory_usage()
 
 /* ----------------------------------------------------------------------
    restart: the draws are a function of (seed, id, step / interval), so the
-   seed and interval are all the turbulence state there is; fluid rans adds
+   seed and the interval are all the turbulence state there is (the
+   interval as it was resolved: turbulence_interval, or 0.02 s of steps);
+   fluid rans adds
    its grid, the last coupled step and the per-cell U, phi and F_p:
    seed, interval, fluid, n, h, bottom, bed, coupled_step, phi_max, U[n], phi[n], F_p[n]
 ------------------------------------------------------------------------- */
@@ -469,8 +477,7 @@ double FixMbsFlow::memory_usage()
 void FixMbsFlow::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  std::vector<double> list = {static_cast<double>(turbulence.seed),
-                              static_cast<double>(settings.interval),
+  std::vector<double> list = {static_cast<double>(turbulence.seed), static_cast<double>(interval()),
                               static_cast<double>(settings.fluid)};
   if (settings.fluid == FLUID_RANS) solved.save(list);
   int size = static_cast<int>(list.size() * sizeof(double));
@@ -492,9 +499,9 @@ void FixMbsFlow::restart(char *buf)
                     " differs from the restart file's " + std::to_string(saved_seed) +
                     "; the turbulence sequence does not continue")
                        .c_str());
-  if (saved_interval != settings.interval && comm->me == 0)
+  if (saved_interval != interval() && comm->me == 0)
     error->warning(FLERR,
-                   ("fix mbs_flow: interval " + std::to_string(settings.interval) +
+                   ("fix mbs_flow: turbulence_interval " + std::to_string(interval()) +
                     " differs from the restart file's " + std::to_string(saved_interval))
                        .c_str());
 

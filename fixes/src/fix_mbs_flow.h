@@ -98,6 +98,7 @@ class FixMbsFlow : public Fix {
   MbsFlow::FluidStep fluid_step(const MbsFlow::Grains &grains);
   MbsFlow::Box box() const;
   double current_ustar();
+  int interval() const;
   void detect_bed(const MbsFlow::Grains &grains);
   void check_added_mass();
   void lay_grid();

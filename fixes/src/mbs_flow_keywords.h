@@ -1,8 +1,11 @@
 /* -*- c++ -*- ----------------------------------------------------------
    fix mbs_flow: the keywords of the fix command, one table (name, kind,
-   range, default, meaning) that drives the parsing, the "allowed" list of
-   the errors and the documentation (fixes/README.md, held equal to this
-   table by tests/fix/test_keyword_table.py). Free of LAMMPS: C++11.
+   range, default, meaning, the workflow's config key) that drives the
+   parsing, the "allowed" list of the errors and the documentation
+   (fixes/README.md, held equal to this table by
+   tests/fix/test_keyword_table.py, which also holds each keyword's name and
+   default to its config key's in workflow/config.py: a deck without the
+   keyword does what `mbs run` does without the key). Free of LAMMPS: C++11.
 ------------------------------------------------------------------------- */
 
 #ifndef MBS_FLOW_KEYWORDS_H
@@ -26,8 +29,8 @@ constexpr double MEASURED = -1.0;        // phi_max measured at the first setup
 // the settings of one fix command; a keyword whose default is derived from the grains (band,
 // phi_max, bottom) keeps the value below until the deck names it
 struct Settings {
-  double rho, s, cd, cm, kappa, ar, depth, g;
-  int turbulence, interval, seed;
+  double rho, s, c_d, c_m, kappa, ar, depth, g;
+  int turbulence, turbulence_interval, seed;
   double band;
   int shelter, surface;
   double packed_fraction;
@@ -64,6 +67,7 @@ struct Keyword {
   const char *meaning;
   const char *default_value;    // as a deck writes it, or how it is derived (derived_default)
   bool derived_default;
+  const char *config;    // the config key of `mbs run` that sets it (section.key), or ""
   double Settings::*real;
   int Settings::*integer;
 };

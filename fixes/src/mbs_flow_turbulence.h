@@ -26,6 +26,19 @@ namespace MbsFlow {
 
 constexpr double NEZU_U = 2.30;    // u'_rms / u* at the bed (Nezu 1977)
 constexpr double NEZU_V = 1.27;    // v'_rms / u* at the bed
+// a draw is held 1 / DRAW_FREQUENCY s unless the deck names turbulence_interval: the paper's
+// dominant fluctuation frequency (mbs.physics.TURBULENCE_FREQUENCY, model.md s5)
+constexpr double DRAW_FREQUENCY = 50.0;    // Hz
+
+// steps a draw is held: `interval` if given (> 0), else the steps of 1 / DRAW_FREQUENCY s at the
+// time step dt, to the nearest (half to even, as mbs.physics.turbulence_interval rounds), >= 1
+inline int draw_interval(int interval, double dt)
+{
+  if (interval > 0) return interval;
+  const double steps = std::nearbyint(1.0 / (DRAW_FREQUENCY * dt));
+  if (!(steps >= 1.0)) return 1;
+  return (steps < 2147483647.0) ? static_cast<int>(steps) : 2147483647;
+}
 
 inline uint64_t mix64(uint64_t z)
 {

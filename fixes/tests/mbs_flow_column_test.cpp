@@ -283,11 +283,12 @@ void test_slices()
 void test_keywords()
 {
   const Settings defaults;
-  check(defaults.rho == 1000.0 && defaults.s == 2.65 && defaults.cd == 0.4,
-        "the table's defaults: rho, s, cd");
-  check(defaults.drag == DRAG_FRONTAL && defaults.fluid == FLUID_LOGLAW &&
-            defaults.shelter == SHELTER_EXPOSED && defaults.turbulence == 1,
-        "the table's defaults: drag, fluid, shelter, turbulence");
+  check(defaults.rho == 1000.0 && defaults.s == 2.65 && defaults.c_d == 0.4,
+        "the table's defaults: rho, s, c_d");
+  check(defaults.drag == DRAG_FRONTAL && defaults.fluid == FLUID_RANS &&
+            defaults.shelter == SHELTER_EXPOSED && defaults.turbulence == 1 &&
+            defaults.turbulence_interval == 0 && defaults.seed == 1,
+        "the table's defaults: drag, fluid, shelter, turbulence, its interval and seed");
   check(defaults.band == 0.0 && defaults.phi_max == 0.0 && defaults.bottom == NO_LEVEL,
         "derived defaults are left to the fix");
   for (int k = 0; k < N_KEYWORDS; k++) {

@@ -4,7 +4,7 @@
    of the generator moves every result), standard normal over many keys
    (mean 0, variance 1, kurtosis 3, the pair uncorrelated), held within a
    window and drawn anew in the next, the same at any local index, and
-   scaled by the rms pair it is given.
+   scaled by the rms pair it is given; a draw held 0.02 s by default.
 ------------------------------------------------------------------------- */
 
 #include "checks.h"
@@ -77,6 +77,16 @@ void test_held_within_a_window()
   near(v2, 1.27 * 0.05 * v1, 0.0, "v' = rms_v xi_v");
 }
 
+void test_draw_interval()
+{
+  // a given interval is kept; 0 holds a draw 0.02 s (50 Hz) at the time step, at least 1 step
+  check(draw_interval(7, 4.0e-6) == 7, "a given interval");
+  check(draw_interval(0, 4.0e-6) == 5000, "0.02 s at dt 4e-6 s: 5000 steps");
+  check(draw_interval(0, 2.0e-5) == 1000, "0.02 s at dt 2e-5 s: 1000 steps");
+  check(draw_interval(0, 0.1) == 1, "a step longer than 0.02 s: every step");
+  check(draw_interval(0, 1.0e-15) == 2147483647, "a tiny step: the largest interval");
+}
+
 }    // namespace
 
 int main()
@@ -84,5 +94,6 @@ int main()
   test_fixed_values();
   test_moments();
   test_held_within_a_window();
+  test_draw_interval();
   return Checks::report();
 }

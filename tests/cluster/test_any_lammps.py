@@ -30,7 +30,7 @@ create_atoms 1 single 0.02 0.9 0 units box
 create_atoms 1 single 0.07 0.9 0 units box
 set atom 1 diameter {d0} density 3150
 set atom 2 diameter {d1} density 3150
-fix flow all mbs_flow ustar 0 turbulence no
+fix flow all mbs_flow ustar 0 fluid loglaw turbulence no
 fix move all nve/sphere
 fix plane all enforce2d
 pair_style zero 0.01

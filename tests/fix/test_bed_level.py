@@ -35,7 +35,7 @@ def arrangement_deck(band_keyword: str, dimension: int = 2) -> str:
                   (0.0, 0.05, -0.01, 0.01), zbox=(-0.001, 0.001) if dimension == 2 else (0.0, 0.05))
     for x, h, d in GRAINS:
         deck += grain(x, h, d) if dimension == 2 else grain(x, 0.0, d, z=h)
-    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 surface highest {band_keyword}
+    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 fluid loglaw surface highest {band_keyword}
 {thermo_fix_vector(1)}run 0
 """
 
@@ -95,7 +95,7 @@ def packed_rows_deck(surface: str, dimension: int) -> str:
             deck += grain(x, h, D_ROW) if dimension == 2 else grain(x, y, D_ROW, z=h)
     x, y = columns[3]
     deck += grain(x, Y_SALTATING, D_ROW) if dimension == 2 else grain(x, y, D_ROW, z=Y_SALTATING)
-    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 surface {surface}
+    return deck + no_contacts() + f"""fix flow all mbs_flow ustar 0.03 fluid loglaw surface {surface}
 {thermo_fix_vector(1)}run 0
 """
 
@@ -125,7 +125,7 @@ def test_highest_surface_follows_the_saltating_grain(lammps, tmp_path, dimension
 def test_ustar_from_equal_style_variable_is_evaluated_every_step(lammps, tmp_path):
     deck = header() + grain(0.01, 0.01, 1.0e-3) + grain(0.02, 0.01, 1.0e-3) + no_contacts()
     deck += """variable ramp equal 0.01+2.0*time
-fix flow all mbs_flow ustar v_ramp turbulence no
+fix flow all mbs_flow ustar v_ramp fluid loglaw turbulence no
 timestep 1.0e-3
 thermo_style custom step time f_flow[4]
 thermo_modify format float %.17g
@@ -142,7 +142,7 @@ def test_per_atom_drag_reduces_to_the_total_fluid_force(lammps, tmp_path):
     deck = header(box=(0.0, 0.05, 0.0, 0.1))
     for k in range(10):
         deck += grain(0.0025 + 0.005 * k, 0.010 + 0.0004 * k, 2.0e-3)
-    deck += no_contacts() + """fix flow all mbs_flow ustar 0.05 turbulence no band 0.002
+    deck += no_contacts() + """fix flow all mbs_flow ustar 0.05 fluid loglaw turbulence no band 0.002
 compute drag all reduce sum f_flow[3]
 compute force all reduce sum fx
 thermo_style custom step c_drag c_force

@@ -25,7 +25,7 @@ def bed_and_probes(probes, shelter="exposed", turbulence="no"):
     for x, y, d in probes:
         deck += grain(x, y, d)
     # surface highest: the paper's rule, so the probes count in the surface band
-    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest drag centre
+    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR} fluid loglaw turbulence {turbulence} shelter {shelter} seed 4 surface highest drag centre
 timestep 1.0e-5
 {thermo_fix_vector(1)}{dump_fix_outputs(1)}run 0
 """

@@ -23,7 +23,7 @@ def row_and_probe(x: float, y: float, d: float, drag: str, velocity: str = "") -
         deck += grain((k + 0.5) * D_BED, Y_BED, D_BED)
     deck += grain(x, y, d) + no_contacts()
     deck += velocity
-    deck += (f"fix flow all mbs_flow ustar {USTAR} turbulence no seed 4 surface highest "
+    deck += (f"fix flow all mbs_flow ustar {USTAR} fluid loglaw turbulence no seed 4 surface highest "
              f"drag {drag}\ntimestep 1.0e-5\n{thermo_fix_vector(1)}{dump_fix_outputs(1)}run 0\n")
     return deck
 

@@ -1,14 +1,21 @@
 """The keyword table of fixes/README.md is the fix's own: parsed from the one table in
-fixes/src/mbs_flow_keywords.cpp (name, kind, range, words, unit, meaning, default), row for row,
-with the allowed values stated as the fix states them in its errors (value_text)."""
+fixes/src/mbs_flow_keywords.cpp (name, kind, range, words, unit, meaning, default, config key),
+row for row, with the allowed values stated as the fix states them in its errors (value_text).
+And one default, one name: every keyword that `mbs run` sets from a config key has that key's
+name and its default (workflow/config.py SCHEMA), so that a fix line without the keyword does what
+`mbs run` does without the key; the deck templates pass each key to its keyword."""
 
 import re
 from pathlib import Path
 
+from mbs import physics
+from mbs.workflow import config as cfg
+
 FIXES = Path(__file__).resolve().parents[2] / "fixes"
 TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|&?[A-Za-z_][\w:]*|-?\d+(?:\.\d*)?(?:e-?\d+)?|[{},]')
 FIELDS = ["name", "kind", "lower", "lo", "upper", "hi", "words", "unit", "meaning", "default",
-          "derived", "real", "integer"]
+          "derived", "config", "real", "integer"]
+TEMPLATES = Path(__file__).resolve().parents[2] / "inputs" / "templates"
 
 
 def source_keywords() -> list[dict]:
@@ -73,7 +80,7 @@ def value_text(keyword: dict) -> str:
 def readme_rows() -> list[list[str]]:
     """The rows of the keyword table under 'Syntax' in fixes/README.md."""
     text = (FIXES / "README.md").read_text()
-    start = text.index("| keyword | value | meaning | default |")
+    start = text.index("| keyword | value | meaning | default | config key |")
     rows = []
     for line in text[start:].splitlines()[2:]:
         if not line.startswith("|"):
@@ -83,8 +90,8 @@ def readme_rows() -> list[list[str]]:
 
 
 def expected_rows() -> list[list[str]]:
-    return [[f"`{k['name']}`", value_text(k), k["meaning"], k["default"]]
-            for k in source_keywords()]
+    return [[f"`{k['name']}`", value_text(k), k["meaning"], k["default"],
+             f"`{k['config']}`" if k["config"] else "-"] for k in source_keywords()]
 
 
 def test_readme_keyword_table_is_the_source_table():
@@ -101,3 +108,66 @@ def test_every_keyword_is_parsed_from_the_table():
     assert "strcmp(key," not in source
     names = [k["name"] for k in source_keywords()]
     assert len(names) == len(set(names))
+
+
+def schema_default(keyword: dict):
+    """The fix's default as the config writes it: a number, a bool or a word."""
+    text = keyword["default"]
+    if keyword["kind"] == "KIND_SWITCH":
+        return text == "yes"
+    if keyword["kind"] == "KIND_CHOICE":
+        return text
+    return int(text) if keyword["kind"] == "KIND_COUNT" else float(text)
+
+
+def test_one_name_and_one_default_with_the_workflow():
+    """Each keyword with a config key is named as the key, and without it the fix does what the
+    workflow does without the key: the same default, or (a default the fix derives from the
+    grains) the key's 0, which `mbs run` leaves to the fix."""
+    mapped = [k for k in source_keywords() if k["config"]]
+    assert len(mapped) >= 20
+    for keyword in mapped:
+        section, key = keyword["config"].split(".")
+        assert key in cfg.SCHEMA[section], keyword["config"]
+        assert key == keyword["name"], f"fix keyword {keyword['name']} is config key {keyword['config']}"
+        default = cfg.SCHEMA[section][key].default
+        if keyword["derived"] == "true":
+            assert default == 0, f"{keyword['config']}: 0 (the fix's own default), got {default!r}"
+        else:
+            assert schema_default(keyword) == default, (
+                f"fix {keyword['name']} defaults to {keyword['default']}, "
+                f"config {keyword['config']} to {default!r}")
+    # the keywords without a key: the workflow's value is the fix's default, or no keyword
+    unmapped = {k["name"]: k for k in source_keywords() if not k["config"]}
+    assert float(unmapped["g"]["default"]) == physics.GRAVITY
+    turbulence_h = (FIXES / "src" / "mbs_flow_turbulence.h").read_text()
+    frequency = re.search(r"constexpr double DRAW_FREQUENCY = ([0-9.]+);", turbulence_h).group(1)
+    assert float(frequency) == physics.TURBULENCE_FREQUENCY
+
+
+def fix_lines_of_templates() -> dict[str, str]:
+    lines = {}
+    for path in sorted(TEMPLATES.rglob("*.j2")):
+        for line in path.read_text().splitlines():
+            if re.match(r"^fix\s+flow\s+mobile\s+mbs_flow\s", line):
+                lines[str(path.relative_to(TEMPLATES))] = line
+    return lines
+
+
+def test_the_decks_pass_each_config_key_to_its_keyword():
+    """In the run decks' fix line each keyword takes the value of its own config key."""
+    keywords = {k["name"]: k for k in source_keywords()}
+    lines = fix_lines_of_templates()
+    assert sorted(lines) == ["liggghts/system.lmp.j2", "system.lmp.j2"]
+    for path, line in lines.items():
+        words = re.sub(r"\{%.*?%\}", " ", line.split("mbs_flow", 1)[1])    # the template's tags
+        pairs = re.findall(r"(?:^|\s)([a-z_]+) (\{\{[^}]*\}\}|[a-z]+)", words)
+        named = {name for name, _ in pairs}
+        assert "fluid" in named, f"{path}: the deck names its flow mode"
+        for name, value in pairs:
+            if name == "ustar":
+                continue
+            assert name in keywords, f"{path}: {name} is no fix keyword"
+            config = keywords[name]["config"]
+            if config and value.startswith("{{"):
+                assert config.split(".")[1] in value, f"{path}: {name} takes {value}, not {config}"

@@ -33,7 +33,7 @@ velocity all create 1.0e-9 5 loop geom
 pair_style granular
 pair_coeff * * hooke 200.0 0.02 tangential linear_history 80.0 0.0 0.577 damping velocity
 fix wall all wall/gran granular hooke 200.0 0.02 tangential linear_history 80.0 0.0 0.577 damping velocity yplane 0.0 NULL
-fix flow all mbs_flow ustar 0.05 interval 5 seed 99 fluid {fluid} coupling_every 3
+fix flow all mbs_flow ustar 0.05 turbulence_interval 5 seed 99 fluid {fluid} coupling_every 3
 fix move all nve/sphere
 fix plane all enforce2d
 timestep 2.0e-6
@@ -79,7 +79,7 @@ read_restart half.restart
     deck += no_contacts()
     # the second half names no seed: the fix takes it from the restart file
     seed = "" if part == "second" else "seed 777"
-    deck += (f"fix flow all mbs_flow ustar 0.03 interval 4 band 0.01 shelter none {seed} "
+    deck += (f"fix flow all mbs_flow ustar 0.03 turbulence_interval 4 band 0.01 shelter none {seed} "
              f"fluid {fluid} coupling_every 4\n")
     deck += "timestep 1.0e-5\n" + dump_fix_outputs(3)
     if part == "whole":

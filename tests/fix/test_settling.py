@@ -16,7 +16,7 @@ def test_terminal_velocity_matches_analytic(lammps, tmp_path):
     for k, d in enumerate(DIAMETERS):
         deck += grain(0.01 + 0.02 * k, 0.9, d)
     # 1.5 s of fall: several relaxation times w_s / g' even for the largest grain
-    deck += no_contacts() + f"""fix flow all mbs_flow ustar 0 turbulence no
+    deck += no_contacts() + f"""fix flow all mbs_flow ustar 0 fluid loglaw turbulence no
 fix move all nve/sphere
 fix plane all enforce2d
 timestep 1.0e-4

@@ -16,7 +16,8 @@ N_GRAINS = 2000
 N_DRAWS = 4
 
 
-def probe_deck(n_grains: int, steps: int, dump_every: int, drag: str = "centre") -> str:
+def probe_deck(n_grains: int, steps: int, dump_every: int, drag: str = "centre",
+               interval: str = f"turbulence_interval {INTERVAL}", dt: float = 1.0e-5) -> str:
     """Grains held still at heights spread over 0.3 m; all of them form the 'surface' (band 1 m),
     so y_b is their mean height and the heights above it span about -0.15..0.15 m."""
     rng = np.random.default_rng(11)
@@ -24,8 +25,8 @@ def probe_deck(n_grains: int, steps: int, dump_every: int, drag: str = "centre")
     heights = rng.uniform(0.02, 0.32, n_grains)
     for k, h in enumerate(heights):
         deck += grain((k + 0.5) / n_grains, float(h), 1.0e-3)
-    deck += no_contacts(1e-4) + f"""fix flow all mbs_flow ustar {USTAR} interval {INTERVAL} band 1.0 shelter none seed 2024 drag {drag}
-timestep 1.0e-5
+    deck += no_contacts(1e-4) + f"""fix flow all mbs_flow ustar {USTAR} fluid loglaw {interval} band 1.0 shelter none seed 2024 drag {drag}
+timestep {dt!r}
 {thermo_fix_vector(dump_every)}{dump_fix_outputs(dump_every)}run {steps}
 """
     return deck
@@ -73,3 +74,16 @@ def test_draws_change_exactly_every_interval_steps(lammps, tmp_path, drag):
     for step in range(1, steps + 1):
         changed = not np.array_equal(frames[step]["f_flow[2]"], frames[step - 1]["f_flow[2]"])
         assert changed == (step % INTERVAL == 0), f"step {step}"
+
+
+@pytest.mark.parametrize("dt", [1.0e-3, 2.5e-3])
+def test_without_the_keyword_a_draw_is_held_the_workflows_steps(lammps, tmp_path, dt):
+    """No turbulence_interval: as `mbs run` without flow.turbulence_interval, a draw is held
+    0.02 s (the paper's 50 Hz), physics.turbulence_interval(dt) steps: 20 at 1 ms, 8 at 2.5 ms."""
+    interval = physics.turbulence_interval(dt)
+    assert interval == round(0.02 / dt)
+    lammps(probe_deck(20, 3 * interval, 1, interval="", dt=dt))
+    frames = read_dump(tmp_path / "run" / "dump.txt")
+    for step in range(1, 3 * interval + 1):
+        changed = not np.array_equal(frames[step]["f_flow[2]"], frames[step - 1]["f_flow[2]"])
+        assert changed == (step % interval == 0), f"step {step}"

@@ -20,7 +20,7 @@ def test_terminal_velocity_matches_analytic(liggghts, tmp_path):
     for k, d in enumerate(SETTLING_DIAMETERS):
         deck += grain(k + 1, 0.01 + 0.02 * k, 0.9, d)
     # 1.5 s of fall: several relaxation times w_s / g' even for the largest grain
-    deck += no_contacts() + f"""fix flow all mbs_flow ustar 0 turbulence no
+    deck += no_contacts() + f"""fix flow all mbs_flow ustar 0 fluid loglaw turbulence no
 fix move all nve/sphere
 fix plane all enforce2d
 timestep 1.0e-4
@@ -76,7 +76,7 @@ comm_modify vel yes
         k += 1
         deck += add(k, x, y, d)
     deck += ("pair_style zero 0.01\npair_coeff * *\n" if lammps else no_contacts())
-    deck += f"""fix flow all mbs_flow ustar {USTAR} turbulence {turbulence} shelter {shelter} seed 4 surface highest drag centre
+    deck += f"""fix flow all mbs_flow ustar {USTAR} fluid loglaw turbulence {turbulence} shelter {shelter} seed 4 surface highest drag centre
 timestep 1.0e-5
 {thermo_fix_vector(1)}"""
     if lammps:
@@ -149,7 +149,7 @@ def test_fluctuations_have_nezu_rms_profile_and_zero_mean(liggghts, tmp_path):
     for k, h in enumerate(heights):
         deck += grain(k + 1, (k + 0.5) / N_GRAINS, float(h), 1.0e-3)
     steps = INTERVAL * (N_DRAWS - 1)
-    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR_T} interval {INTERVAL} band 1.0 shelter none seed 2024 drag centre
+    deck += no_contacts() + f"""fix flow all mbs_flow ustar {USTAR_T} fluid loglaw turbulence_interval {INTERVAL} band 1.0 shelter none seed 2024 drag centre
 timestep 1.0e-5
 {thermo_fix_vector(INTERVAL)}{dump_fix_outputs(INTERVAL)}run {steps}
 """
@@ -189,7 +189,7 @@ def two_held_grains() -> str:
 def test_ustar_from_an_equal_style_variable(liggghts, tmp_path):
     # the LIGGGHTS branch of the variable lookup (Variable::find takes char * there)
     liggghts(two_held_grains() + f"""variable us equal 0.01*step
-fix flow all mbs_flow ustar v_us turbulence no
+fix flow all mbs_flow ustar v_us fluid loglaw turbulence no
 timestep 1.0e-5
 {thermo_fix_vector(1)}run 5
 """)
@@ -206,7 +206,7 @@ def test_bad_keyword_is_a_clean_liggghts_error(liggghts):
 def test_restart_continues_the_turbulence_sequence(liggghts, tmp_path):
     """The seed comes back from the restart file (the deck does not repeat it), so the draws
     after a restart are those of an uninterrupted run."""
-    flow = "fix flow all mbs_flow ustar 0.05 interval 3 band 1.0 shelter none"
+    flow = "fix flow all mbs_flow ustar 0.05 fluid loglaw turbulence_interval 3 band 1.0 shelter none"
     tail = f"timestep 1.0e-5\n{dump_fix_outputs(3)}"
     liggghts(two_held_grains() + f"{flow} seed 99\n{tail}run 12\n", name="whole")
     liggghts(two_held_grains() + f"{flow} seed 99\n{tail}run 6\nwrite_restart r.bin\n", name="part")
