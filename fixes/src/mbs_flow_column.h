@@ -14,15 +14,9 @@
 #ifndef MBS_FLOW_COLUMN_H
 #define MBS_FLOW_COLUMN_H
 
-#include <vector>
+#include "mbs_flow_grains.h"    // MBS_INLINE
 
-// the per-grain helpers run for every grain and step: inlined, also where the compiler would not
-// (in a plugin, a shared library, a call that is not inlined goes through the PLT)
-#if defined(__GNUC__)
-#define MBS_INLINE inline __attribute__((always_inline))
-#else
-#define MBS_INLINE inline
-#endif
+#include <vector>
 
 namespace MbsFlow {
 
@@ -66,9 +60,10 @@ class Column {
   void set_sources(const double *sums);
   void clear_sources();    // zeroes `sources`, the caller's local sums
 
-  enum { CHANGED_PHI = 1, CHANGED_U = 2 };
+  enum { CHANGED_PHI = 1, CHANGED_U = 2, VISCOSITY_ONLY = 4 };
   // mixing length and hindrance from phi; nu_t, the local shear velocity and the shear stress
-  // per face from U; `changed` says which moved since the last call
+  // per face from U; `changed` says which moved since the last call. VISCOSITY_ONLY: of the
+  // faces only nu_t, for an implicit step whose end updates the rest
   void update_closure(int changed = CHANGED_PHI | CHANGED_U);
   // one implicit step of dt_fluid with the driving acceleration G; the largest change of U
   double advance(double dt_fluid, double G);

@@ -10,6 +10,7 @@
 #include "mbs_flow_column.h"
 #include "mbs_flow_drag.h"
 #include "mbs_flow_keywords.h"
+#include "mbs_flow_loglaw.h"
 
 #include <cmath>
 #include <cstdio>
@@ -143,6 +144,23 @@ struct Uniform {
   double operator()(double) const { return u; }
 };
 
+void test_whole_grain_nodes()
+{
+  // the constants of a grain wholly in moving water are the general case's at the limit -1
+  double frontal = 0.0, volume = 0.0;
+  for (int j = 0; j < NODES; j++) {
+    const double u0 = -1.0, u = u0 + 0.5 * (1.0 - u0) * (1.0 + GAUSS_X[j]);
+    check(WHOLE_U[j] == u, "whole-grain node height " + std::to_string(j));
+    check(WHOLE_FRONTAL[j] == GAUSS_W[j] * std::sqrt(1.0 - u * u),
+          "whole-grain frontal weight " + std::to_string(j));
+    check(WHOLE_VOLUME[j] == GAUSS_W[j] * (1.0 - u * u),
+          "whole-grain volume weight " + std::to_string(j));
+    frontal += GAUSS_W[j] * std::sqrt(1.0 - u * u);
+    volume += GAUSS_W[j] * (1.0 - u * u);
+  }
+  check(WHOLE_FRONTAL_SUM == frontal && WHOLE_VOLUME_SUM == volume, "the weights' sums");
+}
+
 void test_frontal_integral()
 {
   const double r = 1.0e-3, area = PI_CONST * r * r;
@@ -265,11 +283,12 @@ void test_slices()
 void test_keywords()
 {
   const Settings defaults;
-  check(defaults.rho == 1000.0 && defaults.s == 2.65 && defaults.cd == 0.4,
-        "the table's defaults: rho, s, cd");
-  check(defaults.drag == DRAG_FRONTAL && defaults.fluid == FLUID_LOGLAW &&
-            defaults.shelter == SHELTER_EXPOSED && defaults.turbulence == 1,
-        "the table's defaults: drag, fluid, shelter, turbulence");
+  check(defaults.rho == 1000.0 && defaults.s == 2.65 && defaults.c_d == 0.4,
+        "the table's defaults: rho, s, c_d");
+  check(defaults.drag == DRAG_FRONTAL && defaults.fluid == FLUID_RANS &&
+            defaults.shelter == SHELTER_EXPOSED && defaults.turbulence == 1 &&
+            defaults.turbulence_interval == 0 && defaults.seed == 1,
+        "the table's defaults: drag, fluid, shelter, turbulence, its interval and seed");
   check(defaults.band == 0.0 && defaults.phi_max == 0.0 && defaults.bottom == NO_LEVEL,
         "derived defaults are left to the fix");
   for (int k = 0; k < N_KEYWORDS; k++) {
@@ -309,6 +328,7 @@ int main()
 {
   test_laminar_film();
   test_clear_water_balance_and_log_layer();
+  test_whole_grain_nodes();
   test_frontal_integral();
   test_slices();
   test_keywords();
