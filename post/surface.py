@@ -8,13 +8,18 @@ the run's `flow.surface` rule: `highest`, the highest grain centre (the paper's 
 runs made before the rule existed used), or `packed`, the highest centre in the packed bed: the
 solid area fraction is profiled in horizontal strips of height d_max/4 from the box floor, each
 disc spread over its strips with the sphere's cumulative volume (2 + 3u - u^3)/4 exactly as
-fix mbs_flow does, and a grain counts if its centre's strip holds at least `packed_fraction`.
+fix mbs_flow does, and a grain counts if its centre's strip holds at least `packed_fraction`;
+or `contact`, the highest centre of a grain touching another (the bed's grains: one in flight
+touches none; the frozen bottom is not in the dump, so a grain touching it alone does not count
+here, which only the lowest layer can do).
 The surface composition (armouring) is the area (2-D) or volume (3-D) fraction of each class
 among the surface grains. Heights are along the run's vertical axis (y in 2-D, z in 3-D)."""
 
 from __future__ import annotations
 
 import numpy as np
+
+from scipy.spatial import cKDTree
 
 from .base import FrameAnalysis
 from mbs.io.frame import GrainFrame
@@ -61,6 +66,38 @@ def packed_top(frame: GrainFrame, band: float, packed_fraction: float) -> float 
     return float(candidates.max()) if candidates.size else None
 
 
+CONTACT_SLACK = 1.0e-9     # as fix mbs_flow: touching within round-off of the sum of radii
+
+
+def touching(frame: GrainFrame) -> np.ndarray:
+    """Whether each grain overlaps another (periodic streamwise, and spanwise in 3-D): centres
+    closer than (r_i + r_j)(1 + CONTACT_SLACK)."""
+    r = 0.5 * frame.diameter
+    pos = np.stack([frame.x, frame.height] + ([frame.y] if frame.dimension == 3 else []), axis=1)
+    reach = 2.0 * r.max() * (1.0 + CONTACT_SLACK)
+    # periodic images of the grains within reach of a periodic face, with the index they copy
+    periods = [frame.length] + ([frame.width] if frame.dimension == 3 else [])
+    axes = [0] + ([2] if frame.dimension == 3 else [])
+    points, owner = [pos], [np.arange(len(r))]
+    for axis, period in zip(axes, periods):
+        lo = float(frame.box_lo[0 if axis == 0 else 1])
+        base, base_owner = np.concatenate(points), np.concatenate(owner)
+        for shift, near in ((period, base[:, axis] < lo + reach),
+                            (-period, base[:, axis] > lo + period - reach)):
+            copy = base[near].copy()
+            copy[:, axis] += shift
+            points.append(copy), owner.append(base_owner[near])
+    points, owner = np.concatenate(points), np.concatenate(owner)
+    pairs = cKDTree(points).query_pairs(reach, output_type="ndarray")
+    i, j = owner[pairs[:, 0]], owner[pairs[:, 1]]
+    distance = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
+    hit = (i != j) & (distance < (r[i] + r[j]) * (1.0 + CONTACT_SLACK))
+    out = np.zeros(len(r), dtype=bool)
+    out[i[hit]] = True
+    out[j[hit]] = True
+    return out
+
+
 def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: float,
                 rule: str = "highest", packed_fraction: float = 0.2, roughness: str = "fraction"):
     """(y_top, y_b, k_s, area (2-D) or volume (3-D) fraction per class) of one frame."""
@@ -69,6 +106,9 @@ def bed_surface(frame: GrainFrame, class_of: np.ndarray, n_classes: int, d_max: 
     if rule == "packed":
         top = packed_top(frame, d_max, packed_fraction)
         y_top = y_top if top is None else top
+    elif rule == "contact":
+        resting = touching(frame)
+        y_top = float(height[resting].max()) if resting.any() else y_top
     surface = (height >= y_top - d_max) & (height <= y_top)
     d = frame.diameter[surface]
     weight = d ** frame.dimension          # a grain's share of the bed: area in 2-D, volume in 3-D

@@ -25,9 +25,10 @@ from . import grading
 CONTACT_MODES = ("paper", "scaled", "hooke_history")
 DT_POLICIES = ("refuse", "shorten")
 SHELTER_RULES = ("none", "below", "exposed")
-SURFACE_RULES = ("packed", "highest")
+SURFACE_RULES = ("packed", "highest", "contact")
 FLUID_MODELS = ("loglaw", "rans")
 DRAG_RULES = ("frontal", "centre", "volume")
+CD_LAWS = ("constant", "newton_stokes")
 ROUGHNESS_RULES = ("fraction", "number")
 SETTLE_METHODS = ("alike", "drag")
 SORTED_SHARES = ("band", "top")
@@ -287,8 +288,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
                        "sheltering rule of fix mbs_flow: none, below or exposed (drag = centre "
                        "only)"),
         "surface": Key(str, "packed", _one_of(SURFACE_RULES),
-                       "y_top of fix mbs_flow: packed (highest centre in the packed bed) or "
-                       "highest (the paper's literal rule)"),
+                       "y_top of fix mbs_flow: packed (highest centre in the packed bed), "
+                       "highest (the paper's literal rule) or contact (highest centre of a "
+                       "grain touching another: the bed's grains, a grain in flight touches "
+                       "none)"),
         "packed_fraction": Key(float, 0.2,
                                _within(0.0, 1.0, "a solid fraction", low_open=True,
                                        high_open=True),
@@ -338,6 +341,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                  "a larger one makes the packed bed's drag too stiff for the "
                                  "time step"),
                          "fluid rans: drag factor (1 - phi)^-hindrance (0: the paper's drag)"),
+        "cd_law": Key(str, "constant", _one_of(CD_LAWS),
+                      "fluid rans: drag coefficient: constant (material.c_d, the paper's) or "
+                      "newton_stokes (0.44 + 24.4/Re_p, Re_p = |w| d / nu: YADE's "
+                      "HydroForceEngine)"),
+        "lift": Key(float, 0.0,
+                    _within(0.0, 2.0, "measured lift coefficients of bed grains are 0.1-0.5"),
+                    "fluid rans: shear lift coefficient C_L, lift 0.5 rho C_L A2 d^2 (w_top^2 "
+                    "- w_bottom^2) (Wiberg & Smith 1985: 0.2; 0: none)"),
+        "profile_bottom": Key(bool, False, None,
+                              "fluid rans: the frozen bottom counts in the column's solid "
+                              "fraction (as YADE's HydroForceEngine counts it)"),
     },
     "run": {
         "spinup_time": Key(float, None, _within(0.0, TIME_MAX, _TIME_WHY),

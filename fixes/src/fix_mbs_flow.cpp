@@ -112,7 +112,11 @@ FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
 
   // the units, configured once: the drag rule's loops are chosen here
   turbulence.seed = static_cast<uint64_t>(settings.seed);
-  forcing.set(settings.rho, settings.c_d, settings.s, settings.g);
+  // cd_law, lift and profile_bottom are the solved flow's: the log law keeps the paper's drag
+  const bool rans = (settings.fluid == FLUID_RANS);
+  forcing.set(settings.rho, settings.c_d, settings.s, settings.g,
+              rans ? settings.cd_law : CD_CONSTANT, settings.nu, rans ? settings.lift : 0.0);
+  solved.profile_bottom = rans && settings.profile_bottom;
   bed.rule.band = settings.band;
   bed.rule.surface = settings.surface;
   bed.rule.packed_fraction = settings.packed_fraction;
@@ -265,6 +269,7 @@ Grains FixMbsFlow::grains()
 {
   Grains view;
   view.n = atom->nlocal;
+  view.n_all = atom->nlocal + atom->nghost;
   view.x = atom->x;
   view.v = atom->v;
   view.f = atom->f;

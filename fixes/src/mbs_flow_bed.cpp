@@ -15,6 +15,11 @@ namespace {
 
 constexpr double STRIPS_PER_BAND = 4.0;    // strip height of the solid-fraction profile = band / 4
 constexpr double MAX_STRIPS = 1.0e6;       // a profile larger than this is refused
+// two grains touch when their centres are closer than (r_i + r_j)(1 + CONTACT_SLACK): a grain
+// resting on another overlaps it by its weight's compression (1e-4 - 1e-3 d), one placed exactly
+// touching (a constructed bed) is within round-off of the sum
+constexpr double CONTACT_SLACK = 1.0e-9;
+constexpr double CELLS_PER_ATOM = 4.0;    // the contact search's cell list: at most this many cells
 
 }    // namespace
 
@@ -38,14 +43,22 @@ void BedLevel::detect(const Grains &grains, Ranks &ranks, int64_t step, const Bo
 
   // surface packed: the packed bed's top moves slowly, so it is profiled every surface_every
   // steps and at each setup; if no strip is packed (a few loose grains) the highest centre
+  // surface contact: the bed's grains (touching another atom) change on the same time scale,
+  // searched as often
   const bool packed = (rule.surface == SURFACE_PACKED);
-  if (packed && (!packed_valid || step % rule.surface_every == 0)) {
-    const Strips strips = strip_geometry(box);
-    profile_solid(grains, ranks, strips);
-    packed_level = highest_centre(grains, ranks, &strips);
+  const bool contact = (rule.surface == SURFACE_CONTACT);
+  if ((packed || contact) && (!packed_valid || step % rule.surface_every == 0)) {
+    if (packed) {
+      const Strips strips = strip_geometry(box);
+      profile_solid(grains, ranks, strips);
+      packed_level = highest_centre(grains, ranks, &strips);
+    } else {
+      packed_level = contact_top(grains, ranks);
+    }
     packed_valid = true;
   }
-  top = (packed && packed_level > NO_LEVEL) ? packed_level : highest_centre(grains, ranks, nullptr);
+  top = ((packed || contact) && packed_level > NO_LEVEL) ? packed_level
+                                                         : highest_centre(grains, ranks, nullptr);
 
   // branch-free loop: the test below is unpredictable in a bed, and this runs every step
   const double floor_level = top - rule.band;
@@ -166,6 +179,92 @@ double BedLevel::highest_centre(const Grains &grains, Ranks &ranks, const Strips
     }
     const double candidate = in ? y : NO_LEVEL;
     top_local = (candidate > top_local) ? candidate : top_local;
+  }
+  double highest = NO_LEVEL;
+  ranks.max(&top_local, &highest, 1);
+  return highest;
+}
+
+/* ----------------------------------------------------------------------
+   surface contact: which local grains of the group touch another atom
+   (local or ghost, of any group: the frozen bottom too), by a cell list
+   over every atom this rank sees, cells at least one largest diameter
+   wide; the highest centre of those over all ranks, NO_LEVEL if none (every
+   grain in flight)
+------------------------------------------------------------------------- */
+
+double BedLevel::contact_top(const Grains &grains, Ranks &ranks)
+{
+  double **x = grains.x;
+  const double *radius = grains.radius;
+  const int n_all = grains.n_all > grains.n ? grains.n_all : grains.n;
+  const int vert = grains.vertical;
+  touch.assign(grains.n, 0);
+  double lo[3] = {1.0e300, 1.0e300, 1.0e300}, hi[3] = {-1.0e300, -1.0e300, -1.0e300};
+  double r_max = 0.0;
+  for (int j = 0; j < n_all; j++) {
+    r_max = std::fmax(r_max, radius[j]);
+    for (int a = 0; a < 3; a++) {
+      lo[a] = std::fmin(lo[a], x[j][a]);
+      hi[a] = std::fmax(hi[a], x[j][a]);
+    }
+  }
+  double top_local = NO_LEVEL;
+  if (n_all > 1 && r_max > 0.0) {
+    // cells of at least 2 r_max: the atoms a grain can touch are in its cell and the next ones
+    double size = 2.0 * r_max * (1.0 + CONTACT_SLACK);
+    int count[3];
+    for (;;) {
+      double cells = 1.0;
+      for (int a = 0; a < 3; a++) {
+        count[a] = static_cast<int>((hi[a] - lo[a]) / size) + 1;
+        cells *= count[a];
+      }
+      if (cells <= CELLS_PER_ATOM * n_all + 27.0) break;
+      size *= 2.0;    // a sparse spread of atoms (grains far in flight): coarser cells
+    }
+    const double inv = 1.0 / size;
+    auto cell_of = [&](int j, int *c) {
+      for (int a = 0; a < 3; a++) {
+        const int k = static_cast<int>((x[j][a] - lo[a]) * inv);
+        c[a] = (k < count[a]) ? k : count[a] - 1;
+      }
+    };
+    cell_head.assign(static_cast<size_t>(count[0]) * count[1] * count[2], -1);
+    cell_next.assign(n_all, -1);
+    for (int j = 0; j < n_all; j++) {
+      int c[3];
+      cell_of(j, c);
+      int &head = cell_head[(static_cast<size_t>(c[2]) * count[1] + c[1]) * count[0] + c[0]];
+      cell_next[j] = head;
+      head = j;
+    }
+    for (int i = 0; i < grains.n; i++) {
+      if (!grains.in(i)) continue;
+      int c[3];
+      cell_of(i, c);
+      bool found = false;
+      for (int dz = -1; dz <= 1 && !found; dz++)
+        for (int dy = -1; dy <= 1 && !found; dy++)
+          for (int dx = -1; dx <= 1 && !found; dx++) {
+            const int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
+            if (cx < 0 || cy < 0 || cz < 0 || cx >= count[0] || cy >= count[1] || cz >= count[2])
+              continue;
+            for (int j = cell_head[(static_cast<size_t>(cz) * count[1] + cy) * count[0] + cx];
+                 j >= 0 && !found; j = cell_next[j]) {
+              if (j == i) continue;
+              const double reach = (radius[i] + radius[j]) * (1.0 + CONTACT_SLACK);
+              double d2 = 0.0;
+              for (int a = 0; a < 3; a++) {
+                const double delta = x[i][a] - x[j][a];
+                d2 += delta * delta;
+              }
+              found = d2 < reach * reach;
+            }
+          }
+      touch[i] = found ? 1 : 0;
+      if (found && x[i][vert] > top_local) top_local = x[i][vert];
+    }
   }
   double highest = NO_LEVEL;
   ranks.max(&top_local, &highest, 1);

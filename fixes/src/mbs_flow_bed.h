@@ -4,7 +4,9 @@
    highest centre (surface highest, the paper's rule) or the highest centre
    in the packed bed (surface packed: a grain whose strip of the
    solid-fraction profile is at least packed_fraction, so that grains in
-   flight do not lift the bed); the surface grains, centres within `band`
+   flight do not lift the bed), or the highest centre of a grain of the bed
+   (surface contact: one that touches another atom, of any group, local or
+   ghost; a grain in flight touches none); the surface grains, centres within `band`
    below y_top; y_b their mean centre height and k_s their mean diameter,
    weighted by size fraction or by number. Two or three reductions a step.
 
@@ -25,9 +27,10 @@ namespace MbsFlow {
 
 struct BedRule {
   double band;               // thickness of the surface band below y_top, m
-  int surface;               // what y_top is: SURFACE_HIGHEST or SURFACE_PACKED
+  int surface;               // what y_top is: SURFACE_HIGHEST, SURFACE_PACKED or SURFACE_CONTACT
   double packed_fraction;    // solid fraction of a strip in the packed bed (surface packed)
-  int surface_every;         // steps between solid-fraction profiles (surface packed)
+  int surface_every;         // steps between solid-fraction profiles (surface packed) or
+                             // contact searches (surface contact)
   int roughness;             // k_s by ROUGHNESS_FRACTION or ROUGHNESS_NUMBER
 };
 
@@ -49,11 +52,20 @@ class BedLevel {
   // than a million strips of band/4
   void detect(const Grains &grains, Ranks &ranks, int64_t step, const Box &box);
   void forget() { packed_valid = false; }
-  double memory_usage() const { return 8.0 * (strip_local.capacity() + strip_solid.capacity()); }
+  double memory_usage() const
+  {
+    return 8.0 * (strip_local.capacity() + strip_solid.capacity()) +
+        4.0 * (cell_head.capacity() + cell_next.capacity());
+  }
+  // whether grain i (local) overlaps another atom: their centres closer than the sum of their
+  // radii times (1 + CONTACT_SLACK); refreshed by contact_top
+  bool touching(int i) const { return i < static_cast<int>(touch.size()) && touch[i]; }
 
  private:
-  double packed_level;    // y_top of the packed bed at the last profile (surface packed)
+  double packed_level;    // y_top of the packed bed (or of the bed's grains) at the last profile
   bool packed_valid;
+  std::vector<int> cell_head, cell_next;    // the contact search's cell list (surface contact)
+  std::vector<char> touch;                  // per local atom: touching another
   std::vector<double> strip_local, strip_solid;    // solid per horizontal strip
 
   struct Strips {           // geometry of the solid-fraction profile (surface packed)
@@ -64,6 +76,7 @@ class BedLevel {
   Strips strip_geometry(const Box &box) const;
   void profile_solid(const Grains &grains, Ranks &ranks, const Strips &strips);
   double highest_centre(const Grains &grains, Ranks &ranks, const Strips *packed) const;
+  double contact_top(const Grains &grains, Ranks &ranks);
 };
 
 // the largest diameter of the group's grains over the ranks; throws Refusal if it is zero

@@ -8,10 +8,12 @@
    The drag rule (`drag`: frontal, centre, volume) is chosen once per run:
    the loops over the grains of the log law (mbs_flow_loglaw.h) and of the
    solved flow (mbs_flow_solved.h) are templates on it, so that no grain
-   tests it. The drag coefficient is a constant C_D, the paper's; a law
-   C_D(Re_p) of the particle Reynolds number |w| d / nu would enter where
-   0.5 rho C_D multiplies |w| w: Forcing::quadratic for a grain, and per
-   height (node or slice) in frontal_integral and slice_drag.
+   tests it. The drag coefficient is the paper's constant C_D, or (cd_law
+   newton_stokes, the solved flow) C_D = 0.44 + 24.4 / Re_p of the particle
+   Reynolds number Re_p = |w| d / nu (YADE's HydroForceEngine): then
+   0.5 rho C_D |w| w = 0.5 rho 0.44 (|w| + lambda) w with lambda = 24.4 nu /
+   (0.44 d), a grain's constant, so each rule keeps its shape and a
+   lambda of 0 is the constant law to the bit.
 
    The frontal rule integrates the quadratic drag over the grain's frontal
    disc, dF = 0.5 rho C_D |w(z)| w(z) dA, dA = w(z) dz, w(z) = 2 sqrt(r^2 -
@@ -24,6 +26,7 @@
 
 #include "mbs_flow_column.h"
 #include "mbs_flow_grains.h"
+#include "mbs_flow_keywords.h"
 #include "mbs_flow_turbulence.h"
 
 #include <cmath>
@@ -31,6 +34,11 @@
 #include <vector>
 
 namespace MbsFlow {
+
+// cd_law newton_stokes: C_D = NEWTON_CD + STOKES_CD / Re_p (YADE's HydroForceEngine,
+// pkg/common/HydroForceEngine.cpp; Newton's quadratic and Stokes's linear limits added)
+constexpr double NEWTON_CD = 0.44;
+constexpr double STOKES_CD = 24.4;
 
 // fraction of a sphere's volume below height u
 inline double sphere_below(double u)
@@ -87,17 +95,25 @@ struct DragIntegral {
 ------------------------------------------------------------------------- */
 
 struct Forcing {
-  double drag_area;    // 0.5 rho C_D A2 (times d^2 |w| w: a grain's drag)
-  double drag_unit;    // 0.5 rho C_D (times a drag integral)
+  double drag_area;    // 0.5 rho C_D A2 (times d^2 |w| w: a grain's drag); C_D = NEWTON_CD
+  double drag_unit;    // 0.5 rho C_D (times a drag integral)      under cd_law newton_stokes
+  double linear;       // nu STOKES_CD / NEWTON_CD under cd_law newton_stokes, else 0
   double weight;       // rho (s - 1) A3 g (times d^3: the submerged weight)
+  double lift_area;    // 0.5 rho C_L A2 (times d^2 (w_top^2 - w_bottom^2): the shear lift)
   double **out;        // per-atom outputs, 4 per atom
 
-  void set(double rho, double cd, double s, double g)
+  void set(double rho, double cd, double s, double g, int cd_law, double nu, double lift)
   {
-    drag_area = 0.5 * rho * cd * A2;
-    drag_unit = 0.5 * rho * cd;
+    const double c = (cd_law == CD_NEWTON_STOKES) ? NEWTON_CD : cd;
+    drag_area = 0.5 * rho * c * A2;
+    drag_unit = 0.5 * rho * c;
+    linear = (cd_law == CD_NEWTON_STOKES) ? nu * STOKES_CD / NEWTON_CD : 0.0;
     weight = rho * (s - 1.0) * A3 * g;
+    lift_area = 0.5 * rho * lift * A2;
   }
+
+  // a grain's lambda: the linear part of its drag per unit |w| (0 under the constant law)
+  MBS_INLINE double lambda(double d) const { return (linear > 0.0) ? linear / d : 0.0; }
 
   MBS_INLINE void quadratic(const Grains &grains, int i, double u_fluid, double v_fluid,
                             double factor) const
@@ -110,7 +126,8 @@ struct Forcing {
     const double wu = u_fluid - v[0];
     const double wv = v_fluid - v[vert];
     const double wl = three_d ? -v[1] : 0.0;    // lateral (3-D): relative motion only
-    const double c = drag_area * d * d * std::sqrt(wu * wu + wv * wv + wl * wl) * factor;
+    const double c =
+        drag_area * d * d * (std::sqrt(wu * wu + wv * wv + wl * wl) + lambda(d)) * factor;
 
     f[0] += c * wu;
     f[vert] += c * wv - weight * d * d * d;
@@ -120,6 +137,18 @@ struct Forcing {
     out[i][1] = v_fluid;
     out[i][2] = c * wu;
     out[i][3] = c * wv;
+  }
+
+  // the shear lift on grain i from the mean flow at its top and bottom (u_top, u_bottom),
+  // relative to its streamwise velocity: vertical, added to its force and its drag_v output
+  MBS_INLINE void lift(const Grains &grains, int i, double u_top, double u_bottom) const
+  {
+    const double d = 2.0 * grains.radius[i];
+    const double vx = grains.v[i][0];
+    const double wt = u_top - vx, wb = u_bottom - vx;
+    const double force = lift_area * d * d * (wt * wt - wb * wb);
+    grains.f[i][grains.vertical] += force;
+    out[i][3] += force;
   }
 
   MBS_INLINE void integral(const Grains &grains, int i, const DragIntegral &drag) const
@@ -308,22 +337,30 @@ inline void compact_slices(const Column &column, const double *area, int first, 
 template <bool SINKS>
 MBS_INLINE DragIntegral slice_drag(const double *flow, int first, int count, double dry, double wet,
                                    double moving, double up, double vp, double vx, double vy,
-                                   double vl, double sink_scale, double *drag, double *jac)
+                                   double vl, double lambda, double sink_scale, double *drag,
+                                   double *jac)
 {
   const double wx0 = up - vx, wy = vp - vy, cross = wy * wy + vl * vl;
   double ix[2] = {0.0, 0.0}, im[2] = {0.0, 0.0};
   for (int j = 0; j < count; j++) {
     const double wx = flow[2 * j] + wx0, w2 = wx * wx + cross;
-    const double m = flow[2 * j + 1] * std::sqrt(w2);
+    const double speed = std::sqrt(w2);
+    const double m = flow[2 * j + 1] * (speed + lambda);
     ix[j & 1] += m * wx;
     im[j & 1] += m;
     if (SINKS) {
       drag[first + j] += sink_scale * m * wx;
-      jac[first + j] += (w2 > 0.0) ? sink_scale * m * (1.0 + wx * wx / w2) : 0.0;
+      // d(m wx)/dU: m (1 + wx^2/|w|^2) for the quadratic law, m + a |w| wx^2/|w|^2 with lambda
+      if (w2 > 0.0)
+        jac[first + j] += (lambda > 0.0)
+            ? sink_scale * (m + flow[2 * j + 1] * speed * (wx * wx / w2))
+            : sink_scale * m * (1.0 + wx * wx / w2);
+      else
+        jac[first + j] += sink_scale * m;
     }
   }
   const double sx = ix[0] + ix[1], sm = im[0] + im[1];
-  const double m_dry = dry * std::sqrt(vx * vx + vy * vy + vl * vl);
+  const double m_dry = dry * (std::sqrt(vx * vx + vy * vy + vl * vl) + lambda);
   DragIntegral out;
   out.x = sx - m_dry * vx;
   out.y = sm * wy - m_dry * vy;

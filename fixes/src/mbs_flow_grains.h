@@ -31,6 +31,7 @@ constexpr double A3 = PI_CONST / 6.0;    // volume = A3 d^3
 // read and added to in place; only those whose mask has `bit` are the fix's
 struct Grains {
   int n;                   // local atoms
+  int n_all;               // local atoms and then the ghosts this rank sees (x, radius hold all)
   double **x, **v, **f;    // position, velocity, force
   const double *radius;    // m
   const int *mask;         // group masks

@@ -44,9 +44,10 @@ const Keyword KEYWORDS[] = {
   {"shelter", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "none|below|exposed", "",
    "sheltering rule for grains in the bed (`drag centre` only)", "exposed", false, "flow.shelter", nullptr,
    &Settings::shelter},
-  {"surface", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "highest|packed", "",
-   "what `y_top` is: the highest grain centre (the paper's rule), or the highest centre in the "
-   "packed bed", "packed", false, "flow.surface", nullptr, &Settings::surface},
+  {"surface", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "highest|packed|contact", "",
+   "what `y_top` is: the highest grain centre (the paper's words), the highest centre in the "
+   "packed bed, or the highest centre of a grain touching another (the bed's grains: one in "
+   "flight touches none)", "packed", false, "flow.surface", nullptr, &Settings::surface},
   {"packed_fraction", KIND_REAL, BOUND_OPEN, 0.0, BOUND_OPEN, 1.0, "", "",
    "solid fraction of a strip that counts as packed bed (`surface packed`)", "0.2", false, "flow.packed_fraction",
    &Settings::packed_fraction, nullptr},
@@ -75,6 +76,17 @@ const Keyword KEYWORDS[] = {
   {"hindrance", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_CLOSED, 10.0, "", "",
    "exponent xi of the drag factor (1 - phi)^-xi (`fluid rans`)", "0", false, "flow.hindrance",
    &Settings::hindrance, nullptr},
+  {"cd_law", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "constant|newton_stokes", "",
+   "the drag coefficient: the constant `c_d`, or 0.44 + 24.4/Re_p of the particle Reynolds number "
+   "Re_p = |w| d / nu, the sum of Newton's and Stokes's limits that YADE's HydroForceEngine uses "
+   "(`fluid rans`)", "constant", false, "flow.cd_law", nullptr, &Settings::cd_law},
+  {"lift", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_CLOSED, 2.0, "", "",
+   "coefficient C_L of the shear lift 0.5 rho C_L A2 d^2 (w_top^2 - w_bottom^2) on the mean "
+   "flow's relative velocity at a grain's top and bottom (Wiberg & Smith 1985: 0.2; 0: none; "
+   "`fluid rans`)", "0", false, "flow.lift", &Settings::lift, nullptr},
+  {"profile_bottom", KIND_SWITCH, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "", "",
+   "the atoms outside the group (the frozen bottom) count in the column's solid fraction "
+   "(`fluid rans`)", "no", false, "flow.profile_bottom", nullptr, &Settings::profile_bottom},
   {"mixing_length", KIND_SWITCH, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "", "",
    "eddy viscosity on, or a laminar fluid (`fluid rans`)", "yes", false, "", nullptr,
    &Settings::mixing_length},
@@ -144,7 +156,8 @@ Settings::Settings() :
     rho(0.0), s(0.0), c_d(0.0), c_m(0.0), kappa(0.0), ar(0.0), depth(0.0), g(0.0), turbulence(0),
     turbulence_interval(0), seed(0), band(0.0), shelter(0), surface(0), packed_fraction(0.0),
     surface_every(0), roughness(0), fluid(0), drag(0), nu(0.0), phi_max(0.0), grid(0.0),
-    coupling_every(0), hindrance(0.0), mixing_length(0), bottom(NO_LEVEL), given(N_KEYWORDS, false)
+    coupling_every(0), hindrance(0.0), cd_law(0), lift(0.0), profile_bottom(0), mixing_length(0),
+    bottom(NO_LEVEL), given(N_KEYWORDS, false)
 {
   // the defaults are the table's, through the parser that reads the deck
   for (int k = 0; k < N_KEYWORDS; k++)

@@ -18,10 +18,11 @@ namespace MbsFlow {
 
 // the values of the choice keywords, in the order of their words in the table
 enum Shelter { SHELTER_NONE, SHELTER_BELOW, SHELTER_EXPOSED };
-enum Surface { SURFACE_HIGHEST, SURFACE_PACKED };
+enum Surface { SURFACE_HIGHEST, SURFACE_PACKED, SURFACE_CONTACT };
 enum Roughness { ROUGHNESS_FRACTION, ROUGHNESS_NUMBER };
 enum Fluid { FLUID_LOGLAW, FLUID_RANS };
 enum Drag { DRAG_FRONTAL, DRAG_CENTRE, DRAG_VOLUME };
+enum CdLaw { CD_CONSTANT, CD_NEWTON_STOKES };
 
 constexpr double NO_LEVEL = -1.0e300;    // "not given" for a height: below any height
 constexpr double MEASURED = -1.0;        // phi_max measured at the first setup
@@ -38,6 +39,9 @@ struct Settings {
   double nu, phi_max, grid;
   int coupling_every;
   double hindrance;
+  int cd_law;
+  double lift;
+  int profile_bottom;
   int mixing_length;
   double bottom;
   std::vector<bool> given;    // per keyword of the table: named by the deck

@@ -36,8 +36,8 @@ class SpinUpDrag : public Column::Sources {
 }    // namespace
 
 SolvedFlow::SolvedFlow() :
-    ready(false), coupled_step(-1.0), stress_fluid(0.0), stress_total(0.0), rule(DRAG_FRONTAL),
-    profile_pass(&SolvedFlow::profile_as<DRAG_FRONTAL>),
+    ready(false), coupled_step(-1.0), stress_fluid(0.0), stress_total(0.0), profile_bottom(false),
+    rule(DRAG_FRONTAL), profile_pass(&SolvedFlow::profile_as<DRAG_FRONTAL>),
     forces_pass(&SolvedFlow::forces_as<DRAG_FRONTAL>)
 {
 }
@@ -237,6 +237,7 @@ template <int RULE> void SolvedFlow::profile_as(const FluidStep &step, bool fluc
       turbulence.fluctuation(i, grains.id[i], window, NEZU_U * u_shear, NEZU_V * u_shear, u_prime,
                              v_fluid);
     }
+    const double lambda = step.forcing->lambda(d);
     const double grain_solid = three_d ? A3 * d * d * d
                                        : PI_CONST * r * r;    // sphere, or disc area
     const double per_volume = grain_solid / (A3 * d * d * d);
@@ -263,7 +264,7 @@ template <int RULE> void SolvedFlow::profile_as(const FluidStep &step, bool fluc
       }
       slice_drag<true>(slice_flow.data() + 2 * record.start, record.first, record.count, record.dry,
                        record.wet, record.moving, u_prime, v_fluid, v[i][0], v[i][vert],
-                       three_d ? v[i][1] : 0.0, half_rho_cd * per_volume, drag, jac);
+                       three_d ? v[i][1] : 0.0, lambda, half_rho_cd * per_volume, drag, jac);
       continue;
     }
 
@@ -275,9 +276,15 @@ template <int RULE> void SolvedFlow::profile_as(const FluidStep &step, bool fluc
     const double wl = three_d ? -v[i][1] : 0.0;
     const double w2 = wu * wu + wv * wv + wl * wl;
     const int k_centre = column.cell_of(y);
-    const double c = drag_coeff * d * d * sqrt(w2) * hinder[k_centre];
-    // d(c wu)/dU for the quadratic drag: c (1 + wu^2/|w|^2)
-    const double dc = (w2 > 0.0) ? c * (1.0 + wu * wu / w2) : 0.0;
+    const double speed = sqrt(w2);
+    const double c = drag_coeff * d * d * (speed + lambda) * hinder[k_centre];
+    // d(c wu)/dU: c (1 + wu^2/|w|^2) for the quadratic drag, c + c_q |w| wu^2/|w|^2 with lambda
+    double dc = 0.0;
+    if (w2 > 0.0)
+      dc = (lambda > 0.0) ? c + drag_coeff * d * d * hinder[k_centre] * speed * (wu * wu / w2)
+                          : c * (1.0 + wu * wu / w2);
+    else
+      dc = c;
 
     const double slip = u_prime - v[i][0];
     double below_weight = sphere_below(u_first);
@@ -298,9 +305,37 @@ template <int RULE> void SolvedFlow::profile_as(const FluidStep &step, bool fluc
       jac[k_centre] += per_volume * dc;
     }
   }
+  if (profile_bottom) add_others_solid(grains, solid);
   cell_sum.resize(3 * static_cast<size_t>(n));
   step.ranks->sum(column.sources.data(), cell_sum.data(), 3 * n);
   column.set_sources(cell_sum.data());
+}
+
+/* ----------------------------------------------------------------------
+   profile_bottom: the solid of the atoms outside the group (the frozen
+   bottom: at rest, no drag from the fix) in the cells they overlap, as a
+   grain of the group's is counted
+------------------------------------------------------------------------- */
+
+void SolvedFlow::add_others_solid(const Grains &grains, double *solid) const
+{
+  double **x = grains.x;
+  const double *radius = grains.radius;
+  const bool three_d = grains.three_d();
+  for (int i = 0; i < grains.n; i++) {
+    if (grains.in(i)) continue;
+    const double r = radius[i], y = x[i][grains.vertical];
+    if (!(r > 0.0) || y + r <= column.bottom || y - r >= column.surface) continue;
+    const double grain_solid = three_d ? 4.0 / 3.0 * PI_CONST * r * r * r : PI_CONST * r * r;
+    const double inv_r = 1.0 / r;
+    const int k_first = column.cell_of(y - r), k_last = column.cell_of(y + r);
+    double below = solid_below((column.bottom + k_first * column.h - y) * inv_r, three_d);
+    for (int k = k_first; k <= k_last; k++) {
+      const double above = solid_below((column.bottom + (k + 1) * column.h - y) * inv_r, three_d);
+      solid[k] += grain_solid * (above - below);
+      below = above;
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -387,8 +422,10 @@ template <int RULE> void SolvedFlow::forces_as(const FluidStep &step)
                        slice_drag<false>(slice_flow.data() + 2 * record.start, record.first,
                                          record.count, record.dry, record.wet, record.moving,
                                          u_prime, v_prime, v[i][0], v[i][vert],
-                                         three_d ? v[i][1] : 0.0, 0.0, nullptr, nullptr));
+                                         three_d ? v[i][1] : 0.0, forcing.lambda(2.0 * radius[i]),
+                                         0.0, nullptr, nullptr));
     }
+    lift_pass(step);
     return;
   }
 
@@ -412,5 +449,28 @@ template <int RULE> void SolvedFlow::forces_as(const FluidStep &step)
     if (!grains.in(i)) continue;
     const double factor = hinder ? column.hinder_cell[column.cell_of(x[i][vert])] : 1.0;
     forcing.quadratic(grains, i, out[i][0], out[i][1], factor);
+  }
+  lift_pass(step);
+}
+
+/* ----------------------------------------------------------------------
+   the shear lift (Wiberg & Smith 1985, eq. 6; lift > 0): on every grain of
+   the group, from the column's mean U at its top and bottom (the cells
+   holding them; 0 below the grid) relative to its own streamwise velocity.
+   Vertical only, so it takes no momentum from the streamwise column.
+------------------------------------------------------------------------- */
+
+void SolvedFlow::lift_pass(const FluidStep &step)
+{
+  const Forcing &forcing = *step.forcing;
+  if (!(forcing.lift_area > 0.0)) return;
+  const Grains &grains = *step.grains;
+  double **x = grains.x;
+  const double *radius = grains.radius;
+  const int vert = grains.vertical;
+  for (int i = 0; i < grains.n; i++) {
+    if (!grains.in(i)) continue;
+    const double y = x[i][vert], r = radius[i];
+    forcing.lift(grains, i, column.velocity_at(y + r), column.velocity_at(y - r));
   }
 }

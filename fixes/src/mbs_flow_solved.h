@@ -28,6 +28,7 @@ class SolvedFlow {
   bool ready;             // the clear-water profile is converged (or read from a restart)
   double coupled_step;    // last step the fluid was advanced (a double, for the restart)
   double stress_fluid, stress_total;    // at the initial bed level, Pa (Column::bed_stresses)
+  bool profile_bottom;    // the atoms outside the group count in the cells' solid fraction
 
   SolvedFlow();
   void set_rule(int drag_rule);    // DRAG_*: the passes over the grains of this rule
@@ -84,6 +85,8 @@ class SolvedFlow {
   void (SolvedFlow::*forces_pass)(const FluidStep &);
   template <int RULE> void profile_as(const FluidStep &step, bool fluctuate);
   template <int RULE> void forces_as(const FluidStep &step);
+  void lift_pass(const FluidStep &step);
+  void add_others_solid(const Grains &grains, double *solid) const;
   void lay_slices(const Grains &grains, int i);
   void refresh_slices(const Grains &grains);
 };

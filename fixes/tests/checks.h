@@ -98,6 +98,7 @@ class GrainSet {
     rows(outputs, out_rows);
     MbsFlow::Grains grains;
     grains.n = static_cast<int>(radii.size());
+    grains.n_all = grains.n;
     grains.x = x_rows.data();
     grains.v = v_rows.data();
     grains.f = f_rows.data();

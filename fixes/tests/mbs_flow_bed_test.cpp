@@ -3,7 +3,9 @@
    of three hexagonal rows the band mean is the mean centre of the rows
    within one band below the top row; a grain in flight above the bed is
    the surface under `surface highest` (the paper's rule) and leaves y_b
-   unchanged under `surface packed`; k_s is the fraction-weighted mean
+   unchanged under `surface packed` and `surface contact` (it touches no
+   grain), while a grain resting on the top row is the surface under
+   `surface contact` as under the paper's rule; k_s is the fraction-weighted mean
    diameter, sum d^3 / sum d^2 in 2-D and sum d^4 / sum d^3 in 3-D, or the
    number mean.
 ------------------------------------------------------------------------- */
@@ -112,6 +114,46 @@ void test_a_grain_in_flight()
   }
 }
 
+void test_the_bed_of_touching_grains()
+{
+  const double top_row = 0.5 * D + 2.0 * ROW, second_row = 0.5 * D + ROW;
+  // a bed at rest (every grain touching its neighbours): the paper's band mean
+  {
+    Checks::GrainSet grains(2);
+    three_rows(grains);
+    const BedLevel bed = detected(grains, SURFACE_CONTACT);
+    near(bed.top, top_row, 1.0e-15, "contact: y_top of a bed at rest is its top row's centre");
+    near(bed.count, 2.0 * PER_ROW, 0.0, "contact: the band holds the top two rows");
+    near(bed.level, 0.5 * (top_row + second_row), 1.0e-15, "contact: the paper's band mean");
+  }
+  // a grain in flight above it: touches nothing, leaves y_top and y_b as they were
+  {
+    Checks::GrainSet grains(2);
+    three_rows(grains);
+    grains.add(3.3 * D, top_row + 5.0 * D, D);
+    const BedLevel bed = detected(grains, SURFACE_CONTACT);
+    near(bed.top, top_row, 1.0e-15, "contact: a grain in flight is not the bed's top");
+    near(bed.level, 0.5 * (top_row + second_row), 1.0e-15, "contact: y_b unchanged by it");
+  }
+  // a grain resting in a pocket of the top row (touching two of its grains) is the bed's top
+  {
+    Checks::GrainSet grains(2);
+    three_rows(grains);
+    const double resting = top_row + ROW;    // on the grains at 3 d and 4 d of the top row
+    grains.add(3.5 * D, resting, D);
+    const BedLevel bed = detected(grains, SURFACE_CONTACT);
+    near(bed.top, resting, 1.0e-15, "contact: a grain resting on the bed is its top");
+  }
+  // every grain in flight: the highest centre, as the packed rule without a packed strip
+  {
+    Checks::GrainSet grains(2);
+    grains.add(3.3 * D, 0.02, D);
+    grains.add(6.1 * D, 0.03, D);
+    near(detected(grains, SURFACE_CONTACT).top, 0.03, 0.0,
+         "contact, none touching: the highest centre");
+  }
+}
+
 void test_roughness_weights()
 {
   // one row of alternating 1 mm and 3 mm grains resting on the floor, and only they in the band
@@ -170,6 +212,7 @@ int main()
 {
   test_band_mean_of_a_constructed_bed();
   test_a_grain_in_flight();
+  test_the_bed_of_touching_grains();
   test_roughness_weights();
   test_refusals();
   return Checks::report();

@@ -216,9 +216,9 @@ DragIntegral drag_from_slices(const Column &column, double y, double r, const do
   compact_slices(column, areas.data(), first, count, flow.data(), wet, moving);
   if (drag)
     return slice_drag<true>(flow.data(), first, count, dry, wet, moving, motion[0], motion[1],
-                            motion[2], motion[3], motion[4], sink_scale, drag, jac);
+                            motion[2], motion[3], motion[4], 0.0, sink_scale, drag, jac);
   return slice_drag<false>(flow.data(), first, count, dry, wet, moving, motion[0], motion[1],
-                           motion[2], motion[3], motion[4], 0.0, nullptr, nullptr);
+                           motion[2], motion[3], motion[4], 0.0, 0.0, nullptr, nullptr);
 }
 
 void test_slices()

@@ -73,7 +73,7 @@ void test_one_grain_in_the_flow()
 {
   const LogLawFlow flow = flow_of(USTAR);
   Forcing forcing;
-  forcing.set(RHO, CD, S, G);
+  forcing.set(RHO, CD, S, G, CD_CONSTANT, 1.0e-6, 0.0);
   const double d = 2.0e-3, r = 0.5 * d;
   const double weight = RHO * (S - 1.0) * A3 * d * d * d * G;
   for (int dimension : {2, 3}) {
@@ -122,7 +122,7 @@ void test_still_water_and_shelter()
   // u* = 0: every grain feels only its own motion through still water
   const LogLawFlow still = flow_of(0.0);
   Forcing forcing;
-  forcing.set(RHO, CD, S, G);
+  forcing.set(RHO, CD, S, G, CD_CONSTANT, 1.0e-6, 0.0);
   const double d = 2.0e-3, vy = -0.05;
   for (int rule : {DRAG_CENTRE, DRAG_FRONTAL, DRAG_VOLUME}) {
     Checks::GrainSet grains(2);

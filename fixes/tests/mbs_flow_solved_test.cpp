@@ -1,7 +1,12 @@
 /* ----------------------------------------------------------------------
    Known answers for the solved flow (mbs_flow_solved.h) and its drag
    rules: in a column of uniform U, one grain's drag by each rule is the
-   paper's 0.5 rho C_D A2 d^2 |w| w (to round-off), in 2-D and 3-D; the
+   paper's 0.5 rho C_D A2 d^2 |w| w (to round-off), in 2-D and 3-D, and
+   with cd_law newton_stokes 0.5 rho (0.44 + 24.4/Re_p) A2 d^2 |w| w at
+   three particle Reynolds numbers, its sinks' Jacobian the derivative of
+   that drag; the shear lift in a sheared column is 0.5 rho C_L A2 d^2
+   (U_top^2 - U_bottom^2) of the cells at the grain's top and bottom; the
+   frozen bottom counts in the cells' solid with profile_bottom; the
    cells receive that drag (action = reaction) and the grain's solid; the
    grid is laid from the grains' lowest point to bed + depth; a restart's
    state restores the column it was saved from.
@@ -52,7 +57,7 @@ const char *rule_name(int rule)
 void test_one_grain_in_a_uniform_flow()
 {
   Forcing forcing;
-  forcing.set(RHO, CD, S, G);
+  forcing.set(RHO, CD, S, G, CD_CONSTANT, 1.0e-6, 0.0);
   const double d = 1.7e-3, vx = 0.05, vy = -0.02;
   for (int dimension : {2, 3}) {
     for (int rule : {DRAG_FRONTAL, DRAG_CENTRE, DRAG_VOLUME}) {
@@ -97,6 +102,112 @@ void test_one_grain_in_a_uniform_flow()
              name + ": the cells receive the grain's drag");
       }
     }
+  }
+}
+
+// cd_law newton_stokes: in the uniform column, at particle Reynolds numbers |w| d / nu of about 1,
+// 100 and 10^4 (the grain's velocity sets |w|), every rule's drag is 0.5 rho C_D(Re_p) A2 d^2 |w| w
+// with C_D = 0.44 + 24.4 / Re_p, and the cells' Jacobian is d(drag)/dU by finite differences
+void test_the_drag_law_of_the_particle_reynolds_number()
+{
+  Forcing forcing;
+  forcing.set(RHO, CD, S, G, CD_NEWTON_STOKES, NU, 0.0);
+  const double d = 1.0e-3;
+  for (double re : {1.0, 100.0, 1.0e4}) {
+    const double w = re * NU / d, vx = U - w;    // a grain moving streamwise at U - w
+    const double cd = 0.44 + 24.4 / re;
+    for (int rule : {DRAG_FRONTAL, DRAG_CENTRE, DRAG_VOLUME}) {
+      SolvedFlow flow;
+      uniform_column(flow, rule, 1.0);
+      Checks::GrainSet grains(2);
+      const int i = grains.add(0.005, 0.0101, d);
+      grains.velocities[i][0] = vx;
+      Checks::Pass pass(grains, forcing);
+      flow.forget();
+      flow.profile(pass.step, false);
+      flow.forces(pass.step);
+      const std::string name = std::string(rule_name(rule)) + ", Re_p " + std::to_string(re);
+      const double want = 0.5 * RHO * cd * A2 * d * d * w * w;
+      // the volume rule's U carries 1e-11 of U (prefix moments): of w, U / w times that
+      const double round_off = (rule == DRAG_VOLUME) ? 1.0e-11 * (1.0 + U / w) : 1.0e-13;
+      near(grains.forces[i][0], want, round_off * want, name + ": C_D = 0.44 + 24.4 / Re_p");
+      // the Jacobian: the cells' drag summed, its derivative in a uniform change of U
+      const Column &column = flow.column;
+      double drag = 0.0, jac = 0.0;
+      for (int k = 0; k < column.n; k++) {
+        drag += column.drag_cell[k] * column.cell_size;
+        jac += column.jac_cell[k] * column.cell_size;
+      }
+      const double per_volume = 0.25 * PI_CONST * d * d / (A3 * d * d * d);
+      const double dw = 1.0e-6 * w;
+      const double derivative = 0.5 * RHO * A2 * d * d * per_volume *
+          ((0.44 * (w + dw) * (w + dw) + 24.4 * NU / d * (w + dw)) -
+           (0.44 * (w - dw) * (w - dw) + 24.4 * NU / d * (w - dw))) /
+          (2.0 * dw);
+      near(drag, per_volume * want, round_off * per_volume * want, name + ": the cells' drag");
+      near(jac, derivative, 1.0e-6 * derivative, name + ": the cells' Jacobian");
+    }
+  }
+}
+
+// the shear lift: a grain at rest in a column whose U rises linearly with height feels
+// 0.5 rho C_L A2 d^2 (U_top^2 - U_bottom^2), U of the cells holding its top and bottom
+void test_the_shear_lift()
+{
+  const double c_l = 0.2, d = 2.0e-3;
+  Forcing forcing;
+  forcing.set(RHO, CD, S, G, CD_CONSTANT, NU, c_l);
+  for (int rule : {DRAG_FRONTAL, DRAG_CENTRE, DRAG_VOLUME}) {
+    SolvedFlow flow;
+    uniform_column(flow, rule, 1.0);
+    for (int k = 0; k < flow.column.n; k++) flow.column.u_cell[k] = 10.0 * (k + 0.5) * 0.5e-3;
+    flow.column.update_closure();
+    Checks::GrainSet grains(2);
+    const double y = 0.0101;
+    const int i = grains.add(0.005, y, d);
+    Checks::Pass pass(grains, forcing);
+    flow.forget();
+    flow.profile(pass.step, false);
+    grains.clear_forces();
+    flow.forces(pass.step);
+    const double u_top = flow.column.velocity_at(y + 0.5 * d);
+    const double u_bottom = flow.column.velocity_at(y - 0.5 * d);
+    const double lift = 0.5 * RHO * c_l * A2 * d * d * (u_top * u_top - u_bottom * u_bottom);
+    check(lift > 0.0 && u_top > u_bottom, "the column is sheared");
+    // the vertical force less the submerged weight: the lift (no vertical flow, grain at rest)
+    const double weight = RHO * (S - 1.0) * A3 * d * d * d * G;
+    near(grains.forces[i][1] + weight, lift, 1.0e-12 * lift,
+         std::string(rule_name(rule)) + ": the shear lift");
+    near(grains.outputs[i][3], lift, 1.0e-12 * lift,
+         std::string(rule_name(rule)) + ": drag_v carries it");
+  }
+}
+
+// profile_bottom: an atom outside the group (a frozen bottom grain) adds its solid to the cells
+// it overlaps and no drag; without it, nothing
+void test_the_frozen_bottom_in_the_solid()
+{
+  Forcing forcing;
+  forcing.set(RHO, CD, S, G, CD_CONSTANT, NU, 0.0);
+  const double d = 2.0e-3;
+  for (bool counted : {false, true}) {
+    SolvedFlow flow;
+    uniform_column(flow, DRAG_FRONTAL, 1.0);
+    flow.profile_bottom = counted;
+    Checks::GrainSet grains(2);
+    grains.add(0.005, 0.0101, d, 0.0, false);    // outside the group
+    Checks::Pass pass(grains, forcing);
+    flow.forget();
+    flow.profile(pass.step, false);
+    double solid = 0.0, drag = 0.0;
+    for (int k = 0; k < flow.column.n; k++) {
+      solid += flow.column.phi_cell[k] * flow.column.cell_size;
+      drag += std::fabs(flow.column.drag_cell[k]);
+    }
+    const double disc = 0.25 * PI_CONST * d * d;
+    near(solid, counted ? disc : 0.0, 1.0e-14 * disc,
+         counted ? "profile_bottom: the frozen grain's solid in the cells" : "without: none");
+    near(drag, 0.0, 0.0, "a frozen grain adds no drag");
   }
 }
 
@@ -161,6 +272,9 @@ void test_grid_and_restart()
 int main()
 {
   test_one_grain_in_a_uniform_flow();
+  test_the_drag_law_of_the_particle_reynolds_number();
+  test_the_shear_lift();
+  test_the_frozen_bottom_in_the_solid();
   test_grid_and_restart();
   return Checks::report();
 }

@@ -23,6 +23,16 @@ RHO_WATER = 1000.0          # kg/m^3, water density
 SPECIFIC_GRAVITY = 2.65     # s = sigma/rho, quartz sand
 ADDED_MASS_COEFF = 0.5      # C_M, sphere
 DRAG_COEFF = 0.4            # C_D, quadratic drag
+# drag coefficient of cd_law newton_stokes, C_D = NEWTON_CD + STOKES_CD / Re_p with Re_p = |w| d /
+# nu: Newton's quadratic and Stokes's linear limits added, the law YADE's HydroForceEngine uses
+# (pkg/common/HydroForceEngine.cpp; its comment names Dallavalle 1948, whose law is (0.63 +
+# 4.8/sqrt(Re_p))^2: 0.61 against 0.46 at Re_p 1000)
+NEWTON_CD = 0.44
+STOKES_CD = 24.4
+WATER_VISCOSITY = 1.0e-6    # m^2/s, kinematic, water near 20 C (fix mbs_flow's nu)
+# shear lift coefficient of Wiberg & Smith (1985, J. Geophys. Res. 90(C4), 7341: F_L = 0.5 rho C_L
+# A (u_top^2 - u_bottom^2), C_L = 0.2 from Chepil's 1958 measurements), YADE's Cl default
+LIFT_COEFF = 0.2
 GRAVITY = 9.81              # m/s^2
 A2 = math.pi / 4.0          # projected-area factor of a sphere (area = A2 d^2)
 A3 = math.pi / 6.0          # volume factor of a sphere (volume = A3 d^3)
@@ -92,6 +102,22 @@ def settling_velocity(d: float, s: float = SPECIFIC_GRAVITY, cd: float = DRAG_CO
     w_s = sqrt(2 (s - 1) g d A3 / (A2 C_D)).
     """
     return math.sqrt(2.0 * (s - 1.0) * g * d * A3 / (A2 * cd))
+
+
+def newton_stokes_cd(re_p: float) -> float:
+    """C_D of cd_law newton_stokes at the particle Reynolds number Re_p = |w| d / nu."""
+    return NEWTON_CD + STOKES_CD / re_p
+
+
+def settling_velocity_newton_stokes(d: float, s: float = SPECIFIC_GRAVITY, g: float = GRAVITY,
+                                    nu: float = WATER_VISCOSITY) -> float:
+    """Terminal settling velocity with C_D = NEWTON_CD + STOKES_CD nu / (w d): the drag
+    0.5 rho A2 d^2 (NEWTON_CD w^2 + STOKES_CD nu w / d) balances the submerged weight, a
+    quadratic in w with the positive root."""
+    a = 0.5 * A2 * d * d * NEWTON_CD
+    b = 0.5 * A2 * d * d * STOKES_CD * nu / d
+    c = (s - 1.0) * g * A3 * d ** 3
+    return (-b + math.sqrt(b * b + 4.0 * a * c)) / (2.0 * a)
 
 
 def log_law_velocity(z: float, ustar: float, ks: float, kappa: float = KARMAN,

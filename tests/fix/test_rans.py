@@ -261,3 +261,50 @@ def test_frontal_drag_sums_the_drag_of_each_slice_on_its_cell(lammps, tmp_path):
     # the cells' drag per unit volume (2-D: per grain slab of 4 r / 3) sums to the grains' drag
     slab = np.sum(np.array(expected) * 0.75 / frame["radius"])
     assert np.sum(fp) * h * COLUMNS * D == pytest.approx(slab, rel=1e-6)
+
+
+# ---- the shear lift (lift C_L) -------------------------------------------------------------------
+
+def test_shear_lift_over_a_frozen_bed_is_wiberg_and_smiths(lammps, tmp_path):
+    """Clear water over the three frozen rows, the crest grains straddling the steep U at the
+    bed's top: each grain's vertical fluid force (drag_v, no vertical flow and the grains at
+    rest) is 0.5 rho C_L A2 d^2 (U_top^2 - U_bottom^2) with U of the cells holding its top and
+    bottom in the solved profile; without lift it is 0."""
+    c_l = 0.2
+    bed, centres = hex_bed(D, COLUMNS, ROWS, Y0)
+    forces = {}
+    for lift in (0.0, c_l):
+        name = f"lift_{lift}"
+        out = tmp_path / name
+        deck = header(box=(0.0, COLUMNS * D, 0.0, 0.3)) + bed + no_contacts()
+        deck += (f"fix flow all mbs_flow ustar {USTAR} fluid rans depth {DEPTH} phi_max "
+                 f"{PHI_MAX} turbulence no surface highest lift {lift}\ntimestep 1.0e-4\n"
+                 "dump d all custom 1 dump.txt id y radius f_flow[4]\n"
+                 "dump_modify d sort id format float %.17g\n")
+        lammps(deck + profile_output(1) + "run 1\n", name=name)
+        rows = last_block(out / "prof.txt")
+        forces[lift] = (read_dump_columns(out / "dump.txt"), rows)
+    (no_lift, _), (with_lift, rows) = forces[0.0], forces[c_l]
+    assert np.all(no_lift["f_flow[4]"] == 0.0)
+    z, u = rows[:, 0], rows[:, 1]
+    h = z[1] - z[0]
+
+    def cell_u(height):      # U of the cell holding each height, 0 below the grid's bottom
+        bottom = z[0] - 0.5 * h
+        k = np.clip(np.floor((height - bottom) / h).astype(int), 0, len(u) - 1)
+        return np.where(height > bottom, u[k], 0.0)
+
+    y, r = with_lift["y"], with_lift["radius"]
+    want = 0.5 * RHO * c_l * math.pi / 4.0 * (2 * r) ** 2 * (cell_u(y + r) ** 2 - cell_u(y - r) ** 2)
+    top = y > y.max() - 1e-9
+    assert want[top].min() > 0.0                  # the top row spans the steepest U
+    np.testing.assert_allclose(with_lift["f_flow[4]"], want, rtol=1e-9, atol=1e-12 * want.max())
+
+
+def read_dump_columns(path):
+    """The last frame of a dump as {column: array}, sorted by id."""
+    lines = path.read_text().splitlines()
+    start = max(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
+    names = lines[start].split()[2:]
+    table = np.array([line.split() for line in lines[start + 1:]], dtype=float)
+    return dict(zip(names, table.T))

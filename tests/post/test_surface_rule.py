@@ -17,7 +17,7 @@ from mbs.workflow.render import INPUTS_DIR
 MBS = Path(sys.prefix) / "bin" / "mbs"
 
 
-@pytest.mark.parametrize("rule", ["packed", "highest"])
+@pytest.mark.parametrize("rule", ["packed", "highest", "contact"])
 def test_surface_from_the_dump_is_the_fixs(tmp_path, rule):
     out = tmp_path / "run"
     subprocess.run([str(MBS), "run", str(INPUTS_DIR / "quick.toml"), "--tau-star", "0.3",
