@@ -1,7 +1,8 @@
 """The peer ablation's variants of the project: one switch a model difference with YADE's
 HydroForceEngine, each the config overrides that set the project as YADE is (a row of SWITCHES),
-and the variants run from them: the project as today, every switch as YADE has it, and each
-switch alone.
+and the variants run from them: the project as the comparison found it (the model of the
+committed reproduction of 25bab0e: BEFORE), every switch as YADE has it, each switch alone, and
+the project's defaults as they are now.
 
 A new switch is one row of SWITCHES. Its overrides are --set strings (or a function of the
 comparison's config giving them, for a value derived from it); a key the config schema does not
@@ -32,8 +33,14 @@ class Switch:
     alone: bool = True
 
     def sets(self, config: dict) -> tuple[str, ...]:
-        """The --set strings for the comparison's config (the project as today)."""
+        """The --set strings for the comparison's config (the project as it was)."""
         return tuple(self.overrides(config) if callable(self.overrides) else self.overrides)
+
+
+# the model the comparison started from, key by key (the defaults of c407ee1), so that the
+# ablation's baseline stays that model whatever the defaults become
+BEFORE = ("contacts.limit_damping=false", 'flow.cd_law="constant"', "flow.lift=0.0",
+          "flow.profile_bottom=false", 'flow.drag="frontal"', 'flow.surface="packed"')
 
 
 def _yade_step(config: dict) -> tuple[str, ...]:
@@ -46,39 +53,42 @@ SWITCHES: tuple[Switch, ...] = (
     Switch("limit_damping", "a normal contact force that never pulls: Law2_ScGeom_ViscElPhys_Basic "
            "sets a negative spring-dashpot force to zero", ("contacts.limit_damping=true",)),
     Switch("cd_law", "C_D = 0.44 + 24.4/Re_p at the grain's relative speed",
-           ("flow.cd_law=dallavalle",)),
+           ('flow.cd_law="newton_stokes"',)),
     Switch("drag_centre", "the fluid velocity of the cell holding the grain's centre",
-           ("flow.drag=centre",)),
+           ('flow.drag="centre"',)),
     Switch("profile_bottom", "the frozen bottom's caps counted in the solid-fraction profile",
            ("flow.profile_bottom=true",)),
     Switch("lift", "no lift (HydroForceEngine lift = False, as the comparison runs it)",
-           ("flow.lift=0",), alone=False),
+           ("flow.lift=0.0",), alone=False),
     Switch("dt", f"a time step {settings.YADE_DT_FACTOR:g} of the project's", _yade_step),
 )
 
 
 @dataclass(frozen=True)
 class Variant:
-    """The project run with `switches` set as YADE has them, on `beds`."""
+    """The project run with `switches` set as YADE has them on top of `base`, on `beds`."""
     name: str
     label: str
     switches: tuple[Switch, ...]
     beds: tuple[str, ...]
+    base: tuple[str, ...] = BEFORE
 
     def sets(self, config: dict) -> tuple[str, ...]:
         """The variant's --set strings on top of the comparison's (settings.overrides)."""
-        return tuple(text for s in self.switches for text in s.sets(config))
+        return self.base + tuple(text for s in self.switches for text in s.sets(config))
 
 
-TODAY = Variant("today", "as today", (), BEDS)
+TODAY = Variant("today", "as the comparison found it", (), BEDS)
 ALL = Variant("yade_all", "every switch as YADE has it", SWITCHES, BEDS)
+DEFAULTS = Variant("defaults", "the project's defaults now", (), (PROJECT_BED,), base=())
 
 
 def all_variants() -> tuple[Variant, ...]:
-    """As today and every switch as YADE's on both beds, then each switch alone on the project's."""
+    """As found, every switch as YADE's and the defaults on both beds, then each switch alone on
+    the project's."""
     alone = tuple(Variant(s.name, f"{s.name} alone", (s,), (PROJECT_BED,))
                   for s in SWITCHES if s.alone)
-    return (TODAY, ALL) + alone
+    return (TODAY, ALL, DEFAULTS) + alone
 
 
 def select(names: list[str] | None) -> tuple[Variant, ...]:

@@ -29,20 +29,23 @@ def config():
 
 def test_the_variant_table_gives_each_variant_its_overrides(config):
     table = {v.name: v for v in variants.all_variants()}
-    assert list(table) == ["today", "yade_all", "limit_damping", "cd_law", "drag_centre",
-                           "profile_bottom", "dt"]
-    assert table["today"].sets(config) == () and table["today"].beds == ("project", "yade")
-    # every switch, in the table's order, lift included (YADE's is the project's default)
-    assert table["yade_all"].sets(config) == (
-        "contacts.limit_damping=true", "flow.cd_law=dallavalle", "flow.drag=centre",
-        "flow.profile_bottom=true", "flow.lift=0", "contacts.dt=2.52e-05")
+    assert list(table) == ["today", "yade_all", "defaults", "limit_damping", "cd_law",
+                           "drag_centre", "profile_bottom", "dt"]
+    # the baseline is the model the comparison found, key by key, whatever the defaults are
+    assert table["today"].sets(config) == variants.BEFORE
+    assert table["today"].beds == ("project", "yade")
+    assert table["defaults"].sets(config) == () and table["defaults"].beds == ("project",)
+    # every switch, in the table's order, lift included (YADE runs without it), over the baseline
+    assert table["yade_all"].sets(config) == variants.BEFORE + (
+        "contacts.limit_damping=true", 'flow.cd_law="newton_stokes"', 'flow.drag="centre"',
+        "flow.profile_bottom=true", "flow.lift=0.0", "contacts.dt=2.52e-05")
     assert table["yade_all"].beds == ("project", "yade")
     for name in ("limit_damping", "cd_law", "drag_centre", "profile_bottom", "dt"):
         assert table[name].beds == ("project",) and len(table[name].switches) == 1
     # YADE's step: 0.7 of the stability-checked step the config runs at, with the contact
     # constants of contacts.constants_dt (set in the config) unchanged
     assert config["contacts"]["dt"] == 3.6e-5 and config["contacts"]["constants_dt"] == 2.0e-4
-    assert float(table["dt"].sets(config)[0].split("=")[1]) == pytest.approx(0.7 * 3.6e-5, rel=1e-15)
+    assert float(table["dt"].sets(config)[-1].split("=")[1]) == pytest.approx(0.7 * 3.6e-5, rel=1e-15)
     assert settings.yade_spec(config, SCHEDULE)["contact"]["dt"] == settings.yade_dt(config)
 
 
@@ -64,7 +67,8 @@ def test_the_keys_that_exist_load_and_one_the_schema_lacks_stops_the_ablation(co
 
 def test_the_plan_runs_every_variant_on_its_beds_and_yade_on_each(tmp_path):
     full = compare.Plan(variants.all_variants(), compare.SHIELDS, SCHEDULE, tmp_path, 0.0)
-    assert len(full.project_points()) == (2 * 2 + 5) * 5 == 45
+    # as found and every switch on both beds, the defaults and each switch alone on the project's
+    assert len(full.project_points()) == (2 * 2 + 1 + 5) * 5 == 50
     assert full.yade_points() == [(b, t) for b in ("project", "yade") for t in compare.SHIELDS]
     smoke = compare.Plan(variants.select(list(compare.SMOKE_VARIANTS)), compare.SMOKE_SHIELDS,
                          compare.SMOKE, tmp_path, 0.0)
@@ -75,7 +79,7 @@ def test_the_plan_runs_every_variant_on_its_beds_and_yade_on_each(tmp_path):
     # the estimate: the longest-first schedule on the cores, within the budget
     assert compare._makespan([5.0, 4.0, 3.0, 3.0], 2) == 8.0
     est = compare.estimate(full, 2)
-    assert est["project_runs"] == 45 and est["yade_runs"] == 10
+    assert est["project_runs"] == 50 and est["yade_runs"] == 10
     assert est["total_s"] < 60 * compare.BUDGET_MIN
     assert est["runs_s"] >= (est["project_core_s"] + est["yade_core_s"]) / 2
 
