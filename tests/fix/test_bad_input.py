@@ -38,7 +38,7 @@ CASES = [
     ("bad shelter", "fix flow all mbs_flow ustar 0.05 shelter some",
      "shelter must be 'none', 'below' or 'exposed', got 'some'"),
     ("bad surface", "fix flow all mbs_flow ustar 0.05 surface top",
-     "surface must be 'highest' or 'packed', got 'top'"),
+     "surface must be 'highest', 'packed' or 'contact', got 'top'"),
     ("packed fraction above one", "fix flow all mbs_flow ustar 0.05 packed_fraction 1.2",
      "packed_fraction must be between 0 and 1, got '1.2'"),
     ("surface_every zero", "fix flow all mbs_flow ustar 0.05 surface_every 0",
