@@ -188,7 +188,9 @@ def fig3_thresholds(out_dir: Path, d_ratio, estimates: dict[str, tuple],
     return _save(fig, out_dir, "fig3_thresholds")
 
 
-def fig4_fractional(out_dir: Path, points: list[dict], d_ratio, diameters) -> Path:
+def fig4_fractional(out_dir: Path, points: list[dict], d_ratio, diameters, bars: str = "") -> Path:
+    """q*_Bi of each class against tau*_i with Ashida-Michiue's law; `bars` says what the
+    error bars are (written under the title)."""
     fig, ax = subplots(figsize=(6.4, 5.4))
     n = len(points)
     taus, qs, unsure = [], [], False
@@ -220,7 +222,8 @@ def fig4_fractional(out_dir: Path, points: list[dict], d_ratio, diameters) -> Pa
     ax.set_ylabel(r"$q^*_{Bi} = q_{Bi}/(f_{0i}\sqrt{(s-1) g d_i^3})$ [-]")
     ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
               frameon=False)
-    ax.set_title("Fig. 4  fractional transport rates", fontsize=10)
+    ax.set_title("Fig. 4  fractional transport rates" + (f"\n{bars}" if bars else ""),
+                 fontsize=10 if not bars else 8)
     return _save(fig, out_dir, "fig4_fractional_transport")
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import defaults
+from .incubation import class_rate
 from .sweep import SweepRun
 from .thresholds import first_rise
 
@@ -53,17 +54,18 @@ class ReferenceBracket:
 def reference_bracket(runs: list[SweepRun], i: int,
                       w_ref: float = defaults.REFERENCE_W_STAR) -> ReferenceBracket:
     """Class i's reference point in the sweep: W*_i of each shear is the replicates' mean q*_Bi
-    over tau*_i^1.5, its detection limit the largest of the replicates' (post/summary.py)."""
+    over tau*_i^1.5 (a bed that has not started counting as 0: post/incubation.py), its
+    detection limit the largest of the replicates' (post/summary.py)."""
     by_tau = {}
     for r in runs:
-        by_tau.setdefault(round(r.tau_star, 6), []).append(r.summary.classes[i])
+        by_tau.setdefault(round(r.tau_star, 6), []).append(r)
     taus = sorted(by_tau)
     w, det = [], []
     for t in taus:
-        rows = by_tau[t]
-        scale = rows[0].tau_star_i ** 1.5
-        qs = [c.q_star for c in rows if c.get("q_star") is not None]
-        ds = [c.q_star_detection for c in rows if c.get("q_star_detection") is not None]
+        rows = [class_rate(r.summary, i) for r in by_tau[t]]
+        scale = by_tau[t][0].summary.classes[i].tau_star_i ** 1.5
+        qs = [c.q_star for c in rows if c.q_star is not None]
+        ds = [c.q_star_detection for c in rows if c.q_star_detection is not None]
         w.append(float(np.mean(qs)) / scale if qs else math.nan)
         det.append(max(ds) / scale if ds else math.nan)
     j = first_rise(w, w_ref)

@@ -13,11 +13,12 @@ from mbs import physics
 from . import defaults, figures, formulas
 from mbs.io.dump import DumpError
 from mbs.io.files import write_atomic
-from mbs.io.records import MixtureRate
 from mbs.io.rundir import RunDir, SweepDir
+from .incubation import class_rate, mixture_rate
 from .reader import DumpSource
 from .runinfo import RunInfoError, assign_classes, load_run_info
-from .sweep import SweepRun, class_points, load_sweep, mixture_points
+from .sweep import (SweepRun, between_replicate_errors, class_points, load_sweep,
+                    mixture_points)
 from .tables import write_json
 from .thresholds import METHODS, bootstrap_interval, estimate_threshold, threshold_ratio
 
@@ -37,13 +38,14 @@ def sweep_thresholds(runs: list[SweepRun]) -> dict:
     out["replicates"] = int(np.unique(np.round(group, 10), return_counts=True)[1].max())
 
     def per_run(i=None):
-        """tau* and q* of every run (not combined): class i, or the mixture (i None)."""
+        """tau* and q* of every run (not combined): class i, or the mixture (i None); a bed
+        that has not started within its run counts as 0 (post/incubation.py)."""
         if i is None:
-            rows = [r.summary.total or MixtureRate() for r in graded]
-            return group, np.array([x.number("q_star") for x in rows])
-        rows = [r.summary.classes[i] for r in graded]
-        return (np.array([x.number("tau_star_i") for x in rows]),
-                np.array([x.number("q_star") for x in rows]))
+            rates = [mixture_rate(r.summary) for r in graded]
+            return group, np.array([np.nan if x.q_star is None else x.q_star for x in rates])
+        rates = [class_rate(r.summary, i) for r in graded]
+        return (np.array([r.summary.classes[i].number("tau_star_i") for r in graded]),
+                np.array([np.nan if x.q_star is None else x.q_star for x in rates]))
 
     for method in METHODS:
         cm = estimate_threshold(method, mix["tau_star"], mix["q_star"], mix["q_star_se"])
@@ -154,9 +156,13 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
                            np.array([np.nan if r["ratio_uncertainty"] is None else r["ratio_uncertainty"]
                                      for r in m["classes"]]))
         made["fig3"] = figures.fig3_thresholds(out, d_ratio, est, _threshold_reasons(thresholds))
-        pts = [class_points(graded, i) for i in range(len(d_ratio))]
-        made["fig4"] = figures.fig4_fractional(out, pts, d_ratio,
-                                               [c.d for c in graded[0].summary.classes])
+        pts = [between_replicate_errors(class_points(graded, i)) for i in range(len(d_ratio))]
+        beds = int(max(max(p["n"]) for p in pts)) if pts else 1
+        made["fig4"] = figures.fig4_fractional(
+            out, pts, d_ratio, [c.d for c in graded[0].summary.classes],
+            bars=(f"bars: ±1 standard error between the replicate beds (up to {beds} a shear; "
+                  "a bed that has not started counts as 0)" if beds > 1 else
+                  "bars: ±1 block standard error of the run (one bed a shear)"))
     else:
         notes.append("Figs. 3 and 4 not drawn: no analysed graded runs")
 

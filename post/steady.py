@@ -7,6 +7,13 @@ called steady unless a least-squares linear trend changes the series over the wi
 than STEADY_DRIFT_SIGMAS times its error (residual noise, inflated for correlation by block
 averaging) and by more than STEADY_RELATIVE_DRIFT of the mean.
 
+First steady block (a bed that starts late): the earliest start at or after the spin-up, on the
+grid of MSER_BATCH frames, whose window to the last frame holds at least MIN_WINDOW_FRAMES frames,
+passes the same drift test and in which the bed moves (the caller's detection rule), its first
+frames trimmed by MSER-5 (the drift test lets a few frames at rest in); the time to it is the
+bed's incubation. None where no start does: the bed has not moved steadily within the
+run.
+
 Standard error: Flyvbjerg-Petersen block averaging. The series is repeatedly halved by
 averaging neighbour pairs; at each level the naive standard error of the block means is
 computed; the reported value is the largest over the levels with at least MIN_BLOCKS blocks
@@ -15,6 +22,7 @@ computed; the reported value is the largest over the levels with at least MIN_BL
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, asdict
 
 import numpy as np
@@ -139,3 +147,28 @@ def find_steady_window(time: np.ndarray, series: np.ndarray, spinup_time: float 
         return SteadyWindow(t_start, t_end, i0, i1, method, False, reason)
     steady, reason = _drift_check(t[i0:i1], x[i0:i1])
     return SteadyWindow(t_start, t_end, i0, i1, method, steady, reason)
+
+
+FIRST_BLOCK = "first steady block"      # the method of a window first_steady_block found
+
+
+def first_steady_block(time: np.ndarray, series: np.ndarray,
+                       moving: Callable[[BlockEstimate, float], bool],
+                       spinup_time: float = 0.0) -> SteadyWindow | None:
+    """The run's first steady block (see the module docstring): moving(estimate, duration) says
+    whether the series' mean over a window of that duration tells motion from rest."""
+    t = np.asarray(time, dtype=float)
+    x = np.asarray(series, dtype=float)
+    n = len(t)
+    first = int(np.searchsorted(t, spinup_time - 1e-12, side="left"))
+    def passes(i: int) -> bool:
+        return moving(block_average(x[i:]), float(t[-1] - t[i])) and _drift_check(t[i:], x[i:])[0]
+
+    for i in range(first, n - defaults.MIN_WINDOW_FRAMES + 1, defaults.MSER_BATCH):
+        if passes(i):
+            # the drift test lets a few frames at rest in: MSER-5 trims them, as it trims a
+            # start-up transient
+            trimmed = i + mser_truncation(x[i:], keep_at_least=defaults.MIN_WINDOW_FRAMES)
+            i = trimmed if trimmed > i and passes(trimmed) else i
+            return SteadyWindow(float(t[i]), float(t[-1]), i, n, FIRST_BLOCK, True, "")
+    return None

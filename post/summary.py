@@ -26,7 +26,7 @@ from mbs.io.thermo import LogError, read_thermo
 from .profiles import ClassProfiles
 from .reader import DumpSource
 from .runinfo import RunInfo, RunInfoError, assign_classes, load_run_info
-from .steady import block_average, find_steady_window
+from .steady import block_average, find_steady_window, first_steady_block
 from .surface import BedSurface, bed_surface, surface_rule
 from .tables import write_csv, write_json
 from .transport import ClassTransport
@@ -232,7 +232,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
     tr = transport.results
 
     steady = find_steady_window(tr.time, tr.q_total, run.spinup_time, window)
-    data["window"] = steady.as_dict()
+    steady = _late_start(run, tr, steady, first.length, window, summary)
     in_prior = np.nonzero((tr.time >= prior[0] - 1e-9) & (tr.time <= prior[1] + 1e-9))[0]
     prior_range = (in_prior[0], in_prior[-1] + 1) if len(in_prior) else (0, 0)
     if steady.n_frames > 0 and prior_range != (steady.i_start, steady.i_end):
@@ -295,6 +295,37 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
                          RunDir.SURFACE_CSV, RunDir.PROFILES_CSV] \
             + ([RunDir.THERMO_CSV] if thermo is not None else []) \
             + (data["composition"] or {}).get("files", [])
+
+
+def _late_start(run: RunInfo, tr, steady, length: float, window, summary: RunSummary):
+    """The window the rates are taken over: the spin-up's (or the given one), else the first
+    steady block of a bed that started late. Sets summary.json's window with the incubation
+    (the first steady block's start, None: no steady motion within the run), the time of the
+    last frame (`observed`) and whether the mixture's mean beats its detection limit there."""
+    d_min = min(c.d for c in run.classes)
+
+    def moving(est, duration: float) -> bool:
+        return est.mean > detection_limit(est.standard_error, d_min, length, duration)
+
+    block = first_steady_block(tr.time, tr.q_total, moving, run.spinup_time)
+    if not steady.steady and block is not None and window is None:
+        summary.message(f"no steady window from the spin-up on ({steady.reason}): the bed moves "
+                        f"steadily from t = {block.t_start:.4g} s, its first steady block, and the "
+                        "rates are taken over that block")
+        steady = block
+    observed = float(tr.time[-1]) if len(tr.time) else None
+    if steady.n_frames >= 2:
+        seen = moving(block_average(tr.q_total[steady.i_start:steady.i_end]),
+                      steady.t_end - steady.t_start)
+    else:
+        seen = False
+    if block is None and not steady.steady and observed is not None:
+        summary.message(f"the bed reached no steady motion within t = {observed:.4g} s (no window "
+                        "to the last frame is steady with the mixture beyond its detection limit)")
+    summary.data["window"] = {**steady.as_dict(),
+                              "incubation": block.t_start if block is not None else None,
+                              "observed": observed, "moving": bool(seen)}
+    return steady
 
 
 def _class_rate(run: RunInfo, i: int, row: ClassRate, tr, steady, length: float,

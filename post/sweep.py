@@ -3,6 +3,7 @@ by `post` when missing or older than the run's files) and the per-class points o
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,9 +11,10 @@ import numpy as np
 
 from mbs.errors import os_error_text
 from mbs.io.files import RecordError
-from mbs.io.records import MixtureRate, Summary, read_summary
+from mbs.io.records import Summary, read_summary
 from mbs.io.rundir import RunDir, Status, SweepDir
 
+from .incubation import Counted, class_rate, mixture_rate
 from .summary import analyse_run
 
 
@@ -143,19 +145,30 @@ def combine_replicates(tau: np.ndarray, q: np.ndarray, se: np.ndarray,
     return {k: np.array(v, dtype=float) for k, v in out.items()}
 
 
+def between_replicate_errors(points: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Combined points with the spread between the replicate beds (std / sqrt N) as each one's
+    error where N >= 2, the block error of its one run where a shear has one bed: Fig. 4's bars
+    (the beds differ more than one run's windows do)."""
+    between = np.asarray(points["se_between"], dtype=float)
+    return {**points, "q_star_se": np.where(np.isfinite(between) & (points["n"] >= 2), between,
+                                            points["se_within"])}
+
+
+def _numbers(rates: list[Counted]) -> tuple[np.ndarray, np.ndarray]:
+    return (np.array([math.nan if c.q_star is None else c.q_star for c in rates]),
+            np.array([math.nan if c.q_star_se is None else c.q_star_se for c in rates]))
+
+
 def class_points(runs: list[SweepRun], i: int) -> dict[str, np.ndarray]:
     """tau*_i, q*_i and its standard error of class i, replicates at one tau* combined (NaN
-    where missing)."""
-    rows = [r.summary.classes[i] for r in runs]
-    return combine_replicates(np.array([r.number("tau_star_i") for r in rows]),
-                              np.array([r.number("q_star") for r in rows]),
-                              np.array([r.number("q_star_se") for r in rows]),
-                              np.array([r.tau_star for r in runs], dtype=float))
+    where missing; a bed that has not started within its run counts as 0: post/incubation.py)."""
+    q, se = _numbers([class_rate(r.summary, i) for r in runs])
+    return combine_replicates(np.array([r.summary.classes[i].number("tau_star_i") for r in runs]),
+                              q, se, np.array([r.tau_star for r in runs], dtype=float))
 
 
 def mixture_points(runs: list[SweepRun]) -> dict[str, np.ndarray]:
-    """tau*_m and the mixture's q*_m (sum q_Bi over sqrt((s-1) g d_m^3)), replicates combined."""
-    total = [r.summary.total or MixtureRate() for r in runs]
-    return combine_replicates(np.array([r.tau_star for r in runs], dtype=float),
-                              np.array([t.number("q_star") for t in total]),
-                              np.array([t.number("q_star_se") for t in total]))
+    """tau*_m and the mixture's q*_m (sum q_Bi over sqrt((s-1) g d_m^3)), replicates combined
+    (a bed that has not started counts as 0)."""
+    q, se = _numbers([mixture_rate(r.summary) for r in runs])
+    return combine_replicates(np.array([r.tau_star for r in runs], dtype=float), q, se)

@@ -178,12 +178,22 @@ def make_sinking_layer(run_dir: Path, dimension: int = 2, n_frames: int = 21,
     return run_dir
 
 
+CREEP = 1e-8           # a bed at rest (make_sweep's starts): this fraction of its rate, rising
+
+
 def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6),
-               n_per_class=(40, 14, 10, 8, 3), n_frames=40, noise=0.05, seed=0) -> Path:
+               n_per_class=(40, 14, 10, 8, 3), n_frames=40, noise=0.05, seed=0,
+               replicates: int = 1, bed_factors=None, starts=None) -> Path:
     """A sweep whose class-i grains move so that q*_Bi follows Ashida-Michiue with
     tau*_ci = tau*_cm * AM ratio (known answer for the thresholds), with `noise` relative jitter
     per frame so block averaging has something to do. Grains sit still in place; velocities
-    decay with depth below the bed so the profiles and exchange layer are not trivial."""
+    decay with depth below the bed so the profiles and exchange layer are not trivial.
+    With replicates N > 1 the runs are tau_X_r1 .. rN (as `mbs sweep` names them), replicate k's
+    rates bed_factors[k - 1] times Ashida-Michiue's (a known spread between the beds). starts:
+    (tau*, k) -> the frame where that run's bed starts moving; before it the bed is at rest,
+    every grain creeping at CREEP of its rate times the frame number (far below the run's
+    detection limit, and trending: no steady window); a frame past the last: never within the
+    run."""
     sweep_dir.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(seed)
     classes = class_list(TABLE1_D, n_per_class)
@@ -192,9 +202,9 @@ def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6
     types, radius, pos = random_bed(list(n_per_class), list(TABLE1_D), LENGTH, rng, y0=0.002)
     y_b0 = float(np.percentile(pos[:, 1], 80))
     depth = (y_b0 - pos[:, 1]) / d_m
+    factors = list(bed_factors or [1.0] * replicates)
+    steps = np.arange(n_frames) * DUMP_EVERY
     for tau in tau_stars:
-        run_dir = sweep_dir / f"tau_{tau:.4f}"
-        run_dir.mkdir(exist_ok=True)
         ustar = physics.shear_velocity(tau, d_m)
         tau_i = ustar ** 2 / ((physics.SPECIFIC_GRAVITY - 1) * physics.GRAVITY * d)
         tc_i = formulas.ashida_michiue_class_threshold(d / d_m)
@@ -207,17 +217,22 @@ def make_sweep(sweep_dir: Path, tau_stars=(0.03, 0.045, 0.06, 0.1, 0.2, 0.4, 0.6
         cls = types - 1
         weight = np.bincount(cls, weights=physics.A2 * (2 * radius) ** 2 * shape, minlength=5)
         u = shape * (q * LENGTH / weight)[cls]
-        steps = np.arange(n_frames) * DUMP_EVERY
-        jitter = 1 + noise * rng.standard_normal((n_frames, 1))
-        vel = np.zeros((n_frames, len(types), 2))
-        vel[:, :, 0] = u[None, :] * jitter
-        write_dump(RunDir(run_dir).dump, steps, types, radius,
-                   np.repeat(pos[None], n_frames, axis=0), vel, (0.0, 0.0, -1e-3),
-                   (LENGTH, 0.05, 1e-3))
-        write_log(RunDir(run_dir).log(), [{"Step": steps, "Time": steps * DT,
-                                            "y_b": np.full(n_frames, y_b0),
-                                            "k_s": np.full(n_frames, 0.003)}])
-        write_run_json(RunDir(run_dir).record, classes, DT, LENGTH, tau_star=tau, ustar=ustar)
+        for k in range(1, replicates + 1):
+            run_dir = sweep_dir / SweepDir.run_name(tau, k, replicates)
+            run_dir.mkdir(exist_ok=True)
+            jitter = 1 + noise * rng.standard_normal((n_frames, 1))
+            start = (starts or {}).get((tau, k), 0)
+            jitter[:start] = CREEP * (1 + np.arange(min(start, n_frames)))[:, None]
+            vel = np.zeros((n_frames, len(types), 2))
+            vel[:, :, 0] = factors[k - 1] * u[None, :] * jitter
+            write_dump(RunDir(run_dir).dump, steps, types, radius,
+                       np.repeat(pos[None], n_frames, axis=0), vel, (0.0, 0.0, -1e-3),
+                       (LENGTH, 0.05, 1e-3))
+            write_log(RunDir(run_dir).log(), [{"Step": steps, "Time": steps * DT,
+                                                "y_b": np.full(n_frames, y_b0),
+                                                "k_s": np.full(n_frames, 0.003)}])
+            write_run_json(RunDir(run_dir).record, classes, DT, LENGTH, tau_star=tau,
+                           ustar=ustar, seed=k)
     SweepDir(sweep_dir).record.write_text(json.dumps({"tau_stars": list(tau_stars),
                                                       "synthetic": True}))
     return sweep_dir
