@@ -160,8 +160,8 @@ def make_report(sweep_dir: Path, reader: str = "numpy", redo: bool = False) -> i
         beds = int(max(max(p["n"]) for p in pts)) if pts else 1
         made["fig4"] = figures.fig4_fractional(
             out, pts, d_ratio, [c.d for c in graded[0].summary.classes],
-            bars=(f"bars: ±1 standard error between the replicate beds (up to {beds} a shear; "
-                  "a bed that has not started counts as 0)" if beds > 1 else
+            bars=(f"bars: ±1 s.e. between the replicate beds (up to {beds} a shear; a bed that "
+                  "has not started counts as 0)" if beds > 1 else
                   "bars: ±1 block standard error of the run (one bed a shear)"))
     else:
         notes.append("Figs. 3 and 4 not drawn: no analysed graded runs")

@@ -2,7 +2,7 @@
 
   (a) calibration: the uniform 5-mm bed swept over tau* for each alpha_cn of the schedule,
       in both flow modes (rans: the fluid solved from the grains; loglaw: the paper's law);
-  (b) the graded Table-1 bed (150 mm, 3 replicates) in both flow modes, each at the shears
+  (b) the graded Table-1 bed (150 mm, 5 replicates) in both flow modes, each at the shears
       where its classes start to move (schedule.py says why each);
   (c) the open choices: the sheltering and bed-level rules (loglaw, where they act), each
       varied alone, and the three contact modes on the quick bed;

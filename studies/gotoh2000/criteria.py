@@ -15,7 +15,9 @@ from typing import NamedTuple
 import numpy as np
 
 from mbs.post import formulas
+from mbs.post.incubation import class_rate, incubation, mixture_rate, not_started, observed
 from mbs.post.onset import motion_onset, moves
+from mbs.post.steady import FIRST_BLOCK
 from mbs.post.sweep import SweepRun
 from mbs.post.trend import loglog_slope, power_law, rank_correlation
 
@@ -43,6 +45,15 @@ FINE_DIMENSIONAL = (0.5, 1.5)        # the finer classes: tau_ci/tau_cm (A-M 0.8
 TAU_CM_RANGE = (0.02, 0.08)          # tau*_cm of the mixture within this
 COARSEST_SHEAR = 0.1                 # the coarsest class moves at tau*_m >= this ...
 COARSEST_RATE_FACTOR = 2.0           # ... at a rate within this factor of Ashida-Michiue
+
+# --- rates judged where they can be judged
+# Near its threshold a class's Ashida-Michiue rate falls to zero, and any shift of the simulated
+# threshold gives ratios of 1e-4..0.1 there: rates are judged from ABOVE_THRESHOLD on, more than
+# twice A-M's tau*_cm = 0.05, where every class of the Table-1 bed is at 1.9 times or more its
+# own A-M threshold (the coarsest's lies at tau*_m 0.063); below it they are reported.
+ABOVE_THRESHOLD = 0.12
+RATE_TARGET = 2.0               # above the threshold: every class's geometric mean within 1/2..2
+SPREAD_TARGET = 0.30            # ... its between-replicate s.e. at most this fraction of its mean
 
 # --- where the simulation departs
 HIGH_SHEAR = 0.3                # "high shear" for the comparison of rates with Ashida-Michiue
@@ -112,16 +123,15 @@ class Onsets:
 
 
 def onsets(runs: list[SweepRun]) -> Onsets | None:
-    """Motion-onset brackets of the analysed graded runs (None without runs)."""
+    """Motion-onset brackets of the analysed graded runs (None without runs); a bed that has not
+    started within its run is a run without motion (post/incubation.py)."""
     if not runs:
         return None
-    mix = motion_onset([(r.tau_star, (r.summary.total or {}).get("q_star"),
-                         (r.summary.total or {}).get("q_star_se")) for r in runs])
+    mix = motion_onset([(r.tau_star, *mixture_rate(r.summary)[:2]) for r in runs])
     out = []
     for i, c in enumerate(runs[0].summary.classes):
-        lo, hi = motion_onset([(r.summary.classes[i].tau_star_i,
-                                r.summary.classes[i].get("q_star"),
-                                r.summary.classes[i].get("q_star_se")) for r in runs])
+        lo, hi = motion_onset([(r.summary.classes[i].tau_star_i, *class_rate(r.summary, i)[:2])
+                               for r in runs])
         r_lo = lo / mix[1] if (lo is not None and mix[1]) else None
         r_hi = hi / mix[0] if (hi is not None and mix[0]) else None
         am = float(formulas.ashida_michiue_ratio(c.d_over_dm))
@@ -177,11 +187,33 @@ def threshold_mark(data: dict, graded: list[SweepRun]) -> ThresholdMark | None:
 
 @dataclass(frozen=True)
 class RatePoint:
-    """A class at a run against Ashida-Michiue's rate at its tau*_i."""
+    """A class at a run against Ashida-Michiue's rate at its tau*_i, as the sweep counts it (a bed
+    that has not started: q* 0, post/incubation.py)."""
     q_star: float | None
     q_star_se: float | None
     ashida_michiue: float
     ratio: float | None     # q*_Bi / A-M where both are positive
+
+
+@dataclass(frozen=True)
+class RunState:
+    """How a run's bed moved: its rates' window, its incubation, the time it was watched."""
+    name: str
+    tau_star: float
+    not_started: bool           # no steady motion within `observed` (counted as q* 0)
+    late: bool                  # its rates are over its first steady block, from `incubation`
+    unsteady: bool              # it moves, but never steadily: no rate
+    incubation: float | None    # start of its first steady block [s]
+    observed: float | None      # its last frame [s]
+
+
+def run_state(run: SweepRun) -> RunState:
+    w = run.summary.get("window") or {}
+    rates = (run.summary.total or {}).get("q_star") is not None
+    return RunState(run.run_dir.name, run.tau_star, not_started(run.summary),
+                    rates and w.get("method") == FIRST_BLOCK, not rates and not not_started(
+                        run.summary) and bool(w.get("moving")), incubation(run.summary),
+                    observed(run.summary))
 
 
 def rate_points(runs: list[SweepRun]) -> list[list[RatePoint]]:
@@ -189,35 +221,116 @@ def rate_points(runs: list[SweepRun]) -> list[list[RatePoint]]:
     table = []
     for r in runs:
         row = []
-        for c in r.summary.classes:
+        for i, c in enumerate(r.summary.classes):
             am = float(formulas.ashida_michiue_class_rate(c.tau_star_i, c.d_over_dm))
-            q = c.get("q_star")
-            row.append(RatePoint(q, c.get("q_star_se"), am,
+            q, se, _, _ = class_rate(r.summary, i)
+            row.append(RatePoint(q, se, am,
                                  q / am if (q is not None and am > 0 and q > 0) else None))
         table.append(row)
     return table
 
 
 @dataclass(frozen=True)
+class ClassAtShear:
+    """A class at one shear: the replicate beds' mean q*_Bi and its between-replicate standard
+    error (std / sqrt N, N >= 2), against Ashida-Michiue."""
+    mean: float | None
+    se_between: float | None
+    beds: int                   # beds with a rate as the sweep counts it ...
+    not_started: int            # ... of which had not started (counted as 0)
+    ashida_michiue: float
+    ratio: float | None         # mean / A-M where both are positive
+
+    @property
+    def relative_se(self) -> float | None:
+        return (self.se_between / self.mean if self.se_between is not None and self.mean
+                and self.mean > 0 else None)
+
+
+@dataclass(frozen=True)
+class Shear:
+    tau_star: float
+    runs: int
+    classes: tuple[ClassAtShear, ...]
+
+
+def shears(runs: list[SweepRun]) -> list[Shear]:
+    """The sweep's shears (runs at one tau* are replicate beds), lowest first."""
+    by_tau: dict[float, list[SweepRun]] = {}
+    for r in runs:
+        by_tau.setdefault(round(r.tau_star, 6), []).append(r)
+    out = []
+    for tau in sorted(by_tau):
+        group = by_tau[tau]
+        cells = []
+        for i, c in enumerate(group[0].summary.classes):
+            am = float(formulas.ashida_michiue_class_rate(c.tau_star_i, c.d_over_dm))
+            counted = [class_rate(r.summary, i) for r in group]
+            qs = [x.q_star for x in counted if x.q_star is not None and math.isfinite(x.q_star)]
+            mean = float(np.mean(qs)) if qs else None
+            se = float(np.std(qs, ddof=1) / math.sqrt(len(qs))) if len(qs) >= 2 else None
+            cells.append(ClassAtShear(mean, se, len(qs), sum(x.not_started for x in counted), am,
+                                      mean / am if mean is not None and mean > 0 and am > 0
+                                      else None))
+        out.append(Shear(group[0].tau_star, len(group), tuple(cells)))
+    return out
+
+
+@dataclass(frozen=True)
+class ClassRates:
+    """A class's geometric-mean ratio to Ashida-Michiue over a range of shears (the replicates'
+    means), with the shears and runs it is taken over."""
+    ratio: float | None
+    shears: int                 # shears with a positive mean and A-M rate ...
+    of_shears: int              # ... of the shears in the range
+    runs: int                   # the runs at those shears
+    not_started: int            # ... of which had not started (counted as 0)
+
+
+def class_rates(rows: list[Shear], i: int) -> ClassRates:
+    ratios = [s.classes[i].ratio for s in rows]
+    judged = [s for s, r in zip(rows, ratios) if r is not None]
+    return ClassRates(geometric_mean(ratios), len(judged), len(rows),
+                      sum(s.classes[i].beds for s in judged),
+                      sum(s.classes[i].not_started for s in judged))
+
+
+@dataclass(frozen=True)
 class RateMark:
-    """The finding 'fractional transport rates agree with Ashida-Michiue'."""
+    """The finding 'fractional transport rates agree with Ashida-Michiue', judged above the
+    threshold (tau*_m >= ABOVE_THRESHOLD) and reported near it (below)."""
     mark: str
-    ratios: tuple[float | None, ...]    # per class: geometric mean of q*_Bi / A-M
-    points: tuple[int, ...]             # per class: the points it is taken over
+    above: tuple[ClassRates, ...]       # per class
+    near: tuple[ClassRates, ...]
+
+    @property
+    def ratios(self) -> tuple[float | None, ...]:
+        return tuple(c.ratio for c in self.above)
 
 
-def rate_mark(points: list[list[RatePoint]]) -> RateMark:
-    n = len(points[0]) if points else 0
-    per_class = [[row[i].ratio for row in points if row[i].ratio is not None] for i in range(n)]
-    gms = tuple(geometric_mean(v) for v in per_class)
+def rate_mark(runs: list[SweepRun]) -> RateMark:
+    rows = shears(runs)
+    n = len(rows[0].classes) if rows else 0
+    above = [s for s in rows if s.tau_star >= ABOVE_THRESHOLD - 1e-9]
+    near = [s for s in rows if s.tau_star < ABOVE_THRESHOLD - 1e-9]
+    high = tuple(class_rates(above, i) for i in range(n))
+    gms = [c.ratio for c in high]
     known = [g for g in gms if g is not None]
-    if known and all(1 / RATE_FACTOR_AGREED <= g <= RATE_FACTOR_AGREED for g in known):
+    complete = bool(known) and len(known) == len(gms)
+    if complete and all(1 / RATE_FACTOR_AGREED <= g <= RATE_FACTOR_AGREED for g in known):
         mark = AGREED
-    elif known and all(1 / RATE_FACTOR_PARTLY <= g <= RATE_FACTOR_PARTLY for g in known):
+    elif complete and all(1 / RATE_FACTOR_PARTLY <= g <= RATE_FACTOR_PARTLY for g in known):
         mark = PARTLY
     else:
         mark = NOT
-    return RateMark(mark, gms, tuple(len(v) for v in per_class))
+    return RateMark(mark, high, tuple(class_rates(near, i) for i in range(n)))
+
+
+def missed_by(ratio: float | None, factor: float) -> float | None:
+    """How many times a ratio lies outside 1/factor..factor (1: inside; None: no ratio)."""
+    if ratio is None:
+        return None
+    return max(1.0, ratio / factor, 1 / (ratio * factor))
 
 
 # ----------------------------------------------------------------------------- profiles
@@ -367,6 +480,24 @@ class CoarsestCheck:
 
 
 @dataclass(frozen=True)
+class RateCheck:
+    """Every class's geometric-mean q*_Bi / A-M above the threshold within 1/RATE_TARGET..
+    RATE_TARGET: per class (class, ratio, how many times outside, shears judged)."""
+    status: str
+    values: tuple[tuple[int, float | None, float | None, int], ...]
+
+
+@dataclass(frozen=True)
+class SpreadCheck:
+    """Every class's rate at each shear above the threshold with a between-replicate s.e. at most
+    SPREAD_TARGET of its mean: per class (class, the largest s.e./mean, at tau*_m, shears
+    judged, shears with one bed or no positive mean)."""
+    status: str
+    values: tuple[tuple[int, float | None, float | None, int, int], ...]
+    beds: tuple[int, ...]       # the fewest and most beds at those shears
+
+
+@dataclass(frozen=True)
 class AshidaMichiueChecks:
     """The graded bed against Ashida-Michiue, in the order of the page's table."""
     intervals: IntervalCheck
@@ -374,6 +505,31 @@ class AshidaMichiueChecks:
     fine: ClassCheck            # the finer classes: tau_ci/tau_cm = (tau*_ci/tau*_cm) d_i/d_m
     tau_cm: TauCmCheck
     coarsest: CoarsestCheck
+    rates: RateCheck            # above the threshold, within RATE_TARGET
+    spread: SpreadCheck         # ... to SPREAD_TARGET between the replicates
+
+
+def rate_check(mark: RateMark) -> RateCheck:
+    values = tuple((k + 1, c.ratio, missed_by(c.ratio, RATE_TARGET), c.shears)
+                   for k, c in enumerate(mark.above))
+    verdicts = [m is not None and m <= 1.0 for _, _, m, _ in values]
+    return RateCheck(NO_DATA if not any(c.of_shears for c in mark.above) else _status(verdicts),
+                     values)
+
+
+def spread_check(runs: list[SweepRun]) -> SpreadCheck:
+    above = [s for s in shears(runs) if s.tau_star >= ABOVE_THRESHOLD - 1e-9]
+    n = len(above[0].classes) if above else 0
+    values, verdicts = [], []
+    for i in range(n):
+        rel = [(s.classes[i].relative_se, s.tau_star) for s in above]
+        known = [(r, t) for r, t in rel if r is not None]
+        worst = max(known) if known else (None, None)
+        values.append((i + 1, worst[0], worst[1], len(known), len(rel) - len(known)))
+        verdicts.append(len(known) == len(rel) and worst[0] <= SPREAD_TARGET)
+    beds = [c.beds for s in above for c in s.classes]
+    return SpreadCheck(_status(verdicts), tuple(values),
+                       (min(beds), max(beds)) if beds else ())
 
 
 def _status(verdicts: list[bool]) -> str:
@@ -432,7 +588,8 @@ def ashida_michiue_checks(data: dict, runs: list[SweepRun]) -> AshidaMichiueChec
     lo, hi = TAU_CM_RANGE
     tau_cm = TauCmCheck(NO_DATA if value is None else (MET if lo <= value <= hi else NOT_MET),
                         tuple(cm.items()))
-    return AshidaMichiueChecks(intervals, coarse, fine, tau_cm, _coarsest(classes, runs))
+    return AshidaMichiueChecks(intervals, coarse, fine, tau_cm, _coarsest(classes, runs),
+                               rate_check(rate_mark(runs)), spread_check(runs))
 
 
 # ----------------------------------------------------------------------------- departures

@@ -97,7 +97,7 @@ def findings(data: dict, runs: list[SweepRun]) -> dict[str, tuple[list[str], str
     """Per finding of one flow mode: (its section's lines, its mark, the numbers behind it)."""
     threshold = cr.threshold_mark(data, runs)
     points = cr.rate_points(runs)
-    rates = cr.rate_mark(points)
+    rates = cr.rate_mark(runs)
     profile = cr.profile_mark(runs)
     exchange = cr.exchange_mark(runs)
     return {"thresholds": (sections.thresholds(data, threshold),

@@ -13,7 +13,7 @@ from mbs.workflow.bed.box import PACK_SECONDS_PER_GRAIN
 CALIBRATION_CONFIG = "uniform_5mm.toml"
 GRADED_CONFIG = "paper_table1.toml"
 LONG_GRADED_CONFIG = "paper_table1_long.toml"   # 3x longer, 48 grains of 4.47 mm
-GRADED_REPLICATES = 3                            # independent beds per tau* of the graded sweep
+GRADED_REPLICATES = 5                            # independent beds per tau* of the graded sweep
 QUICK_CONFIG = "quick.toml"
 CONTACT_MODES_DIR = "contact_modes"      # one sweep per mode, compared with each other
 REPRODUCTION_JSON = REPRODUCTION_RECORD      # the study's record (mbs.io.rundir names it)
@@ -65,9 +65,21 @@ def _fluid(mode: str) -> str:
     return f'flow.fluid="{mode}"'
 
 
-# Run lengths, from the budget: 110 min on 2 ranks. `mbs reproduce --np 2 --estimate`: the
-# calibration 6.2 min, graded/rans 54.6, graded/loglaw 37.5 (with their 3 packs each), the two
-# choices 8.8, the contact modes 1.7 (rounded sums): 108.4 min.
+# Run lengths and replicates, from the budget: 120 min on 2 ranks for the whole reproduction.
+# `mbs reproduce --np 2 --estimate`: the calibration 2.7 min, graded/rans 42.0, graded/loglaw
+# 35.8 (with their 5 packs each), the two choices 5.7, the contact modes 0.8: 87.0 min, which
+# leaves 33 min for what the models' changes add to a step.
+#
+# Five replicate beds, not longer windows: each class's rate at tau*_m >= 0.12 is to carry a
+# between-replicate standard error of at most 30 % of its mean, and in the committed reproduction
+# (results/paper, 3 beds of 1.8 s windows, 25bab0e) the beds' spread there was 1.4-10 times
+# (median 4.4) what their runs' block errors give, over the 14 classes and shears that moved:
+# the beds differ by about 18 times the variance of a window's noise, which is all a longer
+# window shrinks (as 1/T), while more beds shrink both (as 1/N). So the cost of two more beds a
+# shear buys a s.e. 0.77 times the three beds', and the same cost spent on windows 1.8 times as
+# long buys 0.99 times. All six shears get the five: a sweep gives every shear the same beds (one
+# config), and the low shears' onsets and threshold intervals gain as much. A bed that has not
+# started moving within its run is counted at its shear (post/incubation.py).
 #
 # What a window buys is the detection limit of each run (post/summary.py): the larger of 2
 # block errors of q* and one grain stepping one diameter in the window,
@@ -101,7 +113,7 @@ _QUICK_BED_RUN = ("run.spinup_time=0.3", "run.run_time=3.0", "run.dump_time=0.01
 # the log-log slope of q* (MPM and Wong-Parker 1.7 over 0.2-1, 1.5 far above); 8 points: 4
 # rounds of 2.
 _UNIFORM_TAUS = (0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
-# The graded sweeps, 6 shears each (18 runs: 9 rounds of 2), placed where each flow mode's
+# The graded sweeps, 6 shears each (30 runs: 15 rounds of 2), placed where each flow mode's
 # classes start to move. Ashida-Michiue put every class's reference point at tau*_m =
 # tau*_cm (tau*_ci/tau*_cm) d_i/d_m = 0.042 (0.35, 0.92 mm), 0.045 (1.68 mm), 0.050 (2.44 mm),
 # 0.063 (4.47 mm). The probes at tau*_m = 0.05 (0.8 s windows) found the two modes on either
@@ -157,15 +169,17 @@ FULL = Schedule("full", True, (
 # the uniform bed at tau* 0.8 needs about 0.5 s to bring its transport up to a steady rate
 _QUICK_UNIFORM = ("run.spinup_time=0.5", "run.run_time=1.0", "run.dump_time=0.01")
 _QUICK_GRADED = ("run.spinup_time=0.04", "run.run_time=0.12", "run.dump_time=0.004")
-# small but through every part of the page: both flow modes (loglaw at two shears only) and
-# one loglaw choice against its loglaw baseline; estimated 2.0 min on 2 ranks (the one-mode
-# schedule before it: 1.7), the calibration at the two ends of its range (one round of 2 runs)
+# small but through every part of the page: both flow modes (loglaw at two shears only), two
+# beds a shear under rans (the spread between replicates; two shears on each side of the
+# threshold of the rates) and one loglaw choice against its loglaw baseline; estimated 2.1 min on
+# 2 ranks, the calibration at the two ends of its range (one round of 2 runs)
 QUICK = Schedule("quick", False, (
     *(SweepPlan(f"calibration/{mode}/alpha_1.3", CALIBRATION_CONFIG, (0.05, 0.8),
                 (_fluid(mode), "material.alpha_cn=1.3", *_QUICK_UNIFORM),
                 f"alpha_cn calibration on uniform 5 mm, flow {mode}") for mode in FLUID_MODES),
     SweepPlan("graded/rans", GRADED_CONFIG, (0.03, 0.06, 0.2, 0.6),
-              (_fluid("rans"), *_QUICK_GRADED), "graded Table-1 sweep, flow rans"),
+              (_fluid("rans"), "run.replicates=2", *_QUICK_GRADED),
+              "graded Table-1 sweep, 2 replicates, flow rans"),
     SweepPlan("graded/loglaw", GRADED_CONFIG, (0.06, 0.3),
               (_fluid("loglaw"), *_QUICK_GRADED), "graded Table-1 sweep, flow loglaw"),
     SweepPlan("choices/loglaw/shelter_none", GRADED_CONFIG, (0.06,),

@@ -240,6 +240,7 @@ def ashida_michiue_rows(checks: cr.AshidaMichiueChecks) -> list[tuple[str, str, 
     """(criterion, status, the numbers behind it) of each check, in order."""
     iv, coarse, fine, cm, top = (checks.intervals, checks.coarse, checks.fine, checks.tau_cm,
                                  checks.coarsest)
+    above = f"tau*_m >= {cr.ABOVE_THRESHOLD:g}"
     lo, hi = cr.FINE_DIMENSIONAL
     cm_lo, cm_hi = cr.TAU_CM_RANGE
     return [
@@ -260,7 +261,36 @@ def ashida_michiue_rows(checks: cr.AshidaMichiueChecks) -> list[tuple[str, str, 
          f"{cr.COARSEST_RATE_FACTOR:g} of Ashida–Michiue", top.status,
          f"d_i/d_m {num(top.d_over_dm)}: above its detection limit in {top.moving} of {top.runs} "
          f"runs at tau*_m >= {cr.COARSEST_SHEAR:g}; geometric-mean q*_Bi / A–M {num(top.ratio)}"),
+        (f"rates above the threshold ({above}): every class's geometric-mean q*_Bi / A–M within "
+         f"1/{cr.RATE_TARGET:g}-{cr.RATE_TARGET:g} (the default mode's target)", checks.rates.status,
+         ", ".join(f"class {k} {num(g)}" + _missed(g, m) for k, g, m, _ in checks.rates.values)),
+        (f"between-replicate s.e. at most {cr.SPREAD_TARGET:.0%} of the rate at every shear with "
+         f"{above}", checks.spread.status, _spread_text(checks.spread)),
     ]
+
+
+def _missed(ratio: float | None, factor: float | None) -> str:
+    """How far a ratio misses 1/RATE_TARGET..RATE_TARGET, in words."""
+    if ratio is None or factor is None:
+        return " (no rate)"
+    if factor <= 1.0:
+        return ""
+    bound = f"1/{cr.RATE_TARGET:g}" if ratio < 1 else f"{cr.RATE_TARGET:g}"
+    return f" (missed: {factor:.3g} times {'below' if ratio < 1 else 'above'} {bound})"
+
+
+def _spread_text(spread: cr.SpreadCheck) -> str:
+    if not spread.values:
+        return "no shear above the threshold"
+    cells = []
+    for k, worst, tau, _, unjudged in spread.values:
+        text = f"class {k} " + ("—" if worst is None else f"{worst:.0%} (tau*_m {tau:g})")
+        if unjudged:
+            text += f", {unjudged} shear{'s' if unjudged > 1 else ''} without a spread"
+        cells.append(text)
+    low, high = spread.beds or (0, 0)
+    beds = f"{low}" if low == high else f"{low}–{high}"
+    return f"the largest s.e./mean over the shears ({beds} beds a shear): " + ", ".join(cells)
 
 
 def ashida_michiue_table(checks: dict[str, cr.AshidaMichiueChecks]) -> list[str]:
@@ -275,29 +305,80 @@ def ashida_michiue_table(checks: dict[str, cr.AshidaMichiueChecks]) -> list[str]
 
 # ----------------------------------------------------------------------------- transport
 
+def seconds(value) -> str:
+    return "—" if value is None else f"{value:.3g} s"
+
+
+def run_note(state: cr.RunState) -> str:
+    """How a run's bed moved, where it is not the plain steady window from the spin-up on."""
+    if state.not_started:
+        return f"not moving within {seconds(state.observed)}"
+    if state.unsteady:
+        return f"moving, not steadily within {seconds(state.observed)}"
+    if state.late:
+        return f"steady from {seconds(state.incubation)}"
+    return ""
+
+
+def _rate_cell(p: cr.RatePoint, state: cr.RunState) -> str:
+    if state.not_started:
+        return f"0 (not within {seconds(state.observed)}) / {num(p.ashida_michiue)}"
+    return f"{pm(p.q_star, p.q_star_se)} / {num(p.ashida_michiue)} = {num(p.ratio)}"
+
+
+def _split(rates: cr.ClassRates) -> str:
+    text = (f"**{num(rates.ratio)}** ({rates.shears} of {rates.of_shears} shears, "
+            f"{rates.runs} runs")
+    return text + (f", {rates.not_started} not started" if rates.not_started else "") + ")"
+
+
 def transport(runs: list[SweepRun], points: list[list[cr.RatePoint]],
               verdict: cr.RateMark) -> list[str]:
     if not runs:
         return ["No analysed graded runs."]
     n = len(points[0])
-    lines = ["| tau* (d_m) | " + " | ".join(f"class {i + 1}: q*_Bi (sim) / A–M" for i in range(n))
-             + " |", "|---|" + "---|" * n]
+    lo = f"tau*_m >= {cr.ABOVE_THRESHOLD:g}"
+    lines = [f"Geometric mean over the shears of the replicate beds' mean q*_Bi over Ashida–Michiue's "
+             f"rate, per class, above the threshold ({lo}, judged) and near it (below, reported); a "
+             "bed that has not started moving within its run counts as 0 in its shear's mean "
+             "(docs/post.md), a shear with a mean or an A–M rate at or below 0 has no ratio.", "",
+             "| class | d_i/d_m | above the threshold | near the threshold |", "|---|---|---|---|"]
+    for i in range(n):
+        lines.append(f"| {i + 1} | {runs[0].summary.classes[i].d_over_dm:.3f} | "
+                     f"{_split(verdict.above[i])} | {_split(verdict.near[i])} |")
+    lines += ["", "Per shear: the beds' mean q*_Bi ± its between-replicate standard error (std / "
+              "sqrt N) / Ashida–Michiue = ratio, and the s.e. as a fraction of the mean (target "
+              f"at most {cr.SPREAD_TARGET:.0%} at {lo}).", "",
+              "| tau* (d_m) | beds (not started) | " + " | ".join(
+                  f"class {i + 1}: mean / A–M = ratio (s.e./mean)" for i in range(n)) + " |",
+              "|---|---|" + "---|" * n]
+    for row in cr.shears(runs):
+        started = max(c.not_started for c in row.classes) if row.classes else 0
+        cells = [f"{pm(c.mean, c.se_between)} / {num(c.ashida_michiue)} = {num(c.ratio)} "
+                 f"({'—' if c.relative_se is None else f'{c.relative_se:.0%}'})"
+                 for c in row.classes]
+        lines.append(f"| {row.tau_star:g} | {row.runs} ({started}) | " + " | ".join(cells) + " |")
+    lines += ["", "Per run: q*_Bi (sim) ± its block error / A–M = ratio; how its bed moved where it "
+              "did not move steadily from the spin-up on (incubation: the start of its first "
+              "steady block).", "",
+              "| run | tau* (d_m) | bed | " + " | ".join(
+                  f"class {i + 1}: q*_Bi (sim) / A–M" for i in range(n)) + " |",
+              "|---|---|---|" + "---|" * n]
     for r, row in zip(runs, points):
-        lines.append(f"| {r.tau_star:g} | " + " | ".join(
-            f"{pm(p.q_star, p.q_star_se)} / {num(p.ashida_michiue)} = {num(p.ratio)}" for p in row)
-            + " |")
-    return lines + ["", "Geometric mean of q*_Bi(sim) / q*_Bi(Ashida–Michiue) per class, over the "
-                    "points where both are positive: " + ", ".join(
-                        f"class {i + 1}: **{num(g)}** ({verdict.points[i]} points)"
-                        for i, g in enumerate(verdict.ratios))]
+        state = cr.run_state(r)
+        lines.append(f"| {r.run_dir.name} | {r.tau_star:g} | {run_note(state) or 'steady'} | "
+                     + " | ".join(_rate_cell(p, state) for p in row) + " |")
+    return lines
 
 
 def transport_why(runs: list[SweepRun], verdict: cr.RateMark) -> str:
     if not runs:
         return "no data"
-    known = [g for g in verdict.ratios if g is not None]
-    return (f"per-class geometric-mean ratios {', '.join(num(g) for g in known)} (agreed: all "
-            f"within 1/{cr.RATE_FACTOR_AGREED:g}..{cr.RATE_FACTOR_AGREED:g}, partly: "
+    above = ", ".join(num(c.ratio) for c in verdict.above)
+    near = ", ".join(num(c.ratio) for c in verdict.near)
+    return (f"per-class geometric-mean ratios above the threshold (tau*_m >= "
+            f"{cr.ABOVE_THRESHOLD:g}) {above}; near it {near}, not judged (agreed: all within "
+            f"1/{cr.RATE_FACTOR_AGREED:g}..{cr.RATE_FACTOR_AGREED:g} above the threshold, partly: "
             f"1/{cr.RATE_FACTOR_PARTLY:g}..{cr.RATE_FACTOR_PARTLY:g})")
 
 
@@ -377,8 +458,9 @@ def open_choices(choices: dict[str, list[SweepRun]], graded: dict[str, list[Swee
                 ratio = q / qb
                 err = ratio * math.hypot((tv.get("q_star_se") or 0) / q, (tb.get("q_star_se") or 0) / qb)
             if q is None:
-                why = next((m["reason"] for m in (r.summary.missing or [])
-                            if "mixture" in m.get("quantity", "")), "no mixture rate")
+                why = run_note(cr.run_state(r)) or next(
+                    (m["reason"] for m in (r.summary.missing or [])
+                     if "mixture" in m.get("quantity", "")), "no mixture rate")
                 q_text = f"— ({why[:90]})"
             else:
                 q_text = pm(q, tv.get("q_star_se"))
@@ -406,8 +488,8 @@ def contact_modes(runs: dict[str, dict[float, SweepRun]], dts: dict) -> list[str
             if q and b.get("q_star"):
                 ratio = q / b.q_star
                 err = ratio * math.hypot((e or 0) / q, (b.get("q_star_se") or 0) / b.q_star)
-            classes = ", ".join(pm(c.get("q_star"), c.get("q_star_se"))
-                                for c in r.summary.classes)
+            classes = (run_note(cr.run_state(r)) if q is None else "") or ", ".join(
+                pm(c.get("q_star"), c.get("q_star_se")) for c in r.summary.classes)
             lines.append(f"| {mode} | {num(dts.get((mode, tau)), 2)} | {tau:g} | {pm(q, e)} | "
                          f"{pm(ratio, err)} | {classes} |")
     return lines
@@ -479,8 +561,16 @@ def criteria_of_the_marks() -> list[str]:
         "the ratio) of Ashida–Michiue; partly if the ratio at least decreases monotonically "
         "with d_i/d_m; else not. The reference-rate method is used where it gives a ratio "
         "tau*_ci/tau*_cm, else the fitted law; a threshold at or below zero counts as none.",
-        f"- transport rates: agreed if each class's geometric-mean ratio to Ashida–Michiue is "
-        f"within a factor {cr.RATE_FACTOR_AGREED:g}, partly within {cr.RATE_FACTOR_PARTLY:g}.",
+        f"- transport rates: agreed if each class's geometric-mean ratio to Ashida–Michiue above "
+        f"the threshold (tau*_m >= {cr.ABOVE_THRESHOLD:g}, over the shears: the replicate beds' "
+        f"mean at each) is within a factor {cr.RATE_FACTOR_AGREED:g}, partly within "
+        f"{cr.RATE_FACTOR_PARTLY:g}; near the threshold (below) the ratios are reported, not "
+        "judged: there Ashida–Michiue's rate falls to zero and any shift of the simulated "
+        "threshold gives ratios of orders of magnitude.",
+        "- a run whose bed has not started moving within its run (no steady block of motion to "
+        "its last frame) counts as a rate of 0 at its shear (its rate is at or below its "
+        "detection limit), in the means, spreads, thresholds and onset brackets; a run whose "
+        "bed started late is measured over its first steady block (docs/post.md).",
         f"- profiles: agreed if the classes' u_p/u* at the bed surface differ by less than "
         f"{cr.PROFILE_SPREAD_AGREED:.0%} of their mean at the highest tau* and the mixture profile "
         "is concave above and convex below the bed; partly if one of the two holds.",

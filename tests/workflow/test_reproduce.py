@@ -40,12 +40,19 @@ def test_quick_reproduction_writes_every_part_with_a_number_or_a_reason(tmp_path
     assert "flow rans" in header and "flow loglaw" in header
     done = text.split("## Thresholds and rates against Ashida–Michiue")[1].split("\n## ")[0]
     criteria = [ln for ln in done.splitlines() if ln.startswith("| ") and "criterion" not in ln]
-    assert len(criteria) == 5
+    assert len(criteria) == 7
     for line in criteria:
         assert sum(line.count(f"**{m}**") for m in ("met", "not met", "no data")) == 2, line
     for mode in ("rans", "loglaw"):
         assert f"flow {mode}, alpha_cn = 1.3:" in text and "log-log slope" in text
         assert text.count(f"### flow {mode}") == 5      # Figs. 3-6 and the discussion
+
+    # the rates split at the threshold, per class, with the spread of the two rans beds a shear
+    rates = text.split("## Fractional transport rates (Fig. 4)")[1].split("### flow loglaw")[0]
+    assert "| class | d_i/d_m | above the threshold | near the threshold |" in rates
+    for tau in ("0.03", "0.06", "0.2", "0.6"):
+        assert f"| {tau} | 2 (" in rates
+    assert rates.count("| tau_0.") == 8
 
     # every class of the graded bed has a threshold or the reason it has none, by each method
     for mode in ("rans", "loglaw"):

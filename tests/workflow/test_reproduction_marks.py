@@ -87,10 +87,10 @@ def test_thresholds_are_agreed_partly_or_not():
 
 def test_rates_at_the_formula_are_agreed_at_three_times_partly_at_ten_not():
     runs = [_run(t) for t in (0.2, 0.4, 0.8)]
-    exact = cr.rate_mark(cr.rate_points(runs))
+    exact = cr.rate_mark(runs)
     assert exact.mark == cr.AGREED and exact.ratios == pytest.approx((1.0, 1.0, 1.0), rel=1e-12)
-    assert cr.rate_mark(cr.rate_points([_run(t, 3.0) for t in (0.2, 0.4)])).mark == cr.PARTLY
-    assert cr.rate_mark(cr.rate_points([_run(t, 10.0) for t in (0.2, 0.4)])).mark == cr.NOT
+    assert cr.rate_mark([_run(t, 3.0) for t in (0.2, 0.4)]).mark == cr.PARTLY
+    assert cr.rate_mark([_run(t, 10.0) for t in (0.2, 0.4)]).mark == cr.NOT
     # below its threshold a class has no ratio (the coarsest at tau*_m 0.05)
     low = cr.rate_points([_run(0.05)])[0]
     assert low[2].ashida_michiue == 0.0 and low[2].ratio is None     # tau*_i 0.025 < 0.033
@@ -147,3 +147,28 @@ def test_a_class_that_never_beats_its_errors_hardly_moves():
     assert [h.number for h in cr.hardly_moving(runs)] == [3]
     ratios = cr.high_shear_ratios(runs)                  # the run at tau*_m 0.4 only
     assert ratios[1] == pytest.approx(1.0) and cr.rate_groups(ratios)["within a factor 2"][:2] == [1, 2]
+
+
+def test_rates_are_judged_from_where_every_class_is_well_above_its_threshold():
+    # the Table-1 bed: each class's Ashida-Michiue threshold in tau*_m lies at 1/1.9 of
+    # ABOVE_THRESHOLD or below, the coarsest's at 0.063
+    d_ratios = [d / 2.48e-3 for d in (0.35e-3, 0.92e-3, 1.68e-3, 2.44e-3, 4.47e-3)]
+    onsets = [float(formulas.ashida_michiue_class_threshold(x)) * x for x in d_ratios]
+    assert max(onsets) == pytest.approx(0.0626, abs=5e-4)
+    assert cr.ABOVE_THRESHOLD >= 1.9 * max(onsets) and cr.ABOVE_THRESHOLD > 2 * 0.05
+    # a class without a rate above the threshold is not judged agreed, whatever the others do
+    runs = [_run(t) for t in (0.2, 0.4)]
+    for r in runs:
+        classes = list(r.summary.classes)
+        classes[2] = classes[2].with_fields(q_star=None)
+        r.summary = r.summary.with_fields(classes=tuple(classes))
+    mark = cr.rate_mark(runs)
+    assert mark.ratios[:2] == pytest.approx((1.0, 1.0)) and mark.ratios[2] is None
+    assert mark.mark == cr.NOT and cr.rate_check(mark).status == cr.NOT_MET
+
+
+def test_how_far_a_rate_misses_its_target():
+    assert cr.missed_by(1.0, 2.0) == 1.0 and cr.missed_by(0.5, 2.0) == 1.0
+    assert cr.missed_by(0.05, 2.0) == pytest.approx(10.0)       # ten times below 1/2
+    assert cr.missed_by(6.0, 2.0) == pytest.approx(3.0)         # three times above 2
+    assert cr.missed_by(None, 2.0) is None

@@ -1,13 +1,15 @@
 """The full reproduction's schedule: the calibration and the graded sweep in both flow modes, the
-graded sweeps on a bed big enough with replicates, in an estimated wall time (per-mode cost per
-step, packing included) that fits 110 min on 2 ranks."""
+graded sweeps on a bed big enough with five replicates, in an estimated wall time (per-mode cost
+per step, packing included) that fits 120 min on 2 ranks."""
 
 from mbs.workflow import config
-from mbs.studies.gotoh2000.schedule import (FLUID_MODES, FULL, LONG_GRADED_CONFIG, QUICK,
-                                                     estimated_cost, schedule_table, step_seconds)
+from mbs.studies.gotoh2000.criteria import ABOVE_THRESHOLD
+from mbs.studies.gotoh2000.schedule import (FLUID_MODES, FULL, GRADED_REPLICATES,
+                                            LONG_GRADED_CONFIG, QUICK, estimated_cost,
+                                            schedule_table, step_seconds)
 from mbs.studies.gotoh2000.study import _inputs_dir, plan_config, schedule_costs
 
-BUDGET = 110 * 60.0
+BUDGET = 120 * 60.0
 
 
 def test_graded_sweeps_run_replicates_on_a_bed_three_times_longer_in_both_flow_modes():
@@ -18,7 +20,7 @@ def test_graded_sweeps_run_replicates_on_a_bed_three_times_longer_in_both_flow_m
         assert plan.config == LONG_GRADED_CONFIG
         cfg = plan_config(plan)
         assert cfg["flow"]["fluid"] == plan.fluid
-        assert cfg["run"]["replicates"] >= 3
+        assert cfg["run"]["replicates"] == GRADED_REPLICATES == 5
         assert cfg["domain"]["length"] >= 3 * short["domain"]["length"] * (1 - 1e-12)
         assert cfg["bed"]["classes"][-1]["n"] >= 48 and cfg["bed"]["classes"][-1]["d"] == 4.47e-3
         # same mixture: every class three times as many grains
@@ -36,7 +38,7 @@ def test_every_sweep_names_its_flow_mode_and_the_log_law_rules_run_in_loglaw():
             assert {p.fluid for p in schedule.sweeps if p.name.startswith(part)} == set(FLUID_MODES)
 
 
-def test_full_schedule_is_estimated_within_110_minutes_on_two_ranks():
+def test_full_schedule_is_estimated_within_120_minutes_on_two_ranks():
     costs = schedule_costs(FULL, 2)
     assert set(costs) == {p.name for p in FULL.sweeps}
     assert sum(c.seconds for c in costs.values()) <= BUDGET
@@ -71,3 +73,13 @@ def test_reproduce_estimate_prints_each_sweep_with_its_mode_and_runs_nothing(tmp
     total = float(re.search(r"estimated total: ([0-9.]+) min on 2 rank", proc.stdout).group(1))
     assert total <= BUDGET / 60
     assert not out.exists()
+
+
+def test_the_quick_schedule_goes_through_the_spread_and_both_sides_of_the_rates_threshold():
+    rans = next(p for p in QUICK.sweeps if p.name == "graded/rans")
+    assert plan_config(rans)["run"]["replicates"] == 2
+    assert sum(t >= ABOVE_THRESHOLD for t in rans.tau_stars) == 2
+    assert sum(t < ABOVE_THRESHOLD for t in rans.tau_stars) == 2
+    # the full schedule's default mode has shears on both sides as well
+    full = next(p for p in FULL.sweeps if p.name == "graded/rans")
+    assert sum(t >= ABOVE_THRESHOLD for t in full.tau_stars) == 3
