@@ -236,6 +236,7 @@ class ClassAtShear:
     error (std / sqrt N, N >= 2), against Ashida-Michiue."""
     mean: float | None
     se_between: float | None
+    se_within: float | None     # what the runs' block errors alone give: sqrt(sum se^2) / N
     beds: int                   # beds with a rate as the sweep counts it ...
     not_started: int            # ... of which had not started (counted as 0)
     ashida_michiue: float
@@ -245,6 +246,28 @@ class ClassAtShear:
     def relative_se(self) -> float | None:
         return (self.se_between / self.mean if self.se_between is not None and self.mean
                 and self.mean > 0 else None)
+
+
+@dataclass(frozen=True)
+class BedsAgainstWindows:
+    """How much more the replicate beds differ than their runs' windows are noisy, at the shears
+    above the threshold: se_between / se_within over the classes and shears that move there (the
+    class's mean beyond DETECTION_SIGMAS of its block errors). Near 1 the beds agree within the
+    noise and longer windows would shrink the spread; well above 1 only more beds do."""
+    median: float | None
+    low: float | None
+    high: float | None
+    n: int
+
+
+def beds_against_windows(runs: list[SweepRun]) -> BedsAgainstWindows:
+    ratios = [c.se_between / c.se_within for s in shears(runs)
+              if s.tau_star >= ABOVE_THRESHOLD - 1e-9 for c in s.classes
+              if c.se_between is not None and c.se_within and c.mean is not None
+              and moves(c.mean, c.se_within)]
+    if not ratios:
+        return BedsAgainstWindows(None, None, None, 0)
+    return BedsAgainstWindows(float(np.median(ratios)), min(ratios), max(ratios), len(ratios))
 
 
 @dataclass(frozen=True)
@@ -266,10 +289,15 @@ def shears(runs: list[SweepRun]) -> list[Shear]:
         for i, c in enumerate(group[0].summary.classes):
             am = float(formulas.ashida_michiue_class_rate(c.tau_star_i, c.d_over_dm))
             counted = [class_rate(r.summary, i) for r in group]
-            qs = [x.q_star for x in counted if x.q_star is not None and math.isfinite(x.q_star)]
+            rated = [x for x in counted if x.q_star is not None and math.isfinite(x.q_star)]
+            qs = [x.q_star for x in rated]
             mean = float(np.mean(qs)) if qs else None
             se = float(np.std(qs, ddof=1) / math.sqrt(len(qs))) if len(qs) >= 2 else None
-            cells.append(ClassAtShear(mean, se, len(qs), sum(x.not_started for x in counted), am,
+            errors = [x.q_star_se for x in rated if x.q_star_se is not None]
+            within = (math.sqrt(sum(e * e for e in errors)) / len(errors)
+                      if errors and len(errors) == len(rated) else None)
+            cells.append(ClassAtShear(mean, se, within, len(qs),
+                                      sum(x.not_started for x in counted), am,
                                       mean / am if mean is not None and mean > 0 and am > 0
                                       else None))
         out.append(Shear(group[0].tau_star, len(group), tuple(cells)))

@@ -27,7 +27,8 @@ from . import sections
 from .outputs import (analysed, graded_alpha_cn, json_or_empty, load_runs, paper_mode_cost,
                       sweep_modes, sweeps_of, variant_mode)
 from .provenance import provenance_text, revisions
-from .schedule import FLUID_MODES, REPRODUCTION_JSON, SCHEDULES, PlanCost, schedule_table
+from .schedule import (FLUID_MODES, REPLICATES_CHOICE, REPRODUCTION_JSON, SCHEDULES, PlanCost,
+                       schedule_table)
 
 # what a flow mode is known to get wrong, measured outside this study (docs/model.md)
 MODE_LIMITS = {
@@ -183,6 +184,7 @@ def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
             "## Schedule", "", schedule_table(schedule, costs, ranks),
             "Estimated from the measured cost per step of each flow mode "
             "(studies/gotoh2000/schedule.py, bench/fluid_cost.py).", "",
+            *([REPLICATES_CHOICE, ""] if schedule.converged else []),
             "## Cost", "", *sections.cost(record, graded), "",
             f"Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = "
             f"{sections.sci(paper_dt)} s with the {d_min * 1e3:g} mm class (stability bound of a "

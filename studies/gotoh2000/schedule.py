@@ -99,6 +99,14 @@ def _fluid(mode: str) -> str:
 # bracket the reference point; the fitted law, the onset brackets and the bootstrap intervals
 # carry the thresholds.
 #
+# what REPRODUCTION.md says of the choice (the numbers above)
+REPLICATES_CHOICE = (
+    f"The graded sweeps run {GRADED_REPLICATES} replicate beds a shear, not longer windows: in the "
+    "reproduction before this schedule (3 beds, 1.8 s windows) the beds' rates at tau*_m >= 0.12 "
+    "spread 1.4-10 times (median 4.4) more than their runs' block errors give, so the same cost "
+    "buys a between-replicate error 0.77 times the three beds' in five beds and 0.99 times in "
+    "windows 1.8 times as long (the cost section gives the same figure for these runs).")
+
 # The uniform bed is cheap (200 grains at 3e-5 s): 1 s of spin-up and 6 s of window per point.
 _UNIFORM_RUN = ("run.spinup_time=1.0", "run.run_time=6.0", "run.dump_time=0.02")
 # The graded windows: 1.8 s after 0.4 s of spin-up (the probes' steady windows began at

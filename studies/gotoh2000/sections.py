@@ -518,6 +518,16 @@ def cost(record: ReproductionRecord, graded: dict[str, list[SweepRun]]) -> list[
             lines.append(f"- flow {mode}: relative standard error of the mixture rate q*_m at "
                          f"tau* >= 0.1: median {np.median(rel):.1%}, largest {max(rel):.1%} (block "
                          "averaging over the steady window of each run).")
+        spread = cr.beds_against_windows(runs)
+        if spread.n:
+            lines.append(f"- flow {mode}: at tau*_m >= {cr.ABOVE_THRESHOLD:g} the replicate beds' "
+                         f"spread (between-replicate s.e.) is {spread.median:.2g} times (median; "
+                         f"{spread.low:.2g}-{spread.high:.2g} over the {spread.n} classes and shears "
+                         "that move) what their runs' block errors give: "
+                         + ("the beds differ more than a window's noise, so more beds, not longer "
+                            "windows, shrink it." if spread.median > 2 else
+                            "the beds agree within a window's noise, so longer windows would "
+                            "shrink it as well as more beds."))
     return lines
 
 

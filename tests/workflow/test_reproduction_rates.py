@@ -112,3 +112,15 @@ def test_the_page_gives_the_split_the_spread_and_the_beds_that_did_not_move(stud
     assert "**not met**" in spread and "53% (tau*_m 0.2)" in spread and "(3 beds a shear)" in spread
     finding = next(ln for ln in page.splitlines() if "agree with Ashida" in ln)
     assert "**agreed**" in finding and "above the threshold (tau*_m >= 0.12)" in finding
+
+
+def test_beds_that_differ_more_than_their_windows_call_for_more_beds(study, tmp_path):
+    runs, page = study
+    differing = cr.beds_against_windows(runs)
+    assert differing.n >= 10 and differing.median > 5       # 20 % between beds, ~1 % a window
+    assert "so more beds, not longer windows, shrink it" in page
+    # beds that differ only by their windows' noise: the ratio is near 1
+    same = load_runs(make_sweep(tmp_path / "same", tau_stars=(0.2, 0.4), n_frames=40,
+                                replicates=4, noise=0.2))
+    alike = cr.beds_against_windows(analysed(same))
+    assert alike.n == 10 and 0.3 < alike.median < 2
