@@ -200,6 +200,7 @@ class RunState:
     """How a run's bed moved: its rates' window, its incubation, the time it was watched."""
     name: str
     tau_star: float
+    rated: bool                 # it has a mixture rate
     not_started: bool           # no steady motion within `observed` (counted as q* 0)
     late: bool                  # its rates are over its first steady block, from `incubation`
     unsteady: bool              # it moves, but never steadily: no rate
@@ -210,7 +211,7 @@ class RunState:
 def run_state(run: SweepRun) -> RunState:
     w = run.summary.get("window") or {}
     rates = (run.summary.total or {}).get("q_star") is not None
-    return RunState(run.run_dir.name, run.tau_star, not_started(run.summary),
+    return RunState(run.run_dir.name, run.tau_star, rates, not_started(run.summary),
                     rates and w.get("method") == FIRST_BLOCK, not rates and not not_started(
                         run.summary) and bool(w.get("moving")), incubation(run.summary),
                     observed(run.summary))

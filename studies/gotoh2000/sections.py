@@ -317,7 +317,7 @@ def run_note(state: cr.RunState) -> str:
         return f"moving, not steadily within {seconds(state.observed)}"
     if state.late:
         return f"steady from {seconds(state.incubation)}"
-    return ""
+    return "" if state.rated else "no steady window"
 
 
 def _rate_cell(p: cr.RatePoint, state: cr.RunState) -> str:

@@ -172,3 +172,23 @@ def test_how_far_a_rate_misses_its_target():
     assert cr.missed_by(0.05, 2.0) == pytest.approx(10.0)       # ten times below 1/2
     assert cr.missed_by(6.0, 2.0) == pytest.approx(3.0)         # three times above 2
     assert cr.missed_by(None, 2.0) is None
+
+
+def test_how_a_bed_moved_in_words():
+    from mbs.studies.gotoh2000.sections import run_note
+
+    def state(window, total):
+        return cr.run_state(SweepRun(Path("tau_0.2000_r1"), {
+            "tau_star": 0.2, "ok": True, "classes": [], "total": total, "window": window}))
+    rate = {"q_star": 0.1, "q_star_se": 0.01}
+    assert run_note(state({"steady": True, "method": "spinup+MSER-5", "incubation": 0.4,
+                           "observed": 2.2, "moving": True}, rate)) == ""
+    assert run_note(state({"steady": True, "method": "first steady block", "incubation": 1.35,
+                           "observed": 2.2, "moving": True}, rate)) == "steady from 1.35 s"
+    rest = state({"steady": False, "incubation": None, "observed": 2.2, "moving": False}, None)
+    assert rest.not_started and run_note(rest) == "not moving within 2.2 s"
+    unsteady = state({"steady": False, "incubation": None, "observed": 2.2, "moving": True}, None)
+    assert not unsteady.not_started and run_note(unsteady) == "moving, not steadily within 2.2 s"
+    # a summary made before the incubation was recorded: no rate, and nothing counted for it
+    old = state({"steady": False}, None)
+    assert not old.not_started and run_note(old) == "no steady window"
