@@ -14,8 +14,9 @@ from . import defaults, figures, formulas
 from mbs.io.dump import DumpError
 from mbs.io.files import write_atomic
 from mbs.io.rundir import RunDir, SweepDir
-from .incubation import class_rate, mixture_rate
+from .incubation import class_rate, mixture_rate, not_started
 from .reader import DumpSource
+from .steady import FIRST_BLOCK
 from .runinfo import RunInfoError, assign_classes, load_run_info
 from .sweep import (SweepRun, between_replicate_errors, class_points, load_sweep,
                     mixture_points)
@@ -248,6 +249,10 @@ def _write_markdown(path: Path, sweep_dir: Path, runs, thresholds, made, notes) 
         tot = s.get("total") or {}
         ex = s.get("exchange_layer") or {}
         win = f"{w['t_start']:.3g}–{w['t_end']:.3g}" if w.get("t_start") is not None else "—"
+        if w.get("method") == FIRST_BLOCK:
+            win += " (first steady block: the bed started late)"
+        elif not_started(s):
+            win += f" (the bed not moving within {w['observed']:.3g} s: counted as q* 0)"
         thick = _fmt(ex.get("thickness_over_dm")) + _layer_qualifier(ex)
         lines.append(f"| {r.run_dir.name} | {r.tau_star:.4g} | {s.get('status')} | "
                      f"{w.get('steady')} | {win} | {_fmt(tot.get('q_star'), tot.get('q_star_se'))} "

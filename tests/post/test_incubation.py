@@ -97,6 +97,16 @@ def not_started_shear(tmp_path_factory):
     return runs, json.loads((path / "report" / "thresholds.json").read_text())
 
 
+def test_the_report_says_which_beds_did_not_move(shear):
+    sweep = shear[0].run_dir.parent
+    assert main(["report", str(sweep)]) == 0
+    text = (sweep / "report" / "report.md").read_text()
+    rows = {ln.split(" | ")[0][2:]: ln for ln in text.splitlines() if ln.startswith("| tau_")}
+    assert "the bed not moving within 0.079 s: counted as q* 0" in rows["tau_0.2000_r2"]
+    assert "first steady block: the bed started late" in rows["tau_0.2000_r3"]
+    assert "(" not in rows["tau_0.2000_r1"].split(" | ")[4]
+
+
 def test_beds_at_rest_bracket_the_reference_point_from_below(not_started_shear):
     runs, thresholds = not_started_shear
     assert [not_started(r.summary) for r in runs[:2]] == [True, True]
