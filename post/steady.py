@@ -161,6 +161,7 @@ def first_steady_block(time: np.ndarray, series: np.ndarray,
     x = np.asarray(series, dtype=float)
     n = len(t)
     first = int(np.searchsorted(t, spinup_time - 1e-12, side="left"))
+
     def passes(i: int) -> bool:
         return moving(block_average(x[i:]), float(t[-1] - t[i])) and _drift_check(t[i:], x[i:])[0]
 

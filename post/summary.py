@@ -232,7 +232,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
     tr = transport.results
 
     steady = find_steady_window(tr.time, tr.q_total, run.spinup_time, window)
-    steady = _late_start(run, tr, steady, first.length, window, summary)
+    steady = _rates_window(run, tr, steady, first.length, window, summary)
     in_prior = np.nonzero((tr.time >= prior[0] - 1e-9) & (tr.time <= prior[1] + 1e-9))[0]
     prior_range = (in_prior[0], in_prior[-1] + 1) if len(in_prior) else (0, 0)
     if steady.n_frames > 0 and prior_range != (steady.i_start, steady.i_end):
@@ -297,7 +297,7 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
             + (data["composition"] or {}).get("files", [])
 
 
-def _late_start(run: RunInfo, tr, steady, length: float, window, summary: RunSummary):
+def _rates_window(run: RunInfo, tr, steady, length: float, window, summary: RunSummary):
     """The window the rates are taken over: the spin-up's (or the given one), else the first
     steady block of a bed that started late. Sets summary.json's window with the incubation
     (the first steady block's start, None: no steady motion within the run), the time of the

@@ -209,12 +209,14 @@ class RunState:
 
 
 def run_state(run: SweepRun) -> RunState:
-    w = run.summary.get("window") or {}
-    rates = (run.summary.total or {}).get("q_star") is not None
-    return RunState(run.run_dir.name, run.tau_star, rates, not_started(run.summary),
-                    rates and w.get("method") == FIRST_BLOCK, not rates and not not_started(
-                        run.summary) and bool(w.get("moving")), incubation(run.summary),
-                    observed(run.summary))
+    s = run.summary
+    w = s.get("window") or {}
+    rated = (s.total or {}).get("q_star") is not None
+    at_rest = not_started(s)
+    return RunState(run.run_dir.name, run.tau_star, rated, at_rest,
+                    late=rated and w.get("method") == FIRST_BLOCK,
+                    unsteady=not rated and not at_rest and bool(w.get("moving")),
+                    incubation=incubation(s), observed=observed(s))
 
 
 def rate_points(runs: list[SweepRun]) -> list[list[RatePoint]]:

@@ -71,3 +71,10 @@ def paper_mode_cost() -> tuple[float, float, str, float]:
     paper = resolve(cfg.load(path, ['contacts.mode="paper"', 'contacts.dt_policy="shorten"']),
                     str(path))
     return paper.dt, graded.dt, graded.contacts.mode, graded.d_min
+
+
+def default_fluid() -> str:
+    """The flow mode a config that names none runs (the graded config's, resolved): the mode
+    the rate target is set for."""
+    path = INPUTS_DIR / GRADED_CONFIG
+    return resolve(cfg.load(path), str(path)).flow.fluid

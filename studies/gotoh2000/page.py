@@ -24,8 +24,8 @@ from mbs.provenance import git_revision
 
 from . import criteria as cr
 from . import sections
-from .outputs import (analysed, graded_alpha_cn, json_or_empty, load_runs, paper_mode_cost,
-                      sweep_modes, sweeps_of, variant_mode)
+from .outputs import (analysed, default_fluid, graded_alpha_cn, json_or_empty, load_runs,
+                      paper_mode_cost, sweep_modes, sweeps_of, variant_mode)
 from .provenance import provenance_text, revisions
 from .schedule import (FLUID_MODES, REPLICATES_CHOICE, REPRODUCTION_JSON, SCHEDULES, PlanCost,
                        schedule_table)
@@ -178,7 +178,7 @@ def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
                    + "; ".join(f"{m}: {parts[m][key][2]}" for m in modes) + " |")
     doc += ["", "## Thresholds and rates against Ashida–Michiue", "",
             *sections.ashida_michiue_table({m: cr.ashida_michiue_checks(data[m], graded[m])
-                                            for m in modes}), "",
+                                            for m in modes}, default_fluid()), "",
             "## Thresholds per class in both flow modes", "",
             *sections.thresholds_per_class(data, graded), "",
             "## Schedule", "", schedule_table(schedule, costs, ranks),

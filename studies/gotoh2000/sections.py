@@ -236,8 +236,10 @@ def _class_values(values) -> str:
     return ", ".join(f"class {k} {num(v)}" + (f" ({m})" if m else "") for k, v, m in values)
 
 
-def ashida_michiue_rows(checks: cr.AshidaMichiueChecks) -> list[tuple[str, str, str]]:
-    """(criterion, status, the numbers behind it) of each check, in order."""
+def ashida_michiue_rows(checks: cr.AshidaMichiueChecks,
+                        default_mode: str = "") -> list[tuple[str, str, str]]:
+    """(criterion, status, the numbers behind it) of each check, in order; default_mode: the
+    flow mode the rate target is set for."""
     iv, coarse, fine, cm, top = (checks.intervals, checks.coarse, checks.fine, checks.tau_cm,
                                  checks.coarsest)
     above = f"tau*_m >= {cr.ABOVE_THRESHOLD:g}"
@@ -262,7 +264,8 @@ def ashida_michiue_rows(checks: cr.AshidaMichiueChecks) -> list[tuple[str, str, 
          f"d_i/d_m {num(top.d_over_dm)}: above its detection limit in {top.moving} of {top.runs} "
          f"runs at tau*_m >= {cr.COARSEST_SHEAR:g}; geometric-mean q*_Bi / A–M {num(top.ratio)}"),
         (f"rates above the threshold ({above}): every class's geometric-mean q*_Bi / A–M within "
-         f"1/{cr.RATE_TARGET:g}-{cr.RATE_TARGET:g} (the default mode's target)", checks.rates.status,
+         f"1/{cr.RATE_TARGET:g}-{cr.RATE_TARGET:g} (the target of the default mode"
+         + (f", {default_mode}" if default_mode else "") + ")", checks.rates.status,
          ", ".join(f"class {k} {num(g)}" + _missed(g, m) for k, g, m, _ in checks.rates.values)),
         (f"between-replicate s.e. at most {cr.SPREAD_TARGET:.0%} of the rate at every shear with "
          f"{above}", checks.spread.status, _spread_text(checks.spread)),
@@ -293,11 +296,12 @@ def _spread_text(spread: cr.SpreadCheck) -> str:
     return f"the largest s.e./mean over the shears ({beds} beds a shear): " + ", ".join(cells)
 
 
-def ashida_michiue_table(checks: dict[str, cr.AshidaMichiueChecks]) -> list[str]:
+def ashida_michiue_table(checks: dict[str, cr.AshidaMichiueChecks],
+                         default_mode: str = "") -> list[str]:
     modes = list(checks)
     if not modes:
         return ["No graded sweep in this output."]
-    rows = {m: ashida_michiue_rows(checks[m]) for m in modes}
+    rows = {m: ashida_michiue_rows(checks[m], default_mode) for m in modes}
     return _mode_table("criterion", modes, [
         f"| {criterion} | " + " | ".join(f"**{rows[m][k][1]}**: {rows[m][k][2]}" for m in modes)
         + " |" for k, (criterion, _, _) in enumerate(rows[modes[0]])])

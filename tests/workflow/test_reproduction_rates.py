@@ -108,6 +108,7 @@ def test_the_page_gives_the_split_the_spread_and_the_beds_that_did_not_move(stud
     checks = page.split("## Thresholds and rates against Ashida–Michiue")[1].split("\n## ")[0]
     rates = next(ln for ln in checks.splitlines() if ln.startswith("| rates above the threshold"))
     assert "**met**" in rates and "missed" not in rates
+    assert "(the target of the default mode, rans)" in rates      # flow.fluid's default
     spread = next(ln for ln in checks.splitlines() if ln.startswith("| between-replicate s.e."))
     assert "**not met**" in spread and "53% (tau*_m 0.2)" in spread and "(3 beds a shear)" in spread
     finding = next(ln for ln in page.splitlines() if "agree with Ashida" in ln)
