@@ -1,10 +1,11 @@
 """A bed that starts late, or not within its run, and how a sweep counts it.
 
-A run's incubation is the time from the start of its flow to its first steady block (the
-earliest start after the spin-up whose window to the last frame is steady with the mixture's
-rate beyond its detection limit: post/steady.py); summary.json's window holds it (`incubation`,
-None where there is none), the time of the last frame (`observed`) and whether the mixture's mean
-over the window the rates are taken over beats its detection limit (`moving`).
+A run's incubation is the time from the start of its flow to where its bed moves steadily: the
+start of its window from the spin-up on where that window is steady with the mixture's rate
+beyond its detection limit, else of its first steady block (the earliest start after the spin-up
+whose window to the last frame is: post/steady.py). summary.json's window holds it
+(`incubation`, None where there is none), the time of the last frame (`observed`) and whether the
+mixture's mean over the window the rates are taken over beats its detection limit (`moving`).
 
 A run with no steady window, no first steady block and no motion beyond its detection limit has
 not started moving within T = observed. It is evidence about the threshold, not a missing
@@ -34,7 +35,7 @@ def window(summary: Summary) -> dict:
 
 
 def incubation(summary: Summary) -> float | None:
-    """The start of the run's first steady block [s] (None: none, or a summary made before it
+    """Where the run's bed moves steadily from [s] (None: nowhere, or a summary made before it
     was recorded)."""
     return window(summary).get("incubation")
 

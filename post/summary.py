@@ -300,31 +300,36 @@ def _analyse_dump(run: RunInfo, summary: RunSummary, logged: LogReading, reader:
 def _rates_window(run: RunInfo, tr, steady, length: float, window, summary: RunSummary):
     """The window the rates are taken over: the spin-up's (or the given one), else the first
     steady block of a bed that started late. Sets summary.json's window with the incubation
-    (the first steady block's start, None: no steady motion within the run), the time of the
-    last frame (`observed`) and whether the mixture's mean beats its detection limit there."""
+    (where the bed moves steadily from: the spin-up window's start if it is steady with the
+    mixture beyond its detection limit, else the first steady block's; None: no steady motion
+    within the run), the time of the last frame (`observed`) and whether the mixture's mean beats
+    its detection limit over the window the rates are taken over (`moving`)."""
     d_min = min(c.d for c in run.classes)
 
     def moving(est, duration: float) -> bool:
         return est.mean > detection_limit(est.standard_error, d_min, length, duration)
 
-    block = first_steady_block(tr.time, tr.q_total, moving, run.spinup_time)
-    if not steady.steady and block is not None and window is None:
-        summary.message(f"no steady window from the spin-up on ({steady.reason}): the bed moves "
-                        f"steadily from t = {block.t_start:.4g} s, its first steady block, and the "
-                        "rates are taken over that block")
-        steady = block
-    observed = float(tr.time[-1]) if len(tr.time) else None
-    if steady.n_frames >= 2:
-        seen = moving(block_average(tr.q_total[steady.i_start:steady.i_end]),
-                      steady.t_end - steady.t_start)
+    def moves_over(w) -> bool:
+        return w.n_frames >= 2 and moving(block_average(tr.q_total[w.i_start:w.i_end]),
+                                          w.t_end - w.t_start)
+
+    seen = moves_over(steady)
+    if steady.steady and seen and window is None:
+        start = steady.t_start
     else:
-        seen = False
-    if block is None and not steady.steady and observed is not None:
+        block = first_steady_block(tr.time, tr.q_total, moving, run.spinup_time)
+        start = block.t_start if block is not None else None
+        if not steady.steady and block is not None and window is None:
+            summary.message(f"no steady window from the spin-up on ({steady.reason}): the bed "
+                            f"moves steadily from t = {block.t_start:.4g} s, its first steady "
+                            "block, and the rates are taken over that block")
+            steady, seen = block, True
+    observed = float(tr.time[-1]) if len(tr.time) else None
+    if start is None and not steady.steady and observed is not None:
         summary.message(f"the bed reached no steady motion within t = {observed:.4g} s (no window "
                         "to the last frame is steady with the mixture beyond its detection limit)")
-    summary.data["window"] = {**steady.as_dict(),
-                              "incubation": block.t_start if block is not None else None,
-                              "observed": observed, "moving": bool(seen)}
+    summary.data["window"] = {**steady.as_dict(), "incubation": start, "observed": observed,
+                              "moving": bool(seen)}
     return steady
 
 

@@ -204,7 +204,7 @@ class RunState:
     not_started: bool           # no steady motion within `observed` (counted as q* 0)
     late: bool                  # its rates are over its first steady block, from `incubation`
     unsteady: bool              # it moves, but never steadily: no rate
-    incubation: float | None    # start of its first steady block [s]
+    incubation: float | None    # where its bed moves steadily from [s]
     observed: float | None      # its last frame [s]
 
 

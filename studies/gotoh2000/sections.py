@@ -314,14 +314,20 @@ def seconds(value) -> str:
 
 
 def run_note(state: cr.RunState) -> str:
-    """How a run's bed moved, where it is not the plain steady window from the spin-up on."""
+    """How a run's bed moved: from when it moved steadily, or why it has no rate."""
     if state.not_started:
         return f"not moving within {seconds(state.observed)}"
     if state.unsteady:
         return f"moving, not steadily within {seconds(state.observed)}"
+    if not state.rated:
+        return "no steady window"
     if state.late:
+        return f"steady from {seconds(state.incubation)} (started late)"
+    if state.incubation is not None:
         return f"steady from {seconds(state.incubation)}"
-    return "" if state.rated else "no steady window"
+    if state.observed is not None:
+        return f"steady, no motion beyond its detection limit within {seconds(state.observed)}"
+    return "steady"
 
 
 def _rate_cell(p: cr.RatePoint, state: cr.RunState) -> str:
@@ -362,15 +368,15 @@ def transport(runs: list[SweepRun], points: list[list[cr.RatePoint]],
                  f"({'—' if c.relative_se is None else f'{c.relative_se:.0%}'})"
                  for c in row.classes]
         lines.append(f"| {row.tau_star:g} | {row.runs} ({started}) | " + " | ".join(cells) + " |")
-    lines += ["", "Per run: q*_Bi (sim) ± its block error / A–M = ratio; how its bed moved where it "
-              "did not move steadily from the spin-up on (incubation: the start of its first "
-              "steady block).", "",
+    lines += ["", "Per run: q*_Bi (sim) ± its block error / A–M = ratio, and how its bed moved: "
+              "the time it moved steadily from (its incubation; a bed that started late is "
+              "measured over its first steady block), or why it has no rate.", "",
               "| run | tau* (d_m) | bed | " + " | ".join(
                   f"class {i + 1}: q*_Bi (sim) / A–M" for i in range(n)) + " |",
               "|---|---|---|" + "---|" * n]
     for r, row in zip(runs, points):
         state = cr.run_state(r)
-        lines.append(f"| {r.run_dir.name} | {r.tau_star:g} | {run_note(state) or 'steady'} | "
+        lines.append(f"| {r.run_dir.name} | {r.tau_star:g} | {run_note(state)} | "
                      + " | ".join(_rate_cell(p, state) for p in row) + " |")
     return lines
 
@@ -462,7 +468,8 @@ def open_choices(choices: dict[str, list[SweepRun]], graded: dict[str, list[Swee
                 ratio = q / qb
                 err = ratio * math.hypot((tv.get("q_star_se") or 0) / q, (tb.get("q_star_se") or 0) / qb)
             if q is None:
-                why = run_note(cr.run_state(r)) or next(
+                state = cr.run_state(r)
+                why = run_note(state) if state.not_started or state.unsteady else next(
                     (m["reason"] for m in (r.summary.missing or [])
                      if "mixture" in m.get("quantity", "")), "no mixture rate")
                 q_text = f"— ({why[:90]})"
@@ -492,7 +499,7 @@ def contact_modes(runs: dict[str, dict[float, SweepRun]], dts: dict) -> list[str
             if q and b.get("q_star"):
                 ratio = q / b.q_star
                 err = ratio * math.hypot((e or 0) / q, (b.get("q_star_se") or 0) / b.q_star)
-            classes = (run_note(cr.run_state(r)) if q is None else "") or ", ".join(
+            classes = run_note(cr.run_state(r)) if q is None else ", ".join(
                 pm(c.get("q_star"), c.get("q_star_se")) for c in r.summary.classes)
             lines.append(f"| {mode} | {num(dts.get((mode, tau)), 2)} | {tau:g} | {pm(q, e)} | "
                          f"{pm(ratio, err)} | {classes} |")

@@ -182,9 +182,12 @@ def test_how_a_bed_moved_in_words():
             "tau_star": 0.2, "ok": True, "classes": [], "total": total, "window": window}))
     rate = {"q_star": 0.1, "q_star_se": 0.01}
     assert run_note(state({"steady": True, "method": "spinup+MSER-5", "incubation": 0.4,
-                           "observed": 2.2, "moving": True}, rate)) == ""
+                           "observed": 2.2, "moving": True}, rate)) == "steady from 0.4 s"
     assert run_note(state({"steady": True, "method": "first steady block", "incubation": 1.35,
-                           "observed": 2.2, "moving": True}, rate)) == "steady from 1.35 s"
+                           "observed": 2.2, "moving": True}, rate)) == "steady from 1.35 s (started late)"
+    assert run_note(state({"steady": True, "method": "spinup+MSER-5", "incubation": None,
+                           "observed": 2.2, "moving": False}, rate)) == \
+        "steady, no motion beyond its detection limit within 2.2 s"
     rest = state({"steady": False, "incubation": None, "observed": 2.2, "moving": False}, None)
     assert rest.not_started and run_note(rest) == "not moving within 2.2 s"
     unsteady = state({"steady": False, "incubation": None, "observed": 2.2, "moving": True}, None)

@@ -104,7 +104,9 @@ def test_the_page_gives_the_split_the_spread_and_the_beds_that_did_not_move(stud
     at_rest = next(ln for ln in section.splitlines() if ln.startswith("| tau_0.2000_r2 |"))
     assert "not moving within 0.059 s" in at_rest and at_rest.count("0 (not within 0.059 s)") == 5
     late = next(ln for ln in section.splitlines() if ln.startswith("| tau_0.4000_r3 |"))
-    assert "steady from 0.0" in late and "—" not in late
+    assert "steady from 0.0" in late and "(started late)" in late and "—" not in late
+    first = next(ln for ln in section.splitlines() if ln.startswith("| tau_0.1200_r1 |"))
+    assert "| steady from 0 s |" in first
     checks = page.split("## Thresholds and rates against Ashida–Michiue")[1].split("\n## ")[0]
     rates = next(ln for ln in checks.splitlines() if ln.startswith("| rates above the threshold"))
     assert "**met**" in rates and "missed" not in rates
