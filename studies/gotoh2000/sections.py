@@ -342,6 +342,14 @@ def _split(rates: cr.ClassRates) -> str:
     return text + (f", {rates.not_started} not started" if rates.not_started else "") + ")"
 
 
+def _beds(row: cr.Shear) -> str:
+    """The runs at a shear, and how many of them had not started or have no rate."""
+    at_rest = row.classes[0].not_started if row.classes else 0
+    rated = row.classes[0].beds if row.classes else 0
+    text = f"{row.runs}" + (f", {at_rest} not started" if at_rest else "")
+    return text + (f", {row.runs - rated} without a rate" if rated < row.runs else "")
+
+
 def transport(runs: list[SweepRun], points: list[list[cr.RatePoint]],
               verdict: cr.RateMark) -> list[str]:
     if not runs:
@@ -359,15 +367,14 @@ def transport(runs: list[SweepRun], points: list[list[cr.RatePoint]],
     lines += ["", "Per shear: the beds' mean q*_Bi ± its between-replicate standard error (std / "
               "sqrt N) / Ashida–Michiue = ratio, and the s.e. as a fraction of the mean (target "
               f"at most {cr.SPREAD_TARGET:.0%} at {lo}).", "",
-              "| tau* (d_m) | beds (not started) | " + " | ".join(
+              "| tau* (d_m) | beds | " + " | ".join(
                   f"class {i + 1}: mean / A–M = ratio (s.e./mean)" for i in range(n)) + " |",
               "|---|---|" + "---|" * n]
     for row in cr.shears(runs):
-        started = max(c.not_started for c in row.classes) if row.classes else 0
         cells = [f"{pm(c.mean, c.se_between)} / {num(c.ashida_michiue)} = {num(c.ratio)} "
                  f"({'—' if c.relative_se is None else f'{c.relative_se:.0%}'})"
                  for c in row.classes]
-        lines.append(f"| {row.tau_star:g} | {row.runs} ({started}) | " + " | ".join(cells) + " |")
+        lines.append(f"| {row.tau_star:g} | {_beds(row)} | " + " | ".join(cells) + " |")
     lines += ["", "Per run: q*_Bi (sim) ± its block error / A–M = ratio, and how its bed moved: "
               "the time it moved steadily from (its incubation; a bed that started late is "
               "measured over its first steady block), or why it has no rate.", "",

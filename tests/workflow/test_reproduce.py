@@ -51,7 +51,7 @@ def test_quick_reproduction_writes_every_part_with_a_number_or_a_reason(tmp_path
     rates = text.split("## Fractional transport rates (Fig. 4)")[1].split("### flow loglaw")[0]
     assert "| class | d_i/d_m | above the threshold | near the threshold |" in rates
     for tau in ("0.03", "0.06", "0.2", "0.6"):
-        assert f"| {tau} | 2 (" in rates
+        assert f"| {tau} | 2" in rates
     assert rates.count("| tau_0.") == 8
 
     # every class of the graded bed has a threshold or the reason it has none, by each method

@@ -100,7 +100,7 @@ def test_the_page_gives_the_split_the_spread_and_the_beds_that_did_not_move(stud
         row = next(ln for ln in section.splitlines() if ln.startswith(f"| {k} | "))
         assert f"**{above.ratio:.3g}** (3 of 3 shears, 9 runs, 1 not started)" in row
         assert f"(of {near.of_shears} shears" not in row and f"of {near.of_shears} shears" in row
-    assert "| 0.2 | 3 (1) |" in section and "| 0.12 | 3 (0) |" in section
+    assert "| 0.2 | 3, 1 not started |" in section and "| 0.12 | 3 |" in section
     at_rest = next(ln for ln in section.splitlines() if ln.startswith("| tau_0.2000_r2 |"))
     assert "not moving within 0.059 s" in at_rest and at_rest.count("0 (not within 0.059 s)") == 5
     late = next(ln for ln in section.splitlines() if ln.startswith("| tau_0.4000_r3 |"))
