@@ -24,10 +24,11 @@ from mbs.provenance import git_revision
 
 from . import criteria as cr
 from . import sections
-from .outputs import (analysed, graded_alpha_cn, json_or_empty, load_runs, paper_mode_cost,
-                      sweep_modes, sweeps_of, variant_mode)
+from .outputs import (analysed, default_fluid, graded_alpha_cn, json_or_empty, load_runs,
+                      paper_mode_cost, sweep_modes, sweeps_of, variant_mode)
 from .provenance import provenance_text, revisions
-from .schedule import FLUID_MODES, REPRODUCTION_JSON, SCHEDULES, PlanCost, schedule_table
+from .schedule import (FLUID_MODES, REPLICATES_CHOICE, REPRODUCTION_JSON, SCHEDULES, PlanCost,
+                       schedule_table)
 
 # what a flow mode is known to get wrong, measured outside this study (docs/model.md)
 MODE_LIMITS = {
@@ -97,7 +98,7 @@ def findings(data: dict, runs: list[SweepRun]) -> dict[str, tuple[list[str], str
     """Per finding of one flow mode: (its section's lines, its mark, the numbers behind it)."""
     threshold = cr.threshold_mark(data, runs)
     points = cr.rate_points(runs)
-    rates = cr.rate_mark(points)
+    rates = cr.rate_mark(runs)
     profile = cr.profile_mark(runs)
     exchange = cr.exchange_mark(runs)
     return {"thresholds": (sections.thresholds(data, threshold),
@@ -177,12 +178,13 @@ def write_reproduction(out_dir: Path, record: ReproductionRecord) -> Path:
                    + "; ".join(f"{m}: {parts[m][key][2]}" for m in modes) + " |")
     doc += ["", "## Thresholds and rates against Ashida–Michiue", "",
             *sections.ashida_michiue_table({m: cr.ashida_michiue_checks(data[m], graded[m])
-                                            for m in modes}), "",
+                                            for m in modes}, default_fluid()), "",
             "## Thresholds per class in both flow modes", "",
             *sections.thresholds_per_class(data, graded), "",
             "## Schedule", "", schedule_table(schedule, costs, ranks),
             "Estimated from the measured cost per step of each flow mode "
             "(studies/gotoh2000/schedule.py, bench/fluid_cost.py).", "",
+            *([REPLICATES_CHOICE, ""] if schedule.converged else []),
             "## Cost", "", *sections.cost(record, graded), "",
             f"Contact mode `paper` (the paper's absolute dashpots for every pair) needs dt = "
             f"{sections.sci(paper_dt)} s with the {d_min * 1e3:g} mm class (stability bound of a "
