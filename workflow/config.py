@@ -238,7 +238,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                           "dashpot"),
                                   "tangential dashpot as a multiple of the paper's eta_t (1: the "
                                   "paper; 0: none); it alone caps dt in most beds"),
-        "limit_damping": Key(bool, False, None,
+        "limit_damping": Key(bool, True, None,
                              "normal force clipped at zero, so a dashpot never pulls a "
                              "separating pair together (LAMMPS limit_damping, LIGGGHTS "
                              "limitForce on); false: the spring-dashpot force as it is"),
@@ -287,7 +287,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shelter": Key(str, "exposed", _one_of(SHELTER_RULES),
                        "sheltering rule of fix mbs_flow: none, below or exposed (drag = centre "
                        "only)"),
-        "surface": Key(str, "packed", _one_of(SURFACE_RULES),
+        "surface": Key(str, "contact", _one_of(SURFACE_RULES),
                        "y_top of fix mbs_flow: packed (highest centre in the packed bed), "
                        "highest (the paper's literal rule) or contact (highest centre of a "
                        "grain touching another: the bed's grains, a grain in flight touches "
@@ -341,15 +341,15 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                  "a larger one makes the packed bed's drag too stiff for the "
                                  "time step"),
                          "fluid rans: drag factor (1 - phi)^-hindrance (0: the paper's drag)"),
-        "cd_law": Key(str, "constant", _one_of(CD_LAWS),
+        "cd_law": Key(str, "newton_stokes", _one_of(CD_LAWS),
                       "fluid rans: drag coefficient: constant (material.c_d, the paper's) or "
                       "newton_stokes (0.44 + 24.4/Re_p, Re_p = |w| d / nu: YADE's "
                       "HydroForceEngine)"),
-        "lift": Key(float, 0.0,
+        "lift": Key(float, physics.LIFT_COEFF,
                     _within(0.0, 2.0, "measured lift coefficients of bed grains are 0.1-0.5"),
                     "fluid rans: shear lift coefficient C_L, lift 0.5 rho C_L A2 d^2 (w_top^2 "
                     "- w_bottom^2) (Wiberg & Smith 1985: 0.2; 0: none)"),
-        "profile_bottom": Key(bool, False, None,
+        "profile_bottom": Key(bool, True, None,
                               "fluid rans: the frozen bottom counts in the column's solid "
                               "fraction (as YADE's HydroForceEngine counts it)"),
     },

@@ -47,7 +47,7 @@ const Keyword KEYWORDS[] = {
   {"surface", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "highest|packed|contact", "",
    "what `y_top` is: the highest grain centre (the paper's words), the highest centre in the "
    "packed bed, or the highest centre of a grain touching another (the bed's grains: one in "
-   "flight touches none)", "packed", false, "flow.surface", nullptr, &Settings::surface},
+   "flight touches none)", "contact", false, "flow.surface", nullptr, &Settings::surface},
   {"packed_fraction", KIND_REAL, BOUND_OPEN, 0.0, BOUND_OPEN, 1.0, "", "",
    "solid fraction of a strip that counts as packed bed (`surface packed`)", "0.2", false, "flow.packed_fraction",
    &Settings::packed_fraction, nullptr},
@@ -79,14 +79,14 @@ const Keyword KEYWORDS[] = {
   {"cd_law", KIND_CHOICE, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "constant|newton_stokes", "",
    "the drag coefficient: the constant `c_d`, or 0.44 + 24.4/Re_p of the particle Reynolds number "
    "Re_p = |w| d / nu, the sum of Newton's and Stokes's limits that YADE's HydroForceEngine uses "
-   "(`fluid rans`)", "constant", false, "flow.cd_law", nullptr, &Settings::cd_law},
+   "(`fluid rans`)", "newton_stokes", false, "flow.cd_law", nullptr, &Settings::cd_law},
   {"lift", KIND_REAL, BOUND_CLOSED, 0.0, BOUND_CLOSED, 2.0, "", "",
    "coefficient C_L of the shear lift 0.5 rho C_L A2 d^2 (w_top^2 - w_bottom^2) on the mean "
    "flow's relative velocity at a grain's top and bottom (Wiberg & Smith 1985: 0.2; 0: none; "
-   "`fluid rans`)", "0", false, "flow.lift", &Settings::lift, nullptr},
+   "`fluid rans`)", "0.2", false, "flow.lift", &Settings::lift, nullptr},
   {"profile_bottom", KIND_SWITCH, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "", "",
    "the atoms outside the group (the frozen bottom) count in the column's solid fraction "
-   "(`fluid rans`)", "no", false, "flow.profile_bottom", nullptr, &Settings::profile_bottom},
+   "(`fluid rans`)", "yes", false, "flow.profile_bottom", nullptr, &Settings::profile_bottom},
   {"mixing_length", KIND_SWITCH, BOUND_NONE, 0.0, BOUND_NONE, 0.0, "", "",
    "eddy viscosity on, or a laminar fluid (`fluid rans`)", "yes", false, "", nullptr,
    &Settings::mixing_length},

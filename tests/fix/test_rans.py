@@ -192,7 +192,8 @@ def test_momentum_balance_with_moving_grains(lammps, tmp_path):
 def test_hindrance_multiplies_the_drag_by_the_local_porosity_power(lammps, tmp_path):
     xi = 3.1
     # drag volume: one velocity per grain, the factor of its centre's cell
-    deck = clear_water_deck().replace("turbulence no", f"turbulence no hindrance {xi} drag volume")
+    deck = clear_water_deck().replace("turbulence no",
+                                      f"turbulence no hindrance {xi} drag volume cd_law constant")
     deck = deck.replace("run 1\n", "dump d all custom 1 dump.txt id y vx f_flow[1] f_flow[3]\n"
                         "dump_modify d sort id format float %.17g\nrun 1\n")
     lammps(deck)
@@ -238,7 +239,7 @@ def test_frontal_drag_sums_the_drag_of_each_slice_on_its_cell(lammps, tmp_path):
     overlap with cell k (grains at rest, no fluctuation); a grain below it the drag of U
     averaged over its volume; and the cells' drag is the grains' (action = reaction: they
     differ only by the solve's linearised update of F_p within the step)."""
-    deck = clear_water_deck().replace("turbulence no", "turbulence no drag frontal")
+    deck = clear_water_deck().replace("turbulence no", "turbulence no drag frontal cd_law constant")
     deck = deck.replace("run 1\n", "dump d all custom 1 dump.txt id y radius f_flow[1] f_flow[3]\n"
                         "dump_modify d sort id format float %.17g\nrun 1\n")
     lammps(deck)

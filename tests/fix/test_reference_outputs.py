@@ -26,6 +26,8 @@ CASES = [
     ("rans_3d", 3, "rans", "hindrance 3.1"),
 ]
 OLD_RULE = {"loglaw": "centre", "rans": "volume"}
+# the rest of the model the references were written with, named (the fix's defaults now differ)
+BEFORE_RULES = "surface packed cd_law constant lift 0 profile_bottom no"
 
 
 def deck(dimension: int, fluid: str, extra: str, drag: str) -> str:
@@ -63,7 +65,7 @@ velocity all create 1.0e-9 5 loop geom
 pair_style granular
 pair_coeff * * hooke 200.0 0.02 tangential linear_history 80.0 0.0 0.577 damping velocity
 fix wall all wall/gran granular hooke 200.0 0.02 tangential linear_history 80.0 0.0 0.577 damping velocity {wall}
-fix flow all mbs_flow ustar 0.1 turbulence_interval 7 seed 99 fluid {fluid} coupling_every 3 surface_every 4 depth 0.04 {extra} {drag}
+fix flow all mbs_flow ustar 0.1 turbulence_interval 7 seed 99 fluid {fluid} coupling_every 3 surface_every 4 depth 0.04 {extra} {drag} {BEFORE_RULES}
 fix move all nve/sphere
 {enforce}timestep 2.0e-6
 dump d all custom 100 dump.txt id type radius x y z vx vy vz fx fy fz f_flow[1] f_flow[2] f_flow[3] f_flow[4]
