@@ -72,7 +72,8 @@ template <class Tag> const int64_t *as_ids(const Tag *tag, int n, std::vector<in
 
 FixMbsFlow::FixMbsFlow(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), ustar_const(0.0), ustar_ivar(-1), ustar_now(0.0), vertical(1),
-    mass_checked(0), loglaw(), loglaw_forces(nullptr), ranks(world), flow(nullptr), nmax(0)
+    mass_checked(0), smallest_d(0.0), integrated(false), loglaw(), loglaw_forces(nullptr),
+    ranks(world), flow(nullptr), nmax(0)
 {
   if (narg < 5 || strcmp(arg[3], "ustar") != 0)
     fail("Illegal fix mbs_flow command: expected 'fix ID group mbs_flow ustar U [keyword value "
@@ -207,6 +208,12 @@ void FixMbsFlow::init()
 
   if (!mass_checked) check_added_mass();
   mass_checked = 1;
+
+  // the drag's stiffness matters only to grains a time integrator moves (a frozen test bed has
+  // none): a fix that integrates any of the group's atoms
+  integrated = false;
+  for (int i = 0; i < modify->nfix; i++)
+    if (modify->fix[i]->time_integrate && (modify->fix[i]->groupbit & groupbit)) integrated = true;
 }
 
 /* ----------------------------------------------------------------------
@@ -356,6 +363,7 @@ void FixMbsFlow::post_force_rans(const FluidStep &step)
     int steps = 0;
     const double residual = solved.spin_up(step, ustar_now, settings.depth, steps);
     check_column();
+    check_drag_stiffness();
     if (G > 0.0 && comm->me == 0) {
       const std::string report = "fix mbs_flow fluid rans: clear-water profile over " +
           std::to_string(solved.column.n) + " cells, steady residual " + num(residual) + " after " +
@@ -373,6 +381,7 @@ void FixMbsFlow::post_force_rans(const FluidStep &step)
     detect_bed(*step.grains);    // the bed outputs follow the grains at the coupled steps
     solved.advance(step, settings.coupling_every * update->dt, G);
     check_column();
+    check_drag_stiffness();
     solved.coupled_step = static_cast<double>(now);
   }
   solved.forces(step);
@@ -393,6 +402,10 @@ void FixMbsFlow::lay_grid()
     bed.rule.band = settings.band;
     detect_bed(view);
     if (bed.count <= 0.0) fail("fix mbs_flow fluid rans: no surface grains to set the bed level");
+    double d_local = 1.0e300;
+    for (int i = 0; i < view.n; i++)
+      if (view.in(i)) d_local = fmin(d_local, 2.0 * view.radius[i]);
+    ranks.min(&d_local, &smallest_d, 1);
     solved.lay(view, ranks, bed.level, settings.depth, settings.grid, settings.was_given("bottom"),
                settings.bottom, domain->prd[0], (vertical == 2) ? domain->prd[1] : 1.0);
   } catch (const Refusal &refusal) {
@@ -413,6 +426,37 @@ void FixMbsFlow::check_column()
        "; the largest drag factor (1 - phi)^-hindrance in the column is " + num(factor) +
        " (hindrance " + num(settings.hindrance) + "), the other coefficients are nu " +
        num(settings.nu) + ", kappa " + num(settings.kappa) + ", c_d " + num(settings.c_d));
+}
+
+/* the drag as a dashpot: on a grain resting in cell k (slip U_k) its derivative in the slip is
+   0.5 rho C A2 d^2 (2 |U_k| + lambda) (1 - phi_k)^-hindrance (C = c_d, or 0.44 with lambda the
+   Stokes term of cd_law newton_stokes), and the explicit step is stable below 2 m / that, as a
+   contact's dashpot is (workflow/stability.py). The smallest grain in the stiffest cell bounds
+   it: a step above stops the run before the grains blow up (a dense cell and a large
+   hindrance: 5 on the quick bed). Without hindrance the bound is far above any contact's. */
+
+void FixMbsFlow::check_drag_stiffness()
+{
+  if (!integrated) return;
+  const Column &column = solved.column;
+  const double d = smallest_d;
+  const double lambda = forcing.lambda(d);
+  double stiffest = 0.0, factor = 1.0;
+  for (int k = 0; k < column.n; k++) {
+    const double stiffness = column.hinder_cell[k] * (2.0 * fabs(column.u_cell[k]) + lambda);
+    if (stiffness > stiffest) {
+      stiffest = stiffness;
+      factor = column.hinder_cell[k];
+    }
+  }
+  const double mass = settings.rho * (settings.s + settings.c_m) * A3 * d * d * d;
+  const double dt_max = 2.0 * mass / (forcing.drag_area * d * d * stiffest);
+  if (!(stiffest > 0.0) || update->dt <= dt_max) return;
+  fail("fix mbs_flow hindrance " + num(settings.hindrance) + ": the drag of the smallest grain (" +
+       num(d) + " m) at rest in the column's stiffest cell (drag factor " + num(factor) +
+       ", cd_law " + (settings.cd_law == CD_NEWTON_STOKES ? "newton_stokes" : "constant") +
+       ") is a dashpot whose stable time step is " + num(dt_max) + " s, below the run's " +
+       num(update->dt) + " s; lower hindrance or the time step");
 }
 
 /* ----------------------------------------------------------------------

@@ -65,9 +65,11 @@ class FixMbsFlow : public Fix {
   double ustar_const;            // shear velocity u* when given as a number
   std::string ustar_var;         // name of an equal-style variable for u*, else empty
   int ustar_ivar;
-  double ustar_now;    // u* of the current step
-  int vertical;        // index of the vertical axis: 1 in 2-D, 2 in 3-D
-  int mass_checked;    // the added-mass warning is given once
+  double ustar_now;     // u* of the current step
+  int vertical;         // index of the vertical axis: 1 in 2-D, 2 in 3-D
+  int mass_checked;     // the added-mass warning is given once
+  double smallest_d;    // the group's smallest diameter when the grid was laid (fluid rans)
+  bool integrated;      // a time integrator moves some of the group's atoms
 
   // the units (LAMMPS-free), and what they see of LAMMPS
   MbsFlow::BedLevel bed;
@@ -104,6 +106,7 @@ class FixMbsFlow : public Fix {
   void lay_grid();
   void post_force_rans(const MbsFlow::FluidStep &step);
   void check_column();
+  void check_drag_stiffness();
   void grow_per_atom();
 };
 

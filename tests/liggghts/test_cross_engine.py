@@ -27,8 +27,11 @@ TAU_STARS = (0.1, 0.3)
 SEEDS = (1, 2)
 ENGINES = ("lammps", "liggghts")
 # under the imposed log law, where the measurements above were made: under rans this bed does not
-# move at tau* 0.1 (docs/model.md s9), and the ordering in tau* would have nothing to order
-WINDOW = ("run.spinup_time=0.5", "run.run_time=5", 'flow.fluid="loglaw"')
+# move at tau* 0.1 (docs/model.md s9), and the ordering in tau* would have nothing to order; and
+# with the contacts and bed rule of those measurements (the factors above are theirs; the
+# dashpot that does not pull is tested in both engines by test_liggghts_no_pull.py)
+WINDOW = ("run.spinup_time=0.5", "run.run_time=5", 'flow.fluid="loglaw"',
+          "contacts.limit_damping=false", 'flow.surface="packed"')
 MIXTURE_FACTOR = 1.25
 CLASS_FACTOR = 1.75
 

@@ -96,8 +96,10 @@ EXTREMES = {
                     f"flow.seed={C_INT_MAX}", "flow.depth=100", "material.c_d=10"],
     "rans low": ['flow.fluid="rans"', "flow.phi_max=0", "flow.grid=0.01", "flow.coupling_every=1",
                  "flow.hindrance=0", "flow.kappa=0.1", "flow.depth=0.0023"],
+    # hindrance at its top, 5, makes the drag in the bed's densest cells a dashpot too stiff for
+    # the quick bed's step: refused by the fix (the next test); 3.1 is Richardson-Zaki's
     "rans high": ['flow.fluid="rans"', "flow.phi_max=0.99", "flow.grid=0.5",
-                  f"flow.coupling_every={C_INT_MAX}", "flow.hindrance=5", "flow.kappa=1",
+                  f"flow.coupling_every={C_INT_MAX}", "flow.hindrance=3.1", "flow.kappa=1",
                   "flow.depth=100"],
 }
 TINY = ["run.spinup_time=0", "run.run_time=0.002", "run.dump_time=0.001",
@@ -118,6 +120,20 @@ def test_extremes_run_to_the_end(tmp_path, quick_bed, case):
     assert proc.returncode == (1 if shallow else 0), proc.stdout + proc.stderr
     assert any("shallower than 10 largest diameters" in r
                for r in record["validity_reasons"]) == shallow
+
+
+def test_a_drag_too_stiff_for_the_step_stops_the_run_naming_it(tmp_path, quick_bed):
+    """hindrance 5: the smallest grain's drag in the bed's densest cell relaxes faster than the
+    step can follow, and the fix stops the run before the grains blow up (exit 1, the run failed
+    with the fix's line naming hindrance and the steps)."""
+    sets = [a for s in ['flow.fluid="rans"', "flow.hindrance=5", *TINY] for a in ("--set", s)]
+    out = tmp_path / "run"
+    proc = run_mbs("run", QUICK, "--tau-star", "0.1", *sets, "--bed", quick_bed, "-o", out,
+                   check=False, timeout=120)
+    record = json.loads((out / "run.json").read_text())
+    assert proc.returncode == 1 and record["status"] == "failed"
+    assert "fix mbs_flow hindrance 5: the drag of the smallest grain" in record["error"]
+    assert "stable time step is" in record["error"] and "Lost atoms" not in record["error"]
 
 
 @pytest.mark.parametrize("value", ["2e-5\n[flow]\nseed=5", "2e-5\nseed = 5", "2e-5 \r\n x = 1"])

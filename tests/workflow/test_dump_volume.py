@@ -15,28 +15,29 @@ EVERY_STEP = ["run.dump_time=1e-9"]        # rounds up to one step: a frame ever
 
 def test_the_estimate_is_the_frames_of_the_window_times_their_size(tmp_path, quick_bed):
     """A real 0.02 s run of the quick bed, a frame every 0.002 s: 11 frames of 170 grains, and
-    the estimate within 10 % of the file."""
+    the estimate at or above the file by at most 20 % (a value written as 0 is one character:
+    grains the water does not reach make the file smaller, and the disk check errs safe)."""
     cfg = config.load(QUICK, ["run.spinup_time=0", "run.run_time=0.02", "run.dump_time=0.002"])
     frames, size = runner.dump_estimate(box.resolve(cfg))
-    assert frames == 11 and size == estimated_size(170, 11, 2) == 11 * (300 + 170 * 89)
+    assert frames == 11 and size == estimated_size(170, 11, 2) == 11 * (300 + 170 * 101)
     out = tmp_path / "run"
     run_mbs("run", QUICK, "--tau-star", "0.1", "--set", "run.spinup_time=0", "--set",
             "run.run_time=0.02", "--set", "run.dump_time=0.002", "--bed", quick_bed, "-o", out,
             timeout=60)
     dump = out / "dump.lammpstrj"
     assert scan_dump(dump).n_frames == 11
-    assert size == pytest.approx(dump.stat().st_size, rel=0.1)
+    assert dump.stat().st_size <= size <= 1.2 * dump.stat().st_size
 
 
 def test_warned_above_a_gibibyte_refused_above_the_free_space():
     # every step of a 3 s window at dt 2e-5: 150 001 frames of 170 grains, 2.2 GiB
     cfg = config.load(QUICK, [*EVERY_STEP, "run.run_time=3.0"])
     frames, size = runner.dump_estimate(box.resolve(cfg))
-    assert frames == 150_001 and size == 150_001 * (300 + 170 * 89)
+    assert frames == 150_001 and size == 150_001 * (300 + 170 * 101)
     warning = runner.check_dump_volume(box.resolve(cfg), "out", free=10 * size)
-    assert warning == "the dump of 150001 frames, 2.16 GiB (run.dump_time = 1e-09 s)"
-    with pytest.raises(ValueError, match=r"5 dumps of 150001 frames, 10.8 GiB, would not fit in "
-                                         r"the 4.31 GiB free in out"):
+    assert warning == "the dump of 150001 frames, 2.44 GiB (run.dump_time = 1e-09 s)"
+    with pytest.raises(ValueError, match=r"5 dumps of 150001 frames, 12.2 GiB, would not fit in "
+                                         r"the 4.88 GiB free in out"):
         runner.check_dump_volume(box.resolve(cfg), "out", n_runs=5,
                                   free=2 * size)
     small = config.load(QUICK)

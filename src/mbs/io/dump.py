@@ -22,9 +22,10 @@ REQUIRED_COLUMNS = ("id", "type", "radius", "x", "y", "vx", "vy")
 
 
 # size of the decks' dump (id type radius x y z vx vy vz and the fix's four columns, LAMMPS's
-# %g): an atom row averages 89 bytes in the quick bed's 2-D run (tests/post/data), whose z and vz
-# are 0; a 3-D row holds two more numbers of about 11 characters. The nine header lines: 283.
-ROW_BYTES = {2: 89, 3: 111}
+# %g): an atom row averages 100 bytes in the quick bed's 2-D run under the solved flow with its
+# lift (every fluid column nonzero; z and vz are 0), rounded up; a 3-D row holds two more numbers
+# of about 11 characters. The nine header lines: 283.
+ROW_BYTES = {2: 101, 3: 123}
 FRAME_HEADER_BYTES = 300
 
 
