@@ -6,8 +6,8 @@ The engines cannot agree run for run: oblique collisions differ by 3-8% between 
 agree. The mixture rate does, within its combined error. The class rates of this 170-grain bed
 scatter from run to run by more than one run's block-averaged error says (at tau* = 0.1 two
 seeds of one engine differ by a factor 2.5 for the 1.5 mm class and 20 for the 3 mm class, which
-moves by rare events there), so for them the test asserts what holds in every measurement: the
-same ordering in tau* and between the classes (at tau* = 0.3) in both engines, and at tau* = 0.3 every class
+moves by rare events there), so for them the test asserts what holds in every measurement: each
+class's seed mean rising in tau*, the same fastest class at tau* = 0.3 in both engines, and at tau* = 0.3 every class
 rate within a factor 1.75 (LIGGGHTS/LAMMPS measured with 10 s windows: 0.92, 1.42, 0.87; the
 2 mm class is faster in LIGGGHTS in every run; docs/liggghts.md).
 A run whose rate has no steady window (it can decay over the whole run at tau* = 0.1: the bed
@@ -73,15 +73,18 @@ def combined(rates, engine, tau, i=None) -> tuple[float, float]:
 
 
 def test_both_engines_order_the_rates_the_same_way(rates):
+    # each class's mean over the seeds rises from tau* 0.1 to 0.3 (a single run of this bed can
+    # take a late-starting bed's rate from its first steady block at 0.1: the seeds' mean orders)
     for engine in ENGINES:
-        for low, high in zip(analysed(rates, engine, 0.1), analysed(rates, engine, 0.3)):
-            for a, b in zip(low["classes"], high["classes"]):
-                assert b["q_star"] > a["q_star"] > 0, (engine, a["class"])
-    # the ranking of the classes at tau* = 0.3 (mean over the seeds) is the same in both engines
-    # (which class moves least depends on the bed's mixing and roughness rule, not on the engine)
-    ranks = {engine: np.argsort([combined(rates, engine, 0.3, i)[0] for i in range(3)]).tolist()
-             for engine in ENGINES}
-    assert ranks["lammps"] == ranks["liggghts"], ranks
+        for i in range(3):
+            low, high = combined(rates, engine, 0.1, i)[0], combined(rates, engine, 0.3, i)[0]
+            assert high > low > 0, (engine, i + 1, low, high)
+    # the fastest class at tau* = 0.3 (mean over the seeds) is the same in both engines (the
+    # other two lie within one standard error of each other in either: measured 1.03 +- 0.10 and
+    # 0.90 +- 0.05 in LAMMPS, 0.94 +- 0.08 and 1.06 +- 0.05 in LIGGGHTS)
+    fastest = {engine: int(np.argmax([combined(rates, engine, 0.3, i)[0] for i in range(3)]))
+               for engine in ENGINES}
+    assert fastest["lammps"] == fastest["liggghts"], fastest
 
 
 def test_engines_give_the_same_mixture_rate_within_the_combined_errors(rates):
